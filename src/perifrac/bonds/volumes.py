@@ -1,0 +1,49 @@
+"""Effective calculation field (partial volume), paper Eq. (21).
+
+With r = dx / 2 and a bond length l:
+
+- V_ij = V                               for l <= delta - r
+- V_ij = ((delta - l) / (2 r) + 1/2) V    for delta - r < l <= delta
+- V_ij = 0                               beyond delta
+
+``paper-current`` evaluates it on the current length |xi + eta| every step (the default and
+the paper's rule), ``paper-reference`` on |xi| once, and ``none`` uses V_ij = V in the horizon.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+PARTIAL_VOLUME_RULES = ("paper-current", "paper-reference", "none")
+#: kernel codes for the rules (internal; the public API uses the names above)
+RULE_CODE = {"paper-current": 2, "paper-reference": 1, "none": 0}
+
+#: relative round-off allowed on lattice distances equal to the horizon, e.g. |xi| = 3 dx
+HORIZON_TOLERANCE = 1e-9
+
+
+@nb.njit(inline="always", cache=True)
+def volume_factor(length: float, horizon: float, half_dx: float) -> float:
+    """V_ij / V of Eq. (21) for a bond of the given length (m)."""
+    if length <= horizon - half_dx:
+        return 1.0
+    if length <= horizon * (1.0 + HORIZON_TOLERANCE):
+        return min(1.0, (horizon - length) / (2.0 * half_dx) + 0.5)
+    return 0.0
+
+
+def reference_factors(lengths: np.ndarray, horizon: float, dx: float, rule: str) -> np.ndarray:
+    """V_ij / V on the reference lengths (shape (nb,), m), for rules fixed at set-up.
+
+    ``paper-current`` returns the reference-configuration value too; it is what damage
+    (Eq. 5) weighs bonds by.
+    """
+    if rule == "none":
+        return np.ones_like(lengths)
+    half = 0.5 * dx
+    out = np.ones_like(lengths)
+    edge = lengths > horizon - half
+    out[edge] = np.minimum(1.0, (horizon - lengths[edge]) / (2.0 * half) + 0.5)
+    out[lengths > horizon * (1.0 + HORIZON_TOLERANCE)] = 0.0
+    return out

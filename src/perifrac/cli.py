@@ -1,0 +1,135 @@
+"""The ``perifrac`` command: run, validate, info.
+
+Bad input prints one line, ``perifrac: error: <key>: got <value>; <allowed>``, exits with
+status 2 and writes nothing. A run that diverges writes its last good state and exits 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+EXIT_BAD_INPUT = 2
+EXIT_RUN_FAILED = 1
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="perifrac", description="Extended bond-based peridynamics.")
+    p.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = p.add_subparsers(dest="command")
+
+    def case_command(name: str, help_: str) -> argparse.ArgumentParser:
+        c = sub.add_parser(name, help=help_)
+        c.add_argument("case", help="YAML case file")
+        c.add_argument(
+            "--set",
+            dest="overrides",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="override a key by its dotted path, e.g. discretization.dx=0.004",
+        )
+        c.add_argument("--threads", type=int, default=None, help="Numba threads (default: all)")
+        return c
+
+    r = case_command("run", "run a case and write its run directory")
+    r.add_argument("--out", default=None, help="run directory (default: runs/<case name>)")
+    r.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    case_command("validate", "check a case without solving")
+    case_command("info", "particles, bonds, memory, stable dt, c0 and s0 of a case")
+    return p
+
+
+def _set_threads(n: int | None) -> None:
+    if n is None:
+        return
+    import numba
+
+    from perifrac.errors import CaseError
+
+    top = numba.config.NUMBA_NUM_THREADS
+    if not 1 <= n <= top:
+        raise CaseError("--threads", n, f"must be between 1 and {top} (NUMBA_NUM_THREADS)")
+    numba.set_num_threads(n)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit status."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.version:
+        from perifrac import __version__
+
+        print(f"perifrac {__version__}")
+        return 0
+    if args.command is None:
+        parser.print_help()
+        return EXIT_BAD_INPUT
+
+    from perifrac.case import load_case
+    from perifrac.errors import CaseError, DivergenceError
+    from perifrac.run import prepare, run_case
+
+    try:
+        _set_threads(args.threads)
+        case = load_case(args.case, args.overrides)
+        prepared = prepare(case)
+        if args.command == "validate":
+            model = prepared[0]
+            print(f"{args.case}: valid ({model.n} particles, {model.bonds.n_bonds} bonds)")
+            return 0
+        if args.command == "info":
+            _print_info(case, *prepared)
+            return 0
+        out = Path(args.out) if args.out else Path("runs") / case.name
+        try:
+            result = run_case(case, out, quiet=args.quiet, prepared=prepared)
+        except DivergenceError as exc:
+            print(f"perifrac: error: {exc}; last good state written to {out}", file=sys.stderr)
+            return EXIT_RUN_FAILED
+    except CaseError as exc:
+        print(f"perifrac: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if not args.quiet:
+        _print_summary(result.summary, out)
+    return 0 if result.summary["status"] == "completed" else EXIT_RUN_FAILED
+
+
+def _print_info(case, model, dt) -> None:
+    import numba
+
+    print(f"case           {case.name} ({case.dimension}, {case.material.kernel} kernel)")
+    print(f"particles      {model.n}")
+    print(f"bonds          {model.bonds.n_bonds} ({model.bonds.n_entries} entries)")
+    print(f"memory         {model.memory_bytes() / 2**20:.1f} MiB (estimate)")
+    print(f"horizon        {model.horizon:.6g} m (m = {case.discretization.horizon_factor:g})")
+    print(f"stable dt      {model.stable_dt():.6g} s; this run: {dt:.6g} s")
+    print(f"c0             {model.c0:.6g}")
+    print(f"s0             {model.s0:.6g}")
+    print(f"threads        {numba.get_num_threads()}")
+
+
+def _print_summary(s: dict, out: Path) -> None:
+    print(
+        f"{s['case']}: {s['status']} in {s['wall_time_s']:.1f} s, {s['steps']} steps "
+        f"({s['solver']}, dt = {s['dt']:.3g} s)"
+    )
+    print(
+        f"  particles {s['n_particles']}, bonds {s['n_bonds']}, dx {s['dx']:g} m, "
+        f"horizon {s['horizon']:g} m"
+    )
+    for name, comps in s["probes"].items():
+        vals = ", ".join(f"{k} = {v:.5g} m" for k, v in comps.items())
+        print(f"  probe {name}: {vals}")
+    for c in s["compare"]:
+        print(
+            f"  {c['probe']} {c['component']} = {c['ours']:.5g} m; {c['reference_source']}: "
+            f"{c['reference']:.5g} m ({100 * c['rel_error']:+.2f} %)"
+        )
+    print(f"  broken bonds {s['broken_bonds']}, max damage {s['max_damage']:.3g}")
+    print(f"  outputs in {out}/ (summary.json, history.csv, series.pvd, *.png)")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,112 @@
+"""Boundary and initial conditions as per-degree-of-freedom arrays (SPEC section 3).
+
+Every load is split into a part scaled by the load factor lambda that solvers drive and a
+constant part: body force density b = lambda * b_load + b_const, and a fixed degree of
+freedom takes u = lambda * u_fix_load + u_fix_const.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from perifrac.errors import CaseError
+from perifrac.geometry.lattice import Lattice
+from perifrac.geometry.regions import select_boundary
+
+
+@dataclass
+class Conditions:
+    """Loads and constraints of a body with n particles in d dimensions.
+
+    Attributes
+    ----------
+    fixed
+        Constrained degrees of freedom, shape (n, d), uint8.
+    u_fix_load, u_fix_const
+        Prescribed displacement, scaled and unscaled parts, shape (n, d), m.
+    b_load, b_const
+        Body force density, scaled and unscaled parts, shape (n, d), N/m^3.
+    velocity
+        Initial velocity, shape (n, d), m/s.
+    supports
+        Per constrained set name, its mask of constrained degrees of freedom, shape (n, d).
+    """
+
+    fixed: np.ndarray
+    u_fix_load: np.ndarray
+    u_fix_const: np.ndarray
+    b_load: np.ndarray
+    b_const: np.ndarray
+    velocity: np.ndarray
+    supports: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def total_load(self, volume: float) -> np.ndarray:
+        """Sum of the scaled external forces at lambda = 1, shape (d,), N."""
+        return self.b_load.sum(axis=0) * volume
+
+
+def build_conditions(
+    lattice: Lattice,
+    sets: dict[str, np.ndarray],
+    boundary_conditions: list,
+    initial_conditions: list,
+    volume: float,
+) -> Conditions:
+    """Turn the case's condition specs into arrays.
+
+    Parameters
+    ----------
+    sets
+        Named particle masks, each shape (n,).
+    boundary_conditions, initial_conditions
+        Specs from :mod:`perifrac.schema`.
+    volume
+        Particle volume V (dx^2 t in 2D, dx^3 in 3D), m^3.
+    """
+    n, d = lattice.points.shape
+    z = lambda: np.zeros((n, d))  # noqa: E731
+    cond = Conditions(np.zeros((n, d), np.uint8), z(), z(), z(), z(), z())
+    for k, bc in enumerate(boundary_conditions):
+        key = f"boundary_conditions[{k}]"
+        scaled = bc.scale == "load_factor"
+        if bc.type == "displacement":
+            mask = _set(sets, bc.set, f"{key}.set")
+            target = cond.u_fix_load if scaled else cond.u_fix_const
+            comps = (bc.ux, bc.uy, bc.uz)
+            if d == 2 and bc.uz is not None:
+                raise CaseError(f"{key}.uz", bc.uz, "uz is only allowed in 3D")
+            dof = np.zeros((n, d), dtype=bool)
+            for a in range(d):
+                if comps[a] is not None:
+                    cond.fixed[mask, a] = 1
+                    target[mask, a] = comps[a]
+                    dof[mask, a] = True
+            cond.supports[bc.set] = cond.supports.get(bc.set, np.zeros((n, d), bool)) | dof
+        elif bc.type == "force":
+            mask = _set(sets, bc.set, f"{key}.set")
+            total = _vector(bc.total, d, f"{key}.total")
+            (cond.b_load if scaled else cond.b_const)[mask] += total / (mask.sum() * volume)
+        else:
+            mask = select_boundary(lattice, bc.boundary, 1)
+            if not mask.any():
+                raise CaseError(f"{key}.boundary", bc.boundary, "the side has no particles")
+            traction = _vector(bc.traction, d, f"{key}.traction")
+            (cond.b_load if scaled else cond.b_const)[mask] += traction / lattice.dx
+    for k, ic in enumerate(initial_conditions):
+        mask = _set(sets, ic.set, f"initial_conditions[{k}].set")
+        cond.velocity[mask] = _vector(ic.velocity, d, f"initial_conditions[{k}].velocity")
+    return cond
+
+
+def _set(sets: dict[str, np.ndarray], name: str, key: str) -> np.ndarray:
+    if name not in sets:
+        raise CaseError(key, name, f"must name a set: {sorted(sets)}")
+    return sets[name]
+
+
+def _vector(values: list[float], d: int, key: str) -> np.ndarray:
+    if len(values) != d:
+        raise CaseError(key, values, f"needs {d} components")
+    return np.asarray(values, dtype=float)

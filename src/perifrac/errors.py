@@ -1,0 +1,34 @@
+"""Errors that perifrac reports to the user as one line."""
+
+from __future__ import annotations
+
+
+class CaseError(ValueError):
+    """Bad input: names the key, the value and what is allowed.
+
+    Parameters
+    ----------
+    key
+        Dotted path of the offending key, e.g. ``discretization.dx``.
+    value
+        The value that was given.
+    allowed
+        What would have been accepted.
+    """
+
+    def __init__(self, key: str, value: object, allowed: str):
+        self.key = key
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{key}: got {value!r}; {allowed}")
+
+
+class DivergenceError(RuntimeError):
+    """A run produced non-finite or runaway displacements."""
+
+    def __init__(self, step: int, particles: list[int], reason: str):
+        self.step = step
+        self.particles = particles
+        self.reason = reason
+        shown = ", ".join(str(p) for p in particles[:5])
+        super().__init__(f"diverged at step {step}: {reason} (particles {shown})")

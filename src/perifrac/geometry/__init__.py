@@ -1,0 +1,1 @@
+"""Particles on a uniform lattice, named particle sets, pre-cracks and holes."""

@@ -1,0 +1,50 @@
+"""Named particle sets: by box, by boundary layer, by distance to a point.
+
+Each selector returns a boolean mask over the lattice's particles, shape (n,).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perifrac.geometry.lattice import SIDES, Lattice
+
+
+def select_box(lattice: Lattice, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Particles with lower <= x <= upper in every coordinate (bounds in m, shape (d,))."""
+    x = lattice.points
+    return np.all((x >= np.asarray(lower)) & (x <= np.asarray(upper)), axis=1)
+
+
+def select_boundary(lattice: Lattice, side: str, layers: int = 1) -> np.ndarray:
+    """The ``layers`` outermost layers of the physical body on ``side``.
+
+    Fictitious particles outside the body are never part of a boundary layer.
+    """
+    axis, end = SIDES[side]
+    x = lattice.points[:, axis]
+    depth = layers * lattice.dx
+    if end:
+        mask = (x < lattice.upper[axis]) & (x > lattice.upper[axis] - depth)
+    else:
+        mask = (x > lattice.lower[axis]) & (x < lattice.lower[axis] + depth)
+    return mask & lattice.physical_mask()
+
+
+def select_sphere(lattice: Lattice, center: np.ndarray, radius: float) -> np.ndarray:
+    """Particles within ``radius`` (m) of ``center`` (shape (d,), m)."""
+    d = lattice.points - np.asarray(center)
+    return np.einsum("ij,ij->i", d, d) <= radius**2
+
+
+def nearest_particles(lattice: Lattice, point: np.ndarray, tolerance: float = 1e-9) -> np.ndarray:
+    """Indices of the particles nearest to ``point``: all within ``tolerance * dx`` of the
+    smallest distance (a point midway between particles gets all of them).
+
+    Returns
+    -------
+    np.ndarray
+        Indices, shape (k,).
+    """
+    d = np.linalg.norm(lattice.points - np.asarray(point), axis=1)
+    return np.flatnonzero(d <= d.min() + tolerance * lattice.dx)

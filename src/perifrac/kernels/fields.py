@@ -1,0 +1,62 @@
+"""Per-particle field estimates for output: damage, strain and stress.
+
+Strain comes from the nonlocal deformation gradient (:func:`deformation_gradient`), as
+eps = (F + F^T) / 2 - I, and stress from isotropic Hooke's law with the Poisson's ratio that
+the bond-based model implies.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perifrac.kernels.forces import damage, deformation_gradient
+
+
+def damage_field(indptr: np.ndarray, bond_state: np.ndarray, vref: np.ndarray) -> np.ndarray:
+    """Damage of every particle, paper Eq. (5), shape (n,), in [0, 1]."""
+    out = np.empty(indptr.size - 1)
+    damage(indptr, bond_state, vref, out)
+    return out
+
+
+def strain_field(x, u, indptr, indices, vref, bond_state) -> np.ndarray:
+    """Small-strain tensor per particle, shape (n, d, d), dimensionless."""
+    n, d = x.shape
+    grad = np.empty((n, d, d))
+    deformation_gradient(x, u, indptr, indices, vref, bond_state, grad)
+    return 0.5 * (grad + grad.transpose(0, 2, 1)) - np.eye(d)
+
+
+def stress_field(
+    strain: np.ndarray, youngs_modulus: float, poisson: float, dimension: str
+) -> np.ndarray:
+    """Cauchy stress from isotropic Hooke's law, shape (n, d, d), Pa.
+
+    Plane stress uses sigma = E/(1 - nu^2) [(1 - nu) eps + nu tr(eps) I]; plane strain and 3D use
+    sigma = lambda tr(eps) I + 2 mu eps.
+    """
+    d = strain.shape[1]
+    tr = np.trace(strain, axis1=1, axis2=2)[:, None, None]
+    eye = np.eye(d)
+    e, nu = youngs_modulus, poisson
+    if dimension == "plane_stress":
+        return e / (1.0 - nu * nu) * ((1.0 - nu) * strain + nu * tr * eye)
+    lam = e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
+    mu = e / (2.0 * (1.0 + nu))
+    return lam * tr * eye + 2.0 * mu * strain
+
+
+def von_mises(stress: np.ndarray, poisson: float, dimension: str) -> np.ndarray:
+    """Von Mises equivalent stress, shape (n,), Pa (sigma_zz from the plane assumption)."""
+    s = stress
+    if s.shape[1] == 3:
+        sxx, syy, szz = s[:, 0, 0], s[:, 1, 1], s[:, 2, 2]
+        sxy, syz, sxz = s[:, 0, 1], s[:, 1, 2], s[:, 0, 2]
+    else:
+        sxx, syy, sxy = s[:, 0, 0], s[:, 1, 1], s[:, 0, 1]
+        szz = np.zeros_like(sxx) if dimension == "plane_stress" else poisson * (sxx + syy)
+        syz = sxz = np.zeros_like(sxx)
+    return np.sqrt(
+        0.5 * ((sxx - syy) ** 2 + (syy - szz) ** 2 + (szz - sxx) ** 2)
+        + 3.0 * (sxy**2 + syz**2 + sxz**2)
+    )

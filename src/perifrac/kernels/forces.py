@@ -1,0 +1,375 @@
+"""Bond forces, breaking and the central-difference step (paper Eq. 3, 4, 6, 21, 22, 25).
+
+Bond state codes (uint8, one per bond entry): 0 broken, 1 intact, 2 intact and never breaking.
+The two entries of a bond compute bitwise-identical stretches (xi and eta are differences,
+exactly antisymmetric in floating point), so both ends judge a bond identically.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from perifrac.bonds.volumes import volume_factor
+
+BROKEN = 0
+INTACT = 1
+UNBREAKABLE = 2
+
+
+@nb.njit(inline="always", cache=True)
+def _bond(x, u, i, j, d):
+    """Deformed bond vector y = xi + eta and the term 2 xi.eta + eta.eta (= l^2 - |xi|^2)."""
+    xi0 = x[j, 0] - x[i, 0]
+    xi1 = x[j, 1] - x[i, 1]
+    et0 = u[j, 0] - u[i, 0]
+    et1 = u[j, 1] - u[i, 1]
+    xi2 = 0.0
+    et2 = 0.0
+    if d == 3:
+        xi2 = x[j, 2] - x[i, 2]
+        et2 = u[j, 2] - u[i, 2]
+    y0 = xi0 + et0
+    y1 = xi1 + et1
+    y2 = xi2 + et2
+    dl2 = (2.0 * xi0 + et0) * et0 + (2.0 * xi1 + et1) * et1 + (2.0 * xi2 + et2) * et2
+    return y0, y1, y2, dl2
+
+
+@nb.njit(inline="always", cache=True)
+def _particle_force(
+    i, x, u, indptr, indices, length, cv, state, s0, horizon, half_dx, current_rule, d, allow_break
+):
+    """Internal force density on particle i (N/m^3) and the number of bonds it broke."""
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    broke = 0
+    for k in range(indptr[i], indptr[i + 1]):
+        st = state[k]
+        if st == BROKEN:
+            continue
+        j = indices[k]
+        y0, y1, y2, dl2 = _bond(x, u, i, j, d)
+        ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+        lref = length[k]
+        # s = (l - |xi|) / |xi|, written without cancellation, paper Eq. (4)
+        s = dl2 / (lref * (ell + lref))
+        if allow_break and st == INTACT and s >= s0:
+            state[k] = BROKEN  # paper Eq. (6): broken for good
+            broke += 1
+            continue
+        coef = cv[k] * s / ell
+        if current_rule:
+            coef *= volume_factor(ell, horizon, half_dx)
+        f0 += coef * y0
+        f1 += coef * y1
+        f2 += coef * y2
+    return f0, f1, f2, broke
+
+
+@nb.njit(parallel=True, cache=True)
+def internal_force(x, u, indptr, indices, length, cv, state, horizon, half_dx, current_rule, out):
+    """L u: the internal force density of every particle, shape (n, d), N/m^3; no breaking."""
+    n, d = x.shape
+    for i in nb.prange(n):
+        f0, f1, f2, _ = _particle_force(
+            i,
+            x,
+            u,
+            indptr,
+            indices,
+            length,
+            cv,
+            state,
+            np.inf,
+            horizon,
+            half_dx,
+            current_rule,
+            d,
+            False,
+        )
+        out[i, 0] = f0
+        out[i, 1] = f1
+        if d == 3:
+            out[i, 2] = f2
+
+
+@nb.njit(parallel=True, cache=True)
+def _step(
+    x,
+    u,
+    u_new,
+    indptr,
+    indices,
+    length,
+    cv,
+    state,
+    s0,
+    horizon,
+    half_dx,
+    current_rule,
+    a_new,
+    a_cur,
+    a_old,
+    b_load,
+    b_const,
+    lam,
+    lam_next,
+    fixed,
+    u_fix_load,
+    u_fix_const,
+    force,
+    resid2,
+    ext2,
+    nbroke,
+):
+    """One step of Eq. (25); ``u_new`` holds u^{n-1} on entry and u^{n+1} on return.
+
+    ``nbroke`` (n,) receives the bond entries each particle broke in this step.
+    """
+    n, d = x.shape
+    for i in nb.prange(n):
+        f0, f1, f2, broke = _particle_force(
+            i,
+            x,
+            u,
+            indptr,
+            indices,
+            length,
+            cv,
+            state,
+            s0,
+            horizon,
+            half_dx,
+            current_rule,
+            d,
+            True,
+        )
+        nbroke[i] = broke
+        force[i, 0] = f0
+        force[i, 1] = f1
+        if d == 3:
+            force[i, 2] = f2
+        r2 = 0.0
+        e2 = 0.0
+        for a in range(d):
+            if fixed[i, a]:
+                u_new[i, a] = lam_next * u_fix_load[i, a] + u_fix_const[i, a]
+            else:
+                b = lam * b_load[i, a] + b_const[i, a]
+                psi = force[i, a] + b
+                r2 += psi * psi
+                e2 += b * b
+                u_new[i, a] = (psi + a_cur * u[i, a] - a_old * u_new[i, a]) / a_new
+        resid2[i] = r2
+        ext2[i] = e2
+
+
+@nb.njit(cache=True)
+def central_difference_steps(
+    nsteps,
+    step0,
+    x,
+    u,
+    u_prev,
+    indptr,
+    indices,
+    length,
+    cv,
+    state,
+    s0,
+    horizon,
+    half_dx,
+    current_rule,
+    rho,
+    dt,
+    damping,
+    b_load,
+    b_const,
+    lam0,
+    lam_rate,
+    lam_max,
+    fixed,
+    u_fix_load,
+    u_fix_const,
+    force,
+    resid2,
+    ext2,
+    nbroke,
+):
+    """Advance ``nsteps`` central-difference steps, in place.
+
+    u^{n+1} = [(L^n + b^n) + (2 rho/dt^2) u^n - (rho/dt^2 - C/(2 dt)) u^{n-1}]
+              / (rho/dt^2 + C/(2 dt))                       paper Eq. (25); C = 0 is Eq. (22).
+
+    The load factor at step n is min(lam0 + lam_rate * n * dt, lam_max); body force density is
+    lam * b_load + b_const, and a fixed degree of freedom takes lam * u_fix_load + u_fix_const.
+
+    Parameters
+    ----------
+    u, u_prev
+        u^n and u^{n-1}, shape (n, d), m. On return they hold the two newest states, swapped
+        when ``nsteps`` is odd: the caller swaps its references back.
+    state
+        Bond states, shape (nb,), updated as bonds break.
+    force, resid2, ext2
+        Outputs of the last step: L^n (n, d) N/m^3, and per particle the squared
+        out-of-balance force density and squared external force density summed over its
+        free degrees of freedom, shape (n,).
+    nbroke
+        Workspace, shape (n,), int64.
+
+    Returns
+    -------
+    int
+        Bond entries broken during these steps (each bond counts twice).
+    """
+    a_new = rho / (dt * dt) + damping / (2.0 * dt)
+    a_cur = 2.0 * rho / (dt * dt)
+    a_old = rho / (dt * dt) - damping / (2.0 * dt)
+    total_broken = 0
+    for k in range(nsteps):
+        step = step0 + k
+        lam = min(lam0 + lam_rate * step * dt, lam_max)
+        lam_next = min(lam0 + lam_rate * (step + 1) * dt, lam_max)
+        if k % 2 == 0:
+            _step(
+                x,
+                u,
+                u_prev,
+                indptr,
+                indices,
+                length,
+                cv,
+                state,
+                s0,
+                horizon,
+                half_dx,
+                current_rule,
+                a_new,
+                a_cur,
+                a_old,
+                b_load,
+                b_const,
+                lam,
+                lam_next,
+                fixed,
+                u_fix_load,
+                u_fix_const,
+                force,
+                resid2,
+                ext2,
+                nbroke,
+            )
+        else:
+            _step(
+                x,
+                u_prev,
+                u,
+                indptr,
+                indices,
+                length,
+                cv,
+                state,
+                s0,
+                horizon,
+                half_dx,
+                current_rule,
+                a_new,
+                a_cur,
+                a_old,
+                b_load,
+                b_const,
+                lam,
+                lam_next,
+                fixed,
+                u_fix_load,
+                u_fix_const,
+                force,
+                resid2,
+                ext2,
+                nbroke,
+            )
+        for i in range(nbroke.size):
+            total_broken += nbroke[i]
+    return total_broken
+
+
+@nb.njit(parallel=True, cache=True)
+def damage(indptr, state, vref, out):
+    """Damage phi_i = 1 - sum of intact V_ij / sum of all V_ij, paper Eq. (5); shape (n,)."""
+    n = indptr.size - 1
+    for i in nb.prange(n):
+        total = 0.0
+        intact = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            total += vref[k]
+            if state[k] != BROKEN:
+                intact += vref[k]
+        out[i] = 1.0 - intact / total if total > 0.0 else 0.0
+
+
+@nb.njit(parallel=True, cache=True)
+def stiffness_sum(indptr, length, cv_ref, out):
+    """sum_j V_ij c_j / |xi_j| per particle (N/m^4), the Silling-Askari stability sum."""
+    n = indptr.size - 1
+    for i in nb.prange(n):
+        acc = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            acc += cv_ref[k] / length[k]
+        out[i] = acc
+
+
+@nb.njit(parallel=True, cache=True)
+def strain_energy_density(x, u, indptr, indices, length, cv_ref, state, out):
+    """W_i = sum_j (1/4) c s^2 |xi| V_ij (J/m^3) on intact bonds, shape (n,).
+
+    Uses the reference partial volumes, the potential of the ``paper-reference`` and ``none``
+    rules; under ``paper-current`` the bond force has no exact potential.
+    """
+    n, d = x.shape
+    for i in nb.prange(n):
+        acc = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            if state[k] == BROKEN:
+                continue
+            y0, y1, y2, dl2 = _bond(x, u, i, indices[k], d)
+            ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+            s = dl2 / (length[k] * (ell + length[k]))
+            acc += 0.25 * cv_ref[k] * s * s * length[k]
+        out[i] = acc
+
+
+@nb.njit(parallel=True, cache=True)
+def deformation_gradient(x, u, indptr, indices, vref, state, out):
+    """Nonlocal deformation gradient F_i = (sum y (x) xi V) (sum xi (x) xi V)^-1 over intact bonds.
+
+    Parameters
+    ----------
+    out
+        F per particle, shape (n, d, d); identity where fewer than d bonds are left.
+    """
+    n, d = x.shape
+    for i in nb.prange(n):
+        kk = np.zeros((d, d))
+        nn = np.zeros((d, d))
+        for k in range(indptr[i], indptr[i + 1]):
+            if state[k] == BROKEN:
+                continue
+            j = indices[k]
+            w = vref[k]
+            for a in range(d):
+                xa = x[j, a] - x[i, a]
+                ya = xa + u[j, a] - u[i, a]
+                for b in range(d):
+                    xb = x[j, b] - x[i, b]
+                    kk[a, b] += w * xa * xb
+                    nn[a, b] += w * ya * xb
+        det = np.linalg.det(kk)
+        if abs(det) > 0.0 and np.isfinite(det):
+            out[i] = nn @ np.linalg.inv(kk)
+        else:
+            out[i] = np.eye(d)

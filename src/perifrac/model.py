@@ -1,0 +1,313 @@
+"""A body ready to solve: particles, bonds, material constants and conditions, validated.
+
+:func:`build_model` is the flow geometry -> bonds -> material -> conditions. Every check that
+can fail on user input happens here, before any solver runs or any file is written.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from perifrac.bonds.search import BondFamily, find_bonds
+from perifrac.bonds.volumes import RULE_CODE, reference_factors
+from perifrac.conditions import Conditions, build_conditions
+from perifrac.errors import CaseError
+from perifrac.geometry.cracks import Crack
+from perifrac.geometry.lattice import Hole, Lattice, build_lattice
+from perifrac.geometry.regions import (
+    nearest_particles,
+    select_boundary,
+    select_box,
+    select_sphere,
+)
+from perifrac.kernels.forces import INTACT, UNBREAKABLE, stiffness_sum
+from perifrac.material.constants import POISSON, critical_stretch, micromodulus_constant
+from perifrac.material.kernels import get_kernel
+from perifrac.schema import Case
+
+#: the largest model perifrac builds without being asked twice (bond entries)
+MAX_BOND_ENTRIES = 2_000_000_000
+
+
+@dataclass
+class Model:
+    """A discretised body.
+
+    Attributes
+    ----------
+    lattice
+        Particles, shape (n, d) reference positions in m.
+    bonds
+        CSR bond family.
+    volume
+        Particle volume V, m^3 (dx^2 t in 2D).
+    horizon
+        delta, m.
+    c0
+        Micro-modulus constant per unit volume of the model (2D: divided by the thickness).
+    s0
+        Critical stretch (inf when bonds never break).
+    cv
+        c(|xi|) V for each bond entry, with the reference partial volume folded in for the
+        ``paper-reference`` and ``none`` rules, shape (nb,), N/m^4.
+    cv_ref
+        c(|xi|) V_ij with the reference partial volume, shape (nb,), N/m^4.
+    vref
+        Reference partial volumes V_ij, shape (nb,), m^3.
+    state0
+        Initial bond states (1 intact, 2 unbreakable), shape (nb,), uint8.
+    """
+
+    case: Case
+    lattice: Lattice
+    bonds: BondFamily
+    volume: float
+    horizon: float
+    c0: float
+    s0: float
+    cv: np.ndarray
+    cv_ref: np.ndarray
+    vref: np.ndarray
+    state0: np.ndarray
+    conditions: Conditions
+    sets: dict[str, np.ndarray]
+    probes: dict[str, np.ndarray]
+
+    @property
+    def n(self) -> int:
+        return self.lattice.n
+
+    @property
+    def dim(self) -> int:
+        return self.lattice.dim
+
+    @property
+    def density(self) -> float:
+        return self.case.material.density
+
+    @property
+    def current_rule(self) -> bool:
+        return RULE_CODE[self.case.material.partial_volume] == RULE_CODE["paper-current"]
+
+    @property
+    def poisson(self) -> float:
+        return POISSON[self.case.dimension]
+
+    def stable_dt(self) -> float:
+        """Silling-Askari bound min_i sqrt(2 rho / sum_j V_ij c_j / |xi_j|), s (SPEC section 2)."""
+        acc = np.empty(self.n)
+        stiffness_sum(self.bonds.indptr, self.bonds.lengths, self.cv_ref, acc)
+        return math.sqrt(2.0 * self.density / acc.max())
+
+    def kernel_args(self) -> tuple:
+        """The bond arrays and scalars the force kernels take, in their order."""
+        b = self.bonds
+        return (b.indptr, b.indices, b.lengths, self.cv)
+
+    def memory_bytes(self) -> int:
+        """Estimate of the solver's working memory, bytes."""
+        per_entry = 4 + 8 + 8 + 8 + 8 + 1  # indices, lengths, cv, cv_ref, vref, state
+        per_particle = 8 * self.dim * 12  # positions, 2 displacement buffers, forces, loads ...
+        return self.bonds.n_entries * per_entry + self.n * per_particle
+
+
+def build_model(case: Case) -> Model:
+    """Discretise and validate a case; raises :class:`CaseError` on bad input."""
+    d = case.dim
+    g = case.geometry
+    dx = case.discretization.dx
+    horizon = case.discretization.horizon_factor * dx
+    _check_len(g.size, d, "geometry.size")
+    origin = np.zeros(d) if g.origin is None else np.asarray(g.origin, dtype=float)
+    _check_len(origin, d, "geometry.origin")
+    size = np.asarray(g.size, dtype=float)
+    holes = []
+    for k, h in enumerate(g.holes):
+        _check_len(h.center, d, f"geometry.holes[{k}].center")
+        if d == 2 and h.axis is not None:
+            raise CaseError(f"geometry.holes[{k}].axis", h.axis, "axis is only for 3D cylinders")
+        holes.append(Hole(tuple(h.center), h.radius, h.axis))
+    try:
+        lattice = build_lattice(
+            origin,
+            size,
+            dx,
+            fictitious_sides=tuple(g.fictitious_layers),
+            fictitious_layers=math.ceil(case.discretization.horizon_factor - 1e-9),
+            holes=tuple(holes),
+        )
+    except ValueError as exc:
+        raise CaseError(
+            "discretization.dx", dx, f"every geometry.size must be a whole number of dx ({exc})"
+        ) from None
+    if lattice.n == 0:
+        raise CaseError("geometry.holes", len(g.holes), "the holes remove every particle")
+    cracks = _cracks(case, origin, size)
+    bonds = find_bonds(lattice.points, horizon, cracks)
+    if bonds.n_entries > MAX_BOND_ENTRIES:
+        raise CaseError(
+            "discretization.dx",
+            dx,
+            f"gives {bonds.n_entries} bond entries, over the limit {MAX_BOND_ENTRIES}",
+        )
+
+    m = case.material
+    kernel = get_kernel(m.kernel)
+    thickness = g.thickness if d == 2 else 1.0
+    volume = dx**d * thickness
+    # 2D constants are per unit thickness (SPEC section 1)
+    c0 = micromodulus_constant(kernel, case.dimension, m.youngs_modulus, horizon) / thickness
+    s0 = _s0(case, kernel, horizon)
+    shape = kernel(bonds.lengths / horizon)
+    vfac = reference_factors(bonds.lengths, horizon, dx, m.partial_volume)
+    vref = vfac * volume
+    cv_ref = c0 * shape * vref
+    cv = c0 * shape * volume if m.partial_volume == "paper-current" else cv_ref
+
+    sets = _sets(case, lattice)
+    state0 = np.full(bonds.n_entries, INTACT, dtype=np.uint8)
+    if m.no_fail:
+        protect = np.zeros(lattice.n, dtype=bool)
+        for k, name in enumerate(m.no_fail):
+            if name not in sets:
+                raise CaseError(f"material.no_fail[{k}]", name, f"must name a set: {sorted(sets)}")
+            protect |= sets[name]
+        rows = bonds.rows()
+        state0[protect[rows] | protect[bonds.indices]] = UNBREAKABLE
+    conditions = build_conditions(
+        lattice, sets, case.boundary_conditions, case.initial_conditions, volume
+    )
+    probes = _probes(case, lattice)
+    return Model(
+        case,
+        lattice,
+        bonds,
+        volume,
+        horizon,
+        c0,
+        s0,
+        cv,
+        cv_ref,
+        vref,
+        state0,
+        conditions,
+        sets,
+        probes,
+    )
+
+
+def _check_len(values, d: int, key: str) -> None:
+    if len(values) != d:
+        raise CaseError(
+            key, list(values), f"needs {d} components for dimension {'3d' if d == 3 else '2D'}"
+        )
+
+
+def _s0(case: Case, kernel, horizon: float) -> float:
+    m = case.material
+    src = m.critical_stretch.source
+    if src == "none":
+        return math.inf
+    if src == "paper" and case.dim == 3:
+        raise CaseError(
+            "material.critical_stretch.source",
+            src,
+            "'paper' (Eq. 13/14) is 2D only; use 'energy', 'strength' or 'value'",
+        )
+    return critical_stretch(
+        src,
+        kernel=kernel,
+        dimension=case.dimension,
+        youngs_modulus=m.youngs_modulus,
+        horizon=horizon,
+        fracture_energy=m.fracture_energy,
+        tensile_strength=m.tensile_strength,
+        value=m.critical_stretch.value,
+    )
+
+
+def _inside(point: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float) -> bool:
+    return bool(np.all(point >= lower - tol) and np.all(point <= upper + tol))
+
+
+def _cracks(case: Case, origin: np.ndarray, size: np.ndarray) -> tuple[Crack, ...]:
+    d = case.dim
+    tol = 1e-9 * float(size.max())  # round-off on points placed on the boundary
+    out = []
+    for k, c in enumerate(case.geometry.cracks):
+        key = f"geometry.cracks[{k}].points"
+        if len(c.points) != d:
+            raise CaseError(
+                key,
+                c.points,
+                f"needs {d} points ({'segment ends' if d == 2 else 'corners p0, p1, p2'})",
+            )
+        for p in c.points:
+            _check_len(p, d, key)
+            if not _inside(np.asarray(p), origin, origin + size, tol):
+                raise CaseError(key, c.points, "every point must lie in the body")
+        pts = np.asarray(c.points)
+        if d == 2 and np.allclose(pts[0], pts[1]):
+            raise CaseError(key, c.points, "the segment has zero length")
+        if d == 3 and np.linalg.norm(np.cross(pts[1] - pts[0], pts[2] - pts[0])) == 0.0:
+            raise CaseError(key, c.points, "the corners must span a plane")
+        out.append(Crack(tuple(tuple(p) for p in c.points)))
+    return tuple(out)
+
+
+def _sets(case: Case, lattice: Lattice) -> dict[str, np.ndarray]:
+    d = lattice.dim
+    sets = {"all": np.ones(lattice.n, dtype=bool)}
+    for name, spec in case.sets.items():
+        key = f"sets.{name}"
+        if name == "all":
+            raise CaseError(key, name, "'all' is built in")
+        if spec.box is not None:
+            _check_len(spec.box.lower, d, f"{key}.box.lower")
+            _check_len(spec.box.upper, d, f"{key}.box.upper")
+            mask = select_box(lattice, np.asarray(spec.box.lower), np.asarray(spec.box.upper))
+        elif spec.boundary is not None:
+            if d == 2 and spec.boundary in ("back", "front"):
+                raise CaseError(f"{key}.boundary", spec.boundary, "back and front are 3D sides")
+            mask = select_boundary(lattice, spec.boundary, spec.layers)
+        elif spec.near is not None:
+            _check_len(spec.near.point, d, f"{key}.near.point")
+            mask = select_sphere(lattice, np.asarray(spec.near.point), spec.near.radius)
+        else:
+            if spec.fictitious not in lattice.fictitious:
+                raise CaseError(
+                    f"{key}.fictitious",
+                    spec.fictitious,
+                    f"must be a side in geometry.fictitious_layers {sorted(lattice.fictitious)}",
+                )
+            mask = lattice.fictitious[spec.fictitious]
+        if not mask.any():
+            raise CaseError(
+                key, spec.model_dump(exclude_defaults=True), "the set selects no particle"
+            )
+        sets[name] = mask
+    return sets
+
+
+def _probes(case: Case, lattice: Lattice) -> dict[str, np.ndarray]:
+    out = {}
+    for k, p in enumerate(case.probes):
+        key = f"probes[{k}].point"
+        _check_len(p.point, lattice.dim, key)
+        point = np.asarray(p.point, dtype=float)
+        if not _inside(point, lattice.lower, lattice.upper, 1e-9 * lattice.dx):
+            raise CaseError(
+                key,
+                p.point,
+                f"must lie in the body {lattice.lower.tolist()} to {lattice.upper.tolist()}",
+            )
+        idx = nearest_particles(lattice, point)
+        if np.linalg.norm(lattice.points[idx[0]] - point) > lattice.dx:
+            raise CaseError(
+                key, p.point, "must lie in the body, within dx of a particle (not in a hole)"
+            )
+        out[p.name] = idx
+    return out

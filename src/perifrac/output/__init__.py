@@ -1,0 +1,1 @@
+"""Run outputs: summary.json, history.csv, VTK series, PNG plots."""

@@ -1,0 +1,100 @@
+"""Writers for a run directory: ``summary.json``, ``history.csv``, ``vtk/*.vtu`` + ``.pvd``.
+
+VTK files go through meshio as unstructured grids of vertex cells; the ``.pvd`` collection
+that ties them into a time series is a few lines of XML that ParaView reads.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    return value
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary file beside ``path``, then rename it into place."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def write_summary(path: Path, summary: dict) -> None:
+    """``summary.json``; non-finite numbers become null."""
+    write_atomic(path, json.dumps(_jsonable(summary), indent=2) + "\n")
+
+
+def write_history(path: Path, rows: list[dict]) -> None:
+    """``history.csv``: one row per sample, columns from the first row."""
+    if not rows:
+        return
+    fields = list(rows[0])
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields)
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: _fmt(row.get(k)) for k in fields})
+    os.replace(tmp, path)
+
+
+def _fmt(v):
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    return v
+
+
+def write_vtu(path: Path, points: np.ndarray, point_data: dict[str, np.ndarray]) -> None:
+    """One frame as a ``.vtu`` of vertex cells; 2D points are padded with z = 0.
+
+    Parameters
+    ----------
+    points
+        Positions, shape (n, d), m.
+    point_data
+        Fields, each shape (n,) or (n, k).
+    """
+    import meshio
+
+    n, d = points.shape
+    pts = np.zeros((n, 3))
+    pts[:, :d] = points
+    data = {}
+    for name, arr in point_data.items():
+        arr = np.asarray(arr, dtype=float)
+        if arr.ndim == 2 and arr.shape[1] == 2:  # vectors get z = 0 for ParaView's glyphs
+            arr = np.column_stack([arr, np.zeros(n)])
+        data[name] = arr
+    cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
+    meshio.write(path, meshio.Mesh(pts, cells, point_data=data), file_format="vtu", binary=True)
+
+
+def write_pvd(path: Path, frames: list[tuple[float, str]]) -> None:
+    """A ParaView collection of (time, relative .vtu path)."""
+    lines = [
+        '<?xml version="1.0"?>',
+        '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
+        "  <Collection>",
+    ]
+    for t, name in frames:
+        lines.append(f'    <DataSet timestep="{t:.9g}" group="" part="0" file="{name}"/>')
+    lines += ["  </Collection>", "</VTKFile>", ""]
+    write_atomic(path, "\n".join(lines))

@@ -1,0 +1,59 @@
+"""Closed-form references of the paper's examples (SPEC section 4)."""
+
+from __future__ import annotations
+
+import math
+
+
+def timoshenko_tip_deflection(
+    force: float,
+    length: float,
+    height: float,
+    youngs_modulus: float,
+    poisson: float,
+    thickness: float = 1.0,
+    shear_correction: float = 2.0 / 3.0,
+) -> float:
+    """Tip deflection of a cantilever with shear, paper Eq. (26), m.
+
+    uy(L) = F (L^3 / (3 E I) + L / (kappa G A)), I = t H^3 / 12, A = t H, G = E / (2 (1 + nu)),
+    kappa = 2/3 as in the paper.
+    """
+    inertia = thickness * height**3 / 12.0
+    area = thickness * height
+    shear = youngs_modulus / (2.0 * (1.0 + poisson))
+    return force * (
+        length**3 / (3.0 * youngs_modulus * inertia) + length / (shear_correction * shear * area)
+    )
+
+
+def cantilever_failure_load(
+    tensile_strength: float, length: float, height: float, thickness: float = 1.0
+) -> float:
+    """Tip load at which the clamp's top fibre reaches ft, paper Eq. (27): ft t H^2 / (6 L), N."""
+    return tensile_strength * thickness * height**2 / (6.0 * length)
+
+
+def mode1_critical_stress(
+    youngs_modulus: float,
+    fracture_energy: float,
+    crack_length: float,
+    geometry_factor: float = 2.84,
+) -> float:
+    """Remote stress at which K_I reaches sqrt(E G0), paper Eq. (28)-(30), Pa.
+
+    K_I = W sigma sqrt(pi a) with W = 2.84 for the paper's plate (Eq. 29).
+    """
+    return math.sqrt(youngs_modulus * fracture_energy / (math.pi * crack_length)) / geometry_factor
+
+
+def mode2_kink_angle() -> float:
+    """Kink angle of a pure mode II crack by maximum circumferential stress, paper Eq. (31), deg.
+
+    theta = 2 arctan((1 - sqrt(1 + 8 (K_I/K_II)^2)) / (4 K_I/K_II)) -> -2 arctan(1/sqrt(2)) for
+    K_I = 0, i.e. -70.53 deg.
+    """
+    return -math.degrees(2.0 * math.atan(1.0 / math.sqrt(2.0)))
+
+
+CLOSED_FORMS = {"timoshenko_cantilever": timoshenko_tip_deflection}

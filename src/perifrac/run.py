@@ -1,0 +1,329 @@
+"""The run driver: model + solver -> one run directory of outputs.
+
+All input checks (case schema, model build, time step, increment bound) finish before the
+run directory is created, so bad input writes nothing.
+"""
+
+from __future__ import annotations
+
+import math
+import resource
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from perifrac import __version__
+from perifrac.errors import DivergenceError
+from perifrac.kernels.fields import damage_field, strain_field, stress_field, von_mises
+from perifrac.kernels.forces import strain_energy_density
+from perifrac.model import Model, build_model
+from perifrac.output import plots, writers
+from perifrac.reference.closed_forms import timoshenko_tip_deflection
+from perifrac.schema import Case
+from perifrac.solvers import SOLVERS
+from perifrac.solvers.damped import increment_count
+from perifrac.solvers.state import State, evaluate_force, initial_state, resolve_dt
+
+COMPONENTS = "xyz"
+
+
+@dataclass
+class RunResult:
+    """What a run returns to Python callers: the summary dict, the model and final state."""
+
+    summary: dict
+    model: Model
+    state: State
+    out_dir: Path | None
+
+
+class Recorder:
+    """Collects history rows and VTK frames while a solver runs."""
+
+    def __init__(self, model: Model, out_dir: Path | None, quiet: bool):
+        self.model = model
+        self.out_dir = out_dir
+        self.quiet = quiet
+        self.rows: list[dict] = []
+        self.frames: list[tuple[float, str]] = []
+        self.last_good: State | None = None
+        self.bar = None
+        if out_dir is not None and model.case.output.vtk:
+            (out_dir / "vtk").mkdir(parents=True, exist_ok=True)
+
+    # -- progress ---------------------------------------------------------------------------
+    def start(self, total: int) -> None:
+        if self.quiet:
+            return
+        from tqdm import tqdm
+
+        # delay: only runs longer than a few seconds show a bar
+        self.bar = tqdm(
+            total=total,
+            delay=2.0,
+            file=sys.stderr,
+            dynamic_ncols=True,
+            unit="inc" if self.model.case.solver.type == "damped" else "step",
+        )
+
+    def progress(self, done: int) -> None:
+        if self.bar is not None:
+            self.bar.update(done - self.bar.n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+    # -- samples ----------------------------------------------------------------------------
+    def keep_good(self, state: State) -> None:
+        self.last_good = state.copy()
+
+    def probes(self, u: np.ndarray) -> dict[str, dict[str, float]]:
+        return {
+            name: {f"u{COMPONENTS[a]}": float(u[idx, a].mean()) for a in range(u.shape[1])}
+            for name, idx in self.model.probes.items()
+        }
+
+    def reactions(self, state: State) -> dict[str, np.ndarray]:
+        """Force the supports exert on the body, per constrained set, shape (d,), N."""
+        m = self.model
+        f = evaluate_force(m, state.u, state.bond_state)
+        c = m.conditions
+        b = state.load_factor * c.b_load + c.b_const
+        out = {}
+        for name, dof in m.conditions.supports.items():
+            out[name] = -np.where(dof, f + b, 0.0).sum(axis=0) * m.volume
+        return out
+
+    def sample(self, state: State, frame: bool = False) -> None:
+        m = self.model
+        dmg = damage_field(m.bonds.indptr, state.bond_state, m.vref)
+        row = {"step": state.step, "time": state.time, "load_factor": state.load_factor}
+        load = state.load_factor * m.conditions.total_load(m.volume)
+        for a in range(m.dim):
+            row[f"applied_load_{COMPONENTS[a]}"] = float(load[a])
+        row["residual"] = state.extra.get("residual", math.nan)
+        row["broken_bonds"] = int(np.count_nonzero(state.bond_state == 0) // 2)
+        row["max_damage"] = float(dmg.max()) if dmg.size else 0.0
+        w = np.empty(m.n)
+        strain_energy_density(
+            m.lattice.points,
+            state.u,
+            m.bonds.indptr,
+            m.bonds.indices,
+            m.bonds.lengths,
+            m.cv_ref,
+            state.bond_state,
+            w,
+        )
+        row["strain_energy"] = float(w.sum() * m.volume)
+        v = state.velocity
+        row["kinetic_energy"] = float(0.5 * m.density * m.volume * np.sum(v * v))
+        for name, comps in self.probes(state.u).items():
+            for comp, val in comps.items():
+                row[f"{name}_{comp}"] = val
+        for name, r in self.reactions(state).items():
+            for a in range(m.dim):
+                row[f"reaction_{name}_{COMPONENTS[a]}"] = float(r[a])
+        self.rows.append(row)
+        if frame:
+            self.write_frame(state, dmg)
+
+    def fields(self, state: State, dmg: np.ndarray) -> dict[str, np.ndarray]:
+        m = self.model
+        eps = strain_field(
+            m.lattice.points, state.u, m.bonds.indptr, m.bonds.indices, m.vref, state.bond_state
+        )
+        mat = m.case.material
+        sig = stress_field(eps, mat.youngs_modulus, m.poisson, m.case.dimension)
+        data = {"displacement": state.u, "damage": dmg}
+        for a in range(m.dim):
+            for b in range(a, m.dim):
+                key = COMPONENTS[a] + COMPONENTS[b]
+                data[f"strain_{key}"] = eps[:, a, b]
+                data[f"stress_{key}"] = sig[:, a, b]
+        data["stress_von_mises"] = von_mises(sig, m.poisson, m.case.dimension)
+        return data
+
+    def write_frame(self, state: State, dmg: np.ndarray) -> None:
+        if self.out_dir is None or not self.model.case.output.vtk:
+            return
+        name = f"vtk/frame_{len(self.frames):05d}.vtu"
+        writers.write_vtu(self.out_dir / name, self.model.lattice.points, self.fields(state, dmg))
+        self.frames.append((state.time, name))
+
+
+def prepare(case: Case) -> tuple[Model, float]:
+    """Build and validate everything a run needs; raises CaseError on bad input."""
+    model = build_model(case)
+    dt = resolve_dt(model, case.solver.dt, case.solver.safety)
+    if case.solver.type == "damped":
+        increment_count(model, dt, case.solver.increments, case.solver.increment_check)
+    for k, cmp in enumerate(case.compare):
+        from perifrac.errors import CaseError
+
+        if cmp.probe not in model.probes:
+            raise CaseError(
+                f"compare[{k}].probe", cmp.probe, f"must name a probe: {sorted(model.probes)}"
+            )
+    return model, dt
+
+
+def run_case(
+    case: Case,
+    out_dir: Path | str | None = None,
+    *,
+    quiet: bool = True,
+    prepared: tuple[Model, float] | None = None,
+) -> RunResult:
+    """Run a case and write its outputs to ``out_dir`` (none are written when it is None).
+
+    Raises
+    ------
+    CaseError
+        On bad input, before anything is written.
+    DivergenceError
+        After writing the last good state, when the run blows up.
+    """
+    t0 = time.perf_counter()
+    model, dt = prepared or prepare(case)
+    out = Path(out_dir) if out_dir is not None else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    recorder = Recorder(model, out, quiet)
+    state = initial_state(model, dt)
+    error = None
+    try:
+        status = SOLVERS[case.solver.type](model, state, recorder)
+    except DivergenceError as exc:
+        error = exc
+        status = "diverged"
+        state = recorder.last_good or state
+    finally:
+        recorder.close()
+    dmg = damage_field(model.bonds.indptr, state.bond_state, model.vref)
+    if not recorder.frames or recorder.frames[-1][0] != state.time:
+        recorder.write_frame(state, dmg)
+    summary = summarize(model, state, dmg, status, time.perf_counter() - t0, recorder, error)
+    if out is not None:
+        write_outputs(out, model, state, dmg, summary, recorder)
+    if error is not None:
+        raise error
+    return RunResult(summary, model, state, out)
+
+
+def compare_rows(model: Model, probes: dict) -> list[dict]:
+    """Probe readings beside the closed forms the case asks for."""
+    rows = []
+    case = model.case
+    for cmp in case.compare:
+        force = sum(bc.total[1] for bc in case.boundary_conditions if bc.type == "force")
+        ref = timoshenko_tip_deflection(
+            force,
+            case.geometry.size[0],
+            case.geometry.size[1],
+            case.material.youngs_modulus,
+            model.poisson,
+            case.geometry.thickness,
+        )
+        ours = probes[cmp.probe][cmp.component]
+        rows.append(
+            {
+                "probe": cmp.probe,
+                "component": cmp.component,
+                "ours": ours,
+                "reference": ref,
+                "reference_source": "Timoshenko, paper Eq. (26)",
+                "rel_error": (ours - ref) / abs(ref),
+            }
+        )
+    return rows
+
+
+def summarize(
+    model: Model,
+    state: State,
+    dmg: np.ndarray,
+    status: str,
+    wall: float,
+    recorder: Recorder,
+    error: Exception | None,
+) -> dict:
+    case = model.case
+    probes = recorder.probes(state.u)
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
+    s = {
+        "perifrac_version": __version__,
+        "case": case.name,
+        "dimension": case.dimension,
+        "n_particles": model.n,
+        "n_bonds": model.bonds.n_bonds,
+        "dx": model.lattice.dx,
+        "horizon": model.horizon,
+        "kernel": case.material.kernel,
+        "partial_volume": case.material.partial_volume,
+        "c0": model.c0,
+        "critical_stretch": model.s0,
+        "solver": case.solver.type,
+        "dt": state.dt,
+        "status": status,
+        "wall_time_s": wall,
+        "steps": state.step,
+        "time": state.time,
+        "load_factor": state.load_factor,
+        "peak_rss_mb": rss,
+        "probes": probes,
+        "max_abs_displacement": {
+            f"u{COMPONENTS[a]}": float(np.abs(state.u[:, a]).max()) for a in range(model.dim)
+        },
+        "broken_bonds": int(np.count_nonzero(state.bond_state == 0) // 2),
+        "max_damage": float(dmg.max()) if dmg.size else 0.0,
+        "residual": state.extra.get("residual"),
+        "critical_load": None,
+        "compare": compare_rows(model, probes),
+    }
+    if "increments" in state.extra:
+        s["increments"] = state.extra["increments"]
+    if error is not None:
+        s["error"] = str(error)
+    return s
+
+
+def write_outputs(
+    out: Path, model: Model, state: State, dmg: np.ndarray, summary: dict, recorder: Recorder
+) -> None:
+    writers.write_history(out / "history.csv", recorder.rows)
+    if recorder.frames:
+        writers.write_pvd(out / "series.pvd", recorder.frames)
+    if model.case.output.plots:
+        pts = model.lattice.points
+        title = model.case.name
+        plots.plot_damage(out / "damage.png", pts, dmg, f"{title}: damage, step {state.step}")
+        plots.plot_displacement(out / "displacement.png", pts, state.u, title)
+        _plot_history(out, model, recorder.rows)
+    writers.write_summary(out / "summary.json", summary)
+
+
+def _plot_history(out: Path, model: Model, rows: list[dict]) -> None:
+    """Load-probe curve, where the case has a load history and a probe."""
+    if len(rows) < 2 or not model.probes:
+        return
+    lam = np.array([r["load_factor"] for r in rows])
+    if np.ptp(lam) == 0.0:
+        return
+    probe = next(iter(model.probes))
+    comp = "uy" if model.dim >= 2 else "ux"
+    load = model.conditions.total_load(model.volume)
+    axis = int(np.argmax(np.abs(load))) if np.any(load) else 1
+    if np.any(load):
+        y = np.array([r[f"applied_load_{COMPONENTS[axis]}"] for r in rows])
+        label = f"applied load F{COMPONENTS[axis]} (N)"
+    else:
+        y, label = lam, "load factor"
+    comp = f"u{COMPONENTS[axis]}" if np.any(load) else comp
+    x = np.array([r[f"{probe}_{comp}"] for r in rows])
+    plots.plot_load_curve(out / "load_curve.png", y, x, f"{probe} {comp} (m)", label)

@@ -1,0 +1,263 @@
+"""The case description: every key a case file may hold, validated by pydantic.
+
+The YAML keys and the Python keywords are the same: ``Case(**yaml.safe_load(f))`` is the model
+a case file describes. ``docs/case-files.md`` documents every key.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from perifrac.bonds.volumes import PARTIAL_VOLUME_RULES
+from perifrac.geometry.lattice import SIDES
+
+PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+Side = Literal["left", "right", "bottom", "top", "back", "front"]
+Vector = list[FiniteFloat]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class HoleSpec(Strict):
+    center: Vector
+    radius: PositiveFloat
+    axis: Literal["x", "y", "z"] | None = None
+
+
+class CrackSpec(Strict):
+    """Two end points (2D segment) or three corners p0, p1, p2 (3D parallelogram)."""
+
+    points: list[Vector]
+
+
+class Geometry(Strict):
+    origin: Vector | None = None
+    size: list[PositiveFloat]
+    thickness: PositiveFloat = 1.0
+    fictitious_layers: list[Side] = []
+    holes: list[HoleSpec] = []
+    cracks: list[CrackSpec] = []
+
+
+class Discretization(Strict):
+    dx: PositiveFloat
+    horizon_factor: Annotated[float, Field(ge=1.0, le=10.0, allow_inf_nan=False)] = 3.0
+
+
+class CriticalStretch(Strict):
+    source: Literal["paper", "energy", "strength", "value", "none"] = "energy"
+    value: PositiveFloat | None = None
+
+    @model_validator(mode="after")
+    def _value_given(self):
+        if self.source == "value" and self.value is None:
+            raise ValueError("source 'value' needs critical_stretch.value")
+        return self
+
+
+class Material(Strict):
+    youngs_modulus: PositiveFloat
+    density: PositiveFloat
+    kernel: str = "quartic"
+    partial_volume: Literal[PARTIAL_VOLUME_RULES] = "paper-current"  # type: ignore[valid-type]
+    fracture_energy: PositiveFloat | None = None
+    tensile_strength: PositiveFloat | None = None
+    critical_stretch: CriticalStretch = CriticalStretch()
+    no_fail: list[str] = []
+
+    @field_validator("kernel")
+    @classmethod
+    def _known_kernel(cls, v: str) -> str:
+        from perifrac.material.kernels import KERNELS
+
+        if v not in KERNELS:
+            raise ValueError(f"must be one of {sorted(KERNELS)}")
+        return v
+
+    @model_validator(mode="after")
+    def _inputs_for_source(self):
+        src = self.critical_stretch.source
+        if src in ("paper", "energy") and self.fracture_energy is None:
+            raise ValueError(f"critical_stretch.source {src!r} needs material.fracture_energy")
+        if src == "strength" and self.tensile_strength is None:
+            raise ValueError("critical_stretch.source 'strength' needs material.tensile_strength")
+        return self
+
+
+class Box(Strict):
+    lower: Vector
+    upper: Vector
+
+
+class Near(Strict):
+    point: Vector
+    radius: PositiveFloat
+
+
+class SetSpec(Strict):
+    """Exactly one selector: ``box``, ``boundary`` (+ ``layers``), ``near``, ``fictitious``."""
+
+    box: Box | None = None
+    boundary: Side | None = None
+    layers: Annotated[int, Field(ge=1, le=1000)] = 1
+    near: Near | None = None
+    fictitious: Side | None = None
+
+    @model_validator(mode="after")
+    def _one_selector(self):
+        given = [k for k in ("box", "boundary", "near", "fictitious") if getattr(self, k)]
+        if len(given) != 1:
+            raise ValueError(
+                f"give exactly one of box, boundary, near, fictitious (got {given or 'none'})"
+            )
+        return self
+
+
+Scale = Literal["load_factor", "none"]
+
+
+class DisplacementBC(Strict):
+    type: Literal["displacement"]
+    set: str
+    ux: FiniteFloat | None = None
+    uy: FiniteFloat | None = None
+    uz: FiniteFloat | None = None
+    scale: Scale = "load_factor"
+
+    @model_validator(mode="after")
+    def _some_component(self):
+        if self.ux is None and self.uy is None and self.uz is None:
+            raise ValueError("give at least one of ux, uy, uz")
+        return self
+
+
+class ForceBC(Strict):
+    """A total force (N), spread uniformly over a set as body force density."""
+
+    type: Literal["force"]
+    set: str
+    total: Vector
+    scale: Scale = "load_factor"
+
+
+class TractionBC(Strict):
+    """A traction (Pa) on the outermost particle layer of a side: force density t / dx."""
+
+    type: Literal["traction"]
+    boundary: Side
+    traction: Vector
+    scale: Scale = "load_factor"
+
+
+BoundaryCondition = Annotated[DisplacementBC | ForceBC | TractionBC, Field(discriminator="type")]
+
+
+class InitialVelocity(Strict):
+    set: str = "all"
+    velocity: Vector
+
+
+class Probe(Strict):
+    name: str
+    point: Vector
+
+
+class LoadFactor(Strict):
+    """lambda(t) for explicit dynamics: a constant ``value``, or a ramp min(rate t, max)
+    given by ``rate`` (1/s) or by ``duration`` (s, reaching 1 then holding)."""
+
+    type: Literal["constant", "ramp"] = "constant"
+    value: FiniteFloat = 1.0
+    rate: PositiveFloat | None = None
+    duration: PositiveFloat | None = None
+    max: PositiveFloat = math.inf
+
+    @model_validator(mode="after")
+    def _ramp_rate(self):
+        if self.type == "ramp" and (self.rate is None) == (self.duration is None):
+            raise ValueError("a ramp needs exactly one of rate or duration")
+        return self
+
+    def coefficients(self) -> tuple[float, float, float]:
+        """(lam0, rate in 1/s, lam_max) of lambda(t) = min(lam0 + rate t, lam_max)."""
+        if self.type == "constant":
+            return self.value, 0.0, math.inf
+        if self.duration is not None:
+            return 0.0, 1.0 / self.duration, min(1.0, self.max)
+        return 0.0, self.rate, self.max
+
+
+class TimeStep(Strict):
+    dt: PositiveFloat | None = None
+    safety: Annotated[float, Field(gt=0.0, le=1.0)] = 0.8
+
+
+class ExplicitSolver(TimeStep):
+    type: Literal["explicit"]
+    duration: PositiveFloat | None = None
+    steps: Annotated[int, Field(ge=1)] | None = None
+    load_factor: LoadFactor = LoadFactor()
+
+    @model_validator(mode="after")
+    def _length(self):
+        if (self.duration is None) == (self.steps is None):
+            raise ValueError("give exactly one of solver.duration or solver.steps")
+        return self
+
+
+class DampedSolver(TimeStep):
+    """The paper's local damping (Eq. 15, 25) with step loading (Eq. 16-19)."""
+
+    type: Literal["damped"]
+    damping: PositiveFloat = 1.0e6  # paper section 4: C = 1e6 kg/(m^3 s)
+    beta: PositiveFloat = 5.0e-7  # paper section 4, Eq. (19)
+    increments: Annotated[int, Field(ge=1, le=100000)] = 1
+    increment_check: Literal["split", "refuse"] = "split"
+    check_interval: Annotated[int, Field(ge=1)] = 200
+    max_steps_per_increment: Annotated[int, Field(ge=1)] = 2_000_000
+
+
+Solver = Annotated[ExplicitSolver | DampedSolver, Field(discriminator="type")]
+
+
+class Output(Strict):
+    history_every: Annotated[int, Field(ge=1)] | None = None
+    vtk: bool = True
+    vtk_frames: Annotated[int, Field(ge=1, le=10000)] = 10
+    plots: bool = True
+
+
+class Compare(Strict):
+    """A probe reading to print beside a closed form of :mod:`perifrac.reference.closed_forms`."""
+
+    probe: str
+    component: Literal["ux", "uy", "uz"]
+    closed_form: Literal["timoshenko_cantilever"]
+
+
+class Case(Strict):
+    name: str = "case"
+    dimension: Literal["plane_stress", "plane_strain", "3d"] = "plane_stress"
+    geometry: Geometry
+    discretization: Discretization
+    material: Material
+    sets: dict[str, SetSpec] = {}
+    boundary_conditions: list[BoundaryCondition] = []
+    initial_conditions: list[InitialVelocity] = []
+    probes: list[Probe] = []
+    compare: list[Compare] = []
+    solver: Solver
+    output: Output = Output()
+
+    @property
+    def dim(self) -> int:
+        return 3 if self.dimension == "3d" else 2
+
+
+SIDE_NAMES = tuple(SIDES)

@@ -1,0 +1,220 @@
+"""The evolving state of a run, and what every solver shares: the time step, the stepping
+kernel call and the divergence guard."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from perifrac.errors import CaseError, DivergenceError
+from perifrac.kernels.forces import central_difference_steps, internal_force
+from perifrac.model import Model
+
+#: displacements larger than this multiple of the body's diagonal count as a blow-up
+BLOWUP_FACTOR = 1.0
+
+
+@dataclass
+class State:
+    """Displacements, bond states and the load factor at a step.
+
+    Attributes
+    ----------
+    u, u_prev
+        u^n and u^{n-1}, shape (n, d), m.
+    bond_state
+        0 broken, 1 intact, 2 unbreakable, shape (nb,), uint8.
+    force
+        L u^n of the last step, shape (n, d), N/m^3.
+    resid2, ext2
+        Per particle squared out-of-balance and external force densities over free
+        degrees of freedom at the last step, shape (n,).
+    nbroke
+        Kernel workspace: bond entries broken per particle in the last step, shape (n,).
+    """
+
+    u: np.ndarray
+    u_prev: np.ndarray
+    bond_state: np.ndarray
+    force: np.ndarray
+    resid2: np.ndarray
+    ext2: np.ndarray
+    nbroke: np.ndarray
+    dt: float
+    step: int = 0
+    load_factor: float = 0.0
+    broken_entries: int = 0
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def time(self) -> float:
+        return self.step * self.dt
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """Backward-difference velocity (u^n - u^{n-1}) / dt, shape (n, d), m/s."""
+        return (self.u - self.u_prev) / self.dt
+
+    def copy(self) -> State:
+        return State(
+            self.u.copy(),
+            self.u_prev.copy(),
+            self.bond_state.copy(),
+            self.force.copy(),
+            self.resid2.copy(),
+            self.ext2.copy(),
+            self.nbroke.copy(),
+            self.dt,
+            self.step,
+            self.load_factor,
+            self.broken_entries,
+            dict(self.extra),
+        )
+
+
+def resolve_dt(model: Model, dt: float | None, safety: float) -> float:
+    """The time step: ``safety * dt_stable``, or ``dt`` checked against the stable bound."""
+    stable = model.stable_dt()
+    if dt is None:
+        return safety * stable
+    if dt > stable:
+        raise CaseError(
+            "solver.dt",
+            dt,
+            f"must not exceed the stable time step {stable:.4g} s (Silling-Askari)",
+        )
+    return dt
+
+
+def initial_state(model: Model, dt: float) -> State:
+    """Rest state (plus the case's initial velocity) at lambda = 0.
+
+    u^{-1} = u^0 - dt v0 + dt^2/2 a0 so the first central-difference step starts at v0.
+    """
+    n, d = model.n, model.dim
+    u = np.zeros((n, d))
+    c = model.conditions
+    force = np.zeros((n, d))
+    u_prev = u - dt * c.velocity
+    free = c.fixed == 0
+    accel = (force + c.b_const) / model.density
+    u_prev = u_prev + 0.5 * dt * dt * np.where(free, accel, 0.0)
+    u_prev[~free] = u[~free]
+    return State(
+        u,
+        u_prev,
+        model.state0.copy(),
+        force,
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(n, dtype=np.int64),
+        dt,
+    )
+
+
+def advance(
+    model: Model,
+    state: State,
+    nsteps: int,
+    damping: float,
+    lam0: float,
+    lam_rate: float,
+    lam_max: float,
+) -> int:
+    """Run ``nsteps`` central-difference steps in place; returns bond entries broken."""
+    c = model.conditions
+    lat = model.lattice
+    broke = central_difference_steps(
+        nsteps,
+        state.step,
+        lat.points,
+        state.u,
+        state.u_prev,
+        *model.kernel_args(),
+        state.bond_state,
+        model.s0,
+        model.horizon,
+        0.5 * lat.dx,
+        model.current_rule,
+        model.density,
+        state.dt,
+        damping,
+        c.b_load,
+        c.b_const,
+        lam0,
+        lam_rate,
+        lam_max,
+        c.fixed,
+        c.u_fix_load,
+        c.u_fix_const,
+        state.force,
+        state.resid2,
+        state.ext2,
+        state.nbroke,
+    )
+    if nsteps % 2:
+        state.u, state.u_prev = state.u_prev, state.u
+    state.step += nsteps
+    state.load_factor = min(lam0 + lam_rate * state.step * state.dt, lam_max)
+    state.broken_entries += broke
+    return broke
+
+
+def check_finite(model: Model, state: State) -> None:
+    """Raise :class:`DivergenceError` on non-finite or runaway displacements."""
+    u = state.u
+    bad = ~np.isfinite(u).all(axis=1)
+    reason = "displacement is NaN or inf"
+    if not bad.any():
+        span = float(np.linalg.norm(model.lattice.upper - model.lattice.lower))
+        bad = np.linalg.norm(u, axis=1) > BLOWUP_FACTOR * span
+        reason = f"displacement exceeds {BLOWUP_FACTOR:g} x the body's diagonal ({span:.3g} m)"
+    if bad.any():
+        raise DivergenceError(state.step, np.flatnonzero(bad).tolist(), reason)
+
+
+def residual_norms(model: Model, state: State) -> tuple[float, float]:
+    """(||psi||, reference) of paper Eq. (19) over free degrees of freedom at the last step.
+
+    The reference is the external load ||F||; where no force acts on free degrees of freedom
+    (displacement-driven loading) it is the norm of the reaction force densities instead.
+    """
+    psi = math.sqrt(float(np.sum(state.resid2)))
+    ref = math.sqrt(float(np.sum(state.ext2)))
+    if ref == 0.0:
+        fixed = model.conditions.fixed.astype(bool)
+        ref = math.sqrt(float(np.sum(state.force[fixed] ** 2)))
+    return psi, ref
+
+
+def evaluate_force(model: Model, u: np.ndarray, bond_state: np.ndarray) -> np.ndarray:
+    """L u with the given bond states, shape (n, d), N/m^3 (no bond breaks)."""
+    out = np.zeros_like(u)
+    internal_force(
+        model.lattice.points,
+        u,
+        *model.kernel_args(),
+        bond_state,
+        model.horizon,
+        0.5 * model.lattice.dx,
+        model.current_rule,
+        out,
+    )
+    return out
+
+
+def step_residual(
+    model: Model, u: np.ndarray, bond_state: np.ndarray, lam: float
+) -> tuple[float, float]:
+    """Eq. (19) norms of a displacement field, recomputed from scratch at load factor lam."""
+    c = model.conditions
+    f = evaluate_force(model, u, bond_state)
+    b = lam * c.b_load + c.b_const
+    free = c.fixed == 0
+    psi = math.sqrt(float(np.sum(((f + b)[free]) ** 2)))
+    ref = math.sqrt(float(np.sum(b[free] ** 2)))
+    if ref == 0.0:
+        ref = math.sqrt(float(np.sum(f[~free] ** 2)))
+    return psi, ref
