@@ -2,7 +2,8 @@
 
 YAML is read with the safe loader only. ``--set key.path=value`` overrides any key by its
 dotted path (list items by index, ``probes.0.point`` or ``probes[0].point``); the value is
-read as a YAML scalar or flow sequence. Every failure becomes a one-line :class:`CaseError`.
+read as YAML (a scalar, or a flow sequence or mapping). Every failure becomes a one-line
+:class:`CaseError`.
 """
 
 from __future__ import annotations
@@ -21,6 +22,22 @@ from perifrac.schema import Case
 _UNION_TAGS = {"explicit", "damped", "displacement", "force", "traction"}
 
 
+class _CaseLoader(yaml.SafeLoader):
+    """The safe loader, also reading ``1e6`` and ``2.2e-5`` as floats (YAML 1.2 style);
+    PyYAML's YAML 1.1 rules would read them as strings."""
+
+
+_CaseLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def _load(text: str):
+    return yaml.load(text, Loader=_CaseLoader)  # noqa: S506 - a SafeLoader subclass
+
+
 def read_yaml(path: str | Path) -> dict:
     """The raw mapping of a case file."""
     p = Path(path)
@@ -29,7 +46,7 @@ def read_yaml(path: str | Path) -> dict:
     except OSError as exc:
         raise CaseError("case", str(path), f"must be a readable file ({exc.strerror})") from None
     try:
-        data = yaml.safe_load(text)
+        data = _load(text)
     except yaml.YAMLError as exc:
         where = getattr(exc, "problem_mark", None)
         line = f" at line {where.line + 1}" if where is not None else ""
@@ -57,7 +74,7 @@ def override(data: dict, assignment: str) -> dict:
     if not parts:
         raise CaseError("--set", assignment, "needs a key before '='")
     try:
-        value = yaml.safe_load(raw)
+        value = _load(raw)
     except yaml.YAMLError:
         raise CaseError(key, raw, "must be a YAML scalar or flow sequence") from None
     node: Any = data
@@ -85,13 +102,23 @@ def override(data: dict, assignment: str) -> dict:
     return data
 
 
+def _is_tag(loc: tuple, i: int) -> bool:
+    """Whether loc[i] is the tag pydantic inserts for a tagged union (solver, conditions)."""
+    if loc[i] not in _UNION_TAGS or i == 0:
+        return False
+    if loc[i - 1] == "solver":
+        return True
+    return isinstance(loc[i - 1], int) and i >= 2 and loc[i - 2] == "boundary_conditions"
+
+
 def _location(loc: tuple) -> str:
-    parts = [p for i, p in enumerate(loc) if not (p in _UNION_TAGS and i < len(loc) - 1)]
     out = ""
-    for p in parts:
+    for i, p in enumerate(loc):
+        if _is_tag(loc, i):
+            continue
         if isinstance(p, int):
             out += f"[{p}]"
-        elif not re.match(r"^[A-Za-z_][\w-]*$", str(p)):  # pydantic's own markers
+        elif "[" in str(p) or "(" in str(p):  # pydantic's own markers, e.g. function-after[..]
             continue
         else:
             out += ("." if out else "") + str(p)
@@ -100,12 +127,12 @@ def _location(loc: tuple) -> str:
 
 def _lookup(data: Any, loc: tuple) -> Any:
     node = data
-    for p in loc:
+    for i, p in enumerate(loc):
+        if _is_tag(loc, i):
+            continue
         try:
             node = node[p]
         except (KeyError, IndexError, TypeError):
-            if p in _UNION_TAGS:
-                continue
             return None
     return node
 

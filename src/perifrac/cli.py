@@ -123,6 +123,8 @@ def _print_summary(s: dict, out: Path) -> None:
         vals = ", ".join(f"{k} = {v:.5g} m" for k, v in comps.items())
         print(f"  probe {name}: {vals}")
     for c in s["compare"]:
+        if c["rel_error"] is None:
+            continue
         print(
             f"  {c['probe']} {c['component']} = {c['ours']:.5g} m; {c['reference_source']}: "
             f"{c['reference']:.5g} m ({100 * c['rel_error']:+.2f} %)"

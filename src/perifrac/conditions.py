@@ -89,6 +89,8 @@ def build_conditions(
             total = _vector(bc.total, d, f"{key}.total")
             (cond.b_load if scaled else cond.b_const)[mask] += total / (mask.sum() * volume)
         else:
+            if d == 2 and bc.boundary in ("back", "front"):
+                raise CaseError(f"{key}.boundary", bc.boundary, "back and front are 3D sides")
             mask = select_boundary(lattice, bc.boundary, 1)
             if not mask.any():
                 raise CaseError(f"{key}.boundary", bc.boundary, "the side has no particles")

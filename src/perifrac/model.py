@@ -124,6 +124,11 @@ def build_model(case: Case) -> Model:
     origin = np.zeros(d) if g.origin is None else np.asarray(g.origin, dtype=float)
     _check_len(origin, d, "geometry.origin")
     size = np.asarray(g.size, dtype=float)
+    for k, side in enumerate(g.fictitious_layers):
+        if d == 2 and side in ("back", "front"):
+            raise CaseError(
+                f"geometry.fictitious_layers[{k}]", side, "back and front are 3D sides"
+            )
     holes = []
     for k, h in enumerate(g.holes):
         _check_len(h.center, d, f"geometry.holes[{k}].center")
@@ -161,7 +166,9 @@ def build_model(case: Case) -> Model:
     # 2D constants are per unit thickness (SPEC section 1)
     c0 = micromodulus_constant(kernel, case.dimension, m.youngs_modulus, horizon) / thickness
     s0 = _s0(case, kernel, horizon)
-    shape = kernel(bonds.lengths / horizon)
+    # every bond lies within delta up to round-off (HORIZON_TOLERANCE): clip, so |xi| = 3 dx
+    # computed a hair above delta keeps its micro-modulus
+    shape = kernel(np.minimum(bonds.lengths / horizon, 1.0))
     vfac = reference_factors(bonds.lengths, horizon, dx, m.partial_volume)
     vref = vfac * volume
     cv_ref = c0 * shape * vref
@@ -295,6 +302,8 @@ def _sets(case: Case, lattice: Lattice) -> dict[str, np.ndarray]:
 def _probes(case: Case, lattice: Lattice) -> dict[str, np.ndarray]:
     out = {}
     for k, p in enumerate(case.probes):
+        if p.name in out:
+            raise CaseError(f"probes[{k}].name", p.name, "probe names must be unique")
         key = f"probes[{k}].point"
         _check_len(p.point, lattice.dim, key)
         point = np.asarray(p.point, dtype=float)

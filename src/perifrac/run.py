@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from perifrac import __version__
-from perifrac.errors import DivergenceError
+from perifrac.errors import CaseError, DivergenceError
 from perifrac.kernels.fields import damage_field, strain_field, stress_field, von_mises
 from perifrac.kernels.forces import strain_energy_density
 from perifrac.model import Model, build_model
@@ -164,11 +164,19 @@ def prepare(case: Case) -> tuple[Model, float]:
     if case.solver.type == "damped":
         increment_count(model, dt, case.solver.increments, case.solver.increment_check)
     for k, cmp in enumerate(case.compare):
-        from perifrac.errors import CaseError
-
         if cmp.probe not in model.probes:
             raise CaseError(
                 f"compare[{k}].probe", cmp.probe, f"must name a probe: {sorted(model.probes)}"
+            )
+        if cmp.component != "uy" or case.dim != 2:
+            raise CaseError(
+                f"compare[{k}].component", cmp.component, "timoshenko_cantilever compares uy in 2D"
+            )
+        if not np.any(model.conditions.b_load[:, 1]) and not np.any(
+            model.conditions.b_const[:, 1]
+        ):
+            raise CaseError(
+                f"compare[{k}].closed_form", cmp.closed_form, "needs a force in y on the beam"
             )
     return model, dt
 
@@ -195,7 +203,11 @@ def run_case(
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
     recorder = Recorder(model, out, quiet)
-    state = initial_state(model, dt)
+    lam0 = 0.0
+    if case.solver.type == "explicit":
+        start, _, top = case.solver.load_factor.coefficients()
+        lam0 = min(start, top)
+    state = initial_state(model, dt, lam0)
     error = None
     try:
         status = SOLVERS[case.solver.type](model, state, recorder)
@@ -216,12 +228,19 @@ def run_case(
     return RunResult(summary, model, state, out)
 
 
-def compare_rows(model: Model, probes: dict) -> list[dict]:
-    """Probe readings beside the closed forms the case asks for."""
+def _applied_force(model: Model, load_factor: float) -> np.ndarray:
+    """Total external force at a load factor, shape (d,), N."""
+    c = model.conditions
+    return (load_factor * c.b_load + c.b_const).sum(axis=0) * model.volume
+
+
+def compare_rows(model: Model, state: State, probes: dict) -> list[dict]:
+    """Probe readings beside the closed forms the case asks for, at the final load."""
     rows = []
     case = model.case
     for cmp in case.compare:
-        force = sum(bc.total[1] for bc in case.boundary_conditions if bc.type == "force")
+        # timoshenko_cantilever: beam along x, clamped at the left, loaded in y at the tip
+        force = float(_applied_force(model, state.load_factor)[1])
         ref = timoshenko_tip_deflection(
             force,
             case.geometry.size[0],
@@ -238,7 +257,7 @@ def compare_rows(model: Model, probes: dict) -> list[dict]:
                 "ours": ours,
                 "reference": ref,
                 "reference_source": "Timoshenko, paper Eq. (26)",
-                "rel_error": (ours - ref) / abs(ref),
+                "rel_error": (ours - ref) / abs(ref) if ref else None,
             }
         )
     return rows
@@ -284,7 +303,7 @@ def summarize(
         "max_damage": float(dmg.max()) if dmg.size else 0.0,
         "residual": state.extra.get("residual"),
         "critical_load": None,
-        "compare": compare_rows(model, probes),
+        "compare": compare_rows(model, state, probes),
     }
     if "increments" in state.extra:
         s["increments"] = state.extra["increments"]

@@ -55,8 +55,8 @@ def _segment_crosses_parallelogram(
     da = (a - p0) @ normal
     db = (b - p0) @ normal
     crosses = da * db < 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = da / (da - db)
+    # only segments that cross the plane are tested further; the others may give 0/0 here
+    t = np.where(crosses, da / np.where(crosses, da - db, 1.0), 0.0)
     hit = a + t[:, None] * (b - a) - p0
     # coordinates of the hit point in the (e1, e2) basis
     g = np.array([[e1 @ e1, e1 @ e2], [e1 @ e2, e2 @ e2]])

@@ -25,7 +25,7 @@ def increment_count(model: Model, dt: float, requested: int, rule: str) -> int:
     c = model.conditions
     dx = model.lattice.dx
     fmax = float(np.max(np.linalg.norm(c.b_load, axis=1))) if c.b_load.size else 0.0
-    umax = float(np.max(np.abs(c.u_fix_load))) if c.u_fix_load.size else 0.0
+    umax = float(np.max(np.linalg.norm(c.u_fix_load, axis=1))) if c.u_fix_load.size else 0.0
     need = 1
     if fmax > 0.0:
         bound = 2.0 * model.density * model.s0 * dx / dt**2  # paper Eq. (17)

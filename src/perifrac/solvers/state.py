@@ -88,19 +88,20 @@ def resolve_dt(model: Model, dt: float | None, safety: float) -> float:
     return dt
 
 
-def initial_state(model: Model, dt: float) -> State:
-    """Rest state (plus the case's initial velocity) at lambda = 0.
+def initial_state(model: Model, dt: float, load_factor: float = 0.0) -> State:
+    """Undeformed state at ``load_factor``, moving with the case's initial velocity.
 
-    u^{-1} = u^0 - dt v0 + dt^2/2 a0 so the first central-difference step starts at v0.
+    Fixed degrees of freedom start at their prescribed value, and
+    u^{-1} = u^0 - dt v0 + dt^2/2 a0 so that the first central-difference step starts at v0
+    with the acceleration a0 = b(lambda_0) / rho of the undeformed body.
     """
     n, d = model.n, model.dim
-    u = np.zeros((n, d))
     c = model.conditions
-    force = np.zeros((n, d))
-    u_prev = u - dt * c.velocity
     free = c.fixed == 0
-    accel = (force + c.b_const) / model.density
-    u_prev = u_prev + 0.5 * dt * dt * np.where(free, accel, 0.0)
+    u = np.where(free, 0.0, load_factor * c.u_fix_load + c.u_fix_const)
+    force = np.zeros((n, d))
+    accel = (load_factor * c.b_load + c.b_const) / model.density
+    u_prev = u - dt * c.velocity + 0.5 * dt * dt * accel
     u_prev[~free] = u[~free]
     return State(
         u,
@@ -111,6 +112,7 @@ def initial_state(model: Model, dt: float) -> State:
         np.zeros(n),
         np.zeros(n, dtype=np.int64),
         dt,
+        load_factor=load_factor,
     )
 
 

@@ -1,0 +1,46 @@
+"""Shared helpers: small cases built in Python, the way a user script would."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+
+from perifrac.case import from_mapping
+
+# the paper's material, section 4: E = 22 GPa, rho = 2400 kg/m^3, G0 = 110 J/m^2, ft = 1.6 MPa
+PAPER_MATERIAL = {
+    "youngs_modulus": 22.0e9,
+    "density": 2400.0,
+    "fracture_energy": 110.0,
+    "tensile_strength": 1.6e6,
+}
+
+
+def plate_case(dimension: str = "plane_stress", **overrides) -> dict:
+    """A free 40 x 20 (x 16) mm plate at dx = 2 mm, no conditions, explicit, 10 steps."""
+    three = dimension == "3d"
+    data = {
+        "name": "plate",
+        "dimension": dimension,
+        "geometry": {"size": [0.04, 0.02, 0.016] if three else [0.04, 0.02]},
+        "discretization": {"dx": 0.002, "horizon_factor": 3},
+        "material": dict(PAPER_MATERIAL, kernel="quartic", critical_stretch={"source": "none"}),
+        "solver": {"type": "explicit", "steps": 10},
+        "output": {"vtk": False, "plots": False},
+    }
+    for key, value in overrides.items():
+        node = data
+        parts = key.split("__")
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        node[parts[-1]] = value
+    return copy.deepcopy(data)
+
+
+@pytest.fixture
+def build():
+    """Build a Model from a raw mapping."""
+    from perifrac.model import build_model
+
+    return lambda data: build_model(from_mapping(data))

@@ -1,0 +1,65 @@
+"""Energy conservation of undamped explicit dynamics (engine issue: within 0.5 % over 2000
+steps of a free vibrating plate)."""
+
+import numpy as np
+import pytest
+
+from perifrac.kernels.forces import strain_energy_density
+from perifrac.solvers.state import advance, initial_state
+from tests.conftest import plate_case
+
+
+def _energies(model, state, u_next):
+    """Kinetic energy with the central velocity (u^{n+1} - u^{n-1}) / 2dt, and W(u^n)."""
+    v = (u_next - state.u_prev) / (2.0 * state.dt)
+    kinetic = 0.5 * model.density * model.volume * np.sum(v * v)
+    w = np.empty(model.n)
+    strain_energy_density(
+        model.lattice.points,
+        state.u,
+        model.bonds.indptr,
+        model.bonds.indices,
+        model.bonds.lengths,
+        model.cv_ref,
+        state.bond_state,
+        w,
+    )
+    return kinetic + w.sum() * model.volume
+
+
+def _max_deviation(model, safety, steps, every):
+    dt = safety * model.stable_dt()
+    state = initial_state(model, dt)
+    x = model.lattice.points
+    # released from the shape of the free plate's first axial mode, u_x = A cos(pi x / L):
+    # the plate rings freely
+    length = model.lattice.upper[0] - model.lattice.lower[0]
+    state.u[:, 0] = 1e-6 * np.cos(np.pi * x[:, 0] / length)
+    state.u_prev[:] = state.u
+
+    def total():
+        probe = state.copy()
+        advance(model, probe, 1, 0.0, 0.0, 0.0, np.inf)
+        return _energies(model, state, probe.u)
+
+    e0 = total()
+    dev = 0.0
+    for _ in range(steps // every):
+        advance(model, state, every, 0.0, 0.0, 0.0, np.inf)
+        dev = max(dev, abs(total() - e0) / e0)
+    return dev
+
+
+@pytest.mark.parametrize("dimension", ["plane_stress", "3d"])
+@pytest.mark.parametrize("kernel", ["constant", "quartic"])
+def test_energy_conserved_free_vibration(build, dimension, kernel):
+    # paper-reference volumes: the force is the gradient of W (paper-current has no potential)
+    model = build(
+        plate_case(dimension, material__partial_volume="paper-reference", material__kernel=kernel)
+    )
+    # 2000 steps at 0.4 dt_stable, and the same time span in 1000 steps at 0.8 dt_stable
+    fine = _max_deviation(model, 0.4, 2000, 100)
+    coarse = _max_deviation(model, 0.8, 1000, 50)
+    assert fine < 5e-3  # engine issue: 0.5 % over 2000 steps
+    # central differences: the energy error is bounded and of second order in dt
+    assert 0.15 < fine / coarse < 0.35  # theory 1/4
