@@ -8,6 +8,13 @@ Typical use::
     print(result.summary["probes"]["tip"])
 """
 
+import os
+
+# Numba's OpenMP layer spins idle threads by default; on a loaded or shared machine that
+# costs 20x on small models (measured: 2.1 s against 0.12 s for 2000 steps of a 200-particle
+# plate, 2 cores, one busy). Passive waiting keeps it robust; users may override it.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 __version__ = "0.1.0"
 
 from perifrac.case import load_case, override  # noqa: E402

@@ -42,9 +42,11 @@ def read_yaml(path: str | Path) -> dict:
     """The raw mapping of a case file."""
     p = Path(path)
     try:
-        text = p.read_text()
+        text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise CaseError("case", str(path), f"must be a readable file ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise CaseError("case", str(path), "must be UTF-8 text") from None
     try:
         data = _load(text)
     except yaml.YAMLError as exc:
@@ -111,17 +113,23 @@ def _is_tag(loc: tuple, i: int) -> bool:
     return isinstance(loc[i - 1], int) and i >= 2 and loc[i - 2] == "boundary_conditions"
 
 
-def _location(loc: tuple) -> str:
+def _location(loc: tuple, data: Any) -> str:
+    """Dotted key of an error location; pydantic's own markers (union members such as
+    ``list[...]`` or ``function-after[...]``) are told from keys by walking the input."""
     out = ""
+    node = data
     for i, p in enumerate(loc):
         if _is_tag(loc, i):
             continue
-        if isinstance(p, int):
+        if isinstance(p, int) and isinstance(node, list):
             out += f"[{p}]"
-        elif "[" in str(p) or "(" in str(p):  # pydantic's own markers, e.g. function-after[..]
-            continue
-        else:
+            node = node[p] if p < len(node) else None
+        elif isinstance(node, dict) and p in node:
             out += ("." if out else "") + str(p)
+            node = node[p]
+        elif i == len(loc) - 1 and isinstance(node, dict | type(None)) and isinstance(p, str):
+            out += ("." if out else "") + p  # a missing key
+        # else: a marker, not a key
     return out or "case"
 
 
@@ -144,7 +152,7 @@ def from_mapping(data: dict) -> Case:
     except ValidationError as exc:
         err = exc.errors()[0]
         loc = tuple(err["loc"])
-        key = _location(loc)
+        key = _location(loc, data)
         kind = err["type"]
         if kind == "extra_forbidden":
             raise CaseError(key, err.get("input"), "unknown key; see docs/case-files.md") from None

@@ -14,8 +14,16 @@ EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 1
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line and exit status 2, like every bad input."""
+
+    def error(self, message: str):
+        print(f"perifrac: error: {self.prog}: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="perifrac", description="Extended bond-based peridynamics.")
+    p = _OneLineParser(prog="perifrac", description="Extended bond-based peridynamics.")
     p.add_argument("--version", action="store_true", help="print the version and exit")
     sub = p.add_subparsers(dest="command")
 
@@ -30,7 +38,7 @@ def _parser() -> argparse.ArgumentParser:
             metavar="KEY=VALUE",
             help="override a key by its dotted path, e.g. discretization.dx=0.004",
         )
-        c.add_argument("--threads", type=int, default=None, help="Numba threads (default: all)")
+        c.add_argument("--threads", default=None, help="Numba threads (default: all)")
         return c
 
     r = case_command("run", "run a case and write its run directory")
@@ -41,14 +49,18 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _set_threads(n: int | None) -> None:
-    if n is None:
+def _set_threads(value: str | None) -> None:
+    if value is None:
         return
     import numba
 
     from perifrac.errors import CaseError
 
     top = numba.config.NUMBA_NUM_THREADS
+    try:
+        n = int(value)
+    except ValueError:
+        raise CaseError("--threads", value, f"must be an integer from 1 to {top}") from None
     if not 1 <= n <= top:
         raise CaseError("--threads", n, f"must be between 1 and {top} (NUMBA_NUM_THREADS)")
     numba.set_num_threads(n)

@@ -105,6 +105,11 @@ def test_override_splits_at_the_first_equals_sign():
     [
         ("0.004", 0.004),
         ("1.0e-3", 1.0e-3),
+        # exponents without a dot or sign: YAML 1.2 floats (PyYAML alone reads strings)
+        ("4e-3", 4e-3),
+        ("1e6", 1e6),
+        ("22.0e9", 22.0e9),
+        ("-22e9", -22e9),
         ("3", 3),
         ("[1, 2]", [1, 2]),
         ("[0.0, -1000.0]", [0.0, -1000.0]),
@@ -135,8 +140,7 @@ def test_override_nan_value():
     assert math.isnan(data["k"])
 
 
-def test_override_exponent_without_dot_still_validates_to_a_float():
-    # PyYAML (YAML 1.1) reads 4e-3 as a string; pydantic's number parsing must accept it
+def test_override_exponent_without_dot_validates_to_a_float():
     case = load_case(EXAMPLE, ["discretization.dx=4e-3"])
     assert isinstance(case.discretization.dx, float)
     assert case.discretization.dx == 0.004
@@ -216,10 +220,6 @@ def test_read_yaml_needs_a_mapping(tmp_path, text):
     assert "mapping" in info.value.allowed
 
 
-@pytest.mark.xfail(
-    reason="read_yaml catches only OSError: a file that is not UTF-8 raises UnicodeDecodeError",
-    strict=True,
-)
 def test_read_yaml_not_utf8(tmp_path):
     path = tmp_path / "latin1.yaml"
     path.write_bytes(b"name: caf\xe9\n")  # 'cafe' with e-acute in Latin-1: not UTF-8
@@ -249,7 +249,7 @@ def test_load_case_example_values():
     assert case.geometry.fictitious_layers == ["left"]
     assert case.discretization.dx == 0.01  # the example's coarse dx
     assert case.discretization.horizon_factor == 3.0
-    # PyYAML reads `22.0e9` (no exponent sign) as a string; the Case must hold floats
+    # `22.0e9` has no exponent sign: a string under YAML 1.1 rules, a float here
     assert case.material.youngs_modulus == 22.0e9  # paper section 4: E = 22 GPa
     assert isinstance(case.material.youngs_modulus, float)
     assert case.material.density == 2400.0  # paper section 4: rho = 2400 kg/m^3
@@ -336,7 +336,11 @@ def test_load_case_bad_override_raises_case_error():
             ["solver={type: explicit, steps: 10, load_factor: {type: ramp, rate: -1}}"],
             "solver.load_factor.rate",
         ),
-        (["solver={type: explicit, steps: 10, load_factor: {type: ramp}}"], "solver.load_factor"),
+        (
+            ["solver={type: explicit, steps: 10, load_factor: {type: ramp}}"],
+            "solver.load_factor",
+        ),
+        (["solver.load_factor={type: ramp}"], "solver.load_factor"),  # not a damped key
         (["material.critical_stretch.source=value"], "material.critical_stretch"),
         (["material.kernel=cubic"], "material.kernel"),
         (["sets.tip_layer.layers=0"], "sets.tip_layer.layers"),
@@ -422,21 +426,12 @@ def test_case_error_message_is_one_line():
     assert msg.startswith("solver: got ")
 
 
-@pytest.mark.xfail(
-    reason="_location drops every loc part equal to a union tag: the field `traction` of a "
-    "TractionBC is taken for its tag",
-    strict=True,
-)
 def test_traction_component_error_key():
+    # the field `traction` of a TractionBC has the name of its union tag
     bc = "boundary_conditions[1]={type: traction, boundary: right, traction: [0.0, .nan]}"
     assert key_of([bc]) == "boundary_conditions[1].traction[1]"
 
 
-@pytest.mark.xfail(
-    reason="_location keeps a union tag that is the last loc part: a model validator of a "
-    "union member reports loc (..., 'explicit') and the key ends in '.explicit'",
-    strict=True,
-)
 @pytest.mark.parametrize(
     "assignment, key",
     [
@@ -453,10 +448,11 @@ def test_traction_error_key():
     assert key_of([bc]) == "boundary_conditions[1].traction"
 
 
-@pytest.mark.xfail(
-    reason="_location drops set names that equal a union tag or are not identifiers",
-    strict=True,
-)
-@pytest.mark.parametrize("name", ["force", "displacement", "tip layer", "1st"])
+@pytest.mark.parametrize("name", ["force", "displacement", "explicit", "tip layer", "1st"])
 def test_set_name_kept_in_error_key(name):
+    # set names are free strings: union tags and non-identifiers must stay in the key
     assert key_of([f"sets.{name}={{boundary: right, layers: 0}}"]) == f"sets.{name}.layers"
+
+
+def test_set_name_with_parentheses_kept_in_error_key():
+    assert key_of(["sets.tip (right)={boundary: right, layers: 0}"]) == "sets.tip (right).layers"

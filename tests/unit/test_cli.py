@@ -215,10 +215,6 @@ def test_missing_file(tmp_path, capsys):
     assert str(case) in err
 
 
-@pytest.mark.xfail(
-    reason="read_yaml catches only OSError: UnicodeDecodeError escapes as a traceback",
-    strict=True,
-)
 def test_case_file_not_utf8(tmp_path, capsys):
     case = tmp_path / "latin1.yaml"
     case.write_bytes(small_case(tmp_path).read_bytes() + b"# caf\xe9\n")  # Latin-1 e-acute
@@ -235,11 +231,6 @@ def test_bad_threads(tmp_path, capsys, threads):
     assert_bad_input(rc, out, err, "--threads", out_dir)
 
 
-@pytest.mark.xfail(
-    reason="argparse reports a non-integer --threads itself: a usage line plus "
-    "'perifrac run: error: argument --threads: ...', via SystemExit",
-    strict=True,
-)
 def test_threads_not_an_integer(tmp_path, capsys):
     case = small_case(tmp_path)
     out_dir = tmp_path / "out"
@@ -337,10 +328,22 @@ SUMMARY_KEYS = {
 }
 
 
-def test_run_tiny_case(tmp_path, capsys):
+@pytest.fixture
+def keep_threads():
+    """Restore Numba's thread count after a test that sets --threads."""
+    import numba
+
+    before = numba.get_num_threads()
+    yield
+    numba.set_num_threads(before)
+
+
+def test_run_tiny_case(tmp_path, capsys, keep_threads):
     case = small_case(tmp_path, name="tiny_beam.yaml")
     out_dir = tmp_path / "out"
-    rc, out, err = cli(capsys, "run", case, "--quiet", "--out", out_dir)
+    # one thread: at 92 particles, parallel steps cost mostly synchronisation (0.15 s with one
+    # thread against 47 s with two on a busy 2-core machine)
+    rc, out, err = cli(capsys, "run", case, "--quiet", "--threads", "1", "--out", out_dir)
     assert rc == 0, err
     assert out == ""  # --quiet: no summary
     assert err == ""  # --quiet: no progress bar
