@@ -55,13 +55,13 @@ def _particle_force(
         y0, y1, y2, dl2 = _bond(x, u, i, j, d)
         ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
         lref = length[k]
-        # s = (l - |xi|) / |xi|, written without cancellation, paper Eq. (4)
-        s = dl2 / (lref * (ell + lref))
-        if allow_break and st == INTACT and s >= s0:
+        # s = (l - |xi|) / |xi| = dl2 / den, without cancellation, paper Eq. (4)
+        den = lref * (ell + lref)
+        if allow_break and st == INTACT and dl2 >= s0 * den:  # s >= s0, den > 0
             state[k] = BROKEN  # paper Eq. (6): broken for good
             broke += 1
             continue
-        coef = cv[k] * s / ell
+        coef = cv[k] * dl2 / (den * ell)
         if current_rule:
             coef *= volume_factor(ell, horizon, half_dx)
         f0 += coef * y0
