@@ -19,7 +19,7 @@ from perifrac.errors import CaseError
 from perifrac.schema import Case
 
 #: discriminator tags pydantic puts into error locations of tagged unions
-_UNION_TAGS = {"explicit", "damped", "displacement", "force", "traction"}
+_UNION_TAGS = {"explicit", "damped", "adr", "static", "displacement", "force", "traction"}
 
 
 class _CaseLoader(yaml.SafeLoader):

@@ -141,6 +141,13 @@ def _print_summary(s: dict, out: Path) -> None:
             f"  {c['probe']} {c['component']} = {c['ours']:.5g} m; {c['reference_source']}: "
             f"{c['reference']:.5g} m ({100 * c['rel_error']:+.2f} %)"
         )
+    cl = s.get("critical_load")
+    if cl:
+        unit = cl["unit"]
+        print(
+            f"  critical load {cl['value']} {unit} (last stable {cl['last_stable']} {unit}, "
+            f"first damage {cl['first_damage']} {unit}; rule: {cl['failure_rule']})"
+        )
     print(f"  broken bonds {s['broken_bonds']}, max damage {s['max_damage']:.3g}")
     print(f"  outputs in {out}/ (summary.json, history.csv, series.pvd, *.png)")
 

@@ -19,11 +19,12 @@ from perifrac import __version__
 from perifrac.errors import CaseError, DivergenceError
 from perifrac.kernels.fields import damage_field, strain_field, stress_field, von_mises
 from perifrac.kernels.forces import strain_energy_density
+from perifrac.loading import critical_load_search, load_reference, post_failure, step_loading
 from perifrac.model import Model, build_model
 from perifrac.output import plots, writers
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
 from perifrac.schema import Case
-from perifrac.solvers import SOLVERS
+from perifrac.solvers import QUASI_STATIC, solve_explicit
 from perifrac.solvers.damped import increment_count
 from perifrac.solvers.state import State, evaluate_force, initial_state, resolve_dt
 
@@ -50,6 +51,7 @@ class Recorder:
         self.rows: list[dict] = []
         self.frames: list[tuple[float, str]] = []
         self.last_good: State | None = None
+        self.load_ref, self.load_unit = load_reference(model)
         self.bar = None
         if out_dir is not None and model.case.output.vtk:
             (out_dir / "vtk").mkdir(parents=True, exist_ok=True)
@@ -80,7 +82,34 @@ class Recorder:
 
     # -- samples ----------------------------------------------------------------------------
     def keep_good(self, state: State) -> None:
-        self.last_good = state.copy()
+        if self.last_good is None:
+            self.last_good = state.copy()
+        else:
+            self.last_good.restore(state)
+
+    def tick(self, state: State) -> None:
+        """Called by quasi-static solvers at each check: a history row every
+        ``output.history_every`` steps, when the case asks for them."""
+        every = self.model.case.output.history_every
+        if every and state.step - self._last_tick >= every:
+            self._last_tick = state.step
+            self.sample(state)
+
+    _last_tick = 0
+
+    def snapshot(self, state: State, since: float) -> None:
+        """A VTK frame and a damage map at ``since`` seconds after the failing load."""
+        dmg = damage_field(self.model.bonds.indptr, state.bond_state, self.model.vref)
+        self.sample(state)
+        self.write_frame(state, dmg)
+        if self.out_dir is not None and self.model.case.output.plots:
+            name = f"damage_after_{since * 1e3:.3f}ms.png"
+            plots.plot_damage(
+                self.out_dir / name,
+                self.model.lattice.points,
+                dmg,
+                f"{self.model.case.name}: damage {since * 1e3:.3f} ms after failure",
+            )
 
     def probes(self, u: np.ndarray) -> dict[str, dict[str, float]]:
         return {
@@ -102,7 +131,12 @@ class Recorder:
     def sample(self, state: State, frame: bool = False) -> None:
         m = self.model
         dmg = damage_field(m.bonds.indptr, state.bond_state, m.vref)
-        row = {"step": state.step, "time": state.time, "load_factor": state.load_factor}
+        row = {
+            "step": state.step,
+            "time": state.time,
+            "load_factor": state.load_factor,
+            "load": state.load_factor * self.load_ref,
+        }
         load = state.load_factor * m.conditions.total_load(m.volume)
         for a in range(m.dim):
             row[f"applied_load_{COMPONENTS[a]}"] = float(load[a])
@@ -161,8 +195,25 @@ def prepare(case: Case) -> tuple[Model, float]:
     """Build and validate everything a run needs; raises CaseError on bad input."""
     model = build_model(case)
     dt = resolve_dt(model, case.solver.dt, case.solver.safety)
-    if case.solver.type == "damped":
+    if case.solver.type == "damped" and case.solver.load_control is None:
         increment_count(model, dt, case.solver.increments, case.solver.increment_check)
+    if case.solver.type == "damped" and case.solver.load_control is not None:
+        from perifrac.solvers.damped import increment_bound
+
+        bound = increment_bound(model, dt)
+        if case.solver.increment_check == "refuse" and case.solver.load_control.coarse >= bound:
+            raise CaseError(
+                "solver.load_control.coarse",
+                case.solver.load_control.coarse,
+                f"violates the increment bound of Eq. (17): must be below {bound:.4g}",
+            )
+    if case.solver.type == "static":
+        from perifrac.solvers import linear
+
+        try:
+            linear.choose(case.solver.linear_solver, model.n * model.dim)
+        except ValueError as exc:
+            raise CaseError("solver.linear_solver", case.solver.linear_solver, str(exc)) from None
     for k, cmp in enumerate(case.compare):
         if cmp.probe not in model.probes:
             raise CaseError(
@@ -179,6 +230,33 @@ def prepare(case: Case) -> tuple[Model, float]:
                 f"compare[{k}].closed_form", cmp.closed_form, "needs a force in y on the beam"
             )
     return model, dt
+
+
+def solve(model: Model, state: State, recorder: Recorder) -> str:
+    """Dispatch to the case's solver and loading procedure; returns the run status."""
+    spec = model.case.solver
+    if spec.type == "explicit":
+        return solve_explicit(model, state, recorder)
+    relaxer = QUASI_STATIC[spec.type](model, state)
+    state.extra["solver_info"] = {}
+    if spec.load_control is not None:
+        status = critical_load_search(model, state, recorder, relaxer)
+        post_failure(model, state, recorder)
+    else:
+        increments = spec.increments
+        if spec.type == "damped":
+            increments = increment_count(model, state.dt, spec.increments, spec.increment_check)
+        state.extra["increments"] = increments
+        status = step_loading(model, state, recorder, relaxer, increments)
+    if spec.type == "static":
+        state.extra["solver_info"] = {
+            "linear_solver": relaxer.method,
+            "factorisations": relaxer.factorisations,
+            "pcg_iterations": relaxer.pcg_iterations,
+            "pinned_dofs": int(relaxer.pins.size),
+            "pin_reaction": relaxer.pin_reaction,
+        }
+    return status
 
 
 def run_case(
@@ -210,7 +288,7 @@ def run_case(
     state = initial_state(model, dt, lam0)
     error = None
     try:
-        status = SOLVERS[case.solver.type](model, state, recorder)
+        status = solve(model, state, recorder)
     except DivergenceError as exc:
         error = exc
         status = "diverged"
@@ -302,11 +380,12 @@ def summarize(
         "broken_bonds": int(np.count_nonzero(state.bond_state == 0) // 2),
         "max_damage": float(dmg.max()) if dmg.size else 0.0,
         "residual": state.extra.get("residual"),
-        "critical_load": None,
+        "critical_load": state.extra.get("critical_load"),
         "compare": compare_rows(model, state, probes),
     }
-    if "increments" in state.extra:
-        s["increments"] = state.extra["increments"]
+    for key in ("increments", "solver_info", "post_failure", "stop_reason"):
+        if key in state.extra:
+            s[key] = state.extra[key]
     if error is not None:
         s["error"] = str(error)
     return s
@@ -328,21 +407,28 @@ def write_outputs(
 
 
 def _plot_history(out: Path, model: Model, rows: list[dict]) -> None:
-    """Load-probe curve, where the case has a load history and a probe."""
+    """Load-probe curve, where the case has a load history and a probe: the load magnitude
+    against the first probe's displacement along the load (both positive when they agree)."""
     if len(rows) < 2 or not model.probes:
         return
     lam = np.array([r["load_factor"] for r in rows])
     if np.ptp(lam) == 0.0:
         return
-    probe = next(iter(model.probes))
-    comp = "uy" if model.dim >= 2 else "ux"
     load = model.conditions.total_load(model.volume)
-    axis = int(np.argmax(np.abs(load))) if np.any(load) else 1
     if np.any(load):
-        y = np.array([r[f"applied_load_{COMPONENTS[axis]}"] for r in rows])
-        label = f"applied load F{COMPONENTS[axis]} (N)"
+        axis = int(np.argmax(np.abs(load)))
+        sign = float(np.sign(load[axis]))
     else:
-        y, label = lam, "load factor"
-    comp = f"u{COMPONENTS[axis]}" if np.any(load) else comp
-    x = np.array([r[f"{probe}_{comp}"] for r in rows])
-    plots.plot_load_curve(out / "load_curve.png", y, x, f"{probe} {comp} (m)", label)
+        axis, sign = model.dim - 1, 1.0
+    probe = next(iter(model.probes))
+    comp = f"u{COMPONENTS[axis]}"
+    x = sign * np.array([r[f"{probe}_{comp}"] for r in rows])
+    y = np.array([r["load"] for r in rows])
+    ref, unit = load_reference(model)
+    plots.plot_load_curve(
+        out / "load_curve.png",
+        y,
+        x,
+        f"{probe} {'-' if sign < 0 else ''}{comp} (m)",
+        f"load ({unit})",
+    )

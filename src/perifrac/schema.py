@@ -211,19 +211,78 @@ class ExplicitSolver(TimeStep):
         return self
 
 
-class DampedSolver(TimeStep):
+class LoadControl(Strict):
+    """The critical-load search (paper section 4): load-factor increments ``coarse`` until the
+    first bond breaks, then ``fine`` ones, until the structure fails or ``max`` is reached.
+
+    The failing coarse increment is taken back: the search resumes with fine increments from
+    the last load that held, so the first damage is found at the fine resolution.
+    """
+
+    coarse: PositiveFloat
+    fine: PositiveFloat
+    max: PositiveFloat
+    reference: PositiveFloat | None = None
+    unit: str | None = None
+    max_new_broken: Annotated[int, Field(ge=1)] | None = None
+
+    @model_validator(mode="after")
+    def _order(self):
+        if self.fine > self.coarse:
+            raise ValueError("load_control.fine must not exceed load_control.coarse")
+        if self.coarse > self.max:
+            raise ValueError("load_control.coarse must not exceed load_control.max")
+        return self
+
+
+class PostFailure(Strict):
+    """Explicit dynamics after the failing increment (paper Fig. 11 b-d, 13 b-d)."""
+
+    duration: PositiveFloat
+    snapshots: list[PositiveFloat] = []
+
+
+class QuasiStatic(TimeStep):
+    """What every quasi-static solver shares: the Eq. (19) tolerance and the loading."""
+
+    beta: PositiveFloat = 5.0e-7  # paper section 4, Eq. (19)
+    increments: Annotated[int, Field(ge=1, le=100000)] = 1
+    load_control: LoadControl | None = None
+    post_failure: PostFailure | None = None
+
+
+class DampedSolver(QuasiStatic):
     """The paper's local damping (Eq. 15, 25) with step loading (Eq. 16-19)."""
 
     type: Literal["damped"]
     damping: PositiveFloat = 1.0e6  # paper section 4: C = 1e6 kg/(m^3 s)
-    beta: PositiveFloat = 5.0e-7  # paper section 4, Eq. (19)
-    increments: Annotated[int, Field(ge=1, le=100000)] = 1
     increment_check: Literal["split", "refuse"] = "split"
     check_interval: Annotated[int, Field(ge=1)] = 200
     max_steps_per_increment: Annotated[int, Field(ge=1)] = 2_000_000
 
 
-Solver = Annotated[ExplicitSolver | DampedSolver, Field(discriminator="type")]
+class AdrSolver(QuasiStatic):
+    """Adaptive dynamic relaxation (Kilic and Madenci 2010)."""
+
+    type: Literal["adr"]
+    check_interval: Annotated[int, Field(ge=1)] = 100
+    max_steps_per_increment: Annotated[int, Field(ge=1)] = 2_000_000
+
+
+class StaticSolver(QuasiStatic):
+    """Implicit static solve of the linearised bond stiffness, with Newton-type corrections on
+    the residual of the force kernel."""
+
+    type: Literal["static"]
+    linear_solver: Literal["auto", "pardiso", "cholmod", "splu", "amg-cg"] = "auto"
+    max_iterations: Annotated[int, Field(ge=1)] = 50
+    max_breaking_solves: Annotated[int, Field(ge=1)] = 200
+    break_rule: Literal["all", "most_critical"] = "all"
+
+
+Solver = Annotated[
+    ExplicitSolver | DampedSolver | AdrSolver | StaticSolver, Field(discriminator="type")
+]
 
 
 class Output(Strict):

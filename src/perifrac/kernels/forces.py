@@ -373,3 +373,37 @@ def deformation_gradient(x, u, indptr, indices, vref, state, out):
             out[i] = nn @ np.linalg.inv(kk)
         else:
             out[i] = np.eye(d)
+
+
+@nb.njit(parallel=True, cache=True)
+def break_bonds(
+    x, u, indptr, indices, length, cv, state, s0, horizon, half_dx, current_rule, nbroke
+):
+    """Break every breakable bond with s >= s0 at the displacement u; returns entries broken.
+
+    The same judgement as in the stepping kernels (``_particle_force`` with breaking on), so
+    implicit and explicit solvers break bonds by one rule. ``nbroke`` is a workspace, (n,).
+    """
+    n, d = x.shape
+    for i in nb.prange(n):
+        _, _, _, broke = _particle_force(
+            i,
+            x,
+            u,
+            indptr,
+            indices,
+            length,
+            cv,
+            state,
+            s0,
+            horizon,
+            half_dx,
+            current_rule,
+            d,
+            True,
+        )
+        nbroke[i] = broke
+    total = 0
+    for i in range(n):
+        total += nbroke[i]
+    return total

@@ -1,12 +1,22 @@
-"""Solvers: one contract, ``solve(model, state, recorder, options)``, one run driver.
+"""Solvers: explicit dynamics, and three quasi-static solvers with one contract.
 
-Each solver advances a :class:`~perifrac.solvers.state.State` and hands samples to the
-recorder; the driver in :mod:`perifrac.run` turns them into outputs.
+A quasi-static solver is a class built from ``(model, state)`` with
+``equilibrate(state, lam, recorder, cap) -> Outcome`` and ``increment_bound(state)``; the
+loading procedures of :mod:`perifrac.loading` drive it, and the run driver in
+:mod:`perifrac.run` turns what the recorder collected into outputs.
 """
 
-from perifrac.solvers.damped import solve_damped
+from perifrac.solvers.adr import AdaptiveRelaxation
+from perifrac.solvers.damped import DampedRelaxation
 from perifrac.solvers.explicit import solve_explicit
+from perifrac.solvers.static import StaticSolve
 
-SOLVERS = {"explicit": solve_explicit, "damped": solve_damped}
+QUASI_STATIC = {"damped": DampedRelaxation, "adr": AdaptiveRelaxation, "static": StaticSolve}
 
-__all__ = ["SOLVERS", "solve_damped", "solve_explicit"]
+__all__ = [
+    "QUASI_STATIC",
+    "AdaptiveRelaxation",
+    "DampedRelaxation",
+    "StaticSolve",
+    "solve_explicit",
+]

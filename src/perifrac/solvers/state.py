@@ -57,6 +57,17 @@ class State:
         """Backward-difference velocity (u^n - u^{n-1}) / dt, shape (n, d), m/s."""
         return (self.u - self.u_prev) / self.dt
 
+    def restore(self, other: State) -> None:
+        """Copy another state's arrays and counters into this one."""
+        self.u[:] = other.u
+        self.u_prev[:] = other.u_prev
+        self.bond_state[:] = other.bond_state
+        self.force[:] = other.force
+        self.step = other.step
+        self.load_factor = other.load_factor
+        self.broken_entries = other.broken_entries
+        self.extra = dict(other.extra)
+
     def copy(self) -> State:
         return State(
             self.u.copy(),
@@ -220,3 +231,30 @@ def step_residual(
     if ref == 0.0:
         ref = math.sqrt(float(np.sum(f[~free] ** 2)))
     return psi, ref
+
+
+@dataclass
+class Outcome:
+    """What a quasi-static solver reports after trying to reach equilibrium at one load.
+
+    Attributes
+    ----------
+    converged
+        Eq. (19) holds and no bond broke in the last check.
+    broken
+        Bonds (counted once) broken while equilibrating.
+    iterations
+        Steps (relaxation) or linear solves (static) spent.
+    reason
+        Why it stopped when it did not converge.
+    """
+
+    converged: bool
+    broken: int = 0
+    iterations: int = 0
+    reason: str = ""
+
+
+def count_broken(state: State) -> int:
+    """Broken bonds, counted once."""
+    return int(np.count_nonzero(state.bond_state == 0) // 2)

@@ -1,0 +1,187 @@
+"""Step-by-step loading (paper Eq. 16) and the critical-load search (paper section 4).
+
+Both drive a quasi-static solver through its ``equilibrate(state, lam, recorder, cap)``.
+
+Critical-load search (``solver.load_control``): load-factor increments ``coarse`` until the
+first bond breaks, then ``fine`` ones. A coarse increment that breaks the first bond is taken
+back and retried in fine increments from the last load that held. At each load the solver
+relaxes or re-solves, bonds breaking as they will:
+
+- **stable**: breaking stops and Eq. (19) holds again: the load held;
+- **failed**: the breaking runs away. The rule: more than ``max_new_broken`` bonds break at
+  one load (default: half the bonds that cross the body's mid-section normal to its longest
+  side, i.e. a crack through half the section), or the solver cannot get back to Eq. (19)
+  within its budget (steps or solves). Both are signs of an unstable crack; the first stops a
+  runaway early, the second catches slow tearing.
+
+The critical load is the first load that failed; ``last_stable`` the largest that held.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from perifrac.model import Model
+from perifrac.solvers.state import Outcome, State, advance, count_broken
+
+#: fraction of the mid-section's bonds that may break at one load before it counts as runaway
+RUNAWAY_SECTION_FRACTION = 0.5
+
+
+def load_reference(model: Model) -> tuple[float, str]:
+    """The load that lambda = 1 stands for, and its unit.
+
+    Tractions: the largest traction magnitude (Pa); forces: the largest total force (N);
+    prescribed displacements: the largest one (m). ``load_control.reference`` and ``unit``
+    override it.
+    """
+    case = model.case
+    lc = getattr(case.solver, "load_control", None)
+    scaled = [bc for bc in case.boundary_conditions if bc.scale == "load_factor"]
+    value, unit = 1.0, "1"
+    tractions = [float(np.linalg.norm(bc.traction)) for bc in scaled if bc.type == "traction"]
+    forces = [float(np.linalg.norm(bc.total)) for bc in scaled if bc.type == "force"]
+    disps = [
+        max(abs(v) for v in (bc.ux, bc.uy, bc.uz) if v is not None)
+        for bc in scaled
+        if bc.type == "displacement"
+    ]
+    if tractions:
+        value, unit = max(tractions), "Pa"
+    elif forces:
+        value, unit = max(forces), "N"
+    elif disps and max(disps) > 0:
+        value, unit = max(disps), "m"
+    if lc is not None and lc.reference is not None:
+        value = lc.reference
+    if lc is not None and lc.unit is not None:
+        unit = lc.unit
+    return value, unit
+
+
+def section_bonds(model: Model) -> int:
+    """Bonds crossing the mid-plane normal to the body's longest side (counted once)."""
+    lat = model.lattice
+    axis = int(np.argmax(lat.upper - lat.lower))
+    mid = 0.5 * (lat.lower[axis] + lat.upper[axis])
+    rows = model.bonds.rows()
+    xa = lat.points[rows, axis]
+    xb = lat.points[model.bonds.indices, axis]
+    return int(np.count_nonzero((xa < mid) & (xb > mid)))
+
+
+def _apply(
+    relaxer, state: State, lam_from: float, lam_to: float, recorder, cap: int | None
+) -> Outcome:
+    """Go from lam_from to lam_to, in sub-increments where the solver bounds the increment."""
+    bound = relaxer.increment_bound(state)
+    parts = 1 if not math.isfinite(bound) else math.floor((lam_to - lam_from) / bound) + 1
+    total = Outcome(True)
+    for k in range(1, parts + 1):
+        lam = lam_from + (lam_to - lam_from) * k / parts
+        out = relaxer.equilibrate(
+            state, lam, recorder, None if cap is None else cap - total.broken
+        )
+        total = Outcome(
+            out.converged, total.broken + out.broken, total.iterations + out.iterations, out.reason
+        )
+        if not out.converged:
+            break
+    return total
+
+
+def step_loading(model: Model, state: State, recorder, relaxer, increments: int) -> str:
+    """lambda = 0 -> 1 in equal increments (paper Eq. 16), each relaxed to Eq. (19)."""
+    recorder.sample(state, frame=True)
+    recorder.start(increments)
+    stride = max(1, increments // model.case.output.vtk_frames)
+    for m in range(1, increments + 1):
+        out = _apply(relaxer, state, (m - 1) / increments, m / increments, recorder, None)
+        recorder.sample(state, frame=m % stride == 0 or m == increments)
+        recorder.progress(m)
+        if not out.converged:
+            state.extra["stop_reason"] = out.reason
+            return "not_converged"
+    return "completed"
+
+
+def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
+    """The paper's load-probing procedure; fills ``state.extra['critical_load']``."""
+    lc = model.case.solver.load_control
+    ref, unit = load_reference(model)
+    cap = lc.max_new_broken or max(1, int(RUNAWAY_SECTION_FRACTION * section_bonds(model)))
+    # load factors on an integer grid of fine increments, so no round-off accumulates
+    ratio = lc.coarse / lc.fine
+    coarse_units = max(1, round(ratio))
+    units = 0
+    step = coarse_units
+    first_damage = None
+    last_stable = 0.0
+    failed = None
+    reason = ""
+    saved = state.copy()
+    recorder.sample(state, frame=True)
+    recorder.start(math.ceil(lc.max / lc.fine))
+    while (units + step) * lc.fine <= lc.max * (1.0 + 1e-12):
+        lam_from = units * lc.fine
+        lam_to = (units + step) * lc.fine
+        before = count_broken(state)
+        out = _apply(relaxer, state, lam_from, lam_to, recorder, cap)
+        new = count_broken(state) - before
+        if new > 0 and first_damage is None and step > 1:
+            state.restore(saved)  # the first damage is found at the fine resolution
+            step = 1
+            continue
+        if new > 0 and first_damage is None:
+            first_damage = lam_to
+        if out.converged:
+            units += step
+            last_stable = lam_to
+            saved = state.copy()
+            if first_damage is not None:
+                step = 1
+            recorder.sample(state, frame=False)
+            recorder.progress(units)
+            continue
+        failed = lam_to
+        reason = out.reason
+        recorder.sample(state, frame=True)
+        break
+
+    def loads(lam):  # a load factor k * fine shown without the round-off of the product
+        return None if lam is None else float(f"{lam * ref:.12g}")
+
+    state.extra["critical_load"] = {
+        "value": loads(failed),
+        "last_stable": loads(last_stable),
+        "first_damage": loads(first_damage),
+        "unit": unit,
+        "failure_rule": reason or None,
+        "max_new_broken": cap,
+    }
+    state.extra["failed_load_factor"] = failed
+    return "completed"
+
+
+def post_failure(model: Model, state: State, recorder) -> None:
+    """Explicit dynamics (C = 0) from the failing state at the failing load, with snapshots."""
+    spec = model.case.solver.post_failure
+    lam = state.extra.get("failed_load_factor")
+    if spec is None or lam is None:
+        return
+    start_time = state.time
+    start_step = state.step
+    total = math.ceil(spec.duration / state.dt - 1e-9)
+    marks = sorted({min(total, max(1, round(t / state.dt))) for t in spec.snapshots} | {total})
+    done = 0
+    for mark in marks:
+        # the load factor stays at the failing load: lam0 = lam, rate 0
+        advance(model, state, mark - done, 0.0, lam, 0.0, math.inf)
+        done = mark
+        recorder.snapshot(state, state.time - start_time)
+    state.extra["post_failure"] = {
+        "steps": state.step - start_step,
+        "duration_s": state.time - start_time,
+    }

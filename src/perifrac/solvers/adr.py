@@ -1,0 +1,92 @@
+"""Adaptive dynamic relaxation (Kilic and Madenci 2010) for quasi-static equilibria."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from perifrac.kernels.adr import adr_steps, gershgorin_density
+from perifrac.model import Model
+from perifrac.solvers.state import Outcome, State, check_finite, residual_norms
+
+
+class AdaptiveRelaxation:
+    """ADR with a Gershgorin fictitious density and the Rayleigh-quotient damping of
+    :mod:`perifrac.kernels.adr`, restarted from rest at each new load."""
+
+    def __init__(self, model: Model, state: State):
+        self.model = model
+        self.spec = model.case.solver
+        n, d = model.n, model.dim
+        b = model.bonds
+        self.lam_diag = np.empty((n, d))
+        gershgorin_density(
+            model.lattice.points, b.indptr, b.indices, b.lengths, model.cv, self.lam_diag
+        )
+        self.v = np.zeros((n, d))
+        self.f_prev = np.zeros((n, d))
+        self.num = np.zeros(n)
+        self.den = np.zeros(n)
+
+    def increment_bound(self, state: State) -> float:
+        return math.inf
+
+    def equilibrate(self, state: State, lam: float, recorder, cap: int | None) -> Outcome:
+        """Relax at load factor ``lam`` until Eq. (19) holds with no bond breaking."""
+        model = self.model
+        spec = self.spec
+        c = model.conditions
+        b = model.bonds
+        lat = model.lattice
+        start = state.step
+        first = True
+        broken = 0
+        state.load_factor = lam
+        while True:
+            recorder.keep_good(state)
+            entries = adr_steps(
+                spec.check_interval,
+                first,
+                lat.points,
+                state.u,
+                self.v,
+                self.f_prev,
+                b.indptr,
+                b.indices,
+                b.lengths,
+                model.cv,
+                state.bond_state,
+                model.s0,
+                model.horizon,
+                0.5 * lat.dx,
+                model.current_rule,
+                c.b_load,
+                c.b_const,
+                lam,
+                c.fixed,
+                c.u_fix_load,
+                c.u_fix_const,
+                self.lam_diag,
+                state.force,
+                self.num,
+                self.den,
+                state.resid2,
+                state.ext2,
+                state.nbroke,
+            )
+            first = False
+            state.step += spec.check_interval
+            state.u_prev[:] = state.u
+            check_finite(model, state)
+            broken += entries // 2
+            psi, ref = residual_norms(model, state)
+            state.extra["residual"] = psi / ref if ref > 0 else 0.0
+            recorder.tick(state)
+            if entries == 0 and (ref == 0.0 or psi <= spec.beta * ref):  # paper Eq. (19)
+                return Outcome(True, broken, state.step - start)
+            if cap is not None and broken > cap:
+                return Outcome(False, broken, state.step - start, "runaway breaking")
+            if state.step - start >= spec.max_steps_per_increment:
+                why = "still breaking" if entries else "Eq. (19) not met"
+                return Outcome(False, broken, state.step - start, f"step budget spent, {why}")

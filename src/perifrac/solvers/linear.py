@@ -1,0 +1,147 @@
+"""Pluggable sparse linear solvers for the static solver, picked by size and availability.
+
+Each solver factors (or preconditions) a symmetric positive definite matrix A once and then
+solves A x = b for many right-hand sides:
+
+- ``pardiso``: MKL PARDISO through pypardiso, sparse Cholesky (optional dependency);
+- ``cholmod``: CHOLMOD through scikit-sparse (optional dependency);
+- ``amg-cg``: conjugate gradients preconditioned by pyamg's smoothed aggregation, with the
+  rigid-body modes as near-null space (optional dependency);
+- ``splu``: scipy's SuperLU, always available, the fallback.
+
+``auto`` takes pardiso, then cholmod, then splu below :data:`SPLU_MAX_DOF` unknowns, then
+amg-cg, then splu.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+#: above this many unknowns SuperLU's fill-in makes it slower than AMG-CG (2D, m = 3)
+SPLU_MAX_DOF = 60_000
+#: relative tolerance of the iterative solves (well below any beta of Eq. 19 in use)
+CG_RTOL = 1e-12
+
+
+def available(name: str) -> bool:
+    """Whether the named solver's library is importable."""
+    module = {"pardiso": "pypardiso", "cholmod": "sksparse", "amg-cg": "pyamg"}.get(name)
+    return module is None or importlib.util.find_spec(module) is not None
+
+
+def choose(name: str, n_dof: int) -> str:
+    """Resolve ``auto`` to a solver name; raises ValueError if a named one is missing."""
+    if name != "auto":
+        if not available(name):
+            raise ValueError(f"linear solver {name!r} needs a package that is not installed")
+        return name
+    for cand in ("pardiso", "cholmod"):
+        if available(cand):
+            return cand
+    if n_dof <= SPLU_MAX_DOF or not available("amg-cg"):
+        return "splu"
+    return "amg-cg"
+
+
+class Factor:
+    """A factorisation (or preconditioner) of A that solves A x = b."""
+
+    name = "base"
+
+    def solve(self, b: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+
+class PardisoFactor(Factor):
+    name = "pardiso"
+
+    def __init__(self, a: sp.csr_matrix):
+        import pypardiso
+
+        self._upper = sp.triu(a, format="csr")
+        self._upper.sort_indices()
+        self._solver = pypardiso.PyPardisoSolver(mtype=2, size_limit_storage=0)  # SPD
+        self._solver.factorize(self._upper)
+
+    def solve(self, b):
+        self._solver.set_phase(33)  # solve with the stored factor, no re-check of A
+        return self._solver._call_pardiso(self._upper, np.asfortranarray(b))
+
+    def __del__(self):
+        try:
+            self._solver.free_memory(everything=True)
+        except Exception:  # noqa: BLE001 - best effort at interpreter exit
+            pass
+
+
+class CholmodFactor(Factor):
+    name = "cholmod"
+
+    def __init__(self, a: sp.csr_matrix):
+        from sksparse.cholmod import cholesky
+
+        self._factor = cholesky(a.tocsc())
+
+    def solve(self, b):
+        return self._factor(b)
+
+
+class SpluFactor(Factor):
+    name = "splu"
+
+    def __init__(self, a: sp.csr_matrix):
+        self._lu = spla.splu(a.tocsc(), permc_spec="MMD_AT_PLUS_A")
+
+    def solve(self, b):
+        return self._lu.solve(b)
+
+
+class AmgFactor(Factor):
+    """pyamg smoothed aggregation used as a CG preconditioner; solve() runs the CG."""
+
+    name = "amg-cg"
+
+    def __init__(self, a: sp.csr_matrix, near_null: np.ndarray | None):
+        import pyamg
+
+        self._a = a
+        self._ml = pyamg.smoothed_aggregation_solver(
+            a, B=near_null, symmetry="symmetric", max_coarse=500
+        )
+        self._m = self._ml.aspreconditioner(cycle="V")
+
+    def solve(self, b):
+        x, info = spla.cg(self._a, b, rtol=CG_RTOL, atol=0.0, M=self._m, maxiter=2000)
+        if info != 0:
+            raise RuntimeError(f"AMG-preconditioned CG did not converge (info {info})")
+        return x
+
+
+def factor(name: str, a: sp.csr_matrix, near_null: np.ndarray | None = None) -> Factor:
+    """Factor A with the named solver (``auto`` resolved already)."""
+    if name == "pardiso":
+        return PardisoFactor(a)
+    if name == "cholmod":
+        return CholmodFactor(a)
+    if name == "amg-cg":
+        return AmgFactor(a, near_null)
+    return SpluFactor(a)
+
+
+def preconditioned_cg(
+    a: sp.csr_matrix, b: np.ndarray, old: Factor, maxiter: int, rtol: float = CG_RTOL
+) -> tuple[np.ndarray | None, int]:
+    """CG on A x = b preconditioned by an older factorisation; (x or None, iterations)."""
+    count = [0]
+
+    def precond(r):
+        count[0] += 1
+        return old.solve(r)
+
+    m = spla.LinearOperator(a.shape, matvec=precond, dtype=float)
+    x, info = spla.cg(a, b, rtol=rtol, atol=0.0, M=m, maxiter=maxiter)
+    return (x if info == 0 else None), count[0]

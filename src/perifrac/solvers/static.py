@@ -1,0 +1,241 @@
+"""Implicit static solver: the linearised bond stiffness, assembled sparse, solved directly.
+
+Per load factor lambda:
+
+1. fixed degrees of freedom take their prescribed values;
+2. Newton-type corrections with the reference stiffness A = -dL/du (condensed to the free
+   degrees of freedom): A du = L(u) + b, with L from the same force kernel as the explicit
+   solvers, until the Eq. (19) residual meets beta (the bond force is nonlinear in u through
+   the bond direction and the ``paper-current`` partial volumes, so one solve is not enough);
+3. every bond past s0 breaks (the stepping kernels' rule); if any broke, the stiffness is
+   re-assembled without them and step 2 repeats, until no bond breaks at this load
+   (equilibrium) or the breaking runs away.
+
+Reuse: after bonds break, the last factorisation preconditions CG on the new matrix; the
+matrix is factored again only when CG needs more than :data:`REFACTOR_AFTER` iterations.
+
+Rigid-body modes: where the displacement conditions leave some rigid motion free (e.g. the
+self-equilibrated notched plates), the solver pins the fewest degrees of freedom that remove
+it: 3-2-1 supports at the particle nearest the centroid and the farthest particles on the
+lattice lines through it, normal to each line. A load self-equilibrated on the reference body
+gives a reaction there only of second order (the couple of dead loads on the deformed body);
+the pins are supports in the Eq. (19) residual, and the pin reaction, relative to the load, is
+reported as ``solver_info.pin_reaction``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+
+from perifrac.kernels.forces import break_bonds
+from perifrac.kernels.stiffness import stiffness_coo
+from perifrac.model import Model
+from perifrac.solvers import linear
+from perifrac.solvers.state import Outcome, State, evaluate_force
+
+#: PCG iterations with a stale factorisation beyond which the matrix is factored anew
+REFACTOR_AFTER = 40
+
+
+def rigid_modes(points: np.ndarray) -> np.ndarray:
+    """Rigid-body modes of the particles, shape (n d, 3) in 2D or (n d, 6) in 3D."""
+    n, d = points.shape
+    c = points - points.mean(axis=0)
+    modes = []
+    for a in range(d):
+        m = np.zeros((n, d))
+        m[:, a] = 1.0
+        modes.append(m)
+    pairs = [(0, 1)] if d == 2 else [(0, 1), (1, 2), (2, 0)]
+    for a, b in pairs:
+        m = np.zeros((n, d))
+        m[:, a] = -c[:, b]
+        m[:, b] = c[:, a]
+        modes.append(m)
+    return np.stack([m.ravel() for m in modes], axis=1)
+
+
+def rigid_pins(points: np.ndarray, fixed: np.ndarray) -> np.ndarray:
+    """Degrees of freedom (flat indices) to pin so that no rigid motion is left free."""
+    n, d = points.shape
+    modes = rigid_modes(points)
+    scale = np.abs(modes).max(axis=0)
+    modes = modes / np.where(scale > 0, scale, 1.0)
+    constrained = list(np.flatnonzero(fixed.ravel()))
+    full = modes.shape[1]
+
+    def rank(rows):
+        if not rows:
+            return 0
+        return np.linalg.matrix_rank(modes[rows], tol=1e-9)
+
+    have = rank(constrained)
+    if have == full:
+        return np.zeros(0, dtype=np.int64)
+    centre = points.mean(axis=0)
+    first = int(np.argmin(np.linalg.norm(points - centre, axis=1)))
+    # 3-2-1 supports: all components at the particle nearest the centroid, then, for each
+    # axis, the components normal to it at the farthest particle on the same lattice line
+    # (so a symmetric deformation needs no rigid rotation to meet the pins)
+    candidates = [(first, list(range(d)))]
+    for a in range(d):
+        others = [b for b in range(d) if b != a]
+        tol = 1e-9 * (1.0 + float(np.abs(points).max()))
+        line = np.all(np.abs(points[:, others] - points[first, others]) < tol, axis=1)
+        line[first] = False
+        if not line.any():  # not a lattice: any particle
+            line = np.ones(n, dtype=bool)
+            line[first] = False
+        far = int(np.flatnonzero(line)[np.argmax(np.abs(points[line, a] - points[first, a]))])
+        candidates.append((far, others + [a]))
+    pins: list[int] = []
+    for p, comps in candidates:
+        for a in comps:
+            dof = p * d + a
+            if dof in constrained or dof in pins:
+                continue
+            r = rank(constrained + pins + [dof])
+            if r > have:
+                pins.append(dof)
+                have = r
+            if have == full:
+                return np.asarray(pins, dtype=np.int64)
+    return np.asarray(pins, dtype=np.int64)
+
+
+class StaticSolve:
+    """The implicit static solver; see the module docstring."""
+
+    def __init__(self, model: Model, state: State):
+        self.model = model
+        self.spec = model.case.solver
+        n, d = model.n, model.dim
+        fixed = model.conditions.fixed.astype(bool)
+        self.pins = rigid_pins(model.lattice.points, fixed)
+        solve_mask = ~fixed.ravel()
+        solve_mask[self.pins] = False
+        self.free = np.flatnonzero(solve_mask)
+        self.method = linear.choose(self.spec.linear_solver, self.free.size)
+        self.factor: linear.Factor | None = None
+        self.matrix: sp.csr_matrix | None = None
+        self.matrix_state: np.ndarray | None = None
+        self.factored_state: np.ndarray | None = None
+        self.factorisations = 0
+        self.pin_reaction = 0.0
+        self.pcg_iterations = 0
+        self._nbroke = np.zeros(n, dtype=np.int64)
+        self._near_null = rigid_modes(model.lattice.points)[self.free] if d else None
+
+    def increment_bound(self, state: State) -> float:
+        return math.inf
+
+    # -- linear algebra ----------------------------------------------------------------------
+    def _assemble(self, bond_state: np.ndarray) -> sp.csr_matrix:
+        m = self.model
+        b = m.bonds
+        rows, cols, vals = stiffness_coo(
+            m.lattice.points, b.indptr, b.indices, b.lengths, m.cv_ref, bond_state
+        )
+        ndof = m.n * m.dim
+        a = sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
+        return a[self.free][:, self.free].tocsr()
+
+    def _refactor(self, bond_state: np.ndarray) -> None:
+        self.matrix = self._assemble(bond_state)
+        self.matrix_state = bond_state.copy()
+        self.factor = linear.factor(self.method, self.matrix, self._near_null)
+        self.factored_state = bond_state.copy()
+        self.factorisations += 1
+
+    def _solve(self, state: State, rhs: np.ndarray) -> np.ndarray:
+        if self.factor is None:
+            self._refactor(state.bond_state)
+        elif not np.array_equal(self.factored_state, state.bond_state):
+            # bonds broke since the factorisation: it preconditions CG on the new matrix
+            if self.matrix is None or not np.array_equal(self.matrix_state, state.bond_state):
+                self.matrix = self._assemble(state.bond_state)
+                self.matrix_state = state.bond_state.copy()
+            x, its = linear.preconditioned_cg(self.matrix, rhs, self.factor, REFACTOR_AFTER)
+            self.pcg_iterations += its
+            if x is not None:
+                return x
+            self._refactor(state.bond_state)
+        return self.factor.solve(rhs)
+
+    # -- equilibrium -------------------------------------------------------------------------
+    def _residual(self, state: State, lam: float) -> tuple[np.ndarray, float, float]:
+        """L u + b, and the Eq. (19) norms over the unknowns (pins count as supports)."""
+        m = self.model
+        c = m.conditions
+        f = evaluate_force(m, state.u, state.bond_state)
+        b = lam * c.b_load + c.b_const
+        r = (f + b).ravel()
+        psi = math.sqrt(float(np.sum(r[self.free] ** 2)))
+        ref = math.sqrt(float(np.sum(b.ravel()[self.free] ** 2)))
+        fixed = c.fixed.astype(bool).ravel()
+        if ref == 0.0:
+            ref = math.sqrt(float(np.sum(f.ravel()[fixed] ** 2)))
+        if self.pins.size:
+            # a dead load, self-equilibrated on the reference body, leaves a second-order
+            # couple on the deformed one: the pins take it; reported, relative to the load
+            self.pin_reaction = math.sqrt(float(np.sum(r[self.pins] ** 2))) / ref if ref else 0.0
+        state.force[:] = f
+        return r, psi, ref
+
+    def equilibrate(self, state: State, lam: float, recorder, cap: int | None) -> Outcome:
+        """Solve at load factor ``lam``, breaking bonds until none breaks or it runs away."""
+        m = self.model
+        c = m.conditions
+        spec = self.spec
+        lat = m.lattice
+        b = m.bonds
+        fixed = c.fixed.astype(bool)
+        state.u[fixed] = (lam * c.u_fix_load + c.u_fix_const)[fixed]
+        state.load_factor = lam
+        broken = 0
+        solves = 0
+        breaking_rounds = 0
+        while True:
+            for _ in range(spec.max_iterations + 1):
+                r, psi, ref = self._residual(state, lam)
+                state.extra["residual"] = psi / ref if ref > 0 else 0.0
+                if ref == 0.0 or psi <= spec.beta * ref:  # paper Eq. (19)
+                    break
+                du = self._solve(state, r[self.free])
+                flat = state.u.reshape(-1)
+                flat[self.free] += du
+                solves += 1
+                state.step += 1
+                if not np.all(np.isfinite(du)):
+                    return Outcome(False, broken, solves, "the linear solve failed")
+            else:
+                return Outcome(
+                    False, broken, solves, "Eq. (19) not met by the Newton-type iteration"
+                )
+            entries = break_bonds(
+                lat.points,
+                state.u,
+                b.indptr,
+                b.indices,
+                b.lengths,
+                m.cv,
+                state.bond_state,
+                m.s0,
+                m.horizon,
+                0.5 * lat.dx,
+                m.current_rule,
+                self._nbroke,
+            )
+            state.u_prev[:] = state.u
+            recorder.tick(state)
+            if entries == 0:
+                return Outcome(True, broken, solves)
+            broken += entries // 2
+            breaking_rounds += 1
+            if cap is not None and broken > cap:
+                return Outcome(False, broken, solves, "runaway breaking")
+            if breaking_rounds >= spec.max_breaking_solves:
+                return Outcome(False, broken, solves, "still breaking after max_breaking_solves")

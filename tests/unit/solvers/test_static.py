@@ -1,0 +1,61 @@
+"""Static solver pieces: rigid-body pins, linear solvers, self-equilibrated loads."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from perifrac.case import from_mapping
+from perifrac.run import run_case
+from perifrac.solvers import linear
+from perifrac.solvers.static import rigid_modes, rigid_pins
+from tests.conftest import plate_case
+
+
+@pytest.mark.parametrize(("dim", "count"), [(2, 3), (3, 6)])
+def test_pins_remove_every_rigid_mode(dim, count):
+    rng = np.random.default_rng(0)
+    pts = rng.random((50, dim))
+    pins = rigid_pins(pts, np.zeros((50, dim), dtype=np.uint8))
+    assert pins.size == count  # 3 rigid modes in 2D, 6 in 3D
+    assert np.linalg.matrix_rank(rigid_modes(pts)[pins]) == count
+
+
+def test_no_pins_when_clamped():
+    pts = np.random.default_rng(1).random((30, 2))
+    fixed = np.zeros((30, 2), dtype=np.uint8)
+    fixed[:3] = 1
+    assert rigid_pins(pts, fixed).size == 0
+
+
+@pytest.mark.parametrize("name", ["splu", "amg-cg", "pardiso"])
+def test_linear_solvers_agree(name):
+    if not linear.available(name):
+        pytest.skip(f"{name} not installed")
+    n = 200
+    lap = sp.diags(
+        [-np.ones(n - 1), 2.0 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1], format="csr"
+    ) + sp.identity(n, format="csr")
+    b = np.arange(n, dtype=float)
+    x = linear.factor(name, lap.tocsr(), np.ones((n, 1))).solve(b)
+    np.testing.assert_allclose(lap @ x, b, rtol=1e-8, atol=1e-8)
+
+
+@pytest.mark.parametrize("dimension", ["plane_stress", "3d"])
+def test_self_equilibrated_tension_without_supports(dimension):
+    three = dimension == "3d"
+    data = plate_case(dimension)
+    zero = [0.0] * (2 if three else 1)
+    data["boundary_conditions"] = [
+        {"type": "traction", "boundary": "left", "traction": [-1.0e6] + zero},
+        {"type": "traction", "boundary": "right", "traction": [1.0e6] + zero},
+    ]
+    data["solver"] = {"type": "static", "linear_solver": "splu"}
+    result = run_case(from_mapping(data))
+    s = result.summary
+    assert s["status"] == "completed"
+    assert s["solver_info"]["pinned_dofs"] == (6 if three else 3)
+    assert s["residual"] <= 5e-7  # paper Eq. (19)
+    # the pins carry only the second-order couple of the dead loads on the deformed body
+    assert s["solver_info"]["pin_reaction"] < 1e-5
+    u = result.state.u
+    assert u[:, 0].max() - u[:, 0].min() > 0.0
