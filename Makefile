@@ -23,6 +23,7 @@ verify: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_explicit.py
+	$(BIN)/python benchmarks/quasistatic.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

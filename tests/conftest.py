@@ -44,3 +44,21 @@ def build():
     from perifrac.model import build_model
 
     return lambda data: build_model(from_mapping(data))
+
+
+EXAMPLE = "examples/cantilever_elastic.yaml"
+
+
+def run_example(path, overrides=(), out=None):
+    """Run an example case with --set style overrides; returns the RunResult."""
+    from perifrac.case import load_case
+    from perifrac.run import run_case
+
+    return run_case(load_case(path, list(overrides)), out)
+
+
+@pytest.fixture(scope="session")
+def cantilever_damped(tmp_path_factory):
+    """The make-run case (damped, dx = 10 mm), run once per session, with its run directory."""
+    out = tmp_path_factory.mktemp("cantilever")
+    return run_example(EXAMPLE, out=out), out

@@ -7,17 +7,12 @@ import meshio
 import numpy as np
 import pytest
 
-from perifrac.case import load_case
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
-from perifrac.run import run_case
-
-EXAMPLE = "examples/cantilever_elastic.yaml"
 
 
-@pytest.fixture(scope="module")
-def cantilever(tmp_path_factory):
-    out = tmp_path_factory.mktemp("cantilever")
-    return run_case(load_case(EXAMPLE), out), out
+@pytest.fixture
+def cantilever(cantilever_damped):
+    return cantilever_damped
 
 
 def test_timoshenko_closed_form_value():

@@ -1,0 +1,60 @@
+"""The three quasi-static solvers reach the same equilibrium, and the critical-load search."""
+
+import numba
+import numpy as np
+import pytest
+
+from tests.conftest import EXAMPLE, run_example
+
+FAILURE = "examples/cantilever_failure.yaml"
+
+
+@pytest.mark.parametrize("solver", ["adr", "static"])
+def test_solvers_agree_with_damped(cantilever_damped, solver):
+    damped, _ = cantilever_damped
+    other = run_example(EXAMPLE, [f"solver={{type: {solver}}}"])
+    assert other.summary["status"] == "completed"
+    assert other.summary["residual"] <= 5e-7  # paper Eq. (19), beta = 5e-7
+    tip = other.summary["probes"]["tip"]["uy"]
+    ref = damped.summary["probes"]["tip"]["uy"]
+    assert tip == pytest.approx(ref, rel=1e-3)  # quasi-static issue: within 0.1 %
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("solver", ["damped", "adr"])
+def test_solvers_agree_at_5mm(solver):
+    ref = run_example(EXAMPLE, ["discretization.dx=0.005", "solver={type: static}"])
+    other = run_example(EXAMPLE, ["discretization.dx=0.005", f"solver={{type: {solver}}}"])
+    assert other.summary["probes"]["tip"]["uy"] == pytest.approx(
+        ref.summary["probes"]["tip"]["uy"], rel=1e-3)  # quasi-static issue: within 0.1 %
+
+
+def _failure(threads, solver="static", dx=0.02):
+    top = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    try:
+        return run_example(FAILURE, [f"discretization.dx={dx}", f"solver.type={solver}",
+                                     "solver.post_failure=null"])
+    finally:
+        numba.set_num_threads(top)
+
+
+def test_critical_load_search_static():
+    s = _failure(2).summary
+    cl = s["critical_load"]
+    assert cl["unit"] == "N"
+    assert cl["value"] is not None
+    assert cl["first_damage"] <= cl["value"]
+    assert cl["last_stable"] < cl["value"]
+    # fine increments of 0.1 kN after the first damage: the failing load is one step on
+    assert cl["value"] - cl["last_stable"] == pytest.approx(100.0)
+    assert cl["failure_rule"]
+
+
+@pytest.mark.parametrize("solver", ["static", "adr"])
+def test_critical_load_search_thread_independent(solver):
+    runs = [_failure(t, solver) for t in sorted({1, min(2, numba.config.NUMBA_NUM_THREADS)})]
+    base = runs[0]
+    for r in runs[1:]:
+        assert r.summary["critical_load"] == base.summary["critical_load"]
+        assert np.array_equal(r.state.bond_state, base.state.bond_state)
