@@ -1,7 +1,10 @@
 # Cantilever beam under a 1 kN tip load: paper section 4.1, Fig. 7 and 8.
 # Reference: Timoshenko, paper Eq. (26): uy(L) = 2.364e-5 m; the paper's PD gives 2.376e-5 m
-# at dx = 1 mm. This file runs at dx = 10 mm so that `make run` takes seconds; the paper's
-# resolution is `--set discretization.dx=0.001`.
+# at dx = 1 mm. This file runs at the paper's dx = 1 mm with the implicit static solver (about
+# 40 s on 2 cores). The paper's own damped solver reaches the same equilibrium (within 0.1 %,
+# tested) but needs millions of steps at this dx: try it at a coarse dx,
+#   perifrac run examples/cantilever_elastic.yaml --set discretization.dx=0.01 \
+#     --set "solver={type: damped}"
 name: cantilever_elastic
 dimension: plane_stress          # paper: 2D, plane stress
 geometry:
@@ -11,7 +14,7 @@ geometry:
   # outside the left end and fix it (set `clamp`), so the free length stays L = 1.0 m.
   fictitious_layers: [left]
 discretization:
-  dx: 0.01                       # paper: 1 mm; coarse here for a quick run
+  dx: 0.001                      # paper section 4: dx = 1 mm
   horizon_factor: 3              # not stated in the paper; perifrac's default m = 3
 material:
   youngs_modulus: 22.0e9         # paper section 4: E = 22 GPa
@@ -33,10 +36,9 @@ probes:
 compare:
   - {probe: tip, component: uy, closed_form: timoshenko_cantilever}
 solver:
-  type: damped
-  damping: 1.0e6                 # paper section 4: C = 1e6 kg/(m^3 s)
-  beta: 5.0e-7                   # paper section 4: beta = 5e-7
-  increments: 1                  # one step 0 -> 1 kN; Eq. (17) is checked
-  # dt: paper 1e-8 s at dx = 1 mm; left out here: 0.8 x the stable step (Silling-Askari)
+  type: static                   # implicit: linearised bond stiffness, sparse Cholesky
+  beta: 5.0e-7                   # paper section 4: beta = 5e-7 (Eq. 19), checked with the
+                                 # same force kernel the explicit solvers use
+  increments: 1                  # one step 0 -> 1 kN
 output:
   vtk_frames: 2

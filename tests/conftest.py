@@ -47,6 +47,8 @@ def build():
 
 
 EXAMPLE = "examples/cantilever_elastic.yaml"
+#: the example at dx = 10 mm with the paper's damped solver and parameters (section 4)
+COARSE_DAMPED = ["discretization.dx=0.01", "solver={type: damped, damping: 1.0e6, beta: 5.0e-7}"]
 
 
 def run_example(path, overrides=(), out=None):
@@ -59,6 +61,7 @@ def run_example(path, overrides=(), out=None):
 
 @pytest.fixture(scope="session")
 def cantilever_damped(tmp_path_factory):
-    """The make-run case (damped, dx = 10 mm), run once per session, with its run directory."""
+    """The elastic cantilever with the paper's damped solver at dx = 10 mm (C = 1e6,
+    beta = 5e-7), run once per session, with its run directory."""
     out = tmp_path_factory.mktemp("cantilever")
-    return run_example(EXAMPLE, out=out), out
+    return run_example(EXAMPLE, COARSE_DAMPED, out=out), out

@@ -174,7 +174,11 @@ def post_failure(model: Model, state: State, recorder) -> None:
     start_time = state.time
     start_step = state.step
     total = math.ceil(spec.duration / state.dt - 1e-9)
-    marks = sorted({min(total, max(1, round(t / state.dt))) for t in spec.snapshots} | {total})
+    # snapshot steps; one that falls within a step of the end is the end
+    marks = sorted(
+        {max(1, round(t / state.dt)) for t in spec.snapshots if round(t / state.dt) < total}
+        | {total}
+    )
     done = 0
     for mark in marks:
         # the load factor stays at the failing load: lam0 = lam, rate 0

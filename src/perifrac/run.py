@@ -68,7 +68,7 @@ class Recorder:
             delay=2.0,
             file=sys.stderr,
             dynamic_ncols=True,
-            unit="inc" if self.model.case.solver.type == "damped" else "step",
+            unit="step" if self.model.case.solver.type == "explicit" else "load",
         )
 
     def progress(self, done: int) -> None:
@@ -335,7 +335,7 @@ def compare_rows(model: Model, state: State, probes: dict) -> list[dict]:
                 "ours": ours,
                 "reference": ref,
                 "reference_source": "Timoshenko, paper Eq. (26)",
-                "rel_error": (ours - ref) / abs(ref) if ref else None,
+                "rel_error": (ours - ref) / ref if ref else None,
             }
         )
     return rows

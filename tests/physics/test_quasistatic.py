@@ -12,7 +12,7 @@ FAILURE = "examples/cantilever_failure.yaml"
 @pytest.mark.parametrize("solver", ["adr", "static"])
 def test_solvers_agree_with_damped(cantilever_damped, solver):
     damped, _ = cantilever_damped
-    other = run_example(EXAMPLE, [f"solver={{type: {solver}}}"])
+    other = run_example(EXAMPLE, ["discretization.dx=0.01", f"solver={{type: {solver}}}"])
     assert other.summary["status"] == "completed"
     assert other.summary["residual"] <= 5e-7  # paper Eq. (19), beta = 5e-7
     tip = other.summary["probes"]["tip"]["uy"]

@@ -11,7 +11,7 @@ import yaml
 
 from perifrac.case import from_mapping, load_case, override, read_yaml
 from perifrac.errors import CaseError
-from perifrac.schema import Case, DampedSolver
+from perifrac.schema import Case, StaticSolver
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "cantilever_elastic.yaml"
 
@@ -87,7 +87,7 @@ def test_override_replaces_an_empty_yaml_mapping():
 def test_override_keeps_sibling_keys(raw):
     override(raw, "solver.beta=1.0e-6")
     assert raw["solver"]["beta"] == 1.0e-6
-    assert raw["solver"]["type"] == "damped"
+    assert raw["solver"]["type"] == "static"
     assert raw["solver"]["increments"] == 1
 
 
@@ -247,7 +247,7 @@ def test_load_case_example_values():
     assert case.geometry.size == [1.0, 0.2]  # L = 1.0 m, H = 0.2 m (paper Fig. 7)
     assert case.geometry.thickness == 1.0  # paper section 4: thickness 1 m
     assert case.geometry.fictitious_layers == ["left"]
-    assert case.discretization.dx == 0.01  # the example's coarse dx
+    assert case.discretization.dx == 0.001  # paper section 4: dx = 1 mm
     assert case.discretization.horizon_factor == 3.0
     # `22.0e9` has no exponent sign: a string under YAML 1.1 rules, a float here
     assert case.material.youngs_modulus == 22.0e9  # paper section 4: E = 22 GPa
@@ -264,8 +264,7 @@ def test_load_case_example_values():
     assert case.boundary_conditions[1].total == [0.0, -1000.0]  # F = 1 kN downward
     assert case.probes[0].name == "tip"
     assert case.probes[0].point == [1.0, 0.1]  # mid-point of the free end
-    assert isinstance(case.solver, DampedSolver)
-    assert case.solver.damping == 1.0e6  # paper section 4: C = 1e6 kg/(m^3 s)
+    assert isinstance(case.solver, StaticSolver)
     assert case.solver.beta == 5.0e-7  # paper section 4, Eq. (19)
     assert case.output.vtk_frames == 2
 
@@ -331,7 +330,7 @@ def test_load_case_bad_override_raises_case_error():
         (["solver.beta=abc"], "solver.beta"),
         (["solver.increments=0"], "solver.increments"),
         (["solver.type=implicit"], "solver"),
-        (["solver.type=explicit"], "solver.damping"),  # damped-only keys, now unknown
+        (["solver.type=explicit"], "solver.beta"),  # quasi-static keys, unknown to explicit
         (
             ["solver={type: explicit, steps: 10, load_factor: {type: ramp, rate: -1}}"],
             "solver.load_factor.rate",

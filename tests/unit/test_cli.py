@@ -265,8 +265,8 @@ def test_validate_example(capsys):
     rc, out, err = cli(capsys, "validate", EXAMPLE)
     assert rc == 0, err
     assert err == ""
-    # the example at dx = 0.01 m: 100 x 20 particles plus 3 fictitious layers of 20
-    assert out.startswith(f"{EXAMPLE}: valid ({100 * 20 + 3 * 20} particles, ")
+    # the example at dx = 1 mm: 1000 x 200 particles plus 3 fictitious layers of 200
+    assert out.startswith(f"{EXAMPLE}: valid ({1000 * 200 + 3 * 200} particles, ")
     assert out.endswith(" bonds)\n")
     assert int(out.rsplit("(", 1)[1].split()[2]) > 0
 
@@ -285,8 +285,8 @@ def test_info_example(capsys):
     names = ["case", "particles", "bonds", "memory", "horizon", "stable", "c0", "s0", "threads"]
     assert list(rows) == names
     assert rows["case"] == "cantilever_elastic (plane_stress, quartic kernel)"
-    assert rows["particles"] == str(100 * 20 + 3 * 20)  # dx = 0.01 m, as in validate
-    assert rows["horizon"] == "0.03 m (m = 3)"  # delta = m dx = 3 x 0.01 m
+    assert rows["particles"] == str(1000 * 200 + 3 * 200)  # dx = 1 mm, as in validate
+    assert rows["horizon"] == "0.003 m (m = 3)"  # delta = m dx = 3 x 1 mm
     stable, this_run = (float(p.split()[-2]) for p in rows["stable"].split(";"))
     assert this_run == pytest.approx(0.8 * stable, rel=1e-4)  # default solver.safety = 0.8
     # s0 = ft / E = 1.6 MPa / 22 GPa (paper Eq. 27, section 4)
@@ -353,7 +353,7 @@ def test_run_tiny_case(tmp_path, capsys, keep_threads):
     assert summary["case"] == "cantilever_elastic"  # the name key of the example
     assert summary["dimension"] == "plane_stress"
     assert summary["status"] == "completed"
-    assert summary["solver"] == "damped"
+    assert summary["solver"] == "static"
     assert summary["n_particles"] == N_PARTICLES
     assert summary["n_bonds"] > 0
     assert summary["dx"] == DX
