@@ -4,7 +4,7 @@ Typical use::
 
     import perifrac
     case = perifrac.load_case("examples/cantilever_elastic.yaml")
-    result = perifrac.run(case, out_dir="runs/cantilever")
+    result = perifrac.run_case(case, out_dir="runs/cantilever")
     print(result.summary["probes"]["tip"])
 """
 
@@ -20,10 +20,8 @@ __version__ = "0.1.0"
 from perifrac.case import load_case, override  # noqa: E402
 from perifrac.errors import CaseError, DivergenceError  # noqa: E402
 from perifrac.model import Model, build_model  # noqa: E402
-from perifrac.run import RunResult, run_case  # noqa: E402
+from perifrac.run import RunResult, resume_run, run_case  # noqa: E402
 from perifrac.schema import Case  # noqa: E402
-
-run = run_case
 
 __all__ = [
     "Case",
@@ -34,6 +32,6 @@ __all__ = [
     "build_model",
     "load_case",
     "override",
-    "run",
+    "resume_run",
     "run_case",
 ]

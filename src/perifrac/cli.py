@@ -12,6 +12,7 @@ from pathlib import Path
 
 EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 1
+EXIT_INTERRUPTED = 130  # the shell's convention for SIGINT
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -44,9 +45,32 @@ def _parser() -> argparse.ArgumentParser:
     r = case_command("run", "run a case and write its run directory")
     r.add_argument("--out", default=None, help="run directory (default: runs/<case name>)")
     r.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    r.add_argument("--overwrite", action="store_true", help="replace an earlier run in --out")
+    r.add_argument("--force", action="store_true", help="run past the memory and work guards")
     case_command("validate", "check a case without solving")
-    case_command("info", "particles, bonds, memory, stable dt, c0 and s0 of a case")
+    i = case_command("info", "particles, bonds, memory, stable dt, c0 and s0 of a case")
+    i.add_argument("--force", action="store_true", help="build it past the memory guard")
+    rs = sub.add_parser("resume", help="continue an interrupted run from its checkpoint")
+    rs.add_argument("run_dir", help="the run directory holding case.yaml and checkpoint.npz")
+    rs.add_argument("--threads", default=None, help="Numba threads (default: all)")
+    rs.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     return p
+
+
+def _on_signal(signum, frame) -> None:
+    """SIGINT / SIGTERM: the run checkpoints at its next safe point and stops."""
+    from perifrac.run import INTERRUPT
+
+    if INTERRUPT.is_set():  # a second signal: stop now
+        raise KeyboardInterrupt
+    INTERRUPT.set()
+
+
+def _install_handlers() -> None:
+    import signal
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _on_signal)
 
 
 def _set_threads(value: str | None) -> None:
@@ -80,29 +104,40 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
 
     from perifrac.case import load_case
-    from perifrac.errors import CaseError, DivergenceError
-    from perifrac.run import prepare, run_case
+    from perifrac.errors import CaseError, DivergenceError, Interrupted
+    from perifrac.run import prepare, resume_run, run_case
 
     try:
         _set_threads(args.threads)
-        case = load_case(args.case, args.overrides)
-        prepared = prepare(case)
-        if args.command == "validate":
-            model = prepared[0]
-            print(f"{args.case}: valid ({model.n} particles, {model.bonds.n_bonds} bonds)")
-            return 0
-        if args.command == "info":
-            _print_info(case, *prepared)
-            return 0
-        out = Path(args.out) if args.out else Path("runs") / case.name
-        try:
-            result = run_case(case, out, quiet=args.quiet, prepared=prepared)
-        except DivergenceError as exc:
-            print(f"perifrac: error: {exc}; last good state written to {out}", file=sys.stderr)
-            return EXIT_RUN_FAILED
+        if args.command == "resume":
+            out = Path(args.run_dir)
+            _install_handlers()
+            result = resume_run(out, quiet=args.quiet)
+        else:
+            case = load_case(args.case, args.overrides)
+            out = Path(args.out) if getattr(args, "out", None) else Path("runs") / case.name
+            force = getattr(args, "force", False)
+            prepared = prepare(case, out if args.command == "run" else None, force=force)
+            if args.command == "validate":
+                model = prepared[0]
+                print(f"{args.case}: valid ({model.n} particles, {model.bonds.n_bonds} bonds)")
+                return 0
+            if args.command == "info":
+                _print_info(case, *prepared)
+                return 0
+            _install_handlers()
+            result = run_case(
+                case, out, quiet=args.quiet, prepared=prepared, overwrite=args.overwrite
+            )
     except CaseError as exc:
         print(f"perifrac: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except DivergenceError as exc:
+        print(f"perifrac: error: {exc}; last good state written to {out}", file=sys.stderr)
+        return EXIT_RUN_FAILED
+    except Interrupted as exc:
+        print(f"perifrac: {exc} to {out}; continue with `perifrac resume {out}`", file=sys.stderr)
+        return EXIT_INTERRUPTED
     if not args.quiet:
         _print_summary(result.summary, out)
     return 0 if result.summary["status"] == "completed" else EXIT_RUN_FAILED
@@ -114,7 +149,13 @@ def _print_info(case, model, dt) -> None:
     print(f"case           {case.name} ({case.dimension}, {case.material.kernel} kernel)")
     print(f"particles      {model.n}")
     print(f"bonds          {model.bonds.n_bonds} ({model.bonds.n_entries} entries)")
-    print(f"memory         {model.memory_bytes() / 2**20:.1f} MiB (estimate)")
+    from perifrac.resources import available_memory, estimate
+
+    est = estimate(case)
+    print(
+        f"memory         {est.memory_bytes / 2**20:.0f} MiB estimated, "
+        f"{available_memory() / 2**20:.0f} MiB available"
+    )
     print(f"horizon        {model.horizon:.6g} m (m = {case.discretization.horizon_factor:g})")
     print(f"stable dt      {model.stable_dt():.6g} s; this run: {dt:.6g} s")
     print(f"c0             {model.c0:.6g}")

@@ -32,3 +32,11 @@ class DivergenceError(RuntimeError):
         self.reason = reason
         shown = ", ".join(str(p) for p in particles[:5])
         super().__init__(f"diverged at step {step}: {reason} (particles {shown})")
+
+
+class Interrupted(RuntimeError):
+    """A run stopped by SIGINT or SIGTERM after writing a checkpoint."""
+
+    def __init__(self, step: int):
+        self.step = step
+        super().__init__(f"interrupted at step {step}; checkpoint written")

@@ -78,33 +78,72 @@ def _apply(
     """Go from lam_from to lam_to, in sub-increments where the solver bounds the increment."""
     bound = relaxer.increment_bound(state)
     parts = 1 if not math.isfinite(bound) else math.floor((lam_to - lam_from) / bound) + 1
-    total = Outcome(True)
-    for k in range(1, parts + 1):
+    resume = recorder.take("apply")
+    k0 = resume["k"] if resume else 1
+    total = Outcome(True, resume["broken"], resume["iterations"]) if resume else Outcome(True)
+    for k in range(k0, parts + 1):
         lam = lam_from + (lam_to - lam_from) * k / parts
+        recorder.loop["apply"] = {"k": k, "broken": total.broken, "iterations": total.iterations}
         out = relaxer.equilibrate(
             state, lam, recorder, None if cap is None else cap - total.broken
         )
+        recorder.loop.pop("equilibrate", None)
         total = Outcome(
             out.converged, total.broken + out.broken, total.iterations + out.iterations, out.reason
         )
         if not out.converged:
             break
+    recorder.loop.pop("apply", None)
     return total
 
 
 def step_loading(model: Model, state: State, recorder, relaxer, increments: int) -> str:
     """lambda = 0 -> 1 in equal increments (paper Eq. 16), each relaxed to Eq. (19)."""
-    recorder.sample(state, frame=True)
+    resume = recorder.take("loading")
+    if resume is None:
+        recorder.sample(state, frame=True)
+    m0 = resume["m"] if resume else 1
     recorder.start(increments)
+    recorder.progress(m0 - 1)
     stride = max(1, increments // model.case.output.vtk_frames)
-    for m in range(1, increments + 1):
+    for m in range(m0, increments + 1):
+        recorder.loop["loading"] = {"m": m}
         out = _apply(relaxer, state, (m - 1) / increments, m / increments, recorder, None)
         recorder.sample(state, frame=m % stride == 0 or m == increments)
         recorder.progress(m)
         if not out.converged:
             state.extra["stop_reason"] = out.reason
             return "not_converged"
+        recorder.loop["loading"] = {"m": m + 1}
+        recorder.safe_point(state)
     return "completed"
+
+
+def _saved_state(state: State, recorder, meta: dict) -> State:
+    """The search's last stable state, rebuilt from a checkpoint."""
+    saved = state.copy()
+    arr = recorder.resume_arrays
+    saved.u[:] = arr["saved_u"]
+    saved.u_prev[:] = arr["saved_u_prev"]
+    saved.bond_state[:] = arr["saved_bond_state"]
+    saved.step = meta["step"]
+    saved.load_factor = meta["load_factor"]
+    saved.broken_entries = meta["broken_entries"]
+    saved.extra = meta["extra"]
+    return saved
+
+
+def _keep(saved: State, recorder) -> dict:
+    """Register the last stable state with the checkpoints; returns its scalar part."""
+    recorder.arrays.update(
+        saved_u=saved.u, saved_u_prev=saved.u_prev, saved_bond_state=saved.bond_state
+    )
+    return {
+        "step": saved.step,
+        "load_factor": saved.load_factor,
+        "broken_entries": saved.broken_entries,
+        "extra": saved.extra,
+    }
 
 
 def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
@@ -112,24 +151,45 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
     lc = model.case.solver.load_control
     ref, unit = load_reference(model)
     cap = lc.max_new_broken or max(1, int(RUNAWAY_SECTION_FRACTION * section_bonds(model)))
+    resume = recorder.take("search")
+    if resume is not None and resume.get("done"):
+        recorder.loop["search"] = resume
+        return "completed"  # resumed after the search, in the post-failure dynamics
     # load factors on an integer grid of fine increments, so no round-off accumulates
-    ratio = lc.coarse / lc.fine
-    coarse_units = max(1, round(ratio))
-    units = 0
-    step = coarse_units
-    first_damage = None
-    last_stable = 0.0
+    coarse_units = max(1, round(lc.coarse / lc.fine))
+    if resume is None:
+        units, step, first_damage, last_stable, before = 0, coarse_units, None, 0.0, None
+        saved = state.copy()
+        recorder.sample(state, frame=True)
+    else:
+        units, step = resume["units"], resume["step"]
+        first_damage, last_stable, before = (
+            resume["first_damage"],
+            resume["last_stable"],
+            resume["before"],
+        )
+        saved = _saved_state(state, recorder, resume["saved"])
+    saved_meta = _keep(saved, recorder)
     failed = None
     reason = ""
-    saved = state.copy()
-    recorder.sample(state, frame=True)
     recorder.start(math.ceil(lc.max / lc.fine))
+    recorder.progress(units)
     while (units + step) * lc.fine <= lc.max * (1.0 + 1e-12):
         lam_from = units * lc.fine
         lam_to = (units + step) * lc.fine
-        before = count_broken(state)
+        if before is None:
+            before = count_broken(state)
+        recorder.loop["search"] = {
+            "units": units,
+            "step": step,
+            "first_damage": first_damage,
+            "last_stable": last_stable,
+            "before": before,
+            "saved": saved_meta,
+        }
         out = _apply(relaxer, state, lam_from, lam_to, recorder, cap)
         new = count_broken(state) - before
+        before = None
         if new > 0 and first_damage is None and step > 1:
             state.restore(saved)  # the first damage is found at the fine resolution
             step = 1
@@ -140,10 +200,15 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
             units += step
             last_stable = lam_to
             saved = state.copy()
+            saved_meta = _keep(saved, recorder)
             if first_damage is not None:
                 step = 1
             recorder.sample(state, frame=False)
             recorder.progress(units)
+            recorder.loop["search"] = {"units": units, "step": step, "first_damage": first_damage,
+                                       "last_stable": last_stable, "before": None,
+                                       "saved": saved_meta}
+            recorder.safe_point(state)
             continue
         failed = lam_to
         reason = out.reason
@@ -162,7 +227,14 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
         "max_new_broken": cap,
     }
     state.extra["failed_load_factor"] = failed
+    recorder.loop["search"] = {"done": True}
+    for key in ("saved_u", "saved_u_prev", "saved_bond_state"):
+        recorder.arrays.pop(key, None)
     return "completed"
+
+
+#: longest stretch of post-failure steps between two safe points (checkpoints, interrupts)
+POST_FAILURE_CHUNK = 1000
 
 
 def post_failure(model: Model, state: State, recorder) -> None:
@@ -171,20 +243,24 @@ def post_failure(model: Model, state: State, recorder) -> None:
     lam = state.extra.get("failed_load_factor")
     if spec is None or lam is None:
         return
-    start_time = state.time
-    start_step = state.step
+    resume = recorder.take("post_failure")
+    start_step = resume["start_step"] if resume else state.step
+    start_time = start_step * state.dt
     total = math.ceil(spec.duration / state.dt - 1e-9)
     # snapshot steps; one that falls within a step of the end is the end
     marks = sorted(
         {max(1, round(t / state.dt)) for t in spec.snapshots if round(t / state.dt) < total}
         | {total}
     )
-    done = 0
     for mark in marks:
-        # the load factor stays at the failing load: lam0 = lam, rate 0
-        advance(model, state, mark - done, 0.0, lam, 0.0, math.inf)
-        done = mark
-        recorder.snapshot(state, state.time - start_time)
+        while state.step - start_step < mark:
+            n = min(POST_FAILURE_CHUNK, mark - (state.step - start_step))
+            # the load factor stays at the failing load: lam0 = lam, rate 0
+            advance(model, state, n, 0.0, lam, 0.0, math.inf)
+            if state.step - start_step == mark:
+                recorder.snapshot(state, state.time - start_time)
+            recorder.loop["post_failure"] = {"start_step": start_step}
+            recorder.safe_point(state)
     state.extra["post_failure"] = {
         "steps": state.step - start_step,
         "duration_s": state.time - start_time,

@@ -107,12 +107,6 @@ class Model:
         b = self.bonds
         return (b.indptr, b.indices, b.lengths, self.cv)
 
-    def memory_bytes(self) -> int:
-        """Estimate of the solver's working memory, bytes."""
-        per_entry = 4 + 8 + 8 + 8 + 8 + 1  # indices, lengths, cv, cv_ref, vref, state
-        per_particle = 8 * self.dim * 12  # positions, 2 displacement buffers, forces, loads ...
-        return self.bonds.n_entries * per_entry + self.n * per_particle
-
 
 def build_model(case: Case) -> Model:
     """Discretise and validate a case; raises :class:`CaseError` on bad input."""

@@ -8,27 +8,37 @@ from __future__ import annotations
 
 import math
 import resource
+import shutil
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from perifrac import __version__
-from perifrac.errors import CaseError, DivergenceError
+from perifrac.errors import CaseError, DivergenceError, Interrupted
 from perifrac.kernels.fields import damage_field, strain_field, stress_field, von_mises
 from perifrac.kernels.forces import strain_energy_density
 from perifrac.loading import critical_load_search, load_reference, post_failure, step_loading
 from perifrac.model import Model, build_model
-from perifrac.output import plots, writers
+from perifrac.output import checkpoint, plots, writers
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
+from perifrac.resources import check_resources
 from perifrac.schema import Case
 from perifrac.solvers import QUASI_STATIC, solve_explicit
 from perifrac.solvers.damped import increment_count
 from perifrac.solvers.state import State, evaluate_force, initial_state, resolve_dt
 
 COMPONENTS = "xyz"
+
+#: set by the CLI's SIGINT / SIGTERM handler: the next safe point checkpoints and stops
+INTERRUPT = threading.Event()
+
+#: what a run directory holds; --overwrite removes exactly these
+RUN_OUTPUTS = ("summary.json", "history.csv", "series.pvd", "case.yaml", checkpoint.NAME, "vtk")
 
 
 @dataclass
@@ -53,6 +63,13 @@ class Recorder:
         self.last_good: State | None = None
         self.load_ref, self.load_unit = load_reference(model)
         self.bar = None
+        self.loop: dict = {}  # loop positions the solvers publish for checkpoints
+        self.arrays: dict[str, np.ndarray] = {}  # solver arrays a checkpoint must hold
+        self.resume: dict = {}  # loop positions to resume from, taken once each
+        self.resume_arrays: dict[str, np.ndarray] = {}
+        self.checkpoints = 0
+        self._ck_step = 0
+        self._ck_time = time.monotonic()
         if out_dir is not None and model.case.output.vtk:
             (out_dir / "vtk").mkdir(parents=True, exist_ok=True)
 
@@ -96,6 +113,60 @@ class Recorder:
             self.sample(state)
 
     _last_tick = 0
+
+    # -- checkpoints ------------------------------------------------------------------------
+    def take(self, name: str) -> dict | None:
+        """The resume position of loop ``name``, once (None when not resuming)."""
+        return self.resume.pop(name, None)
+
+    def safe_point(self, state: State) -> None:
+        """Called by the solvers where their loops can be resumed: writes a checkpoint when one
+        is due or when the run was interrupted, and stops an interrupted run."""
+        due = self.model.case.run.due(state.step - self._ck_step, time.monotonic() - self._ck_time)
+        if self.out_dir is not None and (due or INTERRUPT.is_set()):
+            self.write_checkpoint(state)
+        if INTERRUPT.is_set():
+            raise Interrupted(state.step)
+
+    def write_checkpoint(self, state: State) -> None:
+        arrays = {"u": state.u, "u_prev": state.u_prev, "bond_state": state.bond_state}
+        arrays.update(self.arrays)
+        meta = writers.jsonable(
+            {
+                "perifrac_version": __version__,
+                "step": state.step,
+                "dt": state.dt,
+                "load_factor": state.load_factor,
+                "broken_entries": state.broken_entries,
+                "extra": state.extra,
+                "loop": self.loop,
+                "rows": self.rows,
+                "frames": self.frames,
+                "last_tick": self._last_tick,
+            },
+            finite_only=False,
+        )
+        checkpoint.save(self.out_dir, arrays, meta)
+        self.checkpoints += 1
+        self._ck_step = state.step
+        self._ck_time = time.monotonic()
+
+    def restore(self, ck: checkpoint.Checkpoint, state: State) -> None:
+        """Put a checkpoint's state back: arrays, counters, history rows, frames, loops."""
+        meta = ck.meta
+        state.u[:] = ck.arrays["u"]
+        state.u_prev[:] = ck.arrays["u_prev"]
+        state.bond_state[:] = ck.arrays["bond_state"]
+        state.step = meta["step"]
+        state.load_factor = meta["load_factor"]
+        state.broken_entries = meta["broken_entries"]
+        state.extra = meta["extra"]
+        self.rows = meta["rows"]
+        self.frames = [tuple(f) for f in meta["frames"]]
+        self._last_tick = meta["last_tick"]
+        self._ck_step = state.step
+        self.resume = dict(meta["loop"])
+        self.resume_arrays = ck.arrays
 
     def snapshot(self, state: State, since: float) -> None:
         """A VTK frame and a damage map at ``since`` seconds after the failing load."""
@@ -191,8 +262,15 @@ class Recorder:
         self.frames.append((state.time, name))
 
 
-def prepare(case: Case) -> tuple[Model, float]:
-    """Build and validate everything a run needs; raises CaseError on bad input."""
+def prepare(
+    case: Case, out_dir: Path | str | None = None, *, force: bool = False
+) -> tuple[Model, float]:
+    """Build and validate everything a run needs; raises CaseError on bad input.
+
+    Memory, disk and work are estimated from the case first (:mod:`perifrac.resources`), so a
+    case that would not fit is refused before anything is allocated.
+    """
+    check_resources(case, None if out_dir is None else Path(out_dir), force=force)
     model = build_model(case)
     dt = resolve_dt(model, case.solver.dt, case.solver.safety)
     if case.solver.type == "damped" and case.solver.load_control is None:
@@ -238,7 +316,9 @@ def solve(model: Model, state: State, recorder: Recorder) -> str:
     if spec.type == "explicit":
         return solve_explicit(model, state, recorder)
     relaxer = QUASI_STATIC[spec.type](model, state)
-    state.extra["solver_info"] = {}
+    recorder.arrays.update(relaxer.checkpoint_arrays())
+    relaxer.restore_arrays(recorder.resume_arrays)
+    state.extra.setdefault("solver_info", {})
     if spec.load_control is not None:
         status = critical_load_search(model, state, recorder, relaxer)
         post_failure(model, state, recorder)
@@ -259,14 +339,41 @@ def solve(model: Model, state: State, recorder: Recorder) -> str:
     return status
 
 
+def _claim_run_dir(out: Path, overwrite: bool) -> None:
+    """Refuse to write over an earlier run unless ``overwrite``; then clear its outputs."""
+    held = (
+        [p for p in out.iterdir() if p.name in RUN_OUTPUTS or p.suffix == ".png"]
+        if out.is_dir()
+        else []
+    )
+    if held and not overwrite:
+        raise CaseError(
+            "--out",
+            str(out),
+            "holds a run already; pass --overwrite to replace "
+            "it, or `perifrac resume` to continue it",
+        )
+    for p in held:
+        shutil.rmtree(p) if p.is_dir() else p.unlink()
+
+
 def run_case(
     case: Case,
     out_dir: Path | str | None = None,
     *,
     quiet: bool = True,
     prepared: tuple[Model, float] | None = None,
+    overwrite: bool = False,
+    resume: checkpoint.Checkpoint | None = None,
 ) -> RunResult:
     """Run a case and write its outputs to ``out_dir`` (none are written when it is None).
+
+    Parameters
+    ----------
+    overwrite
+        Replace the outputs of an earlier run in ``out_dir`` (refused otherwise).
+    resume
+        Continue from this checkpoint of a run in ``out_dir`` (see :func:`resume_run`).
 
     Raises
     ------
@@ -274,18 +381,27 @@ def run_case(
         On bad input, before anything is written.
     DivergenceError
         After writing the last good state, when the run blows up.
+    Interrupted
+        After writing a checkpoint and the outputs so far, on SIGINT / SIGTERM.
     """
     t0 = time.perf_counter()
-    model, dt = prepared or prepare(case)
+    model, dt = prepared or prepare(case, out_dir)
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
+        if resume is None:
+            _claim_run_dir(out, overwrite)
         out.mkdir(parents=True, exist_ok=True)
+        if resume is None:
+            text = yaml.safe_dump(case.model_dump(exclude_defaults=True), sort_keys=False)
+            writers.write_atomic(out / "case.yaml", text)
     recorder = Recorder(model, out, quiet)
     lam0 = 0.0
     if case.solver.type == "explicit":
         start, _, top = case.solver.load_factor.coefficients()
         lam0 = min(start, top)
     state = initial_state(model, dt, lam0)
+    if resume is not None:
+        recorder.restore(resume, state)
     error = None
     try:
         status = solve(model, state, recorder)
@@ -293,17 +409,35 @@ def run_case(
         error = exc
         status = "diverged"
         state = recorder.last_good or state
+    except Interrupted as exc:
+        error = exc
+        status = "interrupted"
     finally:
         recorder.close()
     dmg = damage_field(model.bonds.indptr, state.bond_state, model.vref)
-    if not recorder.frames or recorder.frames[-1][0] != state.time:
+    if status != "interrupted" and (not recorder.frames or recorder.frames[-1][0] != state.time):
         recorder.write_frame(state, dmg)
     summary = summarize(model, state, dmg, status, time.perf_counter() - t0, recorder, error)
     if out is not None:
-        write_outputs(out, model, state, dmg, summary, recorder)
+        write_outputs(
+            out, model, state, dmg, summary, recorder, with_plots=status != "interrupted"
+        )
     if error is not None:
         raise error
     return RunResult(summary, model, state, out)
+
+
+def resume_run(run_dir: Path | str, *, quiet: bool = True) -> RunResult:
+    """Continue an interrupted run from its ``case.yaml`` and ``checkpoint.npz``."""
+    from perifrac.case import load_case
+
+    run_dir = Path(run_dir)
+    for name in ("case.yaml", checkpoint.NAME):
+        if not (run_dir / name).is_file():
+            raise CaseError("RUN_DIR", str(run_dir), f"must hold {name} from an earlier run")
+    case = load_case(run_dir / "case.yaml")
+    ck = checkpoint.load(run_dir)
+    return run_case(case, run_dir, quiet=quiet, prepared=prepare(case), resume=ck)
 
 
 def _applied_force(model: Model, load_factor: float) -> np.ndarray:
@@ -392,12 +526,18 @@ def summarize(
 
 
 def write_outputs(
-    out: Path, model: Model, state: State, dmg: np.ndarray, summary: dict, recorder: Recorder
+    out: Path,
+    model: Model,
+    state: State,
+    dmg: np.ndarray,
+    summary: dict,
+    recorder: Recorder,
+    with_plots: bool = True,
 ) -> None:
     writers.write_history(out / "history.csv", recorder.rows)
     if recorder.frames:
         writers.write_pvd(out / "series.pvd", recorder.frames)
-    if model.case.output.plots:
+    if model.case.output.plots and with_plots:
         pts = model.lattice.points
         title = model.case.name
         plots.plot_damage(out / "damage.png", pts, dmg, f"{title}: damage, step {state.step}")

@@ -292,6 +292,31 @@ class Output(Strict):
     plots: bool = True
 
 
+class RunOptions(Strict):
+    """How a run looks after itself. ``checkpoint_every``: a number of steps (an integer), or
+    wall-clock seconds written as a string ending in ``s`` (``"120s"``)."""
+
+    checkpoint_every: Annotated[int, Field(ge=1)] | str | None = None
+
+    @field_validator("checkpoint_every")
+    @classmethod
+    def _every(cls, v):
+        if isinstance(v, str):
+            import re
+
+            if not re.fullmatch(r"\d+(\.\d+)?s", v) or float(v[:-1]) <= 0:
+                raise ValueError("must be a step count or seconds like '120s'")
+        return v
+
+    def due(self, steps_since: int, seconds_since: float) -> bool:
+        v = self.checkpoint_every
+        if v is None:
+            return False
+        if isinstance(v, str):
+            return seconds_since >= float(v[:-1])
+        return steps_since >= v
+
+
 class Compare(Strict):
     """A probe reading to print beside a closed form of :mod:`perifrac.reference.closed_forms`."""
 
@@ -313,6 +338,7 @@ class Case(Strict):
     compare: list[Compare] = []
     solver: Solver
     output: Output = Output()
+    run: RunOptions = RunOptions()
 
     @property
     def dim(self) -> int:

@@ -15,18 +15,20 @@ from pathlib import Path
 import numpy as np
 
 
-def _jsonable(value):
+def jsonable(value, finite_only: bool = True):
+    """Plain Python types for JSON; non-finite floats become None when ``finite_only``
+    (``summary.json``), and stay as they are otherwise (Python's JSON writes NaN, Infinity)."""
     if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
+        return {k: jsonable(v, finite_only) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v, finite_only) for v in value]
     if isinstance(value, (np.floating, float)):
         v = float(value)
-        return v if math.isfinite(v) else None
-    if isinstance(value, np.integer):
-        return int(value)
+        return v if math.isfinite(v) or not finite_only else None
+    if isinstance(value, (np.integer, np.bool_)):
+        return value.item()
     if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
+        return jsonable(value.tolist(), finite_only)
     return value
 
 
@@ -39,7 +41,7 @@ def write_atomic(path: Path, text: str) -> None:
 
 def write_summary(path: Path, summary: dict) -> None:
     """``summary.json``; non-finite numbers become null."""
-    write_atomic(path, json.dumps(_jsonable(summary), indent=2) + "\n")
+    write_atomic(path, json.dumps(jsonable(summary), indent=2) + "\n")
 
 
 def write_history(path: Path, rows: list[dict]) -> None:

@@ -30,7 +30,22 @@ class AdaptiveRelaxation:
         self.den = np.zeros(n)
 
     def increment_bound(self, state: State) -> float:
-        return math.inf
+        """Prescribed displacements move in steps of at most s0 dx (the displacement analogue
+        of Eq. 17): ADR restarts from rest at each load, so a larger jump of a boundary layer
+        would stretch its nearest bonds past s0 before the body follows."""
+        if not math.isfinite(self.model.s0):
+            return math.inf
+        c = self.model.conditions
+        umax = float(np.max(np.linalg.norm(c.u_fix_load, axis=1))) if c.u_fix_load.size else 0.0
+        return self.model.s0 * self.model.lattice.dx / umax if umax > 0.0 else math.inf
+
+    def checkpoint_arrays(self) -> dict:
+        return {"adr_v": self.v, "adr_f_prev": self.f_prev}
+
+    def restore_arrays(self, arrays: dict) -> None:
+        if "adr_v" in arrays:
+            self.v[:] = arrays["adr_v"]
+            self.f_prev[:] = arrays["adr_f_prev"]
 
     def equilibrate(self, state: State, lam: float, recorder, cap: int | None) -> Outcome:
         """Relax at load factor ``lam`` until Eq. (19) holds with no bond breaking."""
@@ -39,9 +54,10 @@ class AdaptiveRelaxation:
         c = model.conditions
         b = model.bonds
         lat = model.lattice
-        start = state.step
-        first = True
-        broken = 0
+        resume = recorder.take("equilibrate")
+        start = resume["start"] if resume else state.step
+        first = resume["first"] if resume else True
+        broken = resume["broken"] if resume else 0
         state.load_factor = lam
         while True:
             recorder.keep_good(state)
@@ -90,3 +106,5 @@ class AdaptiveRelaxation:
             if state.step - start >= spec.max_steps_per_increment:
                 why = "still breaking" if entries else "Eq. (19) not met"
                 return Outcome(False, broken, state.step - start, f"step budget spent, {why}")
+            recorder.loop["equilibrate"] = {"start": start, "broken": broken, "first": first}
+            recorder.safe_point(state)

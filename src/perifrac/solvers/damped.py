@@ -60,12 +60,19 @@ class DampedRelaxation:
     def increment_bound(self, state: State) -> float:
         return increment_bound(self.model, state.dt)
 
+    def checkpoint_arrays(self) -> dict:
+        return {}  # the state's u, u^{n-1} and bond states are all Eq. (25) needs
+
+    def restore_arrays(self, arrays: dict) -> None:
+        pass
+
     def equilibrate(self, state: State, lam: float, recorder, cap: int | None) -> Outcome:
         """Relax at load factor ``lam`` until Eq. (19) holds with no bond breaking."""
         spec = self.spec
         model = self.model
-        start = state.step
-        broken = 0
+        resume = recorder.take("equilibrate")
+        start = resume["start"] if resume else state.step
+        broken = resume["broken"] if resume else 0
         while True:
             recorder.keep_good(state)
             entries = advance(model, state, spec.check_interval, spec.damping, lam, 0.0, math.inf)
@@ -81,3 +88,5 @@ class DampedRelaxation:
             if state.step - start >= spec.max_steps_per_increment:
                 why = "still breaking" if entries else "Eq. (19) not met"
                 return Outcome(False, broken, state.step - start, f"step budget spent, {why}")
+            recorder.loop["equilibrate"] = {"start": start, "broken": broken}
+            recorder.safe_point(state)

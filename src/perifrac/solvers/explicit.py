@@ -22,9 +22,11 @@ def solve_explicit(model: Model, state: State, recorder) -> str:
         round(total * k / model.case.output.vtk_frames)
         for k in range(1, model.case.output.vtk_frames + 1)
     }
-    state.load_factor = min(lam0, lam_max)
-    recorder.sample(state, frame=True)
+    if recorder.take("explicit") is None:  # a fresh run, not a resumed one
+        state.load_factor = min(lam0, lam_max)
+        recorder.sample(state, frame=True)
     recorder.start(total)
+    recorder.progress(state.step)
     while state.step < total:
         nxt = min(total, (state.step // every + 1) * every)
         upcoming = [f for f in frames if state.step < f < nxt]
@@ -35,4 +37,6 @@ def solve_explicit(model: Model, state: State, recorder) -> str:
         check_finite(model, state)
         recorder.sample(state, frame=state.step in frames)
         recorder.progress(state.step)
+        recorder.loop["explicit"] = {"step": state.step}
+        recorder.safe_point(state)
     return "completed"

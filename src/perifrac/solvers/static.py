@@ -132,6 +132,12 @@ class StaticSolve:
     def increment_bound(self, state: State) -> float:
         return math.inf
 
+    def checkpoint_arrays(self) -> dict:
+        return {}  # factorisations are rebuilt on resume
+
+    def restore_arrays(self, arrays: dict) -> None:
+        pass
+
     # -- linear algebra ----------------------------------------------------------------------
     def _assemble(self, bond_state: np.ndarray) -> sp.csr_matrix:
         m = self.model
@@ -195,9 +201,10 @@ class StaticSolve:
         fixed = c.fixed.astype(bool)
         state.u[fixed] = (lam * c.u_fix_load + c.u_fix_const)[fixed]
         state.load_factor = lam
-        broken = 0
-        solves = 0
-        breaking_rounds = 0
+        resume = recorder.take("equilibrate")
+        broken = resume["broken"] if resume else 0
+        solves = resume["solves"] if resume else 0
+        breaking_rounds = resume["rounds"] if resume else 0
         while True:
             for _ in range(spec.max_iterations + 1):
                 r, psi, ref = self._residual(state, lam)
@@ -239,3 +246,9 @@ class StaticSolve:
                 return Outcome(False, broken, solves, "runaway breaking")
             if breaking_rounds >= spec.max_breaking_solves:
                 return Outcome(False, broken, solves, "still breaking after max_breaking_solves")
+            recorder.loop["equilibrate"] = {
+                "broken": broken,
+                "solves": solves,
+                "rounds": breaking_rounds,
+            }
+            recorder.safe_point(state)
