@@ -14,6 +14,9 @@ import os
 # costs 20x on small models (measured: 2.1 s against 0.12 s for 2000 steps of a 200-particle
 # plate, 2 cores, one busy). Passive waiting keeps it robust; users may override it.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+# MKL's conditional numerical reproducibility, with PARDISO's fixed partitioning (see
+# perifrac.solvers.linear): static solutions do not depend on the thread count (tested)
+os.environ.setdefault("MKL_CBWR", "AUTO")
 
 __version__ = "0.1.0"
 

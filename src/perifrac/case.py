@@ -15,7 +15,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from perifrac.errors import CaseError
+from perifrac.errors import MISSING, CaseError
 from perifrac.schema import Case
 
 #: discriminator tags pydantic puts into error locations of tagged unions
@@ -157,7 +157,7 @@ def from_mapping(data: dict) -> Case:
         if kind == "extra_forbidden":
             raise CaseError(key, err.get("input"), "unknown key; see docs/case-files.md") from None
         if kind == "missing":
-            raise CaseError(key, None, "is required") from None
+            raise CaseError(key, MISSING, "is required") from None
         msg = err["msg"].removeprefix("Value error, ")
         value = err.get("input", _lookup(data, loc))
         if isinstance(value, dict) and kind.startswith("value_error"):

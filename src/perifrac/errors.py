@@ -3,6 +3,16 @@
 from __future__ import annotations
 
 
+class _Missing:
+    """The value of a key that was not given."""
+
+    def __repr__(self) -> str:
+        return "nothing"
+
+
+MISSING = _Missing()
+
+
 class CaseError(ValueError):
     """Bad input: names the key, the value and what is allowed.
 

@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from perifrac.model import Model
-from perifrac.solvers.state import Outcome, State, advance, count_broken
+from perifrac.solvers.state import Outcome, State, advance, check_finite, count_broken
 
 #: fraction of the mid-section's bonds that may break at one load before it counts as runaway
 RUNAWAY_SECTION_FRACTION = 0.5
@@ -205,9 +205,14 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
                 step = 1
             recorder.sample(state, frame=False)
             recorder.progress(units)
-            recorder.loop["search"] = {"units": units, "step": step, "first_damage": first_damage,
-                                       "last_stable": last_stable, "before": None,
-                                       "saved": saved_meta}
+            recorder.loop["search"] = {
+                "units": units,
+                "step": step,
+                "first_damage": first_damage,
+                "last_stable": last_stable,
+                "before": None,
+                "saved": saved_meta,
+            }
             recorder.safe_point(state)
             continue
         failed = lam_to
@@ -256,7 +261,9 @@ def post_failure(model: Model, state: State, recorder) -> None:
         while state.step - start_step < mark:
             n = min(POST_FAILURE_CHUNK, mark - (state.step - start_step))
             # the load factor stays at the failing load: lam0 = lam, rate 0
+            recorder.keep_good(state)
             advance(model, state, n, 0.0, lam, 0.0, math.inf)
+            check_finite(model, state)
             if state.step - start_step == mark:
                 recorder.snapshot(state, state.time - start_time)
             recorder.loop["post_failure"] = {"start_step": start_step}

@@ -213,7 +213,8 @@ class ExplicitSolver(TimeStep):
 
 class LoadControl(Strict):
     """The critical-load search (paper section 4): load-factor increments ``coarse`` until the
-    first bond breaks, then ``fine`` ones, until the structure fails or ``max`` is reached.
+    first bond breaks, then ``fine`` ones, until the structure fails or the next increment
+    would pass ``max``.
 
     The failing coarse increment is taken back: the search resumes with fine increments from
     the last load that held, so the first damage is found at the fine resolution.
@@ -250,6 +251,12 @@ class QuasiStatic(TimeStep):
     load_control: LoadControl | None = None
     post_failure: PostFailure | None = None
 
+    @model_validator(mode="after")
+    def _post_failure_needs_search(self):
+        if self.post_failure is not None and self.load_control is None:
+            raise ValueError("post_failure needs load_control (it starts at the failing load)")
+        return self
+
 
 class DampedSolver(QuasiStatic):
     """The paper's local damping (Eq. 15, 25) with step loading (Eq. 16-19)."""
@@ -277,7 +284,6 @@ class StaticSolver(QuasiStatic):
     linear_solver: Literal["auto", "pardiso", "cholmod", "splu", "amg-cg"] = "auto"
     max_iterations: Annotated[int, Field(ge=1)] = 50
     max_breaking_solves: Annotated[int, Field(ge=1)] = 200
-    break_rule: Literal["all", "most_critical"] = "all"
 
 
 Solver = Annotated[

@@ -33,7 +33,13 @@ SCRIPT = textwrap.dedent("""
 
 def test_step_loop_allocates_nothing():
     env = dict(os.environ, NUMBA_NRT_STATS="1", PYTHONPATH=str(ROOT))
-    out = subprocess.run([sys.executable, "-c", SCRIPT], env=env, cwd=ROOT,
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", SCRIPT],
+        env=env,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     counts = dict(line.split() for line in out.strip().splitlines())
     assert counts == {"plane_stress": "0", "3d": "0"}, out

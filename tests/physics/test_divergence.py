@@ -9,8 +9,10 @@ from tests.conftest import plate_case
 
 
 def test_runaway_run_stops_with_last_good_state(tmp_path, capsys):
-    data = plate_case(solver={"type": "explicit", "steps": 400},
-                      output={"vtk": True, "plots": False, "history_every": 10})
+    data = plate_case(
+        solver={"type": "explicit", "steps": 400},
+        output={"vtk": True, "plots": False, "history_every": 10},
+    )
     # 2e4 m/s moves the plate ~9 mm per step (dt = 0.44 us): past its 45 mm diagonal within
     # the first ten-step sample
     data["initial_conditions"] = [{"set": "all", "velocity": [2.0e4, 0.0]}]

@@ -26,15 +26,18 @@ def test_solvers_agree_at_5mm(solver):
     ref = run_example(EXAMPLE, ["discretization.dx=0.005", "solver={type: static}"])
     other = run_example(EXAMPLE, ["discretization.dx=0.005", f"solver={{type: {solver}}}"])
     assert other.summary["probes"]["tip"]["uy"] == pytest.approx(
-        ref.summary["probes"]["tip"]["uy"], rel=1e-3)  # quasi-static issue: within 0.1 %
+        ref.summary["probes"]["tip"]["uy"], rel=1e-3
+    )  # quasi-static issue: within 0.1 %
 
 
 def _failure(threads, solver="static", dx=0.02):
     top = numba.get_num_threads()
     numba.set_num_threads(threads)
     try:
-        return run_example(FAILURE, [f"discretization.dx={dx}", f"solver.type={solver}",
-                                     "solver.post_failure=null"])
+        return run_example(
+            FAILURE,
+            [f"discretization.dx={dx}", f"solver.type={solver}", "solver.post_failure=null"],
+        )
     finally:
         numba.set_num_threads(top)
 

@@ -139,8 +139,9 @@ def test_signal_then_resume(tmp_path, sig):
     case.write_text(yaml.safe_dump(data))
     whole, part = tmp_path / "whole", tmp_path / "part"
     subprocess.run(_cli("run", str(case), "--out", str(whole), "--quiet"), check=True)
-    proc = subprocess.Popen(_cli("run", str(case), "--out", str(part), "--quiet"),
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        _cli("run", str(case), "--out", str(part), "--quiet"), stderr=subprocess.PIPE, text=True
+    )
     deadline = time.monotonic() + 60
     while not (part / checkpoint.NAME).exists() and time.monotonic() < deadline:
         time.sleep(0.01)

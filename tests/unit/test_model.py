@@ -69,8 +69,7 @@ def test_tension_runs_and_stretches(dimension):
     ]
     # C near critical for the 40 mm plate's first axial mode: 2 rho omega, omega = pi c / (2 L)
     # with c = sqrt(E / rho) = 3028 m/s, so 2 2400 (pi 3028 / 0.08) = 5.7e8 kg/(m^3 s)
-    data["solver"] = {"type": "damped", "beta": 1e-3, "check_interval": 100,
-                      "damping": 5.7e8}
+    data["solver"] = {"type": "damped", "beta": 1e-3, "check_interval": 100, "damping": 5.7e8}
     result = run_case(from_mapping(data))
     assert result.summary["status"] == "completed"
     u = result.state.u

@@ -23,6 +23,9 @@ import scipy.sparse.linalg as spla
 
 #: above this many unknowns SuperLU's fill-in makes it slower than AMG-CG (2D, m = 3)
 SPLU_MAX_DOF = 60_000
+#: PARDISO partitions its work for this many threads whatever the real count (iparm 34),
+#: which makes its results independent of the thread count (MKL's CNR mode)
+PARDISO_CNR_THREADS = 2
 #: relative tolerance of the iterative solves (well below any beta of Eq. 19 in use)
 CG_RTOL = 1e-12
 
@@ -65,6 +68,9 @@ class PardisoFactor(Factor):
         self._upper = sp.triu(a, format="csr")
         self._upper.sort_indices()
         self._solver = pypardiso.PyPardisoSolver(mtype=2, size_limit_storage=0)  # SPD
+        # conditional numerical reproducibility: the factorisation is partitioned for a fixed
+        # number of threads (iparm 34), so results do not depend on how many actually run
+        self._solver.set_iparm(34, PARDISO_CNR_THREADS)
         self._solver.factorize(self._upper)
 
     def solve(self, b):

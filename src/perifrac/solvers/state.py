@@ -27,7 +27,8 @@ class State:
     bond_state
         0 broken, 1 intact, 2 unbreakable, shape (nb,), uint8.
     force
-        L u^n of the last step, shape (n, d), N/m^3.
+        L u^n of the last step, shape (n, d), N/m^3 (ADR keeps L u + b there on free degrees
+        of freedom, its out-of-balance force; fixed ones hold L u for the reactions).
     resid2, ext2
         Per particle squared out-of-balance and external force densities over free
         degrees of freedom at the last step, shape (n,).

@@ -206,22 +206,28 @@ class StaticSolve:
         solves = resume["solves"] if resume else 0
         breaking_rounds = resume["rounds"] if resume else 0
         while True:
-            for _ in range(spec.max_iterations + 1):
+            for it in range(spec.max_iterations + 1):
                 r, psi, ref = self._residual(state, lam)
                 state.extra["residual"] = psi / ref if ref > 0 else 0.0
                 if ref == 0.0 or psi <= spec.beta * ref:  # paper Eq. (19)
                     break
-                du = self._solve(state, r[self.free])
+                if it == spec.max_iterations:
+                    state.u_prev[:] = state.u
+                    return Outcome(
+                        False, broken, solves, "Eq. (19) not met by the Newton-type iteration"
+                    )
+                try:
+                    du = self._solve(state, r[self.free])
+                except (RuntimeError, ArithmeticError) as exc:
+                    state.u_prev[:] = state.u
+                    return Outcome(False, broken, solves, f"the linear solve failed ({exc})")
+                if not np.all(np.isfinite(du)):
+                    state.u_prev[:] = state.u
+                    return Outcome(False, broken, solves, "the linear solve failed")
                 flat = state.u.reshape(-1)
                 flat[self.free] += du
                 solves += 1
                 state.step += 1
-                if not np.all(np.isfinite(du)):
-                    return Outcome(False, broken, solves, "the linear solve failed")
-            else:
-                return Outcome(
-                    False, broken, solves, "Eq. (19) not met by the Newton-type iteration"
-                )
             entries = break_bonds(
                 lat.points,
                 state.u,

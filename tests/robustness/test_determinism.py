@@ -1,0 +1,83 @@
+"""The same case gives bitwise identical numbers and fields with 1 and 2 threads, per solver.
+
+Parallel loops run over particles, each summing its own bonds; every global sum (residual
+norms, ADR damping) runs serially in a fixed order. For the static solver the thread count
+also reaches MKL (PARDISO), so it runs in fresh processes with both counts set.
+"""
+
+import json
+import os
+import subprocess
+import sys
+
+import meshio
+import numba
+import numpy as np
+import pytest
+import yaml
+
+from perifrac.case import from_mapping
+from perifrac.run import run_case
+from tests.robustness.conftest import ADR, DAMPED, EXPLICIT, SEARCH_FORCE, notched_bar, pulled_bar
+
+TIMING = ("wall_time_s", "peak_rss_mb")
+TWO = min(2, numba.config.NUMBA_NUM_THREADS)
+
+
+def _numbers(summary):
+    return {k: v for k, v in summary.items() if k not in TIMING}
+
+
+def _fields(out):
+    mesh = meshio.read(sorted((out / "vtk").iterdir())[-1])
+    return mesh.point_data
+
+
+@pytest.mark.parametrize(
+    "data",
+    [notched_bar(EXPLICIT), notched_bar(DAMPED), notched_bar(ADR), pulled_bar(SEARCH_FORCE)],
+    ids=["explicit", "damped", "adr", "adr-search"],
+)
+def test_one_and_two_threads_agree_bitwise(tmp_path, data):
+    top = numba.get_num_threads()
+    results = []
+    for threads in (1, TWO):
+        numba.set_num_threads(threads)
+        try:
+            out = tmp_path / f"t{threads}"
+            results.append((run_case(from_mapping(data), out), out))
+        finally:
+            numba.set_num_threads(top)
+    (a, out_a), (b, out_b) = results
+    assert _numbers(a.summary) == _numbers(b.summary)
+    assert (out_a / "history.csv").read_bytes() == (out_b / "history.csv").read_bytes()
+    fa, fb = _fields(out_a), _fields(out_b)
+    for name in fa:
+        assert np.array_equal(fa[name], fb[name]), name
+
+
+def test_static_solver_threads(tmp_path):
+    data = pulled_bar(dict(SEARCH_FORCE, type="static"))
+    del data["solver"]["check_interval"]
+    case = tmp_path / "bar.yaml"
+    case.write_text(yaml.safe_dump(data))
+    outs = []
+    for threads in (1, TWO):
+        out = tmp_path / f"t{threads}"
+        env = dict(
+            os.environ,
+            NUMBA_NUM_THREADS=str(threads),
+            MKL_NUM_THREADS=str(threads),
+            OMP_NUM_THREADS=str(threads),
+        )
+        subprocess.run(
+            [sys.executable, "-m", "perifrac.cli", "run", str(case), "--out", str(out), "--quiet"],
+            check=True,
+            env=env,
+        )
+        outs.append(out)
+    sa, sb = (json.loads((o / "summary.json").read_text()) for o in outs)
+    assert _numbers(sa) == _numbers(sb)
+    fa, fb = _fields(outs[0]), _fields(outs[1])
+    for name in fa:
+        assert np.array_equal(fa[name], fb[name]), name
