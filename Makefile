@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/perifrac run examples/cantilever_elastic.yaml --out runs/cantilever_elastic
+	$(BIN)/perifrac run examples/cantilever_elastic.yaml --out runs/cantilever_elastic --overwrite
 
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
