@@ -235,64 +235,11 @@ def central_difference_steps(
         step = step0 + k
         lam = min(lam0 + lam_rate * step * dt, lam_max)
         lam_next = min(lam0 + lam_rate * (step + 1) * dt, lam_max)
-        if k % 2 == 0:
-            _step(
-                x,
-                u,
-                u_prev,
-                indptr,
-                indices,
-                length,
-                cv,
-                state,
-                s0,
-                horizon,
-                half_dx,
-                current_rule,
-                a_new,
-                a_cur,
-                a_old,
-                b_load,
-                b_const,
-                lam,
-                lam_next,
-                fixed,
-                u_fix_load,
-                u_fix_const,
-                force,
-                resid2,
-                ext2,
-                nbroke,
-            )
-        else:
-            _step(
-                x,
-                u_prev,
-                u,
-                indptr,
-                indices,
-                length,
-                cv,
-                state,
-                s0,
-                horizon,
-                half_dx,
-                current_rule,
-                a_new,
-                a_cur,
-                a_old,
-                b_load,
-                b_const,
-                lam,
-                lam_next,
-                fixed,
-                u_fix_load,
-                u_fix_const,
-                force,
-                resid2,
-                ext2,
-                nbroke,
-            )
+        # u^n is read, u^{n-1} is overwritten by u^{n+1}: the buffers swap roles each step
+        cur, new = (u, u_prev) if k % 2 == 0 else (u_prev, u)
+        _step(x, cur, new, indptr, indices, length, cv, state, s0, horizon, half_dx,
+              current_rule, a_new, a_cur, a_old, b_load, b_const, lam, lam_next, fixed,
+              u_fix_load, u_fix_const, force, resid2, ext2, nbroke)  # fmt: skip
         for i in range(nbroke.size):
             total_broken += nbroke[i]
     return total_broken

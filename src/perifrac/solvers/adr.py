@@ -8,7 +8,7 @@ import numpy as np
 
 from perifrac.kernels.adr import adr_steps, gershgorin_density
 from perifrac.model import Model
-from perifrac.solvers.state import Outcome, State, check_finite, residual_norms
+from perifrac.solvers.state import Outcome, State, judge_relaxation
 
 
 class AdaptiveRelaxation:
@@ -94,17 +94,9 @@ class AdaptiveRelaxation:
             first = False
             state.step += spec.check_interval
             state.u_prev[:] = state.u
-            check_finite(model, state)
             broken += entries // 2
-            psi, ref = residual_norms(model, state)
-            state.extra["residual"] = psi / ref if ref > 0 else 0.0
-            recorder.tick(state)
-            if entries == 0 and (ref == 0.0 or psi <= spec.beta * ref):  # paper Eq. (19)
-                return Outcome(True, broken, state.step - start)
-            if cap is not None and broken > cap:
-                return Outcome(False, broken, state.step - start, "runaway breaking")
-            if state.step - start >= spec.max_steps_per_increment:
-                why = "still breaking" if entries else "Eq. (19) not met"
-                return Outcome(False, broken, state.step - start, f"step budget spent, {why}")
+            done = judge_relaxation(model, state, entries, broken, start, cap, recorder)
+            if done is not None:
+                return done
             recorder.loop["equilibrate"] = {"start": start, "broken": broken, "first": first}
             recorder.safe_point(state)

@@ -9,7 +9,7 @@ import numpy as np
 
 from perifrac.errors import CaseError
 from perifrac.model import Model
-from perifrac.solvers.state import Outcome, State, advance, check_finite, residual_norms
+from perifrac.solvers.state import Outcome, State, advance, judge_relaxation
 
 
 def increment_bound(model: Model, dt: float) -> float:
@@ -76,17 +76,9 @@ class DampedRelaxation:
         while True:
             recorder.keep_good(state)
             entries = advance(model, state, spec.check_interval, spec.damping, lam, 0.0, math.inf)
-            check_finite(model, state)
             broken += entries // 2
-            psi, ref = residual_norms(model, state)
-            state.extra["residual"] = psi / ref if ref > 0 else 0.0
-            recorder.tick(state)
-            if entries == 0 and (ref == 0.0 or psi <= spec.beta * ref):  # paper Eq. (19)
-                return Outcome(True, broken, state.step - start)
-            if cap is not None and broken > cap:
-                return Outcome(False, broken, state.step - start, "runaway breaking")
-            if state.step - start >= spec.max_steps_per_increment:
-                why = "still breaking" if entries else "Eq. (19) not met"
-                return Outcome(False, broken, state.step - start, f"step budget spent, {why}")
+            done = judge_relaxation(model, state, entries, broken, start, cap, recorder)
+            if done is not None:
+                return done
             recorder.loop["equilibrate"] = {"start": start, "broken": broken}
             recorder.safe_point(state)

@@ -259,3 +259,28 @@ class Outcome:
 def count_broken(state: State) -> int:
     """Broken bonds, counted once."""
     return int(np.count_nonzero(state.bond_state == 0) // 2)
+
+
+def judge_relaxation(
+    model: Model, state: State, entries: int, broken: int, start: int, cap: int | None, recorder
+) -> Outcome | None:
+    """After a chunk of relaxation steps (damped or ADR) at one load: the divergence guard,
+    the Eq. (19) check and the failure rules; None when relaxation goes on.
+
+    Converged: Eq. (19) holds and no bond broke in the chunk. Failed: more than ``cap`` bonds
+    broke at this load, or ``solver.max_steps_per_increment`` steps are spent.
+    """
+    spec = model.case.solver
+    check_finite(model, state)
+    psi, ref = residual_norms(model, state)
+    state.extra["residual"] = psi / ref if ref > 0 else 0.0
+    recorder.tick(state)
+    steps = state.step - start
+    if entries == 0 and (ref == 0.0 or psi <= spec.beta * ref):  # paper Eq. (19)
+        return Outcome(True, broken, steps)
+    if cap is not None and broken > cap:
+        return Outcome(False, broken, steps, "runaway breaking")
+    if steps >= spec.max_steps_per_increment:
+        why = "still breaking" if entries else "Eq. (19) not met"
+        return Outcome(False, broken, steps, f"step budget spent, {why}")
+    return None
