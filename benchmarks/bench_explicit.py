@@ -21,8 +21,11 @@ from perifrac.case import from_mapping
 from perifrac.model import build_model
 from perifrac.solvers.state import advance, initial_state
 
-MATERIAL = {"youngs_modulus": 22e9, "density": 2400.0,  # paper section 4
-            "critical_stretch": {"source": "value", "value": 1.0}}
+MATERIAL = {
+    "youngs_modulus": 22e9,
+    "density": 2400.0,  # paper section 4
+    "critical_stretch": {"source": "value", "value": 1.0},
+}
 
 
 def case(dim: int, quick: bool) -> dict:
@@ -30,9 +33,13 @@ def case(dim: int, quick: bool) -> dict:
         size = [0.2, 0.1] if quick else [0.5, 0.4]  # 20k or 200k particles at dx = 1 mm
     else:
         size = [0.05, 0.05, 0.01] if quick else [0.1, 0.1, 0.01]
-    return {"dimension": "plane_stress" if dim == 2 else "3d", "geometry": {"size": size},
-            "discretization": {"dx": 0.001, "horizon_factor": 3.015 if dim == 3 else 3},
-            "material": MATERIAL, "solver": {"type": "explicit", "steps": 1}}
+    return {
+        "dimension": "plane_stress" if dim == 2 else "3d",
+        "geometry": {"size": size},
+        "discretization": {"dx": 0.001, "horizon_factor": 3.015 if dim == 3 else 3},
+        "material": MATERIAL,
+        "solver": {"type": "explicit", "steps": 1},
+    }
 
 
 def measure(dim: int, threads: int, steps: int, quick: bool) -> dict:
@@ -47,11 +54,18 @@ def measure(dim: int, threads: int, steps: int, quick: bool) -> dict:
     advance(model, state, steps, 0.0, 1.0, 0.0, np.inf)
     wall = time.perf_counter() - t0
     entries = model.bonds.n_entries
-    return {"benchmark": "explicit_step", "dimension": model.case.dimension, "threads": threads,
-            "n_particles": model.n, "bond_entries": entries, "steps": steps, "wall_s": wall,
-            "bond_entries_per_s": entries * steps / wall,
-            "particle_steps_per_s": model.n * steps / wall,
-            "machine": f"{platform.machine()} {numba.config.NUMBA_NUM_THREADS} cores"}
+    return {
+        "benchmark": "explicit_step",
+        "dimension": model.case.dimension,
+        "threads": threads,
+        "n_particles": model.n,
+        "bond_entries": entries,
+        "steps": steps,
+        "wall_s": wall,
+        "bond_entries_per_s": entries * steps / wall,
+        "particle_steps_per_s": model.n * steps / wall,
+        "machine": f"{platform.machine()} {numba.config.NUMBA_NUM_THREADS} cores",
+    }
 
 
 def main() -> None:

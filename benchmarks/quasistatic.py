@@ -28,9 +28,22 @@ CASE = ROOT / "examples" / "cantilever_elastic.yaml"
 
 def run(solver: str, dx: float, extra: list[str] = ()) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        args = [sys.executable, "-m", "perifrac.cli", "run", str(CASE), "--quiet", "--out", tmp,
-                "--set", f"discretization.dx={dx}", "--set", f"solver={{type: {solver}}}",
-                "--set", "output={vtk: false, plots: false}"]
+        args = [
+            sys.executable,
+            "-m",
+            "perifrac.cli",
+            "run",
+            str(CASE),
+            "--quiet",
+            "--out",
+            tmp,
+            "--set",
+            f"discretization.dx={dx}",
+            "--set",
+            f"solver={{type: {solver}}}",
+            "--set",
+            "output={vtk: false, plots: false}",
+        ]
         for e in extra:
             args += ["--set", e]
         subprocess.run(args, check=False, cwd=ROOT, env=dict(os.environ))
@@ -49,8 +62,13 @@ def main() -> None:
     for solver in ("static", "adr", "damped"):
         prev = None
         for dx in grid:
-            rec = {"benchmark": "quasistatic_cantilever", "solver": solver, "dx": dx,
-                   "machine": machine, "threads": threads}
+            rec = {
+                "benchmark": "quasistatic_cantilever",
+                "solver": solver,
+                "dx": dx,
+                "machine": machine,
+                "threads": threads,
+            }
             predicted = None
             if prev is not None and solver != "static":
                 # particles x4 and steps x(prev dx / dx) per halving of dx
@@ -58,35 +76,71 @@ def main() -> None:
                 predicted = prev["wall_s"] * scale
             if predicted is not None and predicted > args.budget:
                 probe_steps = 2000
-                s = run(solver, dx, [f"solver.max_steps_per_increment={probe_steps}",
-                                     f"solver.check_interval={probe_steps // 10}"])
+                s = run(
+                    solver,
+                    dx,
+                    [
+                        f"solver.max_steps_per_increment={probe_steps}",
+                        f"solver.check_interval={probe_steps // 10}",
+                    ],
+                )
                 rate = s["steps"] / s["wall_time_s"]
                 steps = prev["steps"] * prev["dx"] / dx
-                rec.update(extrapolated=True, steps=int(steps), steps_per_s=rate,
-                           wall_s=steps / rate, n_particles=s["n_particles"])
+                rec.update(
+                    extrapolated=True,
+                    steps=int(steps),
+                    steps_per_s=rate,
+                    wall_s=steps / rate,
+                    n_particles=s["n_particles"],
+                )
             else:
                 s = run(solver, dx)
-                rec.update(extrapolated=False, steps=s["steps"], wall_s=s["wall_time_s"],
-                           tip_uy=s["probes"]["tip"]["uy"], residual=s["residual"],
-                           peak_rss_mb=s["peak_rss_mb"], n_particles=s["n_particles"],
-                           status=s["status"], solver_info=s.get("solver_info"))
+                rec.update(
+                    extrapolated=False,
+                    steps=s["steps"],
+                    wall_s=s["wall_time_s"],
+                    tip_uy=s["probes"]["tip"]["uy"],
+                    residual=s["residual"],
+                    peak_rss_mb=s["peak_rss_mb"],
+                    n_particles=s["n_particles"],
+                    status=s["status"],
+                    solver_info=s.get("solver_info"),
+                )
             results[solver, dx] = rec
             prev = rec
             print(json.dumps(rec), flush=True)
     if not args.quick:
         s = run("static", 0.001)
-        rec = {"benchmark": "quasistatic_cantilever", "solver": "static", "dx": 0.001,
-               "machine": machine, "threads": threads, "extrapolated": False,
-               "steps": s["steps"], "wall_s": s["wall_time_s"], "tip_uy": s["probes"]["tip"]["uy"],
-               "residual": s["residual"], "peak_rss_mb": s["peak_rss_mb"],
-               "n_particles": s["n_particles"], "status": s["status"],
-               "solver_info": s.get("solver_info")}
+        rec = {
+            "benchmark": "quasistatic_cantilever",
+            "solver": "static",
+            "dx": 0.001,
+            "machine": machine,
+            "threads": threads,
+            "extrapolated": False,
+            "steps": s["steps"],
+            "wall_s": s["wall_time_s"],
+            "tip_uy": s["probes"]["tip"]["uy"],
+            "residual": s["residual"],
+            "peak_rss_mb": s["peak_rss_mb"],
+            "n_particles": s["n_particles"],
+            "status": s["status"],
+            "solver_info": s.get("solver_info"),
+        }
         print(json.dumps(rec), flush=True)
     for dx in grid:
         st = results["static", dx]["wall_s"]
-        print(json.dumps({"benchmark": "quasistatic_ratio", "dx": dx,
-                          "damped_over_static": results["damped", dx]["wall_s"] / st,
-                          "adr_over_static": results["adr", dx]["wall_s"] / st}), flush=True)
+        print(
+            json.dumps(
+                {
+                    "benchmark": "quasistatic_ratio",
+                    "dx": dx,
+                    "damped_over_static": results["damped", dx]["wall_s"] / st,
+                    "adr_over_static": results["adr", dx]["wall_s"] / st,
+                }
+            ),
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

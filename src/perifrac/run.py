@@ -7,6 +7,7 @@ run directory is created, so bad input writes nothing.
 from __future__ import annotations
 
 import math
+import os
 import resource
 import shutil
 import sys
@@ -26,7 +27,7 @@ from perifrac.loading import critical_load_search, load_reference, post_failure,
 from perifrac.model import Model, build_model
 from perifrac.output import checkpoint, plots, writers
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
-from perifrac.resources import check_resources
+from perifrac.resources import MAX_WORK, check_resources
 from perifrac.schema import Case
 from perifrac.solvers import QUASI_STATIC, solve_explicit
 from perifrac.solvers.damped import increment_count
@@ -273,6 +274,7 @@ def prepare(
     check_resources(case, None if out_dir is None else Path(out_dir), force=force)
     model = build_model(case)
     dt = resolve_dt(model, case.solver.dt, case.solver.safety)
+    _check_duration(case, model, dt, force)
     if case.solver.type == "damped" and case.solver.load_control is None:
         increment_count(model, dt, case.solver.increments, case.solver.increment_check)
     if case.solver.type == "damped" and case.solver.load_control is not None:
@@ -308,6 +310,27 @@ def prepare(
                 f"compare[{k}].closed_form", cmp.closed_form, "needs a force in y on the beam"
             )
     return model, dt
+
+
+def _check_duration(case: Case, model: Model, dt: float, force: bool) -> None:
+    """Explicit steps asked for by a duration (the dt is known only now) against the work
+    bound of :mod:`perifrac.resources`."""
+    spec = case.solver
+    asks = []
+    if spec.type == "explicit" and spec.duration is not None:
+        asks.append(("solver.duration", spec.duration))
+    if spec.type != "explicit" and spec.post_failure is not None:
+        asks.append(("solver.post_failure.duration", spec.post_failure.duration))
+    limit = float(os.environ.get("PERIFRAC_MAX_WORK", MAX_WORK))
+    for key, duration in asks:
+        work = duration / dt * model.bonds.n_entries
+        if work > limit and not force:
+            raise CaseError(
+                key,
+                duration,
+                f"{work:.3g} bond-entry updates at dt = {dt:.3g} s "
+                f"exceed the bound {limit:.3g} (use --force to run it anyway)",
+            )
 
 
 def solve(model: Model, state: State, recorder: Recorder) -> str:

@@ -211,6 +211,13 @@ class ExplicitSolver(TimeStep):
         return self
 
 
+#: the most fine increments a critical-load search may take (a bound against runaway cases)
+MAX_LOAD_INCREMENTS = 100_000
+#: bounds on the solvers' iteration counts, so that no case file can ask for an endless loop
+MAX_CHECK_INTERVAL = 1_000_000
+MAX_STEP_BUDGET = 1_000_000_000
+
+
 class LoadControl(Strict):
     """The critical-load search (paper section 4): load-factor increments ``coarse`` until the
     first bond breaks, then ``fine`` ones, until the structure fails or the next increment
@@ -229,6 +236,10 @@ class LoadControl(Strict):
 
     @model_validator(mode="after")
     def _order(self):
+        if self.max / self.fine > MAX_LOAD_INCREMENTS:
+            raise ValueError(
+                f"load_control.max / load_control.fine must not exceed {MAX_LOAD_INCREMENTS}"
+            )
         if self.fine > self.coarse:
             raise ValueError("load_control.fine must not exceed load_control.coarse")
         if self.coarse > self.max:
@@ -264,16 +275,16 @@ class DampedSolver(QuasiStatic):
     type: Literal["damped"]
     damping: PositiveFloat = 1.0e6  # paper section 4: C = 1e6 kg/(m^3 s)
     increment_check: Literal["split", "refuse"] = "split"
-    check_interval: Annotated[int, Field(ge=1)] = 200
-    max_steps_per_increment: Annotated[int, Field(ge=1)] = 2_000_000
+    check_interval: Annotated[int, Field(ge=1, le=MAX_CHECK_INTERVAL)] = 200
+    max_steps_per_increment: Annotated[int, Field(ge=1, le=MAX_STEP_BUDGET)] = 2_000_000
 
 
 class AdrSolver(QuasiStatic):
     """Adaptive dynamic relaxation (Kilic and Madenci 2010)."""
 
     type: Literal["adr"]
-    check_interval: Annotated[int, Field(ge=1)] = 100
-    max_steps_per_increment: Annotated[int, Field(ge=1)] = 2_000_000
+    check_interval: Annotated[int, Field(ge=1, le=MAX_CHECK_INTERVAL)] = 100
+    max_steps_per_increment: Annotated[int, Field(ge=1, le=MAX_STEP_BUDGET)] = 2_000_000
 
 
 class StaticSolver(QuasiStatic):
@@ -282,8 +293,8 @@ class StaticSolver(QuasiStatic):
 
     type: Literal["static"]
     linear_solver: Literal["auto", "pardiso", "cholmod", "splu", "amg-cg"] = "auto"
-    max_iterations: Annotated[int, Field(ge=1)] = 50
-    max_breaking_solves: Annotated[int, Field(ge=1)] = 200
+    max_iterations: Annotated[int, Field(ge=1, le=10_000)] = 50
+    max_breaking_solves: Annotated[int, Field(ge=1, le=1_000_000)] = 200
 
 
 Solver = Annotated[

@@ -91,3 +91,20 @@ def test_resume_needs_a_run(tmp_path, capsys, arg):
         target.mkdir()
     rc, err = _run(capsys, "resume", target)
     assert rc == EXIT_BAD_INPUT and err[0].startswith("perifrac: error: RUN_DIR")
+
+
+def test_work_bound_on_a_duration(tmp_path, capsys):
+    # 1e4 s of dynamics at dt ~ 0.44 us: ~2e10 steps of a ~5000-entry plate, ~1e14 updates
+    data = plate_case(solver={"type": "explicit", "duration": 1.0e4})
+    out = tmp_path / "run"
+    rc, err = _run(capsys, "run", _case_file(tmp_path, data), "--out", out, "--quiet")
+    assert rc == EXIT_BAD_INPUT and err[0].startswith("perifrac: error: solver.duration")
+    assert not out.exists()
+
+
+def test_search_increment_bound():
+    data = plate_case(
+        solver={"type": "static", "load_control": {"coarse": 1.0, "fine": 1e-9, "max": 10.0}}
+    )
+    with pytest.raises(Exception, match="load_control.max / load_control.fine"):
+        from_mapping(data)

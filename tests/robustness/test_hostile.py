@@ -42,6 +42,22 @@ BASE = {
     "output": {"vtk": False, "plots": False},
 }
 
+# the same body under the static solver's critical-load search, so its keys are mutated too
+BASE_SEARCH = copy.deepcopy(BASE)
+BASE_SEARCH["material"] = {
+    "youngs_modulus": 22.0e9,
+    "density": 2400.0,
+    "tensile_strength": 1.6e6,
+    "critical_stretch": {"source": "strength"},
+}
+BASE_SEARCH["solver"] = {
+    "type": "static",
+    "beta": 1e-6,
+    "linear_solver": "splu",
+    "load_control": {"coarse": 10.0, "fine": 5.0, "max": 60.0},
+}
+BASES = (BASE, BASE_SEARCH)
+
 NASTY = st.sampled_from(
     [
         "abc",
@@ -82,7 +98,7 @@ def _paths(node, prefix=()):
             yield from _paths(v, (*prefix, i))
 
 
-ALL_PATHS = [p for p in _paths(BASE) if p]
+ALL_PATHS = [[p for p in _paths(base) if p] for base in BASES]
 
 
 def _get(node, path):
@@ -93,9 +109,10 @@ def _get(node, path):
 
 @st.composite
 def mutated(draw):
-    data = copy.deepcopy(BASE)
+    which = draw(st.sampled_from([0, 1]))
+    data = copy.deepcopy(BASES[which])
     for _ in range(draw(st.integers(1, 3))):
-        path = draw(st.sampled_from(ALL_PATHS))
+        path = draw(st.sampled_from(ALL_PATHS[which]))
         try:
             parent = _get(data, path[:-1])
             parent[path[-1]]  # noqa: B018 - the path may have gone in an earlier mutation
@@ -135,7 +152,7 @@ TRIED = {"n": 0, "valid": 0, "refused": 0}
 
 
 @settings(
-    max_examples=250, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+    max_examples=400, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
 )
 @given(mutated())
 def test_mutated_cases_run_or_fail_cleanly(data):
