@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test verify bench lint format clean
+.PHONY: run test verify bench bench-peers lint format clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -24,6 +24,10 @@ verify: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_explicit.py
 	$(BIN)/python benchmarks/quasistatic.py
+
+# the peer code for the throughput comparison: LAMMPS with PERI and Open MPI, from Debian
+bench-peers:
+	command -v lmp >/dev/null || (apt-get update -qq && apt-get install -y -qq lammps)
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

@@ -50,6 +50,9 @@ def _parser() -> argparse.ArgumentParser:
     case_command("validate", "check a case without solving")
     i = case_command("info", "particles, bonds, memory, stable dt, c0 and s0 of a case")
     i.add_argument("--force", action="store_true", help="build it past the memory guard")
+    b = sub.add_parser("bench", help="explicit throughput, beside LAMMPS peri/pmb if installed")
+    b.add_argument("--quick", action="store_true", help="small cases, under a minute")
+    b.add_argument("--json", default=None, metavar="FILE", help="write the records to FILE")
     rs = sub.add_parser("resume", help="continue an interrupted run from its checkpoint")
     rs.add_argument("run_dir", help="the run directory holding case.yaml and checkpoint.npz")
     rs.add_argument("--threads", default=None, help="Numba threads (default: all)")
@@ -107,6 +110,10 @@ def main(argv: list[str] | None = None) -> int:
     from perifrac.errors import CaseError, DivergenceError, Interrupted
     from perifrac.run import prepare, resume_run, run_case
 
+    if args.command == "bench":
+        from perifrac.bench import main as bench_main
+
+        return bench_main(args.quick, args.json)
     try:
         _set_threads(args.threads)
         if args.command == "resume":
