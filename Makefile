@@ -23,6 +23,7 @@ verify: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_explicit.py
+	$(BIN)/python benchmarks/bench_memory_setup.py
 	$(BIN)/python benchmarks/quasistatic.py
 
 # the peer code for the throughput comparison: LAMMPS with PERI and Open MPI, from Debian

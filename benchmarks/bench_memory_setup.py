@@ -1,0 +1,92 @@
+"""Memory per bond entry and peak RSS of explicit runs, and the set-up cost of 1M particles.
+
+One JSON line per measurement. Each memory case runs in a fresh process (its own peak RSS):
+the model is built and 10 explicit steps are taken. The set-up case times the lattice, the
+neighbour search and the bond arrays of a 1000 x 1000 plate (1M particles, m = 3) separately.
+
+    python benchmarks/bench_memory_setup.py
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+
+CHILD = r"""
+import json, resource, sys, math
+import numpy as np
+from perifrac.bench import _case
+from perifrac.case import from_mapping
+from perifrac.model import build_model
+from perifrac.solvers.state import advance, initial_state
+dim = int(sys.argv[1])
+model = build_model(from_mapping(_case(dim, False)))
+state = initial_state(model, 1e-8)
+advance(model, state, 10, 0.0, 1.0, 0.0, math.inf)
+b = model.bonds
+arrays = {"indices": b.indices, "lengths": b.lengths, "cv": model.cv, "vref": model.vref,
+          "state": state.bond_state}
+if model.cv_ref is not model.cv:
+    arrays["cv_ref"] = model.cv_ref
+per_entry = {k: v.nbytes / b.n_entries for k, v in arrays.items()}
+streamed = sum(per_entry[k] for k in ("indices", "lengths", "cv", "state"))
+print(json.dumps({"benchmark": "memory", "dimension": model.case.dimension,
+                  "n_particles": model.n, "bond_entries": b.n_entries,
+                  "bytes_per_entry_stored": sum(per_entry.values()),
+                  "bytes_per_entry_streamed_per_step": streamed,
+                  "per_entry": per_entry,
+                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+
+
+def setup_cost() -> dict:
+    import numpy as np
+
+    from perifrac.bonds.search import find_bonds
+    from perifrac.case import from_mapping
+    from perifrac.geometry.lattice import build_lattice
+    from perifrac.model import build_model
+
+    t0 = time.perf_counter()
+    lattice = build_lattice(np.zeros(2), np.array([1.0, 1.0]), 1e-3)
+    t1 = time.perf_counter()
+    bonds = find_bonds(lattice.points, 3e-3)
+    t2 = time.perf_counter()
+    data = {
+        "geometry": {"size": [1.0, 1.0]},
+        "discretization": {"dx": 1e-3},
+        "material": {
+            "youngs_modulus": 22e9,
+            "density": 2400.0,
+            "critical_stretch": {"source": "none"},
+        },
+        "solver": {"type": "explicit", "steps": 1},
+    }
+    t3 = time.perf_counter()
+    model = build_model(from_mapping(data))
+    t4 = time.perf_counter()
+    return {
+        "benchmark": "setup_1M_2d",
+        "n_particles": lattice.n,
+        "bond_entries": bonds.n_entries,
+        "lattice_s": t1 - t0,
+        "neighbour_search_s": t2 - t1,
+        "build_model_s": t4 - t3,
+        "bond_arrays_s": (t4 - t3) - (t2 - t0),
+        "model_particles": model.n,
+    }
+
+
+def main() -> None:
+    for dim in (2, 3):
+        out = subprocess.run(
+            [sys.executable, "-c", CHILD, str(dim)], capture_output=True, text=True, check=True
+        ).stdout
+        print(out.strip(), flush=True)
+    print(json.dumps(setup_cost()), flush=True)
+
+
+if __name__ == "__main__":
+    main()
