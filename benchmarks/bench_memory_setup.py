@@ -1,8 +1,8 @@
 """Memory per bond entry and peak RSS of explicit runs, and the set-up cost of 1M particles.
 
 One JSON line per measurement. Each memory case runs in a fresh process (its own peak RSS):
-the model is built and 10 explicit steps are taken. The set-up case times the lattice, the
-neighbour search and the bond arrays of a 1000 x 1000 plate (1M particles, m = 3) separately.
+the model is built and 10 explicit steps are taken. The set-up case times the whole model
+build of a 1000 x 1000 plate (1M particles, m = 3), and its lattice and neighbour search alone.
 
     python benchmarks/bench_memory_setup.py
 """
@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import time
 
 CHILD = r"""
 import json, resource, sys, math
@@ -41,42 +40,48 @@ print(json.dumps({"benchmark": "memory", "dimension": model.case.dimension,
 """
 
 
+SETUP_PARTS = r"""
+import json, time
+import numpy as np
+from perifrac.bonds.search import find_bonds
+from perifrac.geometry.lattice import build_lattice
+t0 = time.perf_counter()
+lattice = build_lattice(np.zeros(2), np.array([1.0, 1.0]), 1e-3)
+t1 = time.perf_counter()
+bonds = find_bonds(lattice.points, 3e-3)
+t2 = time.perf_counter()
+print(json.dumps({"lattice_s": t1 - t0, "neighbour_search_s": t2 - t1,
+                  "n_particles": lattice.n, "bond_entries": bonds.n_entries}))
+"""
+
+SETUP_WHOLE = r"""
+import json, time
+from perifrac.case import from_mapping
+from perifrac.model import build_model
+data = {"geometry": {"size": [1.0, 1.0]}, "discretization": {"dx": 1e-3},
+        "material": {"youngs_modulus": 22e9, "density": 2400.0,
+                     "critical_stretch": {"source": "none"}},
+        "solver": {"type": "explicit", "steps": 1}}
+t0 = time.perf_counter()
+model = build_model(from_mapping(data))
+print(json.dumps({"build_model_s": time.perf_counter() - t0}))
+"""
+
+
+def _child(code: str, *args: str) -> dict:
+    out = subprocess.run(
+        [sys.executable, "-c", code, *args], capture_output=True, text=True, check=True
+    ).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
 def setup_cost() -> dict:
-    import numpy as np
-
-    from perifrac.bonds.search import find_bonds
-    from perifrac.case import from_mapping
-    from perifrac.geometry.lattice import build_lattice
-    from perifrac.model import build_model
-
-    t0 = time.perf_counter()
-    lattice = build_lattice(np.zeros(2), np.array([1.0, 1.0]), 1e-3)
-    t1 = time.perf_counter()
-    bonds = find_bonds(lattice.points, 3e-3)
-    t2 = time.perf_counter()
-    data = {
-        "geometry": {"size": [1.0, 1.0]},
-        "discretization": {"dx": 1e-3},
-        "material": {
-            "youngs_modulus": 22e9,
-            "density": 2400.0,
-            "critical_stretch": {"source": "none"},
-        },
-        "solver": {"type": "explicit", "steps": 1},
-    }
-    t3 = time.perf_counter()
-    model = build_model(from_mapping(data))
-    t4 = time.perf_counter()
-    return {
-        "benchmark": "setup_1M_2d",
-        "n_particles": lattice.n,
-        "bond_entries": bonds.n_entries,
-        "lattice_s": t1 - t0,
-        "neighbour_search_s": t2 - t1,
-        "build_model_s": t4 - t3,
-        "bond_arrays_s": (t4 - t3) - (t2 - t0),
-        "model_particles": model.n,
-    }
+    """The 1M-particle 2D set-up: the whole model build, and the lattice and neighbour search
+    alone, each in a fresh process. On this noisy 2-core machine repeats vary by +-30 %, so
+    the parts do not subtract from the whole reliably; both are reported as measured."""
+    parts = _child(SETUP_PARTS)
+    whole = _child(SETUP_WHOLE)
+    return {"benchmark": "setup_1M_2d", **parts, **whole}
 
 
 def main() -> None:
