@@ -25,10 +25,8 @@ model = build_model(from_mapping(_case(dim, False)))
 state = initial_state(model, 1e-8)
 advance(model, state, 10, 0.0, 1.0, 0.0, math.inf)
 b = model.bonds
-arrays = {"indices": b.indices, "lengths": b.lengths, "cv": model.cv, "vref": model.vref,
+arrays = {"indices": b.indices, "lengths": b.lengths, "cv": model.cv, "vfac": model.vfac,
           "state": state.bond_state}
-if model.cv_ref is not model.cv:
-    arrays["cv_ref"] = model.cv_ref
 per_entry = {k: v.nbytes / b.n_entries for k, v in arrays.items()}
 streamed = sum(per_entry[k] for k in ("indices", "lengths", "cv", "state"))
 print(json.dumps({"benchmark": "memory", "dimension": model.case.dimension,

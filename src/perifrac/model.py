@@ -53,10 +53,10 @@ class Model:
     cv
         c(|xi|) V for each bond entry, with the reference partial volume folded in for the
         ``paper-reference`` and ``none`` rules, shape (nb,), N/m^4.
-    cv_ref
-        c(|xi|) V_ij with the reference partial volume, shape (nb,), N/m^4.
-    vref
-        Reference partial volumes V_ij, shape (nb,), m^3.
+    vfac
+        Reference partial-volume factors V_ij / V of Eq. (21), shape (nb,), float32 (they
+        weigh bonds in damage and the deformation gradient, and turn ``cv`` into its
+        reference value where the rule is ``paper-current``).
     state0
         Initial bond states (1 intact, 2 unbreakable), shape (nb,), uint8.
     """
@@ -69,8 +69,7 @@ class Model:
     c0: float
     s0: float
     cv: np.ndarray
-    cv_ref: np.ndarray
-    vref: np.ndarray
+    vfac: np.ndarray
     state0: np.ndarray
     conditions: Conditions
     sets: dict[str, np.ndarray]
@@ -99,7 +98,9 @@ class Model:
     def stable_dt(self) -> float:
         """Silling-Askari bound min_i sqrt(2 rho / sum_j V_ij c_j / |xi_j|), s (SPEC section 2)."""
         acc = np.empty(self.n)
-        stiffness_sum(self.bonds.indptr, self.bonds.lengths, self.cv_ref, acc)
+        stiffness_sum(
+            self.bonds.indptr, self.bonds.lengths, self.cv, self.vfac, self.current_rule, acc
+        )
         return math.sqrt(2.0 * self.density / acc.max())
 
     def kernel_args(self) -> tuple:
@@ -164,9 +165,10 @@ def build_model(case: Case) -> Model:
     # computed a hair above delta keeps its micro-modulus
     shape = kernel(np.minimum(bonds.lengths / horizon, 1.0))
     vfac = reference_factors(bonds.lengths, horizon, dx, m.partial_volume)
-    vref = vfac * volume
-    cv_ref = c0 * shape * vref
-    cv = c0 * shape * volume if m.partial_volume == "paper-current" else cv_ref
+    cv = c0 * shape * volume
+    if m.partial_volume != "paper-current":
+        cv *= vfac  # fixed at set-up; paper-current applies Eq. (21) every step
+    vfac = vfac.astype(np.float32)
 
     sets = _sets(case, lattice)
     state0 = np.full(bonds.n_entries, INTACT, dtype=np.uint8)
@@ -191,8 +193,7 @@ def build_model(case: Case) -> Model:
         c0,
         s0,
         cv,
-        cv_ref,
-        vref,
+        vfac,
         state0,
         conditions,
         sets,

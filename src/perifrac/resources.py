@@ -19,7 +19,7 @@ from perifrac.schema import Case
 
 #: measured: the interpreter with numpy, scipy, numba and perifrac loaded, 155 MB peak RSS
 BASE_BYTES = 160 * 2**20
-#: bond arrays (indices 4, lengths 8, cv 8, cv_ref 8, vref 8, state 1) plus set-up transients
+#: bond arrays (indices 4, lengths 8, cv 8, vfac 4, state 1) plus set-up transients
 #: (k-d tree pairs, CSR build): measured 631 MB peak for the explicit dx = 1 mm cantilever
 #: (200600 particles, 5.57M entries): (631 - 155) MB / 5.57M = 90 B per entry, particles in
 BYTES_PER_ENTRY = 90

@@ -171,7 +171,7 @@ class Recorder:
 
     def snapshot(self, state: State, since: float) -> None:
         """A VTK frame and a damage map at ``since`` seconds after the failing load."""
-        dmg = damage_field(self.model.bonds.indptr, state.bond_state, self.model.vref)
+        dmg = damage_field(self.model.bonds.indptr, state.bond_state, self.model.vfac)
         self.sample(state)
         self.write_frame(state, dmg)
         if self.out_dir is not None and self.model.case.output.plots:
@@ -202,7 +202,7 @@ class Recorder:
 
     def sample(self, state: State, frame: bool = False) -> None:
         m = self.model
-        dmg = damage_field(m.bonds.indptr, state.bond_state, m.vref)
+        dmg = damage_field(m.bonds.indptr, state.bond_state, m.vfac)
         row = {
             "step": state.step,
             "time": state.time,
@@ -222,7 +222,9 @@ class Recorder:
             m.bonds.indptr,
             m.bonds.indices,
             m.bonds.lengths,
-            m.cv_ref,
+            m.cv,
+            m.vfac,
+            m.current_rule,
             state.bond_state,
             w,
         )
@@ -242,7 +244,7 @@ class Recorder:
     def fields(self, state: State, dmg: np.ndarray) -> dict[str, np.ndarray]:
         m = self.model
         eps = strain_field(
-            m.lattice.points, state.u, m.bonds.indptr, m.bonds.indices, m.vref, state.bond_state
+            m.lattice.points, state.u, m.bonds.indptr, m.bonds.indices, m.vfac, state.bond_state
         )
         mat = m.case.material
         sig = stress_field(eps, mat.youngs_modulus, m.poisson, m.case.dimension)
@@ -437,7 +439,7 @@ def run_case(
         status = "interrupted"
     finally:
         recorder.close()
-    dmg = damage_field(model.bonds.indptr, state.bond_state, model.vref)
+    dmg = damage_field(model.bonds.indptr, state.bond_state, model.vfac)
     if status != "interrupted" and (not recorder.frames or recorder.frames[-1][0] != state.time):
         recorder.write_frame(state, dmg)
     summary = summarize(model, state, dmg, status, time.perf_counter() - t0, recorder, error)

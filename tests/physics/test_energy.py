@@ -20,7 +20,9 @@ def _energies(model, state, u_next):
         model.bonds.indptr,
         model.bonds.indices,
         model.bonds.lengths,
-        model.cv_ref,
+        model.cv,
+        model.vfac,
+        model.current_rule,
         state.bond_state,
         w,
     )

@@ -12,18 +12,19 @@ import numpy as np
 from perifrac.kernels.forces import damage, deformation_gradient
 
 
-def damage_field(indptr: np.ndarray, bond_state: np.ndarray, vref: np.ndarray) -> np.ndarray:
-    """Damage of every particle, paper Eq. (5), shape (n,), in [0, 1]."""
+def damage_field(indptr: np.ndarray, bond_state: np.ndarray, vfac: np.ndarray) -> np.ndarray:
+    """Damage of every particle, paper Eq. (5), shape (n,), in [0, 1]; ``vfac`` holds the
+    partial-volume factors V_ij / V, shape (nb,)."""
     out = np.empty(indptr.size - 1)
-    damage(indptr, bond_state, vref, out)
+    damage(indptr, bond_state, vfac, out)
     return out
 
 
-def strain_field(x, u, indptr, indices, vref, bond_state) -> np.ndarray:
+def strain_field(x, u, indptr, indices, vfac, bond_state) -> np.ndarray:
     """Small-strain tensor per particle, shape (n, d, d), dimensionless."""
     n, d = x.shape
     grad = np.empty((n, d, d))
-    deformation_gradient(x, u, indptr, indices, vref, bond_state, grad)
+    deformation_gradient(x, u, indptr, indices, vfac, bond_state, grad)
     return 0.5 * (grad + grad.transpose(0, 2, 1)) - np.eye(d)
 
 

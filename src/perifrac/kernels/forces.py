@@ -246,32 +246,41 @@ def central_difference_steps(
 
 
 @nb.njit(parallel=True, cache=True)
-def damage(indptr, state, vref, out):
-    """Damage phi_i = 1 - sum of intact V_ij / sum of all V_ij, paper Eq. (5); shape (n,)."""
+def damage(indptr, state, vfac, out):
+    """Damage phi_i = 1 - sum of intact V_ij / sum of all V_ij, paper Eq. (5); shape (n,).
+
+    ``vfac`` holds V_ij / V (the particle volume V cancels), shape (nb,).
+    """
     n = indptr.size - 1
     for i in nb.prange(n):
         total = 0.0
         intact = 0.0
         for k in range(indptr[i], indptr[i + 1]):
-            total += vref[k]
+            total += vfac[k]
             if state[k] != BROKEN:
-                intact += vref[k]
+                intact += vfac[k]
         out[i] = 1.0 - intact / total if total > 0.0 else 0.0
 
 
+@nb.njit(inline="always", cache=True)
+def _cv_ref(cv, vfac, current_rule, k):
+    """c V_ij of entry k at the reference configuration."""
+    return cv[k] * vfac[k] if current_rule else cv[k]
+
+
 @nb.njit(parallel=True, cache=True)
-def stiffness_sum(indptr, length, cv_ref, out):
+def stiffness_sum(indptr, length, cv, vfac, current_rule, out):
     """sum_j V_ij c_j / |xi_j| per particle (N/m^4), the Silling-Askari stability sum."""
     n = indptr.size - 1
     for i in nb.prange(n):
         acc = 0.0
         for k in range(indptr[i], indptr[i + 1]):
-            acc += cv_ref[k] / length[k]
+            acc += _cv_ref(cv, vfac, current_rule, k) / length[k]
         out[i] = acc
 
 
 @nb.njit(parallel=True, cache=True)
-def strain_energy_density(x, u, indptr, indices, length, cv_ref, state, out):
+def strain_energy_density(x, u, indptr, indices, length, cv, vfac, current_rule, state, out):
     """W_i = sum_j (1/4) c s^2 |xi| V_ij (J/m^3) on intact bonds, shape (n,).
 
     Uses the reference partial volumes, the potential of the ``paper-reference`` and ``none``
@@ -286,12 +295,12 @@ def strain_energy_density(x, u, indptr, indices, length, cv_ref, state, out):
             y0, y1, y2, dl2 = _bond(x, u, i, indices[k], d)
             ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
             s = dl2 / (length[k] * (ell + length[k]))
-            acc += 0.25 * cv_ref[k] * s * s * length[k]
+            acc += 0.25 * _cv_ref(cv, vfac, current_rule, k) * s * s * length[k]
         out[i] = acc
 
 
 @nb.njit(parallel=True, cache=True)
-def deformation_gradient(x, u, indptr, indices, vref, state, out):
+def deformation_gradient(x, u, indptr, indices, vfac, state, out):
     """Nonlocal deformation gradient F_i = (sum y (x) xi V) (sum xi (x) xi V)^-1 over intact bonds.
 
     Parameters
@@ -307,7 +316,7 @@ def deformation_gradient(x, u, indptr, indices, vref, state, out):
             if state[k] == BROKEN:
                 continue
             j = indices[k]
-            w = vref[k]
+            w = vfac[k]
             for a in range(d):
                 xa = x[j, a] - x[i, a]
                 ya = xa + u[j, a] - u[i, a]

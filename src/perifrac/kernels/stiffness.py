@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from perifrac.kernels.forces import BROKEN
+from perifrac.kernels.forces import BROKEN, _cv_ref
 
 
 @nb.njit(parallel=True, cache=True)
@@ -27,7 +27,7 @@ def _row_counts(indptr, state, out):
 
 
 @nb.njit(parallel=True, cache=True)
-def _fill(x, indptr, indices, length, cv, state, offsets, rows, cols, vals):
+def _fill(x, indptr, indices, length, cv, vfac, current_rule, state, offsets, rows, cols, vals):
     n, d = x.shape
     dd = d * d
     for i in nb.prange(n):
@@ -38,7 +38,7 @@ def _fill(x, indptr, indices, length, cv, state, offsets, rows, cols, vals):
             if state[k] == BROKEN:
                 continue
             j = indices[k]
-            stiff = cv[k] / length[k]
+            stiff = _cv_ref(cv, vfac, current_rule, k) / length[k]
             for a in range(d):
                 ea = (x[j, a] - x[i, a]) / length[k]
                 for b in range(d):
@@ -63,9 +63,14 @@ def stiffness_coo(
     indices: np.ndarray,
     length: np.ndarray,
     cv: np.ndarray,
+    vfac: np.ndarray,
+    current_rule: bool,
     state: np.ndarray,
 ):
     """(rows, cols, vals) of A = -dL/du at the reference configuration, intact bonds only.
+
+    ``cv``, ``vfac`` and ``current_rule`` are the model's: the bond stiffness uses the
+    reference partial volumes (``cv * vfac`` under ``paper-current``).
 
     Returns
     -------
@@ -83,5 +88,5 @@ def stiffness_coo(
     rows = np.empty(nnz, dtype=np.int32)
     cols = np.empty(nnz, dtype=np.int32)
     vals = np.empty(nnz, dtype=np.float64)
-    _fill(x, indptr, indices, length, cv, state, offsets, rows, cols, vals)
+    _fill(x, indptr, indices, length, cv, vfac, current_rule, state, offsets, rows, cols, vals)
     return rows, cols, vals

@@ -143,7 +143,14 @@ class StaticSolve:
         m = self.model
         b = m.bonds
         rows, cols, vals = stiffness_coo(
-            m.lattice.points, b.indptr, b.indices, b.lengths, m.cv_ref, bond_state
+            m.lattice.points,
+            b.indptr,
+            b.indices,
+            b.lengths,
+            m.cv,
+            m.vfac,
+            m.current_rule,
+            bond_state,
         )
         ndof = m.n * m.dim
         a = sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))

@@ -17,7 +17,14 @@ def test_stiffness_matches_force_kernel(build, dimension):
     state = model.state0.copy()
     state[::7] = 0  # some broken bonds (both entries need not agree for this check)
     rows, cols, vals = stiffness_coo(
-        model.lattice.points, b.indptr, b.indices, b.lengths, model.cv_ref, state
+        model.lattice.points,
+        b.indptr,
+        b.indices,
+        b.lengths,
+        model.cv,
+        model.vfac,
+        model.current_rule,
+        state,
     )
     ndof = model.n * model.dim
     a = sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
@@ -33,7 +40,14 @@ def test_stiffness_symmetric_with_rigid_null_space(build):
     model = build(plate_case(material__partial_volume="paper-reference"))
     b = model.bonds
     rows, cols, vals = stiffness_coo(
-        model.lattice.points, b.indptr, b.indices, b.lengths, model.cv_ref, model.state0
+        model.lattice.points,
+        b.indptr,
+        b.indices,
+        b.lengths,
+        model.cv,
+        model.vfac,
+        model.current_rule,
+        model.state0,
     )
     ndof = model.n * model.dim
     a = sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
