@@ -26,10 +26,8 @@ from perifrac.geometry.regions import (
 from perifrac.kernels.forces import INTACT, UNBREAKABLE, stiffness_sum
 from perifrac.material.constants import POISSON, critical_stretch, micromodulus_constant
 from perifrac.material.kernels import get_kernel
+from perifrac.resources import check_size
 from perifrac.schema import Case
-
-#: the largest model perifrac builds without being asked twice (bond entries)
-MAX_BOND_ENTRIES = 2_000_000_000
 
 
 @dataclass
@@ -111,6 +109,7 @@ class Model:
 
 def build_model(case: Case) -> Model:
     """Discretise and validate a case; raises :class:`CaseError` on bad input."""
+    check_size(case)  # before anything is allocated
     d = case.dim
     g = case.geometry
     dx = case.discretization.dx
@@ -147,12 +146,6 @@ def build_model(case: Case) -> Model:
         raise CaseError("geometry.holes", len(g.holes), "the holes remove every particle")
     cracks = _cracks(case, origin, size)
     bonds = find_bonds(lattice.points, horizon, cracks)
-    if bonds.n_entries > MAX_BOND_ENTRIES:
-        raise CaseError(
-            "discretization.dx",
-            dx,
-            f"gives {bonds.n_entries} bond entries, over the limit {MAX_BOND_ENTRIES}",
-        )
 
     m = case.material
     kernel = get_kernel(m.kernel)

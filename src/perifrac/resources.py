@@ -97,9 +97,8 @@ def _gib(x: float) -> str:
     return f"{x / 2**30:.2f} GiB"
 
 
-def check_resources(case: Case, out_dir: Path | None = None, *, force: bool = False) -> Estimate:
-    """Refuse, with a CaseError, a case that will not fit in memory or on disk, or whose
-    explicit run exceeds the work bound (``--force`` lifts the memory and work checks)."""
+def check_size(case: Case) -> Estimate:
+    """Refuse a case over the absolute size bound :data:`MAX_ENTRIES`, before building it."""
     est = estimate(case)
     if est.bond_entries > MAX_ENTRIES:
         raise CaseError(
@@ -107,6 +106,13 @@ def check_resources(case: Case, out_dir: Path | None = None, *, force: bool = Fa
             case.discretization.dx,
             f"gives about {est.bond_entries:.3g} bond entries; at most {MAX_ENTRIES:.3g}",
         )
+    return est
+
+
+def check_resources(case: Case, out_dir: Path | None = None, *, force: bool = False) -> Estimate:
+    """Refuse, with a CaseError, a case that will not fit in memory or on disk, or whose
+    explicit run exceeds the work bound (``--force`` lifts the memory and work checks)."""
+    est = check_size(case)
     if not force:
         avail = available_memory()
         if est.memory_bytes > avail:
