@@ -46,6 +46,10 @@ class Conditions:
         """Sum of the scaled external forces at lambda = 1, shape (d,), N."""
         return self.b_load.sum(axis=0) * volume
 
+    def applied_force(self, load_factor: float, volume: float) -> np.ndarray:
+        """Total external force at a load factor, scaled and constant parts, shape (d,), N."""
+        return (load_factor * self.b_load + self.b_const).sum(axis=0) * volume
+
 
 def build_conditions(
     lattice: Lattice,

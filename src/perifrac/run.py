@@ -465,19 +465,13 @@ def resume_run(run_dir: Path | str, *, quiet: bool = True) -> RunResult:
     return run_case(case, run_dir, quiet=quiet, prepared=prepare(case), resume=ck)
 
 
-def _applied_force(model: Model, load_factor: float) -> np.ndarray:
-    """Total external force at a load factor, shape (d,), N."""
-    c = model.conditions
-    return (load_factor * c.b_load + c.b_const).sum(axis=0) * model.volume
-
-
 def compare_rows(model: Model, state: State, probes: dict) -> list[dict]:
     """Probe readings beside the closed forms the case asks for, at the final load."""
     rows = []
     case = model.case
     for cmp in case.compare:
         # timoshenko_cantilever: beam along x, clamped at the left, loaded in y at the tip
-        force = float(_applied_force(model, state.load_factor)[1])
+        force = float(model.conditions.applied_force(state.load_factor, model.volume)[1])
         ref = timoshenko_tip_deflection(
             force,
             case.geometry.size[0],

@@ -12,7 +12,6 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from perifrac.bonds.volumes import PARTIAL_VOLUME_RULES
-from perifrac.geometry.lattice import SIDES
 
 PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
@@ -360,6 +359,3 @@ class Case(Strict):
     @property
     def dim(self) -> int:
         return 3 if self.dimension == "3d" else 2
-
-
-SIDE_NAMES = tuple(SIDES)

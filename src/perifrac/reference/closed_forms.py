@@ -54,6 +54,3 @@ def mode2_kink_angle() -> float:
     K_I = 0, i.e. -70.53 deg.
     """
     return -math.degrees(2.0 * math.atan(1.0 / math.sqrt(2.0)))
-
-
-CLOSED_FORMS = {"timoshenko_cantilever": timoshenko_tip_deflection}

@@ -219,21 +219,6 @@ def evaluate_force(model: Model, u: np.ndarray, bond_state: np.ndarray) -> np.nd
     return out
 
 
-def step_residual(
-    model: Model, u: np.ndarray, bond_state: np.ndarray, lam: float
-) -> tuple[float, float]:
-    """Eq. (19) norms of a displacement field, recomputed from scratch at load factor lam."""
-    c = model.conditions
-    f = evaluate_force(model, u, bond_state)
-    b = lam * c.b_load + c.b_const
-    free = c.fixed == 0
-    psi = math.sqrt(float(np.sum(((f + b)[free]) ** 2)))
-    ref = math.sqrt(float(np.sum(b[free] ** 2)))
-    if ref == 0.0:
-        ref = math.sqrt(float(np.sum(f[~free] ** 2)))
-    return psi, ref
-
-
 @dataclass
 class Outcome:
     """What a quasi-static solver reports after trying to reach equilibrium at one load.

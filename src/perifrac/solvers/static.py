@@ -40,6 +40,23 @@ from perifrac.solvers.state import Outcome, State, evaluate_force
 REFACTOR_AFTER = 40
 
 
+def stiffness_matrix(model: Model, bond_state: np.ndarray) -> sp.csr_matrix:
+    """A = -dL/du on all n d degrees of freedom, intact bonds only, CSR, N/m^5."""
+    b = model.bonds
+    rows, cols, vals = stiffness_coo(
+        model.lattice.points,
+        b.indptr,
+        b.indices,
+        b.lengths,
+        model.cv,
+        model.vfac,
+        model.current_rule,
+        bond_state,
+    )
+    ndof = model.n * model.dim
+    return sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
+
+
 def rigid_modes(points: np.ndarray) -> np.ndarray:
     """Rigid-body modes of the particles, shape (n d, 3) in 2D or (n d, 6) in 3D."""
     n, d = points.shape
@@ -140,20 +157,7 @@ class StaticSolve:
 
     # -- linear algebra ----------------------------------------------------------------------
     def _assemble(self, bond_state: np.ndarray) -> sp.csr_matrix:
-        m = self.model
-        b = m.bonds
-        rows, cols, vals = stiffness_coo(
-            m.lattice.points,
-            b.indptr,
-            b.indices,
-            b.lengths,
-            m.cv,
-            m.vfac,
-            m.current_rule,
-            bond_state,
-        )
-        ndof = m.n * m.dim
-        a = sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
+        a = stiffness_matrix(self.model, bond_state)
         return a[self.free][:, self.free].tocsr()
 
     def _refactor(self, bond_state: np.ndarray) -> None:

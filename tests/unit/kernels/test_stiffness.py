@@ -2,10 +2,9 @@
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
-from perifrac.kernels.stiffness import stiffness_coo
 from perifrac.solvers.state import evaluate_force
+from perifrac.solvers.static import stiffness_matrix
 from tests.conftest import plate_case
 
 
@@ -13,21 +12,9 @@ from tests.conftest import plate_case
 def test_stiffness_matches_force_kernel(build, dimension):
     data = plate_case(dimension, material__partial_volume="paper-reference")
     model = build(data)
-    b = model.bonds
     state = model.state0.copy()
     state[::7] = 0  # some broken bonds (both entries need not agree for this check)
-    rows, cols, vals = stiffness_coo(
-        model.lattice.points,
-        b.indptr,
-        b.indices,
-        b.lengths,
-        model.cv,
-        model.vfac,
-        model.current_rule,
-        state,
-    )
-    ndof = model.n * model.dim
-    a = sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
+    a = stiffness_matrix(model, state)
     rng = np.random.default_rng(3)
     u = 1e-9 * rng.standard_normal((model.n, model.dim))  # small: the force is ~linear
     f = evaluate_force(model, u, state).ravel()
@@ -38,19 +25,7 @@ def test_stiffness_matches_force_kernel(build, dimension):
 
 def test_stiffness_symmetric_with_rigid_null_space(build):
     model = build(plate_case(material__partial_volume="paper-reference"))
-    b = model.bonds
-    rows, cols, vals = stiffness_coo(
-        model.lattice.points,
-        b.indptr,
-        b.indices,
-        b.lengths,
-        model.cv,
-        model.vfac,
-        model.current_rule,
-        model.state0,
-    )
-    ndof = model.n * model.dim
-    a = sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
+    a = stiffness_matrix(model, model.state0)
     assert abs(a - a.T).max() <= 1e-12 * abs(a).max()
     x = model.lattice.points
     for mode in (
