@@ -18,7 +18,9 @@ test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/python -m pytest -q
 
+# the paper's section 4 at dx = 1 mm (runs/verify/REPORT.md), then the slow tests
 verify: $(STAMP)
+	$(BIN)/perifrac verify --out runs/verify
 	$(BIN)/python -m pytest -q -m slow
 
 bench: $(STAMP)

@@ -53,6 +53,11 @@ def _parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="explicit throughput, beside LAMMPS peri/pmb if installed")
     b.add_argument("--quick", action="store_true", help="small cases, under a minute")
     b.add_argument("--json", default=None, metavar="FILE", help="write the records to FILE")
+    v = sub.add_parser("verify", help="rerun the paper's examples against FEM and closed forms")
+    v.add_argument("cases", nargs="*", metavar="CASE", help="example names (default: all)")
+    v.add_argument("--fast", action="store_true", help="coarse grids, a few minutes")
+    v.add_argument("--out", default="verify", help="output folder (default: verify)")
+    v.add_argument("--threads", default=None, help="Numba threads (default: all)")
     rs = sub.add_parser("resume", help="continue an interrupted run from its checkpoint")
     rs.add_argument("run_dir", help="the run directory holding case.yaml and checkpoint.npz")
     rs.add_argument("--threads", default=None, help="Numba threads (default: all)")
@@ -116,6 +121,8 @@ def main(argv: list[str] | None = None) -> int:
         return bench_main(args.quick, args.json)
     try:
         _set_threads(args.threads)
+        if args.command == "verify":
+            return _verify(args)
         if args.command == "resume":
             out = Path(args.run_dir)
             _install_handlers()
@@ -148,6 +155,14 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quiet:
         _print_summary(result.summary, out)
     return 0 if result.summary["status"] == "completed" else EXIT_RUN_FAILED
+
+
+def _verify(args) -> int:
+    from perifrac.verify import run_verify
+
+    records = run_verify(args.cases, fast=args.fast, out=args.out, quiet=True)
+    print(f"perifrac verify: {len(records)} quantities; see {Path(args.out) / 'REPORT.md'}")
+    return 0
 
 
 def _print_info(case, model, dt) -> None:

@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from perifrac.kernels.fields import damage_field
 from perifrac.model import Model
 from perifrac.solvers.state import Outcome, State, advance, check_finite, count_broken
 
@@ -146,6 +147,17 @@ def _keep(saved: State, recorder) -> dict:
     }
 
 
+def _damaged_region(model: Model, state: State) -> dict:
+    """Where the damage is: centroid and bounding box (m) of the particles with a broken bond."""
+    pts = model.lattice.points[damage_field(model.bonds.indptr, state.bond_state, model.vfac) > 0]
+    return {
+        "particles": int(pts.shape[0]),
+        "centroid": pts.mean(axis=0).tolist(),
+        "lower": pts.min(axis=0).tolist(),
+        "upper": pts.max(axis=0).tolist(),
+    }
+
+
 def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
     """The paper's load-probing procedure; fills ``state.extra['critical_load']``."""
     lc = model.case.solver.load_control
@@ -159,6 +171,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
     coarse_units = max(1, round(lc.coarse / lc.fine))
     if resume is None:
         units, step, first_damage, last_stable, before = 0, coarse_units, None, 0.0, None
+        first_at = None
         saved = state.copy()
         recorder.sample(state, frame=True)
     else:
@@ -168,6 +181,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
             resume["last_stable"],
             resume["before"],
         )
+        first_at = resume.get("first_at")
         saved = _saved_state(state, recorder, resume["saved"])
     saved_meta = _keep(saved, recorder)
     failed = None
@@ -183,6 +197,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
             "units": units,
             "step": step,
             "first_damage": first_damage,
+            "first_at": first_at,
             "last_stable": last_stable,
             "before": before,
             "saved": saved_meta,
@@ -196,6 +211,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
             continue
         if new > 0 and first_damage is None:
             first_damage = lam_to
+            first_at = _damaged_region(model, state)
         if out.converged:
             units += step
             last_stable = lam_to
@@ -209,6 +225,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
                 "units": units,
                 "step": step,
                 "first_damage": first_damage,
+                "first_at": first_at,
                 "last_stable": last_stable,
                 "before": None,
                 "saved": saved_meta,
@@ -227,6 +244,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
         "value": loads(failed),
         "last_stable": loads(last_stable),
         "first_damage": loads(first_damage),
+        "first_damage_region": first_at,
         "unit": unit,
         "failure_rule": reason or None,
         "max_new_broken": cap,

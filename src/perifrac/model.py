@@ -24,6 +24,7 @@ from perifrac.geometry.regions import (
     select_sphere,
 )
 from perifrac.kernels.forces import INTACT, UNBREAKABLE, stiffness_sum
+from perifrac.material.calibration import lattice_calibration
 from perifrac.material.constants import POISSON, critical_stretch, micromodulus_constant
 from perifrac.material.kernels import get_kernel
 from perifrac.resources import check_size
@@ -154,6 +155,13 @@ def build_model(case: Case) -> Model:
     # 2D constants are per unit thickness (SPEC section 1)
     c0 = micromodulus_constant(kernel, case.dimension, m.youngs_modulus, horizon) / thickness
     s0 = _s0(case, kernel, horizon)
+    if m.calibration == "lattice":
+        factor = lattice_calibration(
+            kernel, case.dimension, case.discretization.horizon_factor, m.partial_volume
+        )
+        c0 *= factor
+        if m.critical_stretch.source in ("paper", "energy"):
+            s0 /= math.sqrt(factor)  # G0 is proportional to c0 s0^2: keep the fracture energy
     # every bond lies within delta up to round-off (HORIZON_TOLERANCE): clip, so |xi| = 3 dx
     # computed a hair above delta keeps its micro-modulus
     shape = kernel(np.minimum(bonds.lengths / horizon, 1.0))

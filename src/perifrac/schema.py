@@ -68,6 +68,9 @@ class Material(Strict):
     fracture_energy: PositiveFloat | None = None
     tensile_strength: PositiveFloat | None = None
     critical_stretch: CriticalStretch = CriticalStretch()
+    # c0 from the continuum energy match (the paper), or scaled so the lattice's axial
+    # modulus equals E (perifrac.material.calibration.lattice_calibration)
+    calibration: Literal["continuum", "lattice"] = "continuum"
     no_fail: list[str] = []
 
     @field_validator("kernel")

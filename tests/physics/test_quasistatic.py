@@ -52,6 +52,11 @@ def test_critical_load_search_static():
     # fine increments of 0.1 kN after the first damage: the failing load is one step on
     assert cl["value"] - cl["last_stable"] == pytest.approx(100.0)
     assert cl["failure_rule"]
+    # where the first bonds broke: the top of the clamp, where beam theory puts the largest
+    # tension (paper section 4.1); within one horizon (3 dx = 60 mm) of (0, H)
+    region = cl["first_damage_region"]
+    assert region["particles"] >= 1
+    assert region["centroid"][0] < 0.06 and region["centroid"][1] > 0.2 - 0.06
 
 
 @pytest.mark.parametrize("solver", ["static", "adr"])

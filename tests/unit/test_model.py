@@ -94,3 +94,26 @@ def test_thread_count_does_not_change_results():
     for r in runs[1:]:
         assert np.array_equal(r.state.u, runs[0].state.u)
         assert np.array_equal(r.state.bond_state, runs[0].state.bond_state)
+
+
+def test_lattice_calibration_scales_c0_and_keeps_g0(build):
+    from perifrac.material.calibration import lattice_calibration
+    from perifrac.material.kernels import get_kernel
+
+    energy = {"source": "energy"}
+    plain = build(plate_case(material__critical_stretch=energy))
+    cal = build(plate_case(material__critical_stretch=energy, material__calibration="lattice"))
+    factor = lattice_calibration(get_kernel("quartic"), "plane_stress", 3, "paper-current")
+    assert cal.c0 == pytest.approx(plain.c0 * factor, rel=1e-14)
+    # G0 is proportional to c0 s0^2 (SPEC section 1): the fracture energy stays 110 J/m^2
+    assert cal.c0 * cal.s0**2 == pytest.approx(plain.c0 * plain.s0**2, rel=1e-12)
+    # the strength s0 = ft / E does not depend on c0
+    strength = {"source": "strength"}
+    a = build(plate_case(material__critical_stretch=strength))
+    b = build(plate_case(material__critical_stretch=strength, material__calibration="lattice"))
+    assert a.s0 == b.s0
+
+
+def test_unknown_calibration_is_refused(build):
+    with pytest.raises(CaseError, match="material.calibration"):
+        build(plate_case(material__calibration="magic"))

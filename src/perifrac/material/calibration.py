@@ -76,3 +76,30 @@ def bulk_energy_ratio(moduli: dict[str, float], reference: dict[str, float], dim
     return (moduli["C11"] + (dim - 1) * moduli["C12"]) / (
         reference["C11"] + (dim - 1) * reference["C12"]
     )
+
+
+def axial_modulus(moduli: dict[str, float], dim: int) -> float:
+    """Young's modulus along a lattice axis under uniaxial stress, from cubic C11, C12, Pa.
+
+    2D (plane stress): E_x = C11 - C12^2 / C11; 3D: E_x = (C11 - C12)(C11 + 2 C12)/(C11 + C12).
+    """
+    c11, c12 = moduli["C11"], moduli["C12"]
+    if dim == 2:
+        return c11 - c12 * c12 / c11
+    return (c11 - c12) * (c11 + 2.0 * c12) / (c11 + c12)
+
+
+def lattice_calibration(
+    kernel: Kernel, dimension: str, horizon_factor: float, partial_volume: str
+) -> float:
+    """Factor on c0 that makes the lattice's axial modulus E_x equal the continuum's (E in
+    plane stress and 3D, E / (1 - nu^2) in plane strain).
+
+    The continuum energy match leaves the discrete lattice stiff or soft along its axes (at
+    m = 3 with the quartic kernel and Eq. 21, E_x = 1.037 E in plane stress). Scaling c0 by
+    E / E_x removes that; the shear modulus and the Poisson's ratio of the lattice stay as they
+    are (a scalar cannot change the anisotropy).
+    """
+    dim = spatial_dim(dimension)
+    moduli = discrete_moduli(kernel, dimension, horizon_factor, partial_volume)
+    return axial_modulus(continuum_moduli(dimension, 1.0), dim) / axial_modulus(moduli, dim)

@@ -44,6 +44,30 @@ def _plane_stress(youngs_modulus: float, poisson: float):
     return 2.0 * lam * mu / (lam + 2.0 * mu), mu  # plane-stress lambda*
 
 
+def _plate(length: float, height: float, youngs_modulus: float, poisson: float, thickness, cells):
+    """A structured P2 mesh of [0, length] x [0, height], its basis and stiffness matrix."""
+    from skfem import Basis, ElementTriP2, ElementVector, MeshTri, asm
+    from skfem.models.elasticity import linear_elasticity
+
+    nx = max(1, round(cells * length / height))
+    mesh = MeshTri.init_tensor(
+        np.linspace(0.0, length, nx + 1), np.linspace(0.0, height, cells + 1)
+    )
+    basis = Basis(mesh, ElementVector(ElementTriP2()))
+    lam, mu = _plane_stress(youngs_modulus, poisson)
+    return mesh, basis, thickness * asm(linear_elasticity(lam, mu), basis)
+
+
+def _solution(basis, u: np.ndarray, fixed: np.ndarray) -> FemSolution:
+    nodal = u[basis.nodal_dofs]
+    return FemSolution(
+        basis,
+        u,
+        int(u.size - fixed.size),
+        (float(np.abs(nodal[0]).max()), float(np.abs(nodal[1]).max())),
+    )
+
+
 def cantilever(
     length: float,
     height: float,
@@ -61,29 +85,13 @@ def cantilever(
         Mesh cells across the height; the mesh is a structured P2 triangulation with square
         cells of height / cells_across.
     """
-    from skfem import (
-        Basis,
-        ElementTriP2,
-        ElementVector,
-        FacetBasis,
-        LinearForm,
-        MeshTri,
-        asm,
-        condense,
-        solve,
-    )
-    from skfem.models.elasticity import linear_elasticity
+    from skfem import FacetBasis, LinearForm, asm, condense, solve
 
-    nx = max(1, round(cells_across * length / height))
-    mesh = MeshTri.init_tensor(
-        np.linspace(0.0, length, nx + 1), np.linspace(0.0, height, cells_across + 1)
+    mesh, basis, stiffness = _plate(
+        length, height, youngs_modulus, poisson, thickness, cells_across
     )
-    element = ElementVector(ElementTriP2())
-    basis = Basis(mesh, element)
-    lam, mu = _plane_stress(youngs_modulus, poisson)
-    stiffness = thickness * asm(linear_elasticity(lam, mu), basis)
     end = FacetBasis(
-        mesh, element, facets=mesh.facets_satisfying(lambda x: np.isclose(x[0], length))
+        mesh, basis.elem, facets=mesh.facets_satisfying(lambda x: np.isclose(x[0], length))
     )
     shear = force / (height * thickness)  # uniform shear traction on the end face, Pa
 
@@ -92,12 +100,29 @@ def cantilever(
         return thickness * shear * v[1]
 
     rhs = asm(traction, end)
-    clamp = basis.get_dofs(lambda x: np.isclose(x[0], 0.0))
+    clamp = basis.get_dofs(lambda x: np.isclose(x[0], 0.0)).all()
     u = solve(*condense(stiffness, rhs, D=clamp))
-    nodal = u[basis.nodal_dofs]
-    return FemSolution(
-        basis,
-        u,
-        int(u.size - clamp.all().size),
-        (float(np.abs(nodal[0]).max()), float(np.abs(nodal[1]).max())),
-    )
+    return _solution(basis, u, clamp)
+
+
+def slab(
+    length: float,
+    height: float,
+    displacement: float,
+    youngs_modulus: float,
+    poisson: float = 1.0 / 3.0,
+    thickness: float = 1.0,
+    cells_across: int = 40,
+) -> FemSolution:
+    """A slab clamped on x = 0 whose end x = length is moved by ``displacement`` (m) along x,
+    free to move along y (paper section 4.1, Fig. 4: tension for d > 0, compression d < 0)."""
+    from skfem import condense, solve
+
+    _, basis, stiffness = _plate(length, height, youngs_modulus, poisson, thickness, cells_across)
+    clamp = basis.get_dofs(lambda x: np.isclose(x[0], 0.0)).all()
+    end = basis.get_dofs(lambda x: np.isclose(x[0], length)).all("u^1")
+    fixed = np.concatenate([clamp, end])
+    prescribed = np.zeros(basis.N)
+    prescribed[end] = displacement
+    u = solve(*condense(stiffness, np.zeros(basis.N), x=prescribed, D=fixed))
+    return _solution(basis, u, fixed)

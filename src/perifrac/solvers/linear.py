@@ -71,7 +71,15 @@ class PardisoFactor(Factor):
         # conditional numerical reproducibility: the factorisation is partitioned for a fixed
         # number of threads (iparm 34), so results do not depend on how many actually run
         self._solver.set_iparm(34, PARDISO_CNR_THREADS)
-        self._solver.factorize(self._upper)
+        try:
+            self._solver.factorize(self._upper)
+        except pypardiso.pardiso_wrapper.PyPardisoError as exc:
+            # a RuntimeError, as the other factorisations raise: the quasi-static solvers
+            # report it as a failed load (-4, a zero pivot: a part of the body came loose)
+            raise RuntimeError(
+                f"PARDISO could not factor the stiffness matrix ({exc}); it is singular when "
+                "a part of the body has come loose"
+            ) from None
 
     def solve(self, b):
         self._solver.set_phase(33)  # solve with the stored factor, no re-check of A

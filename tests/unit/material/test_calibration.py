@@ -7,9 +7,11 @@ issue's note. The assertions check structure and convergence, not a tuned band.
 import pytest
 
 from perifrac.material.calibration import (
+    axial_modulus,
     bulk_energy_ratio,
     continuum_moduli,
     discrete_moduli,
+    lattice_calibration,
     lattice_offsets,
 )
 from perifrac.material.kernels import KERNELS
@@ -62,3 +64,22 @@ def test_report_table(capsys):
                     assert 0.5 < w < 1.5
     with capsys.disabled():
         print("\n" + "\n".join(lines))
+
+
+def test_axial_modulus_of_the_continuum_is_e():
+    # plane stress: C11 - C12^2 / C11 = E; 3D: (C11 - C12)(C11 + 2 C12) / (C11 + C12) = E
+    for dimension, dim in (("plane_stress", 2), ("3d", 3)):
+        assert axial_modulus(continuum_moduli(dimension, 1.0), dim) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("dimension", DIMS)
+def test_lattice_calibration_makes_the_axial_modulus_e(dimension):
+    dim = 3 if dimension == "3d" else 2
+    kernel = KERNELS["quartic"]
+    factor = lattice_calibration(kernel, dimension, 3.0, "paper-current")
+    d = discrete_moduli(kernel, dimension, 3.0, "paper-reference")
+    scaled = {k: v * factor for k, v in d.items()}
+    target = axial_modulus(continuum_moduli(dimension, 1.0), dim)
+    assert axial_modulus(scaled, dim) == pytest.approx(target, rel=1e-12)
+    if dimension == "plane_stress":
+        assert factor == pytest.approx(1.0 / 1.037, abs=1e-3)  # E_x = 1.037 E at m = 3

@@ -1,0 +1,85 @@
+"""What every study gets: the example case files, the resolution, run and figure folders."""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import meshio
+import numpy as np
+
+from perifrac.case import from_mapping, read_yaml
+from perifrac.errors import CaseError
+from perifrac.run import RunResult, run_case
+from perifrac.schema import Case
+
+#: the example case files (one per example of the paper's section 4) sit in the repository
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
+
+
+def _assign(data: dict, key: str, value) -> None:
+    node = data
+    parts = key.split(".")
+    for part in parts[:-1]:
+        node = node.setdefault(part, {})
+    node[parts[-1]] = value
+
+
+@dataclass
+class Context:
+    """The run of one ``perifrac verify``: fast or full, and where its outputs go."""
+
+    out: Path
+    fast: bool
+    quiet: bool = True
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def figures(self) -> Path:
+        path = self.out / "figures"
+        path.mkdir(parents=True, exist_ok=True)
+        return path
+
+    def case(self, name: str, changes: dict | None = None) -> Case:
+        """The example ``name`` with dotted-key ``changes`` (e.g. {"discretization.dx": 0.01})."""
+        path = EXAMPLES / f"{name}.yaml"
+        if not path.is_file():
+            raise CaseError("CASE", name, f"no example case file {path}")
+        data = read_yaml(path)
+        for key, value in (changes or {}).items():
+            _assign(data, key, value)
+        return from_mapping(data)
+
+    def run(self, case: Case, tag: str) -> tuple[RunResult, float]:
+        """Run a case into ``out/runs/tag``; returns the result and its wall time (s)."""
+        t0 = time.perf_counter()
+        result = run_case(case, self.out / "runs" / tag, quiet=self.quiet, overwrite=True)
+        wall = time.perf_counter() - t0
+        self.timings[tag] = wall
+        return result, wall
+
+
+def read_frames(run_dir: Path) -> list[tuple[float, np.ndarray, dict[str, np.ndarray]]]:
+    """The VTK frames of a run: (time, points (n, d), point data), in time order."""
+    import xml.etree.ElementTree as ET
+
+    frames = []
+    for ds in ET.parse(run_dir / "series.pvd").getroot().iter("DataSet"):
+        mesh = meshio.read(run_dir / ds.get("file"))
+        frames.append((float(ds.get("timestep")), mesh.points, mesh.point_data))
+    return frames
+
+
+def read_history(run_dir: Path) -> dict[str, np.ndarray]:
+    """history.csv as columns."""
+    import csv
+
+    with open(run_dir / "history.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]} if rows else {}
+
+
+def summary(run_dir: Path) -> dict:
+    return json.loads((run_dir / "summary.json").read_text())

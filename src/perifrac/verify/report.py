@@ -1,0 +1,100 @@
+"""REPORT.md: the records as a table, the figures, and where perifrac differs and why."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from perifrac.material.calibration import axial_modulus, continuum_moduli, discrete_moduli
+from perifrac.material.kernels import get_kernel
+from perifrac.output.writers import write_atomic
+from perifrac.verify.records import Record
+
+
+def _num(value, unit: str = "") -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    if unit in ("deg", "1") and abs(value) >= 1e-2:
+        return f"{value:.2f}"
+    return f"{value:.4g}"
+
+
+def _pct(value) -> str:
+    return "-" if value is None else f"{100.0 * value:+.2f} %"
+
+
+def _anisotropy() -> str:
+    """The lattice's own moduli at m = 3, computed now (perifrac.material.calibration)."""
+    rows = []
+    for kernel in ("quartic", "constant"):
+        d = discrete_moduli(get_kernel(kernel), "plane_stress", 3.0, "paper-current")
+        c = continuum_moduli("plane_stress", 1.0)
+        rows.append(
+            f"| {kernel} | {axial_modulus(d, 2):.3f} | {d['C66'] / c['C66']:.3f} | "
+            f"{d['C12'] / d['C11']:.3f} |"
+        )
+    return "\n".join(
+        [
+            "| kernel | E_x / E | G / G_continuum | Poisson's ratio C12/C11 (continuum 1/3) |",
+            "|---|---|---|---|",
+            *rows,
+        ]
+    )
+
+
+WHY = """\
+## Where perifrac differs from the paper, and why we think so
+
+- **Elastic displacements (slab, cantilever).** With m = 3 the square lattice is not isotropic.
+  The discrete moduli of an interior particle (c0 from the continuum energy match, Eq. 21
+  partial volumes), computed by `perifrac.material.calibration`:
+
+{anisotropy}
+
+  The quartic kernel is 3.7 % stiff along the axes and its shear modulus and Poisson's ratio
+  are low. So the cantilever deflects about 2.5 % less than FEM, and the slab's lateral
+  contraction (max |uy|) is smaller than FEM's by about as much as the Poisson's ratio is.
+  `material.calibration: lattice` scales c0 so that E_x = E; it fixes the beam (its bending is
+  axial) but cannot fix the Poisson's ratio or the shear modulus, a property of bond-based PD on
+  this lattice. Both variants are in the table. The paper reports 1 % agreement with ANSYS; we
+  do not reproduce that with its stated model at m = 3, and we do not know its m.
+- **Critical loads.** They depend on dx through delta = 3 dx: a coarse run (fast mode) has a
+  horizon of 30 mm on a 200 mm beam, so the stress at the clamp is averaged over a large zone.
+- **Dynamic branching.** The paper does not say which s0 it used. With the fracture-energy s0
+  (Eq. 13) a 20 mm edge notch needs about 5 MPa by LEFM, and nothing breaks by 1.4 MPa; with
+  the strength s0 = ft / E the crack starts near 0.3 MPa and fragments. The case uses the
+  strength s0; the first-damage stress is therefore not comparable with the paper's 1.08 MPa.
+"""
+
+
+def write_report(path: Path, records: list[Record], meta: dict, figures: list[Path]) -> None:
+    lines = [
+        "# perifrac verify: the paper's section 4",
+        "",
+        f"Mode: **{meta['mode']}** ({'coarse grids' if meta['mode'] == 'fast' else 'dx = 1 mm'}"
+        f"), cases: {', '.join(meta['cases'])}; wall time {meta['wall_time_s']:.0f} s.",
+        "Columns: ours; the paper's value; the independent reference and its source; our error "
+        "against the reference (relative, or the difference for angles and positions), and "
+        "against the paper.",
+        "",
+        "| case | quantity | dx (mm) | ours | paper | reference | source | error | vs paper "
+        "| solver | wall (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in records:
+        if r.rel_error is not None and r.unit not in ("deg",):
+            err = _pct(r.rel_error)
+        elif r.abs_error is not None:
+            err = f"{_num(r.abs_error, r.unit)} {r.unit}"
+        else:
+            err = "-"
+        lines.append(
+            f"| {r.case} | {r.quantity} | {r.dx * 1e3:g} | {_num(r.ours, r.unit)} {r.unit} | "
+            f"{_num(r.paper, r.unit)} | {_num(r.reference, r.unit)} | {r.reference_source or '-'}"
+            f" | {err} | {_pct(r.paper_error) if r.unit != 'deg' else '-'} | {r.solver} | "
+            f"{r.wall_time_s:.1f} |"
+        )
+    lines += ["", WHY.format(anisotropy=_anisotropy()), "## Figures", ""]
+    for fig in figures:
+        lines += [f"![{fig.stem}](figures/{fig.name})", ""]
+    write_atomic(path, "\n".join(lines))

@@ -1,0 +1,56 @@
+"""Which studies each example runs, and the run of them all."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from perifrac.errors import CaseError
+from perifrac.output.writers import jsonable, write_atomic
+from perifrac.verify.context import Context
+from perifrac.verify.records import Record
+from perifrac.verify.report import write_report
+from perifrac.verify.studies import branching, cantilever, plates, slab
+
+#: the example case files and the studies each one runs (issue 4's table)
+CASES: dict[str, list[Callable[[Context], list[Record]]]] = {
+    "slab_tension": [lambda ctx: slab.run(ctx, "slab_tension")],
+    "slab_compression": [lambda ctx: slab.run(ctx, "slab_compression")],
+    "cantilever_elastic": [cantilever.elastic, cantilever.load_displacement, cantilever.grid],
+    "cantilever_failure": [cantilever.failure],
+    "mode1_plate": [lambda ctx: plates.run(ctx, "mode1_plate")],
+    "mode2_plate": [lambda ctx: plates.run(ctx, "mode2_plate")],
+    "dynamic_branching": [branching.run],
+}
+
+
+def run_verify(
+    cases: list[str] | None = None, *, fast: bool = False, out: Path | str = "verify", quiet=True
+) -> list[Record]:
+    """Run the studies of ``cases`` (default: all) and write verify.json, REPORT.md, figures."""
+    names = list(cases) if cases else list(CASES)
+    for k, name in enumerate(names):
+        if name not in CASES:
+            raise CaseError(f"CASE[{k}]", name, f"must be one of {list(CASES)}")
+    import importlib.util
+
+    if importlib.util.find_spec("skfem") is None:
+        raise CaseError("verify", "scikit-fem", "is needed: pip install 'perifrac[verify]'")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    ctx = Context(out, fast, quiet)
+    t0 = time.perf_counter()
+    records: list[Record] = []
+    for name in names:
+        for study in CASES[name]:
+            records += study(ctx)
+    wall = time.perf_counter() - t0
+    meta = {"mode": "fast" if fast else "full", "cases": names, "wall_time_s": wall}
+    write_atomic(
+        out / "verify.json",
+        json.dumps(jsonable({**meta, "records": [r.as_dict() for r in records]}), indent=1),
+    )
+    write_report(out / "REPORT.md", records, meta, sorted(ctx.figures.glob("*.png")))
+    return records

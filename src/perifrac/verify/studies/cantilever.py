@@ -1,0 +1,313 @@
+"""The cantilever of the paper's section 4.1: elastic deflection against FEM and Eq. (26)
+(Fig. 8), the load-displacement curve (Fig. 9), the grid study (Fig. 10) and failure under
+step loading against Eq. (27) (Fig. 11)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perifrac.reference import fem
+from perifrac.reference.closed_forms import cantilever_failure_load, timoshenko_tip_deflection
+from perifrac.verify.context import Context, read_frames, read_history
+from perifrac.verify.figures import contour_pairs, curves, damage_maps
+from perifrac.verify.records import Record
+
+#: paper section 4.1: max uy and max ux of its PD at dx = 1 mm, F = 1 kN
+PAPER_TIP_UY = -2.376e-5
+PAPER_MAX_UX = 3.357e-6
+#: paper section 4.1, Fig. 11: holds 10.8 kN, damage and failure at 10.9 kN
+PAPER_LAST_STABLE = 10.8e3
+PAPER_FAILURE = 10.9e3
+#: FEM mesh cells across the 0.2 m height: -2.33408e-5 at 20, -2.33437e-5 m at 80 cells
+#: (tests/unit/reference/test_fem.py), so 80 is converged to 1e-4
+FEM_CELLS = {"fast": 20, "full": 80}
+#: Fig. 9 samples F = 0, 2, ..., 10 kN: five load increments of 2 kN
+CURVE_FORCE = 10.0e3
+CURVE_INCREMENTS = 5
+#: Fig. 10's grid spacings (paper section 4.1); fast mode drops the two finest
+GRID = {"fast": (10.0e-3, 8.0e-3, 4.0e-3), "full": (10.0e-3, 8.0e-3, 4.0e-3, 2.0e-3, 1.0e-3)}
+#: Fig. 11 (b)-(d): 1, 30 and 50 us after the failing load
+POST_FAILURE = {"duration": 5.0e-5, "snapshots": [1.0e-6, 3.0e-5, 5.0e-5]}
+
+
+def _mode(ctx: Context) -> str:
+    return "fast" if ctx.fast else "full"
+
+
+def _dx(ctx: Context) -> float:
+    return 10.0e-3 if ctx.fast else 1.0e-3  # fast: 100 x 20 particles; full: the paper's
+
+
+def _fem(case, force: float, ctx: Context):
+    length, height = case.geometry.size
+    ref = fem.cantilever(
+        length, height, force, case.material.youngs_modulus, cells_across=FEM_CELLS[_mode(ctx)]
+    )
+    return ref, f"FEM P2 plane stress, nu = 1/3, {ref.dofs} DOF"
+
+
+def _tip_force(case) -> float:
+    return next(bc.total[1] for bc in case.boundary_conditions if bc.type == "force")
+
+
+def _timoshenko(case, force: float) -> float:
+    m = case.material
+    length, height = case.geometry.size
+    return timoshenko_tip_deflection(force, length, height, m.youngs_modulus, 1.0 / 3.0)
+
+
+def elastic(ctx: Context) -> list[Record]:
+    """Tip uy and max |ux| at 1 kN, both kernels and the lattice-calibrated quartic (Fig. 8)."""
+    dx = _dx(ctx)
+    records = []
+    base = ctx.case("cantilever_elastic")
+    force = _tip_force(base)
+    ref, source = _fem(base, force, ctx)
+    tip_fem = float(ref.at(np.array([[1.0, 0.1]]))[0, 1])  # the probe point of the case
+    for kernel, calibration in (
+        ("quartic", "continuum"),
+        ("constant", "continuum"),
+        ("quartic", "lattice"),
+    ):
+        case = ctx.case(
+            "cantilever_elastic",
+            {
+                "discretization.dx": dx,
+                "material.kernel": kernel,
+                "material.calibration": calibration,
+            },
+        )
+        res, wall = ctx.run(case, f"cantilever_{kernel}_{calibration}")
+        keep = res.model.lattice.physical_mask()
+        pts = res.model.lattice.points[keep]
+        u = res.state.u[keep]
+        u_fem = ref.at(pts)
+        tip = res.summary["probes"]["tip"]["uy"]
+        variant = f"{kernel}" + (", lattice-calibrated c0" if calibration == "lattice" else "")
+        common = dict(case="cantilever_elastic", dx=dx, solver=case.solver.type, wall_time_s=wall)
+        records += [
+            Record(
+                quantity=f"tip uy ({variant})",
+                ours=tip,
+                paper=PAPER_TIP_UY if kernel == "quartic" else None,
+                reference=tip_fem,
+                reference_source=source,
+                unit="m",
+                **common,
+            ),
+            Record(
+                quantity=f"tip uy vs Eq. 26 ({variant})",
+                ours=tip,
+                paper=PAPER_TIP_UY if kernel == "quartic" else None,
+                reference=_timoshenko(case, force),
+                reference_source="Eq. 26 (Timoshenko, kappa = 2/3)",
+                unit="m",
+                **common,
+            ),
+            Record(
+                quantity=f"max |ux| ({variant})",
+                ours=float(np.abs(u[:, 0]).max()),
+                paper=PAPER_MAX_UX if kernel == "quartic" else None,
+                reference=float(np.abs(u_fem[:, 0]).max()),
+                reference_source=source + " (at the particles)",
+                unit="m",
+                **common,
+            ),
+        ]
+        if (kernel, calibration) == ("quartic", "continuum"):
+            contour_pairs(
+                ctx.figures / "fig08_cantilever.png",
+                pts,
+                {"ux (m)": (u[:, 0], u_fem[:, 0]), "uy (m)": (u[:, 1], u_fem[:, 1])},
+                f"Cantilever, F = 1 kN: PD (quartic, dx = {dx * 1e3:g} mm) above, FEM below "
+                "(paper Fig. 8)",
+            )
+    return records
+
+
+def load_displacement(ctx: Context) -> list[Record]:
+    """Tip uy for F = 0..10 kN, quartic and constant kernels, beside Eq. 26 and FEM (Fig. 9)."""
+    dx = _dx(ctx)
+    records = []
+    series = []
+    base = ctx.case("cantilever_elastic")
+    ref, source = _fem(base, -CURVE_FORCE, ctx)
+    tip_fem = float(ref.at(np.array([[1.0, 0.1]]))[0, 1])
+    forces = np.linspace(0.0, CURVE_FORCE, CURVE_INCREMENTS + 1)
+    for kernel, fmt in (("quartic", "o-"), ("constant", "s--")):
+        case = ctx.case(
+            "cantilever_elastic",
+            {
+                "discretization.dx": dx,
+                "material.kernel": kernel,
+                "boundary_conditions": [
+                    {
+                        "type": "displacement",
+                        "set": "clamp",
+                        "ux": 0.0,
+                        "uy": 0.0,
+                        "scale": "none",
+                    },
+                    {"type": "force", "set": "tip_layer", "total": [0.0, -CURVE_FORCE]},
+                ],
+                "solver.increments": CURVE_INCREMENTS,
+                # Fig. 9 is elastic: the strength s0 of the case would crack the clamp near
+                # 9 kN, so the fracture-energy s0 of Eq. (13) keeps the bonds intact
+                "material.critical_stretch": {"source": "paper"},
+                "compare": [],
+            },
+        )
+        res, wall = ctx.run(case, f"load_displacement_{kernel}")
+        hist = read_history(res.out_dir)
+        series.append((f"PD, {kernel} kernel", -hist["load"] / 1e3, -hist["tip_uy"] * 1e6, fmt))
+        records.append(
+            Record(
+                case="cantilever_elastic",
+                quantity=f"tip uy at 10 kN ({kernel})",
+                ours=float(hist["tip_uy"][-1]),
+                paper=None,
+                reference=tip_fem,
+                reference_source=source,
+                unit="m",
+                dx=dx,
+                solver=case.solver.type,
+                wall_time_s=wall,
+                note="Fig. 9 sampled at 0, 2, ..., 10 kN",
+            )
+        )
+    timo = np.array([_timoshenko(base, -f) for f in forces])
+    series += [
+        ("Eq. 26 (Timoshenko)", forces / 1e3, -timo * 1e6, "k-"),
+        ("FEM P2", forces / 1e3, -tip_fem * forces / CURVE_FORCE * 1e6, "g:"),
+    ]
+    curves(
+        ctx.figures / "fig09_load_displacement.png",
+        series,
+        "tip load F (kN)",
+        "tip deflection -uy (um)",
+        f"Load-displacement of the cantilever, dx = {dx * 1e3:g} mm (paper Fig. 9)",
+    )
+    return records
+
+
+def grid(ctx: Context) -> list[Record]:
+    """Tip uy at each grid spacing and the deflection along the axis y = H/2 (Fig. 10)."""
+    records = []
+    base = ctx.case("cantilever_elastic")
+    force = _tip_force(base)
+    ref, source = _fem(base, force, ctx)
+    tip_fem = float(ref.at(np.array([[1.0, 0.1]]))[0, 1])
+    series = []
+    for dx in GRID[_mode(ctx)]:
+        case = ctx.case("cantilever_elastic", {"discretization.dx": dx})
+        res, wall = ctx.run(case, f"grid_{dx * 1e3:g}mm")
+        pts = res.model.lattice.points
+        keep = res.model.lattice.physical_mask() & (np.abs(pts[:, 1] - 0.1) < 0.5001 * dx)
+        xs, inverse = np.unique(np.round(pts[keep, 0], 12), return_inverse=True)
+        axis_uy = np.bincount(inverse, res.state.u[keep, 1]) / np.bincount(inverse)
+        series.append((f"PD, dx = {dx * 1e3:g} mm", xs, -axis_uy * 1e6, "-"))
+        records.append(
+            Record(
+                case="cantilever_elastic",
+                quantity=f"grid study tip uy, dx = {dx * 1e3:g} mm",
+                ours=res.summary["probes"]["tip"]["uy"],
+                paper=PAPER_TIP_UY,
+                reference=tip_fem,
+                reference_source=source,
+                unit="m",
+                dx=dx,
+                solver=case.solver.type,
+                wall_time_s=wall,
+                note="paper: deflection unchanged with dx",
+            )
+        )
+    x = np.linspace(0.0, 1.0, 101)
+    series.append(
+        ("FEM P2", x, -ref.at(np.column_stack([x, np.full_like(x, 0.1)]))[:, 1] * 1e6, "k:")
+    )
+    curves(
+        ctx.figures / "fig10_grid_study.png",
+        series,
+        "x (m)",
+        "deflection -uy on the axis (um)",
+        "Cantilever deflection along its axis, F = 1 kN (paper Fig. 10)",
+    )
+    return records
+
+
+def failure(ctx: Context) -> list[Record]:
+    """Critical and first-damage loads and where damage starts (Fig. 11, Eq. 27)."""
+    dx = _dx(ctx)
+    case = ctx.case(
+        "cantilever_failure", {"discretization.dx": dx, "solver.post_failure": POST_FAILURE}
+    )
+    res, wall = ctx.run(case, "cantilever_failure")
+    cl = res.summary["critical_load"]
+    length, height = case.geometry.size
+    eq27 = cantilever_failure_load(case.material.tensile_strength, length, height)
+    common = dict(case="cantilever_failure", dx=dx, solver=case.solver.type, wall_time_s=wall)
+    region = cl["first_damage_region"] or {"centroid": [np.nan, np.nan]}
+    records = [
+        Record(
+            quantity="critical load",
+            ours=cl["value"],
+            paper=PAPER_FAILURE,
+            reference=eq27,
+            reference_source="Eq. 27: ft H^2 / (6 L)",
+            unit="N",
+            **common,
+        ),
+        Record(
+            quantity="first-damage load",
+            ours=cl["first_damage"],
+            paper=PAPER_FAILURE,
+            reference=eq27,
+            reference_source="Eq. 27: ft H^2 / (6 L)",
+            unit="N",
+            **common,
+        ),
+        Record(
+            quantity="last stable load",
+            ours=cl["last_stable"],
+            paper=PAPER_LAST_STABLE,
+            reference=None,
+            reference_source=None,
+            unit="N",
+            **common,
+        ),
+        Record(
+            quantity="first damage, x of its centroid",
+            ours=region["centroid"][0],
+            paper=0.0,
+            reference=None,
+            reference_source="beam theory: the clamp, x = 0",
+            unit="m",
+            note=f"{region.get('particles', 0)} particles",
+            **common,
+        ),
+        Record(
+            quantity="first damage, y of its centroid",
+            ours=region["centroid"][1],
+            paper=height,
+            reference=height,
+            reference_source="beam theory: the top surface, y = H (most tension)",
+            unit="m",
+            **common,
+        ),
+    ]
+    frames = read_frames(res.out_dir)
+    pts = frames[0][1][:, :2]
+    t_fail = frames[1][0] if len(frames) > 1 else frames[0][0]
+    maps = [
+        (f"F = {cl['value'] / 1e3 if cl['value'] else float('nan'):g} kN, "
+         f"t - t_fail = {(t - t_fail) * 1e6:.0f} us", data["damage"])
+        for t, _, data in frames[1:]
+    ]  # fmt: skip
+    damage_maps(
+        ctx.figures / "fig11_cantilever_failure.png",
+        pts,
+        maps or [("final", frames[-1][2]["damage"])],
+        f"Cantilever failure, dx = {dx * 1e3:g} mm: critical {cl['value']} N, last stable "
+        f"{cl['last_stable']} N (paper: 10.8 kN holds, 10.9 kN fails; Eq. 27: {eq27:.4g} N)",
+    )
+    return records

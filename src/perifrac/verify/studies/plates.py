@@ -1,0 +1,75 @@
+"""The notched plates of the paper's section 4.2: mode I (Fig. 13, Eq. 30) and mode II
+(Fig. 14, Eq. 31) crack growth under step loading."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perifrac.reference.closed_forms import mode1_critical_stress, mode2_kink_angle
+from perifrac.verify import crack_paths
+from perifrac.verify.context import Context, read_frames
+from perifrac.verify.figures import damage_maps
+from perifrac.verify.records import Record
+
+#: paper section 4.2: first damage and the load at which the crack runs, Pa
+PAPER = {
+    "mode1_plate": {"first": 0.6e6, "critical": 0.7e6, "angle": 0.0, "figure": 13},
+    "mode2_plate": {"first": 1.8e6, "critical": 1.88e6, "angle": -70.2, "figure": 14},
+}
+#: the notch tip of both plates: a = 200 mm from the middle of the left edge (Fig. 12)
+TIP = (0.2, 0.2)
+#: the crack direction is read on the ring delta <= r <= delta + max(10 dx, 20 mm) around the
+#: notch tip: outside the tip's own horizon, and near enough to give the initial direction
+RING_DX = 10
+RING_MIN = 20.0e-3
+
+
+def run(ctx: Context, name: str) -> list[Record]:
+    dx = 10.0e-3 if ctx.fast else 1.0e-3  # fast: 40 x 40 particles; full: the paper's 1 mm
+    case = ctx.case(name, {"discretization.dx": dx})
+    res, wall = ctx.run(case, name)
+    cl = res.summary["critical_load"]
+    mat = case.material
+    paper = PAPER[name]
+    common = dict(case=name, dx=dx, solver=case.solver.type, wall_time_s=wall)
+    if name == "mode1_plate":
+        sigma = mode1_critical_stress(mat.youngs_modulus, mat.fracture_energy, TIP[0])
+        ref = {"reference": sigma, "reference_source": "Eq. 30: LEFM, W = 2.84"}
+        angle_ref = {"reference": 0.0, "reference_source": "Eq. 31 with K_II = 0"}
+    else:
+        ref = {"reference": None, "reference_source": None}
+        angle_ref = {"reference": mode2_kink_angle(), "reference_source": "Eq. 31, K_I = 0"}
+    frames = read_frames(res.out_dir)
+    pts = frames[0][1][:, :2]
+    damage = frames[-1][2]["damage"]
+    horizon = res.model.horizon
+    angle = crack_paths.crack_angle(
+        pts, damage, np.array(TIP), horizon, horizon + max(RING_DX * dx, RING_MIN)
+    )
+    records = [
+        Record(quantity="critical stress", ours=cl["value"], paper=paper["critical"], unit="Pa",
+               **ref, **common),
+        Record(quantity="first-damage stress", ours=cl["first_damage"], paper=paper["first"],
+               unit="Pa", **ref, **common),
+        Record(quantity="last stable stress", ours=cl["last_stable"], paper=None, unit="Pa",
+               reference=None, reference_source=None, **common),
+        Record(quantity="crack angle" if name == "mode1_plate" else "kink angle", ours=angle,
+               paper=paper["angle"], unit="deg",
+               note="damage-weighted direction from the notch tip, ring "
+               f"{horizon * 1e3:g}-{(horizon + max(RING_DX * dx, RING_MIN)) * 1e3:g} mm",
+               **angle_ref, **common),
+    ]  # fmt: skip
+    t_fail = frames[1][0] if len(frames) > 1 else frames[0][0]
+    failed = cl["value"] / 1e6 if cl["value"] else float("nan")
+    maps = [
+        (f"{(t - t_fail) * 1e6:.0f} us after {failed:g} MPa", data["damage"])
+        for t, _, data in frames[1:]
+    ]
+    damage_maps(
+        ctx.figures / f"fig{paper['figure']}_{name}.png",
+        pts,
+        maps or [("final", damage)],
+        f"{name}, dx = {dx * 1e3:g} mm: first damage {cl['first_damage']} Pa, critical "
+        f"{cl['value']} Pa (paper Fig. {paper['figure']})",
+    )
+    return records

@@ -1,0 +1,88 @@
+"""Slab under uniaxial tension and compression (paper section 4.1, Figs. 4-6), against FEM."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perifrac.reference import fem
+from perifrac.verify.context import Context
+from perifrac.verify.figures import contour_pairs
+from perifrac.verify.records import Record
+
+#: FEM mesh cells across the 100 mm height; 80 cells (P2, 103k DOF) changes max |uy| by less
+#: than 1e-3 relative from 40 cells (convergence run in tests/unit/reference/test_fem.py)
+FEM_CELLS = {"fast": 20, "full": 80}
+FIGURE = {
+    "slab_tension": "fig05_slab_tension.png",
+    "slab_compression": "fig06_slab_compression.png",
+}
+
+
+def _relative_l2(ours: np.ndarray, ref: np.ndarray) -> float:
+    return float(np.linalg.norm(ours - ref) / np.linalg.norm(ref))
+
+
+def run(ctx: Context, name: str) -> list[Record]:
+    records = []
+    dx = 5.0e-3 if ctx.fast else 1.0e-3  # fast: 40 x 20 particles; full: the paper's 1 mm
+    for calibration in ("continuum", "lattice"):
+        case = ctx.case(name, {"discretization.dx": dx, "material.calibration": calibration})
+        res, wall = ctx.run(case, f"{name}_{calibration}")
+        model = res.model
+        keep = model.lattice.physical_mask()
+        pts = model.lattice.points[keep]
+        u = res.state.u[keep]
+        length, height = case.geometry.size
+        d = next(bc.ux for bc in case.boundary_conditions if bc.set == "pull")
+        ref = fem.slab(
+            length,
+            height,
+            d,
+            case.material.youngs_modulus,
+            cells_across=FEM_CELLS["fast" if ctx.fast else "full"],
+        )
+        u_fem = ref.at(pts)
+        source = f"FEM P2 plane stress, nu = 1/3, {ref.dofs} DOF"
+        variant = "" if calibration == "continuum" else ", lattice-calibrated c0"
+        common = dict(case=name, dx=dx, solver=case.solver.type, wall_time_s=wall)
+        records += [
+            Record(
+                quantity=f"max |uy|{variant}",
+                ours=float(np.abs(u[:, 1]).max()),
+                paper=None,
+                reference=float(np.abs(u_fem[:, 1]).max()),
+                reference_source=source + " (at the particles)",
+                unit="m",
+                note="paper: within 1 % of its FEM (ANSYS), no number given",
+                **common,
+            ),
+            Record(
+                quantity=f"L2 error of ux{variant}",
+                ours=_relative_l2(u[:, 0], u_fem[:, 0]),
+                paper=None,
+                reference=None,
+                reference_source=source,
+                unit="1",
+                note="relative L2 over the particles",
+                **common,
+            ),
+            Record(
+                quantity=f"L2 error of uy{variant}",
+                ours=_relative_l2(u[:, 1], u_fem[:, 1]),
+                paper=None,
+                reference=None,
+                reference_source=source,
+                unit="1",
+                note="relative L2 over the particles",
+                **common,
+            ),
+        ]
+        if calibration == "continuum":
+            contour_pairs(
+                ctx.figures / FIGURE[name],
+                pts,
+                {"ux (m)": (u[:, 0], u_fem[:, 0]), "uy (m)": (u[:, 1], u_fem[:, 1])},
+                f"{name}: PD (dx = {dx * 1e3:g} mm, m = 3) above, FEM below (paper Fig. "
+                f"{FIGURE[name][4]})",
+            )
+    return records

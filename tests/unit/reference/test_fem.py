@@ -1,0 +1,53 @@
+"""The FEM reference against beam theory, and its mesh convergence."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("skfem")
+
+from perifrac.reference.closed_forms import timoshenko_tip_deflection  # noqa: E402
+from perifrac.reference.fem import cantilever, slab  # noqa: E402
+
+E, F, L, H = 22e9, -1000.0, 1.0, 0.2  # paper section 4.1
+
+
+def test_cantilever_converges_near_beam_theory():
+    coarse = cantilever(L, H, F, E, cells_across=10).at(np.array([[L, H / 2]]))[0, 1]
+    fine = cantilever(L, H, F, E, cells_across=20).at(np.array([[L, H / 2]]))[0, 1]
+    # P2 on 10 and 20 cells across: measured -2.33353e-5 and -2.33408e-5 m; 40 and 80 cells
+    # give -2.33429e-5 and -2.33437e-5 m (slow: tests/verification)
+    assert abs(fine - coarse) < 1e-3 * abs(fine)
+    # the fully clamped edge is stiffer than Timoshenko's beam (Eq. 26): within 2 %
+    assert fine / timoshenko_tip_deflection(F, L, H, E, 1.0 / 3.0) == pytest.approx(1.0, abs=0.02)
+
+
+def test_solution_is_linear_in_the_load():
+    a = cantilever(L, H, F, E, cells_across=6).u
+    b = cantilever(L, H, 2 * F, E, cells_across=6).u
+    np.testing.assert_allclose(b, 2 * a, rtol=1e-10, atol=1e-20)
+
+
+SLAB_L, SLAB_H, D = 0.2, 0.1, 1.0e-4  # paper section 4.1, Fig. 4: 200 x 100 mm, d = 0.1 mm
+
+
+def test_slab_holds_its_ends_as_the_pd_case():
+    sol = slab(SLAB_L, SLAB_H, D, E, cells_across=40)
+    y = np.linspace(0.0, SLAB_H, 7)
+    left = sol.at(np.column_stack([np.zeros_like(y), y]))
+    right = sol.at(np.column_stack([np.full_like(y, SLAB_L), y]))
+    np.testing.assert_allclose(left, 0.0, atol=1e-18)  # clamped
+    np.testing.assert_allclose(right[:, 0], D, rtol=1e-12)  # moved by d along x
+    # free along y: the right end contracts (Poisson), symmetric about mid-height up to the
+    # mesh, whose diagonals all lean one way (1 % off at 8 cells across; measured 0.1 % at 40)
+    assert right[0, 1] > 0.0 > right[-1, 1]
+    np.testing.assert_allclose(right[:, 1], -right[::-1, 1], atol=2e-3 * np.abs(right[:, 1]).max())
+
+
+def test_slab_converges():
+    coarse = slab(SLAB_L, SLAB_H, D, E, cells_across=20).max_abs[1]
+    fine = slab(SLAB_L, SLAB_H, D, E, cells_across=40).max_abs[1]
+    # measured 8.4941e-6 and 8.4890e-6 m (80 cells, the full verify's mesh, differs from 40 by
+    # less than that again): the mesh is converged to 1e-3 at 20 cells
+    assert abs(fine - coarse) < 1e-3 * fine
+    # uniaxial stress away from the clamp: |uy| at a corner near nu d H / (2 L)
+    assert fine == pytest.approx(D / SLAB_L * (1.0 / 3.0) * SLAB_H / 2, rel=0.05)

@@ -1,0 +1,130 @@
+"""``perifrac verify --fast``: every example of the paper's section 4 on coarse grids, with the
+errors held to bounds stated here. It runs in the default suite (about 40 s on 2 cores).
+
+The bounds are for the fast resolutions (dx = 10 mm for the beam and the plates, 5 mm for the
+slab, 4 mm for branching), where delta = 3 dx is a sizeable part of the body. Each is the
+effect we can name plus an allowance for the coarse grid; the paper's targets at dx = 1 mm
+are checked by ``make verify`` and reported in its REPORT.md.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("skfem")
+
+from perifrac.cli import main  # noqa: E402
+from perifrac.material.calibration import continuum_moduli, discrete_moduli  # noqa: E402
+from perifrac.material.kernels import get_kernel  # noqa: E402
+from perifrac.verify import CASES  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("verify")
+    assert main(["verify", "--fast", "--out", str(out)]) == 0
+    data = json.loads((out / "verify.json").read_text())
+    records = {(r["case"], r["quantity"]): r for r in data["records"]}
+    return out, data, records
+
+
+def test_writes_the_report_and_every_figure(report):
+    out, data, records = report
+    assert data["mode"] == "fast" and data["cases"] == list(CASES)
+    for fig in (5, 6, 8, 9, 10, 11, 13, 14, 15):  # the paper's figures, issue 4
+        assert list((out / "figures").glob(f"fig{fig:02d}_*.png")), fig
+    text = (out / "REPORT.md").read_text()
+    assert "| cantilever_elastic | tip uy (quartic) |" in text
+    for r in data["records"]:
+        for key in ("ours", "paper", "reference", "reference_source", "rel_error", "dx"):
+            assert key in r
+
+
+def _poisson_ratio_deficit() -> float:
+    """The lattice's Poisson's ratio C12 / C11 at m = 3 against 1/3, minus 1 (about -0.11)."""
+    d = discrete_moduli(get_kernel("quartic"), "plane_stress", 3.0, "paper-current")
+    c = continuum_moduli("plane_stress", 1.0)
+    return (d["C12"] / d["C11"]) / (c["C12"] / c["C11"]) - 1.0
+
+
+def test_slabs(report):
+    _, _, rec = report
+    deficit = _poisson_ratio_deficit()
+    for case in ("slab_tension", "slab_compression"):
+        # ux is set by the prescribed end displacement: the field is near FEM's (measured 2 %);
+        # 5 % allows the coarse grid's clamped corners
+        assert rec[(case, "L2 error of ux")]["ours"] < 0.05
+        # the lateral contraction follows the lattice's Poisson's ratio (11.5 % below 1/3 at
+        # m = 3): the max |uy| error is that deficit within 3 % (measured -12.7 %)
+        assert rec[(case, "max |uy|")]["rel_error"] == pytest.approx(deficit, abs=0.03)
+
+
+def test_cantilever_elastic(report):
+    _, _, rec = report
+    quartic = rec[("cantilever_elastic", "tip uy (quartic)")]["rel_error"]
+    constant = rec[("cantilever_elastic", "tip uy (constant)")]["rel_error"]
+    # quartic at dx = 10 mm: the lattice's E_x is 3.7 % stiff and the 30 mm horizon softens
+    # the 200 mm deep beam's surfaces; measured +3.4 % from FEM. Bound: 5 %
+    assert abs(quartic) < 0.05
+    # the paper's Fig. 9 point: the constant kernel is far softer (measured +43 %)
+    assert constant > 5 * abs(quartic)
+    # the grid study converges toward the lattice's own continuum: 4 mm is nearer FEM than
+    # 10 mm, and within 2 % of it (measured +0.5 %)
+    grid = {
+        dx: rec[("cantilever_elastic", f"grid study tip uy, dx = {dx} mm")]["rel_error"]
+        for dx in (10, 8, 4)
+    }
+    assert abs(grid[4]) < abs(grid[8]) < abs(grid[10])
+    assert abs(grid[4]) < 0.02
+    # the load-displacement curve is linear: 10 kN deflects 10 x 1 kN to 1e-3
+    ten = rec[("cantilever_elastic", "tip uy at 10 kN (quartic)")]["ours"]
+    one = rec[("cantilever_elastic", "tip uy (quartic)")]["ours"]
+    assert ten == pytest.approx(10.0 * one, rel=1e-3)
+
+
+def test_cantilever_failure(report):
+    _, _, rec = report
+    crit = rec[("cantilever_failure", "critical load")]
+    first = rec[("cantilever_failure", "first-damage load")]
+    assert first["ours"] <= crit["ours"]
+    # Eq. 27 is the strength of the top fibre; with delta = 30 mm on H = 200 mm the PD beam
+    # fails 15 % early (measured 9.1 kN against 10.67 kN). Bound: within 20 %
+    assert abs(crit["rel_error"]) < 0.20
+    # damage starts at the top of the clamp: within one horizon (30 mm) of (0, H)
+    x = rec[("cantilever_failure", "first damage, x of its centroid")]["ours"]
+    y = rec[("cantilever_failure", "first damage, y of its centroid")]["ours"]
+    assert x < 0.03 and y > 0.2 - 0.03
+
+
+def test_plates(report):
+    _, _, rec = report
+    # mode I at dx = 10 mm (delta = 30 mm, 15 % of the 200 mm notch): measured +10 % over
+    # Eq. 30's 0.691 MPa. Bound: 20 %. The crack runs straight on: within 5 deg of 0
+    crit = rec[("mode1_plate", "critical stress")]
+    assert abs(crit["rel_error"]) < 0.20
+    assert abs(rec[("mode1_plate", "crack angle")]["ours"]) < 5.0
+    # mode II kinks downward (K_II > 0, Eq. 31: -70.5 deg); on the 30 mm horizon of the fast
+    # grid the measured direction is -50 deg. Bound: negative and within 30 deg of Eq. 31
+    kink = rec[("mode2_plate", "kink angle")]
+    assert kink["ours"] < 0.0 and abs(kink["abs_error"]) < 30.0
+
+
+def test_branching(report):
+    _, _, rec = report
+    assert rec[("dynamic_branching", "remote stress at first damage")]["ours"] is not None
+    assert rec[("dynamic_branching", "time of first branching")]["ours"] is not None
+    assert rec[("dynamic_branching", "branches reaching a boundary")]["ours"] >= 2
+    # the case is symmetric about the notch line and so is the lattice: the damage fields
+    # mirror to round-off
+    assert rec[("dynamic_branching", "symmetry error about the notch line")]["ours"] < 1e-9
+    speed = rec[("dynamic_branching", "max crack-front speed")]
+    assert speed["ours"] < speed["reference"]  # below the Rayleigh speed
+    assert np.isfinite(speed["ours"])
+
+
+def test_unknown_case_is_refused(tmp_path, capsys):
+    assert main(["verify", "no_such_case", "--out", str(tmp_path / "v")]) == 2
+    err = capsys.readouterr().err
+    assert "CASE[0]" in err and "no_such_case" in err
+    assert not (tmp_path / "v").exists()
