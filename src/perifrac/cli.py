@@ -56,7 +56,7 @@ def _parser() -> argparse.ArgumentParser:
     v = sub.add_parser("verify", help="rerun the paper's examples against FEM and closed forms")
     v.add_argument("cases", nargs="*", metavar="CASE", help="example names (default: all)")
     v.add_argument("--fast", action="store_true", help="coarse grids, a few minutes")
-    v.add_argument("--out", default="verify", help="output folder (default: verify)")
+    v.add_argument("--out", default="runs/verify", help="output folder (default: runs/verify)")
     v.add_argument("--threads", default=None, help="Numba threads (default: all)")
     rs = sub.add_parser("resume", help="continue an interrupted run from its checkpoint")
     rs.add_argument("run_dir", help="the run directory holding case.yaml and checkpoint.npz")

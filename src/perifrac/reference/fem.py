@@ -10,8 +10,13 @@ needed only for references.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
+
+#: points per call of the element finder: candidate cells grow with a chunk's extent, and the
+#: finder holds (points x candidates) coordinates; 256 lattice points keep it to megabytes
+PROBE_CHUNK = 256
 
 
 @dataclass
@@ -32,9 +37,17 @@ class FemSolution:
     max_abs: tuple[float, float]
 
     def at(self, points: np.ndarray) -> np.ndarray:
-        """Displacement at points, shape (k, 2) -> (k, 2), m."""
-        probes = self.basis.probes(np.asarray(points, dtype=float).T)
-        return (probes @ self.u).reshape(2, -1).T
+        """Displacement at points, shape (k, 2) -> (k, 2), m.
+
+        In chunks of ``PROBE_CHUNK`` points: scikit-fem's element finder tests every point
+        against every candidate cell of the whole batch, memory (points x cells).
+        """
+        pts = np.asarray(points, dtype=float)
+        out = np.empty((pts.shape[0], 2))
+        for lo in range(0, pts.shape[0], PROBE_CHUNK):
+            chunk = pts[lo : lo + PROBE_CHUNK]
+            out[lo : lo + chunk.shape[0]] = (self.basis.probes(chunk.T) @ self.u).reshape(2, -1).T
+        return out
 
 
 def _plane_stress(youngs_modulus: float, poisson: float):
@@ -68,6 +81,7 @@ def _solution(basis, u: np.ndarray, fixed: np.ndarray) -> FemSolution:
     )
 
 
+@lru_cache(maxsize=4)  # verify asks for the same reference in several studies
 def cantilever(
     length: float,
     height: float,
@@ -105,6 +119,7 @@ def cantilever(
     return _solution(basis, u, clamp)
 
 
+@lru_cache(maxsize=4)
 def slab(
     length: float,
     height: float,

@@ -27,7 +27,11 @@ CASES: dict[str, list[Callable[[Context], list[Record]]]] = {
 
 
 def run_verify(
-    cases: list[str] | None = None, *, fast: bool = False, out: Path | str = "verify", quiet=True
+    cases: list[str] | None = None,
+    *,
+    fast: bool = False,
+    out: Path | str = "runs/verify",
+    quiet=True,
 ) -> list[Record]:
     """Run the studies of ``cases`` (default: all) and write verify.json, REPORT.md, figures."""
     names = list(cases) if cases else list(CASES)
