@@ -337,21 +337,21 @@ def first_branching(
 def branches_at_boundary(
     points: np.ndarray,
     damage: np.ndarray,
+    start: np.ndarray,
     bounds: tuple[float, float, float, float],
     dx: float,
+    sides: tuple[str, ...] = ("right", "bottom", "top"),
     threshold: float = DAMAGE_THRESHOLD,
-    margin_layers: int = 3,
-    exclude_side: str | None = None,
+    depth_layers: int = 3,
 ) -> int:
-    """Number of places where the crack meets the plate's boundary.
+    """Number of branches of the crack from ``start`` that reach the plate's ``sides``.
 
-    The boundary band is the particles whose centre lies within ``margin_layers * dx`` of an
-    edge of the plate (``margin_layers`` rows of cell centres), less the band of
-    ``exclude_side`` (the edge the notch starts from). The branches of one crack tree are all
-    connected, so clusters of the whole cracked set would count the tree once; instead only
-    the cracked particles inside the boundary band are clustered (``clusters``), and each
-    cluster is one place where a branch reaches the boundary. A branch that runs round a corner
-    counts once.
+    Counted as the crack bands (see ``branch_count``) that cross the lattice line
+    ``depth_layers`` rows inside each side: the column at x = xmax - (depth_layers - 1/2) dx
+    for ``right``, the rows at the same depth for ``bottom`` and ``top``, and so on. Only the
+    cracked clusters touching ``start`` count (``crack_front``), so damage that does not belong
+    to the crack, such as a loaded edge layer that tears along the edge, is left out; and a
+    tear along an edge runs parallel to the inset line and does not cross it.
 
     Parameters
     ----------
@@ -359,41 +359,43 @@ def branches_at_boundary(
         Particle positions, shape (n, 2), m.
     damage
         Damage, shape (n,).
+    start
+        The notch tip, shape (2,), m.
     bounds
         ``(xmin, ymin, xmax, ymax)`` of the plate, m.
     dx
         Lattice spacing, m.
+    sides
+        Any of ``left``, ``right``, ``bottom``, ``top``.
     threshold
         Damage at which a particle counts as cracked.
-    margin_layers
-        Depth of the boundary band, in particle rows.
-    exclude_side
-        ``left``, ``right``, ``bottom``, ``top`` or None: the edge left out of the band.
+    depth_layers
+        How many particle rows inside the edge the line lies.
 
     Returns
     -------
     int
-        The number of cracked clusters in the boundary band.
+        Crack bands crossing the inset lines of ``sides``, summed.
     """
-    if exclude_side is not None and exclude_side not in SIDES:
-        raise ValueError(f"exclude_side={exclude_side!r}: allowed are {SIDES} or None")
+    for side in sides:
+        if side not in SIDES:
+            raise ValueError(f"sides: {side!r} is not one of {SIDES}")
     points = np.asarray(points, dtype=float)
+    crack = _start_clusters(points, damage, np.asarray(start, dtype=float), dx, threshold)
+    crack_damage = np.where(crack, damage, 0.0)
     xmin, ymin, xmax, ymax = bounds
-    depth = margin_layers * dx
-    near = {
-        "left": points[:, 0] - xmin < depth,
-        "right": xmax - points[:, 0] < depth,
-        "bottom": points[:, 1] - ymin < depth,
-        "top": ymax - points[:, 1] < depth,
+    inset = (depth_layers - 0.5) * dx
+    swapped = points[:, ::-1]
+    lines = {
+        "left": (points, xmin + inset),
+        "right": (points, xmax - inset),
+        "bottom": (swapped, ymin + inset),
+        "top": (swapped, ymax - inset),
     }
-    band = np.zeros(points.shape[0], dtype=bool)
-    for side, on_side in near.items():
-        if side != exclude_side:
-            band |= on_side
-    if exclude_side is not None:
-        band &= ~near[exclude_side]
-    labels = clusters(points, band & cracked(damage, threshold), dx)
-    return int(labels.max() + 1)
+    return sum(
+        len(_column_bands(pts, crack_damage, at, dx, threshold))
+        for pts, at in (lines[side] for side in sides)
+    )
 
 
 def symmetry_error(points: np.ndarray, damage: np.ndarray, y0: float, dx: float) -> float:

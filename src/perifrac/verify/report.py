@@ -85,11 +85,12 @@ def write_report(path: Path, records: list[Record], meta: dict, figures: list[Pa
         if r.rel_error is not None and r.unit not in ("deg",):
             err = _pct(r.rel_error)
         elif r.abs_error is not None:
-            err = f"{_num(r.abs_error, r.unit)} {r.unit}"
+            err = _num(r.abs_error, r.unit) + ("" if r.unit == "1" else f" {r.unit}")
         else:
             err = "-"
+        unit = "" if r.unit == "1" else f" {r.unit}"
         lines.append(
-            f"| {r.case} | {r.quantity} | {r.dx * 1e3:g} | {_num(r.ours, r.unit)} {r.unit} | "
+            f"| {r.case} | {r.quantity} | {r.dx * 1e3:g} | {_num(r.ours, r.unit)}{unit} | "
             f"{_num(r.paper, r.unit)} | {_num(r.reference, r.unit)} | {r.reference_source or '-'}"
             f" | {err} | {_pct(r.paper_error) if r.unit != 'deg' else '-'} | {r.solver} | "
             f"{r.wall_time_s:.1f} |"

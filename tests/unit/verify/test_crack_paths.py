@@ -138,9 +138,18 @@ def test_y_branching(points):
     assert abs(found["x"] - FORK[0]) <= 3 * DX  # 3 DX: the brief's tolerance
     assert found["y"] == pytest.approx(CENTRE, abs=DX / 2)
     assert symmetry_error(points, damage, CENTRE, DX) < ROUND_OFF
-    # both branches reach the right edge; the stem meets the left one
-    assert branches_at_boundary(points, damage, BOUNDS, DX, exclude_side="left") == 2
-    assert branches_at_boundary(points, damage, BOUNDS, DX) == 3
+    # both branches reach the right edge, none the top or bottom; the stem starts at the
+    # notch tip, inside the left edge's inset line
+    assert branches_at_boundary(points, damage, TIP, BOUNDS, DX) == 2
+    assert branches_at_boundary(points, damage, TIP, BOUNDS, DX, sides=("top", "bottom")) == 0
+
+
+def test_edge_tear_is_not_a_branch(points):
+    damage = y_damage(points)
+    # a loaded top layer torn along the edge, apart from the crack: not a branch
+    top_row = points[:, 1] > SIDE - DX
+    damage[top_row] = 0.5
+    assert branches_at_boundary(points, damage, TIP, BOUNDS, DX) == 2
 
 
 def test_ragged_edge_is_not_a_branching(points):
@@ -165,7 +174,7 @@ def test_empty_damage(points):
     assert crack_front(points, damage, TIP, DX) == (None, 0.0)
     assert branch_count(points, damage, 0.121, DX) == 0
     assert first_branching(points, [(0.0, damage)], TIP, DX) is None
-    assert branches_at_boundary(points, damage, BOUNDS, DX) == 0
+    assert branches_at_boundary(points, damage, TIP, BOUNDS, DX) == 0
     assert symmetry_error(points, damage, CENTRE, DX) == 0.0
 
 
@@ -224,7 +233,7 @@ def test_rayleigh_plane_stress_is_plane_strain_at_effective_poisson():
 def test_bad_arguments(points):
     with pytest.raises(ValueError, match="poisson"):
         rayleigh_speed(E, 0.5, RHO, plane_stress=False)  # nu = 1/2: c_p infinite
-    with pytest.raises(ValueError, match="exclude_side"):
-        branches_at_boundary(points, np.zeros(len(points)), BOUNDS, DX, exclude_side="east")
+    with pytest.raises(ValueError, match="sides"):
+        branches_at_boundary(points, np.zeros(len(points)), TIP, BOUNDS, DX, sides=("east",))
     with pytest.raises(ValueError, match="shapes"):
         front_speeds(np.zeros(3), np.zeros(2))
