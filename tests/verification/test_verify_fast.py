@@ -123,6 +123,16 @@ def test_branching(report):
     assert np.isfinite(speed["ours"])
 
 
+def test_rerun_of_one_case_keeps_the_others(report):
+    out, data, _ = report
+    before = [r for r in data["records"] if r["case"] != "mode1_plate"]
+    assert main(["verify", "--fast", "mode1_plate", "--out", str(out)]) == 0
+    after = json.loads((out / "verify.json").read_text())
+    assert after["cases"] == list(CASES)
+    assert [r for r in after["records"] if r["case"] != "mode1_plate"] == before
+    assert any(r["case"] == "mode1_plate" for r in after["records"])
+
+
 def test_unknown_case_is_refused(tmp_path, capsys):
     assert main(["verify", "no_such_case", "--out", str(tmp_path / "v")]) == 2
     err = capsys.readouterr().err

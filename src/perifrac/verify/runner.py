@@ -51,10 +51,33 @@ def run_verify(
         for study in CASES[name]:
             records += study(ctx)
     wall = time.perf_counter() - t0
-    meta = {"mode": "fast" if fast else "full", "cases": names, "wall_time_s": wall}
+    mode = "fast" if fast else "full"
+    kept = _earlier(out / "verify.json", mode, names)
+    order = [c for c in CASES if c in names or any(r.case == c for r in kept)]
+    everything = sorted(kept + records, key=lambda r: order.index(r.case))
+    meta = {"mode": mode, "cases": order, "wall_time_s": wall}
     write_atomic(
         out / "verify.json",
-        json.dumps(jsonable({**meta, "records": [r.as_dict() for r in records]}), indent=1),
+        json.dumps(jsonable({**meta, "records": [r.as_dict() for r in everything]}), indent=1),
     )
-    write_report(out / "REPORT.md", records, meta, sorted(ctx.figures.glob("*.png")))
+    write_report(out / "REPORT.md", everything, meta, sorted(ctx.figures.glob("*.png")))
     return records
+
+
+def _earlier(path: Path, mode: str, rerun: list[str]) -> list[Record]:
+    """Records of an earlier verify in the same folder and mode, for the cases not rerun now:
+    ``perifrac verify CASE`` updates one case of a report and keeps the others."""
+    if not path.is_file():
+        return []
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return []
+    if data.get("mode") != mode:
+        return []
+    fields = set(Record.__dataclass_fields__)
+    return [
+        Record(**{k: v for k, v in r.items() if k in fields})
+        for r in data.get("records", [])
+        if r.get("case") not in rerun and r.get("case") in CASES
+    ]
