@@ -58,6 +58,9 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--fast", action="store_true", help="coarse grids, a few minutes")
     v.add_argument("--out", default="runs/verify", help="output folder (default: runs/verify)")
     v.add_argument("--threads", default=None, help="Numba threads (default: all)")
+    v.add_argument(
+        "--reuse", action="store_true", help="read back completed runs of an earlier verify"
+    )
     rs = sub.add_parser("resume", help="continue an interrupted run from its checkpoint")
     rs.add_argument("run_dir", help="the run directory holding case.yaml and checkpoint.npz")
     rs.add_argument("--threads", default=None, help="Numba threads (default: all)")
@@ -160,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
 def _verify(args) -> int:
     from perifrac.verify import run_verify
 
-    records = run_verify(args.cases, fast=args.fast, out=args.out, quiet=True)
+    records = run_verify(args.cases, fast=args.fast, out=args.out, reuse=args.reuse)
     print(f"perifrac verify: {len(records)} quantities; see {Path(args.out) / 'REPORT.md'}")
     return 0
 

@@ -133,6 +133,16 @@ def test_rerun_of_one_case_keeps_the_others(report):
     assert any(r["case"] == "mode1_plate" for r in after["records"])
 
 
+def test_reuse_reads_back_the_same_results(report):
+    out, data, _ = report
+    before = [r for r in data["records"] if r["case"] == "slab_tension"]
+    assert main(["verify", "--fast", "--reuse", "slab_tension", "--out", str(out)]) == 0
+    after = json.loads((out / "verify.json").read_text())
+    again = [r for r in after["records"] if r["case"] == "slab_tension"]
+    # the final displacements come back from the last VTK frame, bit for bit
+    assert [r["ours"] for r in again] == [r["ours"] for r in before]
+
+
 def test_unknown_case_is_refused(tmp_path, capsys):
     assert main(["verify", "no_such_case", "--out", str(tmp_path / "v")]) == 2
     err = capsys.readouterr().err

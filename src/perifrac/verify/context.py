@@ -34,6 +34,7 @@ class Context:
     out: Path
     fast: bool
     quiet: bool = True
+    reuse: bool = False
     timings: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -53,12 +54,43 @@ class Context:
         return from_mapping(data)
 
     def run(self, case: Case, tag: str) -> tuple[RunResult, float]:
-        """Run a case into ``out/runs/tag``; returns the result and its wall time (s)."""
+        """Run a case into ``out/runs/tag``; returns the result and its wall time (s).
+
+        With ``reuse``, a completed run of the same case already in that folder is read back
+        instead (its final frame holds the final displacements): an interrupted verify goes on
+        where it stopped.
+        """
+        run_dir = self.out / "runs" / tag
+        if self.reuse:
+            earlier = _completed(run_dir, case)
+            if earlier is not None:
+                self.timings[tag] = earlier[1]
+                return earlier
         t0 = time.perf_counter()
-        result = run_case(case, self.out / "runs" / tag, quiet=self.quiet, overwrite=True)
+        result = run_case(case, run_dir, quiet=self.quiet, overwrite=True)
         wall = time.perf_counter() - t0
         self.timings[tag] = wall
         return result, wall
+
+
+def _completed(run_dir: Path, case: Case) -> tuple[RunResult, float] | None:
+    """The run in ``run_dir`` if it completed the same ``case``, with its wall time (s)."""
+    from perifrac.model import build_model
+    from perifrac.solvers.state import initial_state
+
+    try:
+        done = summary(run_dir)
+        same = read_yaml(run_dir / "case.yaml") == case.model_dump(exclude_defaults=True)
+    except (OSError, ValueError):
+        return None
+    if not same or done.get("status") != "completed":
+        return None
+    model = build_model(case)
+    state = initial_state(model, done["dt"])
+    last = read_frames(run_dir)[-1][2]
+    state.u[:] = np.asarray(last["displacement"])[:, : model.dim]
+    state.step, state.load_factor = done["steps"], done["load_factor"]
+    return RunResult(done, model, state, run_dir), done["wall_time_s"]
 
 
 def read_frames(run_dir: Path) -> list[tuple[float, np.ndarray, dict[str, np.ndarray]]]:

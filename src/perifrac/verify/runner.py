@@ -31,9 +31,14 @@ def run_verify(
     *,
     fast: bool = False,
     out: Path | str = "runs/verify",
-    quiet=True,
+    quiet: bool = True,
+    reuse: bool = False,
 ) -> list[Record]:
-    """Run the studies of ``cases`` (default: all) and write verify.json, REPORT.md, figures."""
+    """Run the studies of ``cases`` (default: all) and write verify.json, REPORT.md, figures.
+
+    ``reuse`` reads back the completed runs of an earlier verify in ``out`` (same case files)
+    instead of running them again.
+    """
     names = list(cases) if cases else list(CASES)
     for k, name in enumerate(names):
         if name not in CASES:
@@ -44,7 +49,7 @@ def run_verify(
         raise CaseError("verify", "scikit-fem", "is needed: pip install 'perifrac[verify]'")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    ctx = Context(out, fast, quiet)
+    ctx = Context(out, fast, quiet, reuse)
     t0 = time.perf_counter()
     records: list[Record] = []
     for name in names:
