@@ -1,7 +1,8 @@
 # Cantilever failure: paper section 4.1, Fig. 11. Tip load in 1 kN steps, 0.1 kN after the first
 # damage. Paper: holds 10.8 kN, fails at 10.9 kN with damage at the top of the clamped end;
 # Eq. (27): F = ft H^2 / (6 L) = 10.67 kN.
-# Runs at dx = 10 mm; the paper's resolution is `--set discretization.dx=0.001`.
+# At the paper's dx = 1 mm this is a long run (the static solver re-solves 400k unknowns at
+# every 0.1 kN step once bonds break); a quick look: `--set discretization.dx=0.01`.
 name: cantilever_failure
 dimension: plane_stress          # paper: 2D, plane stress
 geometry:
@@ -11,7 +12,7 @@ geometry:
   # outside the left end and fix it (set `clamp`), so the free length stays L = 1.0 m.
   fictitious_layers: [left]
 discretization:
-  dx: 0.01                       # paper: 1 mm; coarse here for a quick run
+  dx: 0.001                      # paper section 4: dx = 1 mm
   horizon_factor: 3              # not stated in the paper; perifrac's default m = 3
 material:
   youngs_modulus: 22.0e9         # paper section 4: E = 22 GPa
@@ -38,7 +39,9 @@ solver:
     fine: 0.1                    # x 1 kN: 0.1 kN after the first damage
     max: 20.0                    # stop at 20 kN if nothing fails
   post_failure:
-    duration: 2.0e-3             # explicit dynamics after the failing increment (Fig. 11 b-d)
-    snapshots: [5.0e-4, 1.0e-3, 2.0e-3]
+    # explicit dynamics (C = 0) after the failing increment: Fig. 11 (b)-(d) are 1, 30 and
+    # 50 us after the failing load
+    duration: 5.0e-5
+    snapshots: [1.0e-6, 3.0e-5, 5.0e-5]
 output:
   vtk_frames: 10

@@ -26,8 +26,6 @@ CURVE_FORCE = 10.0e3
 CURVE_INCREMENTS = 5
 #: Fig. 10's grid spacings (paper section 4.1); fast mode drops the two finest
 GRID = {"fast": (10.0e-3, 8.0e-3, 4.0e-3), "full": (10.0e-3, 8.0e-3, 4.0e-3, 2.0e-3, 1.0e-3)}
-#: Fig. 11 (b)-(d): 1, 30 and 50 us after the failing load
-POST_FAILURE = {"duration": 5.0e-5, "snapshots": [1.0e-6, 3.0e-5, 5.0e-5]}
 
 
 def _mode(ctx: Context) -> str:
@@ -238,9 +236,7 @@ def grid(ctx: Context) -> list[Record]:
 def failure(ctx: Context) -> list[Record]:
     """Critical and first-damage loads and where damage starts (Fig. 11, Eq. 27)."""
     dx = _dx(ctx)
-    case = ctx.case(
-        "cantilever_failure", {"discretization.dx": dx, "solver.post_failure": POST_FAILURE}
-    )
+    case = ctx.case("cantilever_failure", {"discretization.dx": dx})
     res, wall = ctx.run(case, "cantilever_failure")
     cl = res.summary["critical_load"]
     length, height = case.geometry.size
