@@ -145,6 +145,7 @@ class StaticSolve:
         self.pcg_iterations = 0
         self._nbroke = np.zeros(n, dtype=np.int64)
         self._near_null = rigid_modes(model.lattice.points)[self.free] if d else None
+        self.loose = np.zeros(self.free.size, dtype=bool)  # set by _assemble
 
     def increment_bound(self, state: State) -> float:
         return math.inf
@@ -157,8 +158,19 @@ class StaticSolve:
 
     # -- linear algebra ----------------------------------------------------------------------
     def _assemble(self, bond_state: np.ndarray) -> sp.csr_matrix:
-        a = stiffness_matrix(self.model, bond_state)
-        return a[self.free][:, self.free].tocsr()
+        """A on the free degrees of freedom; those of loose particles (every bond broken) get
+        a unit row of the matrix's mean diagonal, and the solve leaves them where they are.
+
+        A loose particle has no stiffness, so A would be singular; it carries no force either,
+        so unless a load acts on it (then Eq. 19 cannot be met, and the load fails) its
+        position does not matter.
+        """
+        a = stiffness_matrix(self.model, bond_state)[self.free][:, self.free].tocsr()
+        diag = a.diagonal()
+        self.loose = diag == 0.0
+        if self.loose.any():
+            a = (a + sp.diags(np.where(self.loose, diag[~self.loose].mean(), 0.0))).tocsr()
+        return a
 
     def _refactor(self, bond_state: np.ndarray) -> None:
         self.matrix = self._assemble(bond_state)
@@ -168,6 +180,11 @@ class StaticSolve:
         self.factorisations += 1
 
     def _solve(self, state: State, rhs: np.ndarray) -> np.ndarray:
+        x = self._solve_system(state, rhs)
+        x[self.loose] = 0.0  # loose particles stay put (see _assemble)
+        return x
+
+    def _solve_system(self, state: State, rhs: np.ndarray) -> np.ndarray:
         if self.factor is None:
             self._refactor(state.bond_state)
         elif not np.array_equal(self.factored_state, state.bond_state):

@@ -59,3 +59,30 @@ def test_self_equilibrated_tension_without_supports(dimension):
     assert s["solver_info"]["pin_reaction"] < 1e-5
     u = result.state.u
     assert u[:, 0].max() - u[:, 0].min() > 0.0
+
+
+def test_a_loose_particle_does_not_stop_the_solve():
+    from perifrac.run import prepare
+
+    data = plate_case()
+    data["geometry"]["fictitious_layers"] = ["left"]
+    data["sets"] = {"clamp": {"fictitious": "left"}, "end": {"boundary": "right"}}
+    data["boundary_conditions"] = [
+        {"type": "displacement", "set": "clamp", "ux": 0.0, "uy": 0.0, "scale": "none"},
+        {"type": "force", "set": "end", "total": [1.0e3, 0.0]},
+    ]
+    data["solver"] = {"type": "static", "linear_solver": "splu"}
+    case = from_mapping(data)
+    intact = run_case(case)
+    model, dt = prepare(case)
+    # cut every bond of one interior particle, both entries of each: it is loose
+    lone = int(np.argmin(np.linalg.norm(model.lattice.points - [0.02, 0.01], axis=1)))
+    rows = model.bonds.rows()
+    model.state0[(rows == lone) | (model.bonds.indices == lone)] = 0
+    loose = run_case(case, prepared=(model, dt))
+    assert loose.summary["status"] == "completed"
+    assert loose.summary["residual"] <= 5e-7  # paper Eq. (19)
+    np.testing.assert_array_equal(loose.state.u[lone], 0.0)  # left where it was
+    # the plate with a hole of one particle stretches a little more than the intact one
+    tip = model.lattice.points[:, 0].argmax()
+    assert loose.state.u[tip, 0] > intact.state.u[tip, 0]
