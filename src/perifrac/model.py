@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from perifrac.bonds.search import BondFamily, find_bonds
@@ -23,7 +24,7 @@ from perifrac.geometry.regions import (
     select_box,
     select_sphere,
 )
-from perifrac.kernels.forces import INTACT, UNBREAKABLE, stiffness_sum
+from perifrac.kernels.forces import INTACT, SCRATCH_PER_ENTRY, UNBREAKABLE, stiffness_sum
 from perifrac.material.constants import POISSON, critical_stretch, micromodulus_constant
 from perifrac.material.kernels import get_kernel
 from perifrac.resources import check_size
@@ -100,6 +101,15 @@ class Model:
             self.bonds.indptr, self.bonds.lengths, self.cv, self.vfac, self.current_rule, acc
         )
         return math.sqrt(2.0 * self.density / acc.max())
+
+    def workspace(self) -> np.ndarray:
+        """Scratch rows for the force kernels: one per Numba thread, 4 floats per bond entry
+        of the particle with the most bonds, shape (NUMBA_NUM_THREADS, 4 max_degree).
+
+        A new array per call (a few kB), so no two solvers ever share one.
+        """
+        degree = int(np.diff(self.bonds.indptr).max()) if self.n else 0
+        return np.empty((numba.config.NUMBA_NUM_THREADS, SCRATCH_PER_ENTRY * max(degree, 1)))
 
     def kernel_args(self) -> tuple:
         """The bond arrays and scalars the force kernels take, in their order."""

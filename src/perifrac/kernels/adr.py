@@ -46,13 +46,16 @@ def _adr_forces(
     resid2,
     ext2,
     nbroke,
+    scratch,
 ):
     n, d = x.shape
+    xf = x.reshape(-1)
+    uf = u.reshape(-1)
     for i in nb.prange(n):
         f0, f1, f2, broke = _particle_force(
             i,
-            x,
-            u,
+            xf,
+            uf,
             indptr,
             indices,
             length,
@@ -64,6 +67,8 @@ def _adr_forces(
             current_rule,
             d,
             True,
+            scratch,
+            nb.get_thread_id(),
         )
         nbroke[i] = broke
         force[i, 0] = f0
@@ -140,6 +145,7 @@ def adr_steps(
     resid2,
     ext2,
     nbroke,
+    scratch,
 ):
     """Advance ``nsteps`` ADR steps in place; returns bond entries broken.
 
@@ -155,6 +161,8 @@ def adr_steps(
         On return, F = L u + b of the last step on free degrees of freedom, shape (n, d).
     num, den, resid2, ext2, nbroke
         Per-particle workspaces, shape (n,).
+    scratch
+        Workspace of :meth:`perifrac.model.Model.workspace`.
     """
     total = 0
     for k in range(nsteps):
@@ -183,6 +191,7 @@ def adr_steps(
             resid2,
             ext2,
             nbroke,
+            scratch,
         )
         snum = 0.0
         sden = 0.0

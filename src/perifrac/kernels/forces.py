@@ -38,47 +38,125 @@ def _bond(x, u, i, j, d):
     return y0, y1, y2, dl2
 
 
+#: scratch floats per bond entry: the force terms coef * y (3) and the breaking flag
+SCRATCH_PER_ENTRY = 4
+
+
 @nb.njit(inline="always", cache=True)
-def _particle_force(
-    i, x, u, indptr, indices, length, cv, state, s0, horizon, half_dx, current_rule, d, allow_break
-):
-    """Internal force density on particle i (N/m^3) and the number of bonds it broke."""
-    f0 = 0.0
-    f1 = 0.0
-    f2 = 0.0
+def _particle_force_d(
+    i, xf, uf, indptr, indices, length, cv, state, s0, horizon, half_dx, current_rule, d,
+    allow_break, scratch, t,
+):  # fmt: skip
+    """``_particle_force`` for a dimension d that is a constant once inlined.
+
+    The loop over the entries is branch-free, with unsigned indices (Numba then skips the
+    negative-index wrap-around) and no tuple-valued helper (Numba's alias analysis would drop
+    the parallel loop's no-alias attributes): so LLVM vectorises it, x_j and u_j gathered.
+    Its terms go to this thread's scratch row and are summed afterwards in entry order, so
+    the force is the one of a plain serial loop, bit for bit, whatever the vector width.
+    """
+    ud = np.uint64(d)
+    one = np.uint64(1)
+    two = np.uint64(2)
+    w = np.uint64(SCRATCH_PER_ENTRY)
+    p = ud * np.uint64(i)
+    k0 = np.uint64(indptr[i])
+    k1 = np.uint64(indptr[i + 1])
+    t = np.uint64(t)
     broke = 0
-    for k in range(indptr[i], indptr[i + 1]):
+    for k in range(k0, k1):
         st = state[k]
-        if st == BROKEN:
-            continue
-        j = indices[k]
-        y0, y1, y2, dl2 = _bond(x, u, i, j, d)
-        ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+        q = ud * np.uint64(indices[k])
+        xi0 = xf[q] - xf[p]
+        xi1 = xf[q + one] - xf[p + one]
+        et0 = uf[q] - uf[p]
+        et1 = uf[q + one] - uf[p + one]
+        y0 = xi0 + et0
+        y1 = xi1 + et1
+        y2 = 0.0
+        # dl2 = 2 xi.eta + eta.eta = l^2 - |xi|^2; in 2D no zero third terms are added
+        dl2 = (2.0 * xi0 + et0) * et0 + (2.0 * xi1 + et1) * et1
+        if d == 3:
+            xi2 = xf[q + two] - xf[p + two]
+            et2 = uf[q + two] - uf[p + two]
+            y2 = xi2 + et2
+            dl2 += (2.0 * xi2 + et2) * et2
+            ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+        else:
+            ell = math.sqrt(y0 * y0 + y1 * y1)
         lref = length[k]
         # s = (l - |xi|) / |xi| = dl2 / den, without cancellation, paper Eq. (4)
         den = lref * (ell + lref)
-        if allow_break and st == INTACT and dl2 >= s0 * den:  # s >= s0, den > 0
-            state[k] = BROKEN  # paper Eq. (6): broken for good
-            broke += 1
-            continue
+        brk = allow_break & (st == INTACT) & (dl2 >= s0 * den)  # s >= s0, den > 0
+        broke += brk
         coef = cv[k] * dl2 / (den * ell)
         if current_rule:
             coef *= volume_factor(ell, horizon, half_dx)
-        f0 += coef * y0
-        f1 += coef * y1
-        f2 += coef * y2
+        coef = 0.0 if (st == BROKEN) | brk else coef
+        m = w * (k - k0)
+        scratch[t, m] = coef * y0
+        scratch[t, m + one] = coef * y1
+        scratch[t, m + two] = coef * y2
+        scratch[t, m + np.uint64(3)] = 1.0 if brk else 0.0
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    for k in range(k0, k1):
+        m = w * (k - k0)
+        f0 += scratch[t, m]
+        f1 += scratch[t, m + one]
+        if d == 3:
+            f2 += scratch[t, m + two]
+    if broke:  # the store into state stays out of the vectorised loop
+        for k in range(k0, k1):
+            if scratch[t, w * (k - k0) + np.uint64(3)] != 0.0:
+                state[k] = BROKEN  # paper Eq. (6): broken for good
+    return f0, f1, f2, broke
+
+
+@nb.njit(inline="always", cache=True)
+def _particle_force(
+    i, xf, uf, indptr, indices, length, cv, state, s0, horizon, half_dx, current_rule, d,
+    allow_break, scratch, t,
+):  # fmt: skip
+    """Internal force density on particle i (N/m^3) and the number of bonds it broke.
+
+    Parameters
+    ----------
+    xf, uf
+        Positions and displacements, flattened to shape (n d,), m.
+    scratch
+        Workspace, shape (threads, 4 max_degree); ``t`` is the calling thread's row.
+    """
+    if d == 2:
+        f0, f1, f2, broke = _particle_force_d(
+            i, xf, uf, indptr, indices, length, cv, state, s0, horizon, half_dx,
+            current_rule, 2, allow_break, scratch, t,
+        )  # fmt: skip
+    else:
+        f0, f1, f2, broke = _particle_force_d(
+            i, xf, uf, indptr, indices, length, cv, state, s0, horizon, half_dx,
+            current_rule, 3, allow_break, scratch, t,
+        )  # fmt: skip
     return f0, f1, f2, broke
 
 
 @nb.njit(parallel=True, cache=True)
-def internal_force(x, u, indptr, indices, length, cv, state, horizon, half_dx, current_rule, out):
-    """L u: the internal force density of every particle, shape (n, d), N/m^3; no breaking."""
+def internal_force(
+    x, u, indptr, indices, length, cv, state, horizon, half_dx, current_rule, out, scratch
+):
+    """L u: the internal force density of every particle, shape (n, d), N/m^3; no breaking.
+
+    ``scratch`` is the workspace of :meth:`perifrac.model.Model.workspace`.
+    """
     n, d = x.shape
+    xf = x.reshape(-1)
+    uf = u.reshape(-1)
     for i in nb.prange(n):
         f0, f1, f2, _ = _particle_force(
             i,
-            x,
-            u,
+            xf,
+            uf,
             indptr,
             indices,
             length,
@@ -90,6 +168,8 @@ def internal_force(x, u, indptr, indices, length, cv, state, horizon, half_dx, c
             current_rule,
             d,
             False,
+            scratch,
+            nb.get_thread_id(),
         )
         out[i, 0] = f0
         out[i, 1] = f1
@@ -125,17 +205,20 @@ def _step(
     resid2,
     ext2,
     nbroke,
+    scratch,
 ):
     """One step of Eq. (25); ``u_new`` holds u^{n-1} on entry and u^{n+1} on return.
 
     ``nbroke`` (n,) receives the bond entries each particle broke in this step.
     """
     n, d = x.shape
+    xf = x.reshape(-1)
+    uf = u.reshape(-1)
     for i in nb.prange(n):
         f0, f1, f2, broke = _particle_force(
             i,
-            x,
-            u,
+            xf,
+            uf,
             indptr,
             indices,
             length,
@@ -147,6 +230,8 @@ def _step(
             current_rule,
             d,
             True,
+            scratch,
+            nb.get_thread_id(),
         )
         nbroke[i] = broke
         force[i, 0] = f0
@@ -199,6 +284,7 @@ def central_difference_steps(
     resid2,
     ext2,
     nbroke,
+    scratch,
 ):
     """Advance ``nsteps`` central-difference steps, in place.
 
@@ -221,6 +307,8 @@ def central_difference_steps(
         free degrees of freedom, shape (n,).
     nbroke
         Workspace, shape (n,), int64.
+    scratch
+        Workspace of :meth:`perifrac.model.Model.workspace`.
 
     Returns
     -------
@@ -239,7 +327,7 @@ def central_difference_steps(
         cur, new = (u, u_prev) if k % 2 == 0 else (u_prev, u)
         _step(x, cur, new, indptr, indices, length, cv, state, s0, horizon, half_dx,
               current_rule, a_new, a_cur, a_old, b_load, b_const, lam, lam_next, fixed,
-              u_fix_load, u_fix_const, force, resid2, ext2, nbroke)  # fmt: skip
+              u_fix_load, u_fix_const, force, resid2, ext2, nbroke, scratch)  # fmt: skip
         for i in range(nbroke.size):
             total_broken += nbroke[i]
     return total_broken
@@ -333,19 +421,22 @@ def deformation_gradient(x, u, indptr, indices, vfac, state, out):
 
 @nb.njit(parallel=True, cache=True)
 def break_bonds(
-    x, u, indptr, indices, length, cv, state, s0, horizon, half_dx, current_rule, nbroke
+    x, u, indptr, indices, length, cv, state, s0, horizon, half_dx, current_rule, nbroke, scratch
 ):
     """Break every breakable bond with s >= s0 at the displacement u; returns entries broken.
 
     The same judgement as in the stepping kernels (``_particle_force`` with breaking on), so
-    implicit and explicit solvers break bonds by one rule. ``nbroke`` is a workspace, (n,).
+    implicit and explicit solvers break bonds by one rule. ``nbroke`` is a workspace, (n,),
+    and ``scratch`` that of :meth:`perifrac.model.Model.workspace`.
     """
     n, d = x.shape
+    xf = x.reshape(-1)
+    uf = u.reshape(-1)
     for i in nb.prange(n):
         _, _, _, broke = _particle_force(
             i,
-            x,
-            u,
+            xf,
+            uf,
             indptr,
             indices,
             length,
@@ -357,6 +448,8 @@ def break_bonds(
             current_rule,
             d,
             True,
+            scratch,
+            nb.get_thread_id(),
         )
         nbroke[i] = broke
     total = 0

@@ -90,6 +90,7 @@ class AdaptiveRelaxation:
                 state.resid2,
                 state.ext2,
                 state.nbroke,
+                model.workspace(),
             )
             first = False
             state.step += spec.check_interval

@@ -167,6 +167,7 @@ def advance(
         state.resid2,
         state.ext2,
         state.nbroke,
+        model.workspace(),
     )
     if nsteps % 2:
         state.u, state.u_prev = state.u_prev, state.u
@@ -205,6 +206,7 @@ def residual_norms(model: Model, state: State) -> tuple[float, float]:
 
 def evaluate_force(model: Model, u: np.ndarray, bond_state: np.ndarray) -> np.ndarray:
     """L u with the given bond states, shape (n, d), N/m^3 (no bond breaks)."""
+    u = np.ascontiguousarray(u, dtype=float)
     out = np.zeros_like(u)
     internal_force(
         model.lattice.points,
@@ -215,6 +217,7 @@ def evaluate_force(model: Model, u: np.ndarray, bond_state: np.ndarray) -> np.nd
         0.5 * model.lattice.dx,
         model.current_rule,
         out,
+        model.workspace(),
     )
     return out
 

@@ -252,6 +252,7 @@ class StaticSolve:
                 0.5 * lat.dx,
                 m.current_rule,
                 self._nbroke,
+                m.workspace(),
             )
             state.u_prev[:] = state.u
             recorder.tick(state)
