@@ -7,6 +7,7 @@ status 2 and writes nothing. A run that diverges writes its last good state and 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -113,13 +114,25 @@ def main(argv: list[str] | None = None) -> int:
 
     from perifrac.case import load_case
     from perifrac.errors import CaseError, DivergenceError, Interrupted
+    from perifrac.parallel.comm import world
     from perifrac.run import prepare, resume_run, run_case
+
+    try:
+        comm = world()  # several ranks only under an MPI launcher (docs/parallel.md)
+    except RuntimeError as exc:
+        print(f"perifrac: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    lead = comm.rank == 0  # the rank that talks
 
     if args.command == "bench":
         from perifrac.bench import main as bench_main
 
         return bench_main(args.quick, args.json)
     try:
+        if comm.size > 1 and args.threads is None and "NUMBA_NUM_THREADS" not in os.environ:
+            from perifrac.parallel.comm import threads_per_rank
+
+            _set_threads(str(threads_per_rank(comm)))
         _set_threads(args.threads)
         if args.command == "verify":
             return _verify(args)
@@ -134,25 +147,33 @@ def main(argv: list[str] | None = None) -> int:
             prepared = prepare(case, out if args.command == "run" else None, force=force)
             if args.command == "validate":
                 model = prepared[0]
-                print(f"{args.case}: valid ({model.n} particles, {model.bonds.n_bonds} bonds)")
+                bonds = model.entries_global // 2
+                if lead:
+                    print(f"{args.case}: valid ({model.n_global} particles, {bonds} bonds)")
                 return 0
             if args.command == "info":
-                _print_info(case, *prepared)
+                _print_info(case, *prepared, lead)
                 return 0
             _install_handlers()
             result = run_case(
                 case, out, quiet=args.quiet, prepared=prepared, overwrite=args.overwrite
             )
     except CaseError as exc:
-        print(f"perifrac: error: {exc}", file=sys.stderr)
+        if lead:
+            print(f"perifrac: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except DivergenceError as exc:
-        print(f"perifrac: error: {exc}; last good state written to {out}", file=sys.stderr)
+        if lead:
+            print(f"perifrac: error: {exc}; last good state written to {out}", file=sys.stderr)
         return EXIT_RUN_FAILED
     except Interrupted as exc:
-        print(f"perifrac: {exc} to {out}; continue with `perifrac resume {out}`", file=sys.stderr)
+        if lead:
+            print(
+                f"perifrac: {exc} to {out}; continue with `perifrac resume {out}`",
+                file=sys.stderr,
+            )
         return EXIT_INTERRUPTED
-    if not args.quiet:
+    if not args.quiet and lead:
         _print_summary(result.summary, out)
     return 0 if result.summary["status"] == "completed" else EXIT_RUN_FAILED
 
@@ -165,12 +186,15 @@ def _verify(args) -> int:
     return 0
 
 
-def _print_info(case, model, dt) -> None:
+def _print_info(case, model, dt, lead: bool = True) -> None:
     import numba
 
+    stable = model.stable_dt()  # a reduction: every rank takes part
+    if not lead:
+        return
     print(f"case           {case.name} ({case.dimension}, {case.material.kernel} kernel)")
-    print(f"particles      {model.n}")
-    print(f"bonds          {model.bonds.n_bonds} ({model.bonds.n_entries} entries)")
+    print(f"particles      {model.n_global}")
+    print(f"bonds          {model.entries_global // 2} ({model.entries_global} entries)")
     from perifrac.resources import available_memory, estimate
 
     est = estimate(case)
@@ -179,7 +203,7 @@ def _print_info(case, model, dt) -> None:
         f"{available_memory() / 2**20:.0f} MiB available"
     )
     print(f"horizon        {model.horizon:.6g} m (m = {case.discretization.horizon_factor:g})")
-    print(f"stable dt      {model.stable_dt():.6g} s; this run: {dt:.6g} s")
+    print(f"stable dt      {stable:.6g} s; this run: {dt:.6g} s")
     print(f"c0             {model.c0:.6g}")
     print(f"s0             {model.s0:.6g}")
     print(f"threads        {numba.get_num_threads()}")

@@ -70,7 +70,7 @@ def section_bonds(model: Model) -> int:
     rows = model.bonds.rows()
     xa = lat.points[rows, axis]
     xb = lat.points[model.bonds.indices, axis]
-    return int(np.count_nonzero((xa < mid) & (xb > mid)))
+    return model.comm.sum(int(np.count_nonzero((xa < mid) & (xb > mid))))
 
 
 def _apply(
@@ -149,12 +149,17 @@ def _keep(saved: State, recorder) -> dict:
 
 def _damaged_region(model: Model, state: State) -> dict:
     """Where the damage is: centroid and bounding box (m) of the particles with a broken bond."""
-    pts = model.lattice.points[damage_field(model.bonds.indptr, state.bond_state, model.vfac) > 0]
+    comm = model.comm
+    dmg = damage_field(model.bonds.indptr, state.bond_state, model.vfac)[: model.n_owned]
+    pts = model.lattice.points[: model.n_owned][dmg > 0]
+    count = comm.sum(int(pts.shape[0]))
+    d = model.dim
+    big = np.full(d, np.inf)
     return {
-        "particles": int(pts.shape[0]),
-        "centroid": pts.mean(axis=0).tolist(),
-        "lower": pts.min(axis=0).tolist(),
-        "upper": pts.max(axis=0).tolist(),
+        "particles": count,
+        "centroid": (comm.sum(pts.sum(axis=0)) / count).tolist(),
+        "lower": comm.min(pts.min(axis=0) if pts.size else big).tolist(),
+        "upper": comm.max(pts.max(axis=0) if pts.size else -big).tolist(),
     }
 
 
@@ -192,7 +197,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
         lam_from = units * lc.fine
         lam_to = (units + step) * lc.fine
         if before is None:
-            before = count_broken(state)
+            before = count_broken(model, state)
         recorder.loop["search"] = {
             "units": units,
             "step": step,
@@ -203,7 +208,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
             "saved": saved_meta,
         }
         out = _apply(relaxer, state, lam_from, lam_to, recorder, cap)
-        new = count_broken(state) - before
+        new = count_broken(model, state) - before
         before = None
         if new > 0 and first_damage is None and step > 1:
             state.restore(saved)  # the first damage is found at the fine resolution

@@ -58,6 +58,10 @@ class Model:
         reference value where the rule is ``paper-current``).
     state0
         Initial bond states (1 intact, 2 unbreakable), shape (nb,), uint8.
+    part
+        None for a serial run. On a rank of a parallel run, its
+        :class:`~perifrac.parallel.partition.Partition`: the particles are then the rank's
+        own ones followed by its ghosts, and only the own ones have bonds.
     """
 
     case: Case
@@ -73,10 +77,39 @@ class Model:
     conditions: Conditions
     sets: dict[str, np.ndarray]
     probes: dict[str, np.ndarray]
+    part: object = None
 
     @property
     def n(self) -> int:
+        """Particles held here (a rank's own ones and its ghosts)."""
         return self.lattice.n
+
+    @property
+    def comm(self):
+        """The communicator the reductions go through (a no-op one in a serial run)."""
+        from perifrac.parallel.comm import SERIAL
+
+        return SERIAL if self.part is None else self.part.comm
+
+    @property
+    def n_owned(self) -> int:
+        """Particles this process updates: rows 0 .. n_owned - 1 (all of them in serial)."""
+        return self.lattice.n if self.part is None else self.part.n_owned
+
+    @property
+    def global_ids(self) -> np.ndarray:
+        """Index in the whole body of each particle held here, shape (n,)."""
+        return np.arange(self.lattice.n) if self.part is None else self.part.global_ids
+
+    @property
+    def n_global(self) -> int:
+        """Particles in the whole body."""
+        return self.lattice.n if self.part is None else self.part.n_global
+
+    @property
+    def entries_global(self) -> int:
+        """Bond entries in the whole body (each bond counts twice)."""
+        return self.bonds.n_entries if self.part is None else self.part.entries_global
 
     @property
     def dim(self) -> int:
@@ -100,7 +133,7 @@ class Model:
         stiffness_sum(
             self.bonds.indptr, self.bonds.lengths, self.cv, self.vfac, self.current_rule, acc
         )
-        return math.sqrt(2.0 * self.density / acc.max())
+        return math.sqrt(2.0 * self.density / self.comm.max(float(acc.max())))
 
     def kernel_args(self) -> tuple:
         """The bond arrays and scalars the force kernels take, in their order."""
@@ -108,8 +141,52 @@ class Model:
         return (b.indptr, b.indices, b.lengths, self.cv)
 
 
+@dataclass
+class Body:
+    """Everything of a case that lives per particle, before any bond exists: the lattice,
+    the pre-cracks, the material scalars, the named sets, the conditions and the probes.
+
+    :func:`build_model` adds the bonds of every particle; a rank of a parallel run
+    (:mod:`perifrac.parallel.partition`) adds those of its own particles only.
+    """
+
+    lattice: Lattice
+    cracks: tuple[Crack, ...]
+    horizon: float
+    volume: float
+    c0: float
+    s0: float
+    kernel: object
+    sets: dict[str, np.ndarray]
+    conditions: Conditions
+    probes: dict[str, np.ndarray]
+
+
 def build_model(case: Case) -> Model:
     """Discretise and validate a case; raises :class:`CaseError` on bad input."""
+    body = build_body(case)
+    bonds = find_bonds(body.lattice.points, body.horizon, body.cracks)
+    cv, vfac = bond_constants(case, body, bonds.lengths)
+    state0 = initial_bond_states(case, body.sets, bonds.rows(), bonds.indices)
+    return Model(
+        case,
+        body.lattice,
+        bonds,
+        body.volume,
+        body.horizon,
+        body.c0,
+        body.s0,
+        cv,
+        vfac,
+        state0,
+        body.conditions,
+        body.sets,
+        body.probes,
+    )
+
+
+def build_body(case: Case) -> Body:
+    """The per-particle part of :func:`build_model`; raises :class:`CaseError` on bad input."""
     check_size(case)  # before anything is allocated
     d = case.dim
     g = case.geometry
@@ -146,7 +223,6 @@ def build_model(case: Case) -> Model:
     if lattice.n == 0:
         raise CaseError("geometry.holes", len(g.holes), "the holes remove every particle")
     cracks = _cracks(case, origin, size)
-    bonds = find_bonds(lattice.points, horizon, cracks)
 
     m = case.material
     kernel = get_kernel(m.kernel)
@@ -162,44 +238,47 @@ def build_model(case: Case) -> Model:
         c0 *= factor
         if m.critical_stretch.source in ("paper", "energy"):
             s0 /= math.sqrt(factor)  # G0 is proportional to c0 s0^2: keep the fracture energy
-    # every bond lies within delta up to round-off (HORIZON_TOLERANCE): clip, so |xi| = 3 dx
-    # computed a hair above delta keeps its micro-modulus
-    shape = kernel(np.minimum(bonds.lengths / horizon, 1.0))
-    vfac = reference_factors(bonds.lengths, horizon, dx, m.partial_volume)
-    cv = c0 * shape * volume
-    if m.partial_volume != "paper-current":
-        cv *= vfac  # fixed at set-up; paper-current applies Eq. (21) every step
-    vfac = vfac.astype(np.float32)
 
     sets = _sets(case, lattice)
-    state0 = np.full(bonds.n_entries, INTACT, dtype=np.uint8)
-    if m.no_fail:
-        protect = np.zeros(lattice.n, dtype=bool)
-        for k, name in enumerate(m.no_fail):
-            if name not in sets:
-                raise CaseError(f"material.no_fail[{k}]", name, f"must name a set: {sorted(sets)}")
-            protect |= sets[name]
-        rows = bonds.rows()
-        state0[protect[rows] | protect[bonds.indices]] = UNBREAKABLE
     conditions = build_conditions(
         lattice, sets, case.boundary_conditions, case.initial_conditions, volume
     )
     probes = _probes(case, lattice)
-    return Model(
-        case,
-        lattice,
-        bonds,
-        volume,
-        horizon,
-        c0,
-        s0,
-        cv,
-        vfac,
-        state0,
-        conditions,
-        sets,
-        probes,
-    )
+    return Body(lattice, cracks, horizon, volume, c0, s0, kernel, sets, conditions, probes)
+
+
+def bond_constants(case: Case, body: Body, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(cv, vfac) of bonds of reference lengths ``lengths`` (shape (nb,), m); see :class:`Model`.
+
+    Elementwise in the bond, so a bond gets the same bits whichever rank builds it.
+    """
+    m = case.material
+    dx = body.lattice.dx
+    # every bond lies within delta up to round-off (HORIZON_TOLERANCE): clip, so |xi| = 3 dx
+    # computed a hair above delta keeps its micro-modulus
+    shape = body.kernel(np.minimum(lengths / body.horizon, 1.0))
+    vfac = reference_factors(lengths, body.horizon, dx, m.partial_volume)
+    cv = body.c0 * shape * body.volume
+    if m.partial_volume != "paper-current":
+        cv *= vfac  # fixed at set-up; paper-current applies Eq. (21) every step
+    return cv, vfac.astype(np.float32)
+
+
+def initial_bond_states(
+    case: Case, sets: dict[str, np.ndarray], rows: np.ndarray, cols: np.ndarray
+) -> np.ndarray:
+    """Initial state of the bond entries rows[k] -> cols[k] (global particle indices, shape
+    (nb,)): unbreakable where either end is in a ``material.no_fail`` set, else intact."""
+    state0 = np.full(rows.size, INTACT, dtype=np.uint8)
+    no_fail = case.material.no_fail
+    if no_fail:
+        protect = np.zeros(next(iter(sets.values())).size, dtype=bool)
+        for k, name in enumerate(no_fail):
+            if name not in sets:
+                raise CaseError(f"material.no_fail[{k}]", name, f"must name a set: {sorted(sets)}")
+            protect |= sets[name]
+        state0[protect[rows] | protect[cols]] = UNBREAKABLE
+    return state0
 
 
 def _check_len(values, d: int, key: str) -> None:

@@ -26,12 +26,19 @@ from perifrac.kernels.forces import strain_energy_density
 from perifrac.loading import critical_load_search, load_reference, post_failure, step_loading
 from perifrac.model import Model, build_model
 from perifrac.output import checkpoint, plots, writers
+from perifrac.parallel.comm import world
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
 from perifrac.resources import MAX_WORK, check_resources
 from perifrac.schema import Case
 from perifrac.solvers import QUASI_STATIC, solve_explicit
 from perifrac.solvers.damped import increment_count
-from perifrac.solvers.state import State, evaluate_force, initial_state, resolve_dt
+from perifrac.solvers.state import (
+    State,
+    count_broken,
+    evaluate_force,
+    initial_state,
+    resolve_dt,
+)
 
 COMPONENTS = "xyz"
 
@@ -76,7 +83,7 @@ class Recorder:
 
     # -- progress ---------------------------------------------------------------------------
     def start(self, total: int) -> None:
-        if self.quiet:
+        if self.quiet or self.model.comm.rank != 0:
             return
         from tqdm import tqdm
 
@@ -123,10 +130,12 @@ class Recorder:
     def safe_point(self, state: State) -> None:
         """Called by the solvers where their loops can be resumed: writes a checkpoint when one
         is due or when the run was interrupted, and stops an interrupted run."""
+        comm = self.model.comm  # every rank takes the same decisions, or none would finish
         due = self.model.case.run.due(state.step - self._ck_step, time.monotonic() - self._ck_time)
-        if self.out_dir is not None and (due or INTERRUPT.is_set()):
+        stop = comm.any(INTERRUPT.is_set())
+        if self.out_dir is not None and comm.any(due or stop):
             self.write_checkpoint(state)
-        if INTERRUPT.is_set():
+        if stop:
             raise Interrupted(state.step)
 
     def write_checkpoint(self, state: State) -> None:
@@ -144,10 +153,12 @@ class Recorder:
                 "rows": self.rows,
                 "frames": self.frames,
                 "last_tick": self._last_tick,
+                "ranks": self.model.comm.size,
             },
             finite_only=False,
         )
-        checkpoint.save(self.out_dir, arrays, meta)
+        comm = self.model.comm
+        checkpoint.save(self.out_dir, arrays, meta, checkpoint.name(comm.rank, comm.size))
         self.checkpoints += 1
         self._ck_step = state.step
         self._ck_time = time.monotonic()
@@ -176,14 +187,27 @@ class Recorder:
         self.write_frame(state, dmg)
         if self.out_dir is not None and self.model.case.output.plots:
             name = f"damage_after_{since * 1e3:.3f}ms.png"
-            plots.plot_damage(
-                self.out_dir / name,
-                self.model.lattice.points,
-                dmg,
-                f"{self.model.case.name}: damage {since * 1e3:.3f} ms after failure",
-            )
+            pts, dmg = whole_body(self.model, self.model.lattice.points, dmg)
+            if pts is not None:
+                plots.plot_damage(
+                    self.out_dir / name,
+                    pts,
+                    dmg,
+                    f"{self.model.case.name}: damage {since * 1e3:.3f} ms after failure",
+                )
 
     def probes(self, u: np.ndarray) -> dict[str, dict[str, float]]:
+        """Mean displacement of each probe's particles, m."""
+        part = self.model.part
+        if part is not None:
+            comm = part.comm
+            return {
+                name: {
+                    f"u{COMPONENTS[a]}": comm.sum(float(u[idx, a].sum())) / part.probe_counts[name]
+                    for a in range(u.shape[1])
+                }
+                for name, idx in self.model.probes.items()
+            }
         return {
             name: {f"u{COMPONENTS[a]}": float(u[idx, a].mean()) for a in range(u.shape[1])}
             for name, idx in self.model.probes.items()
@@ -197,7 +221,7 @@ class Recorder:
         b = state.load_factor * c.b_load + c.b_const
         out = {}
         for name, dof in m.conditions.supports.items():
-            out[name] = -np.where(dof, f + b, 0.0).sum(axis=0) * m.volume
+            out[name] = -m.comm.sum(np.where(dof, f + b, 0.0).sum(axis=0)) * m.volume
         return out
 
     def sample(self, state: State, frame: bool = False) -> None:
@@ -209,12 +233,12 @@ class Recorder:
             "load_factor": state.load_factor,
             "load": state.load_factor * self.load_ref,
         }
-        load = state.load_factor * m.conditions.total_load(m.volume)
+        load = state.load_factor * total_load(m)
         for a in range(m.dim):
             row[f"applied_load_{COMPONENTS[a]}"] = float(load[a])
         row["residual"] = state.extra.get("residual", math.nan)
-        row["broken_bonds"] = int(np.count_nonzero(state.bond_state == 0) // 2)
-        row["max_damage"] = float(dmg.max()) if dmg.size else 0.0
+        row["broken_bonds"] = count_broken(m, state)
+        row["max_damage"] = m.comm.max(float(dmg.max()) if dmg.size else 0.0)
         w = np.empty(m.n)
         strain_energy_density(
             m.lattice.points,
@@ -228,9 +252,9 @@ class Recorder:
             state.bond_state,
             w,
         )
-        row["strain_energy"] = float(w.sum() * m.volume)
-        v = state.velocity
-        row["kinetic_energy"] = float(0.5 * m.density * m.volume * np.sum(v * v))
+        row["strain_energy"] = m.comm.sum(float(w.sum() * m.volume))
+        v = state.velocity[: m.n_owned]
+        row["kinetic_energy"] = m.comm.sum(float(0.5 * m.density * m.volume * np.sum(v * v)))
         for name, comps in self.probes(state.u).items():
             for comp, val in comps.items():
                 row[f"{name}_{comp}"] = val
@@ -242,6 +266,7 @@ class Recorder:
             self.write_frame(state, dmg)
 
     def fields(self, state: State, dmg: np.ndarray) -> dict[str, np.ndarray]:
+        """Point data of a frame for the owned particles, each shape (n_owned, ...)."""
         m = self.model
         eps = strain_field(
             m.lattice.points, state.u, m.bonds.indptr, m.bonds.indices, m.vfac, state.bond_state
@@ -255,14 +280,44 @@ class Recorder:
                 data[f"strain_{key}"] = eps[:, a, b]
                 data[f"stress_{key}"] = sig[:, a, b]
         data["stress_von_mises"] = von_mises(sig, m.poisson, m.case.dimension)
+        if m.part is None:
+            return data
+        own = m.n_owned
+        data = {k: v[:own] for k, v in data.items()}
+        data["global_id"] = m.global_ids[:own]
         return data
 
     def write_frame(self, state: State, dmg: np.ndarray) -> None:
         if self.out_dir is None or not self.model.case.output.vtk:
             return
-        name = f"vtk/frame_{len(self.frames):05d}.vtu"
-        writers.write_vtu(self.out_dir / name, self.model.lattice.points, self.fields(state, dmg))
+        m = self.model
+        stem = f"vtk/frame_{len(self.frames):05d}"
+        data = self.fields(state, dmg)
+        if m.part is None:
+            name = f"{stem}.vtu"
+            writers.write_vtu(self.out_dir / name, m.lattice.points, data)
+        else:  # a piece per rank, tied together by a .pvtu from rank 0
+            comm = m.comm
+            name = f"{stem}.pvtu"
+            pieces = [f"{Path(stem).name}_{r:04d}.vtu" for r in range(comm.size)]
+            piece = self.out_dir / "vtk" / pieces[comm.rank]
+            writers.write_vtu(piece, m.lattice.points[: m.n_owned], data)
+            if comm.rank == 0:
+                writers.write_pvtu(self.out_dir / name, pieces, data)
         self.frames.append((state.time, name))
+
+
+def total_load(model: Model) -> np.ndarray:
+    """Sum of the scaled external forces over the whole body at lambda = 1, shape (d,), N."""
+    return model.comm.sum(model.conditions.total_load(model.volume))
+
+
+def whole_body(model: Model, *arrays: np.ndarray) -> list:
+    """The owned rows of each array from every rank, in global order, on rank 0; None
+    elsewhere. A serial run returns the arrays as they are."""
+    if model.part is None:
+        return list(arrays)
+    return [model.part.gather_owned(a) for a in arrays]
 
 
 def prepare(
@@ -274,7 +329,20 @@ def prepare(
     case that would not fit is refused before anything is allocated.
     """
     check_resources(case, None if out_dir is None else Path(out_dir), force=force)
-    model = build_model(case)
+    comm = world()
+    if comm.size > 1:
+        if case.solver.type == "static":
+            raise CaseError(
+                "solver.type",
+                "static",
+                f"the implicit static solver runs on one process, not on {comm.size} MPI "
+                "ranks: run it without mpiexec, or use damped or adr",
+            )
+        from perifrac.parallel.partition import build_local_model
+
+        model = build_local_model(case, comm)
+    else:
+        model = build_model(case)
     dt = resolve_dt(model, case.solver.dt, case.solver.safety)
     _check_duration(case, model, dt, force)
     if case.solver.type == "damped" and case.solver.load_control is None:
@@ -325,7 +393,7 @@ def _check_duration(case: Case, model: Model, dt: float, force: bool) -> None:
         asks.append(("solver.post_failure.duration", spec.post_failure.duration))
     limit = float(os.environ.get("PERIFRAC_MAX_WORK", MAX_WORK))
     for key, duration in asks:
-        work = duration / dt * model.bonds.n_entries
+        work = duration / dt * model.entries_global
         if work > limit and not force:
             raise CaseError(
                 key,
@@ -364,13 +432,20 @@ def solve(model: Model, state: State, recorder: Recorder) -> str:
     return status
 
 
-def _claim_run_dir(out: Path, overwrite: bool) -> None:
-    """Refuse to write over an earlier run unless ``overwrite``; then clear its outputs."""
+def _claim_run_dir(out: Path, overwrite: bool, comm) -> None:
+    """Refuse to write over an earlier run unless ``overwrite``; then clear its outputs.
+
+    Every rank of a parallel run looks before rank 0 clears, so all refuse alike."""
     held = (
-        [p for p in out.iterdir() if p.name in RUN_OUTPUTS or p.suffix == ".png"]
+        [
+            p
+            for p in out.iterdir()
+            if p.name in RUN_OUTPUTS or p.suffix == ".png" or checkpoint.is_checkpoint(p.name)
+        ]
         if out.is_dir()
         else []
     )
+    comm.barrier()
     if held and not overwrite:
         raise CaseError(
             "--out",
@@ -378,8 +453,10 @@ def _claim_run_dir(out: Path, overwrite: bool) -> None:
             "holds a run already; pass --overwrite to replace "
             "it, or `perifrac resume` to continue it",
         )
-    for p in held:
-        shutil.rmtree(p) if p.is_dir() else p.unlink()
+    if comm.rank == 0:
+        for p in held:
+            shutil.rmtree(p) if p.is_dir() else p.unlink()
+    comm.barrier()
 
 
 def run_case(
@@ -412,11 +489,12 @@ def run_case(
     t0 = time.perf_counter()
     model, dt = prepared or prepare(case, out_dir)
     out = Path(out_dir) if out_dir is not None else None
+    comm = model.comm
     if out is not None:
         if resume is None:
-            _claim_run_dir(out, overwrite)
+            _claim_run_dir(out, overwrite, comm)
         out.mkdir(parents=True, exist_ok=True)
-        if resume is None:
+        if resume is None and comm.rank == 0:
             text = yaml.safe_dump(case.model_dump(exclude_defaults=True), sort_keys=False)
             writers.write_atomic(out / "case.yaml", text)
     recorder = Recorder(model, out, quiet)
@@ -444,9 +522,17 @@ def run_case(
         recorder.write_frame(state, dmg)
     summary = summarize(model, state, dmg, status, time.perf_counter() - t0, recorder, error)
     if out is not None:
-        write_outputs(
-            out, model, state, dmg, summary, recorder, with_plots=status != "interrupted"
+        with_plots = status != "interrupted" and case.output.plots
+        # plots need the whole body: a parallel run gathers it on rank 0, once, at the end
+        pts, u, dmg_all = (
+            whole_body(model, model.lattice.points, state.u, dmg)
+            if with_plots
+            else (None, None, None)
         )
+        load = total_load(model)
+        if comm.rank == 0:
+            write_outputs(out, model, state, summary, recorder, pts, u, dmg_all, load)
+        comm.barrier()
     if error is not None:
         raise error
     return RunResult(summary, model, state, out)
@@ -457,11 +543,17 @@ def resume_run(run_dir: Path | str, *, quiet: bool = True) -> RunResult:
     from perifrac.case import load_case
 
     run_dir = Path(run_dir)
-    for name in ("case.yaml", checkpoint.NAME):
+    comm = world()
+    mine = checkpoint.name(comm.rank, comm.size)
+    for name in ("case.yaml", mine):
         if not (run_dir / name).is_file():
-            raise CaseError("RUN_DIR", str(run_dir), f"must hold {name} from an earlier run")
+            found = sorted(p.name for p in run_dir.glob("checkpoint*.npz"))
+            hint = (
+                f" (found {', '.join(found)}: resume on the ranks that wrote it)" if found else ""
+            )
+            raise CaseError("RUN_DIR", str(run_dir), f"must hold {name} from an earlier run{hint}")
     case = load_case(run_dir / "case.yaml")
-    ck = checkpoint.load(run_dir)
+    ck = checkpoint.load(run_dir, mine)
     return run_case(case, run_dir, quiet=quiet, prepared=prepare(case), resume=ck)
 
 
@@ -471,7 +563,8 @@ def compare_rows(model: Model, state: State, probes: dict) -> list[dict]:
     case = model.case
     for cmp in case.compare:
         # timoshenko_cantilever: beam along x, clamped at the left, loaded in y at the tip
-        force = float(model.conditions.applied_force(state.load_factor, model.volume)[1])
+        applied = model.conditions.applied_force(state.load_factor, model.volume)
+        force = float(model.comm.sum(applied)[1])
         ref = timoshenko_tip_deflection(
             force,
             case.geometry.size[0],
@@ -504,14 +597,15 @@ def summarize(
     error: Exception | None,
 ) -> dict:
     case = model.case
+    own = model.n_owned
     probes = recorder.probes(state.u)
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
     s = {
         "perifrac_version": __version__,
         "case": case.name,
         "dimension": case.dimension,
-        "n_particles": model.n,
-        "n_bonds": model.bonds.n_bonds,
+        "n_particles": model.n_global,
+        "n_bonds": model.entries_global // 2,
         "dx": model.lattice.dx,
         "horizon": model.horizon,
         "kernel": case.material.kernel,
@@ -528,10 +622,11 @@ def summarize(
         "peak_rss_mb": rss,
         "probes": probes,
         "max_abs_displacement": {
-            f"u{COMPONENTS[a]}": float(np.abs(state.u[:, a]).max()) for a in range(model.dim)
+            f"u{COMPONENTS[a]}": model.comm.max(float(np.abs(state.u[:own, a]).max()))
+            for a in range(model.dim)
         },
-        "broken_bonds": int(np.count_nonzero(state.bond_state == 0) // 2),
-        "max_damage": float(dmg.max()) if dmg.size else 0.0,
+        "broken_bonds": count_broken(model, state),
+        "max_damage": model.comm.max(float(dmg.max()) if dmg.size else 0.0),
         "residual": state.extra.get("residual"),
         "critical_load": state.extra.get("critical_load"),
         "compare": compare_rows(model, state, probes),
@@ -539,6 +634,14 @@ def summarize(
     for key in ("increments", "solver_info", "post_failure", "stop_reason"):
         if key in state.extra:
             s[key] = state.extra[key]
+    if model.part is not None:
+        halo = model.part.halo
+        s["parallel"] = {
+            "ranks": model.comm.size,
+            "owned_particles": model.comm.concat([own]),
+            "ghost_particles": model.comm.concat([halo.ghost_rows]),
+            "messages_per_exchange": model.comm.concat([halo.messages]),
+        }
     if error is not None:
         s["error"] = str(error)
     return s
@@ -548,24 +651,28 @@ def write_outputs(
     out: Path,
     model: Model,
     state: State,
-    dmg: np.ndarray,
     summary: dict,
     recorder: Recorder,
-    with_plots: bool = True,
+    points: np.ndarray | None,
+    u: np.ndarray | None,
+    dmg: np.ndarray | None,
+    load: np.ndarray,
 ) -> None:
+    """history.csv, series.pvd, summary.json and, where ``points`` is given, the plots of the
+    whole body (``points``, ``u``, ``dmg``: shapes (n, d), (n, d), (n,)); ``load`` is
+    :func:`total_load`."""
     writers.write_history(out / "history.csv", recorder.rows)
     if recorder.frames:
         writers.write_pvd(out / "series.pvd", recorder.frames)
-    if model.case.output.plots and with_plots:
-        pts = model.lattice.points
+    if points is not None:
         title = model.case.name
-        plots.plot_damage(out / "damage.png", pts, dmg, f"{title}: damage, step {state.step}")
-        plots.plot_displacement(out / "displacement.png", pts, state.u, title)
-        _plot_history(out, model, recorder.rows)
+        plots.plot_damage(out / "damage.png", points, dmg, f"{title}: damage, step {state.step}")
+        plots.plot_displacement(out / "displacement.png", points, u, title)
+        _plot_history(out, model, recorder.rows, load)
     writers.write_summary(out / "summary.json", summary)
 
 
-def _plot_history(out: Path, model: Model, rows: list[dict]) -> None:
+def _plot_history(out: Path, model: Model, rows: list[dict], load: np.ndarray) -> None:
     """Load-probe curve, where the case has a load history and a probe: the load magnitude
     against the first probe's displacement along the load (both positive when they agree)."""
     if len(rows) < 2 or not model.probes:
@@ -573,7 +680,6 @@ def _plot_history(out: Path, model: Model, rows: list[dict]) -> None:
     lam = np.array([r["load_factor"] for r in rows])
     if np.ptp(lam) == 0.0:
         return
-    load = model.conditions.total_load(model.volume)
     if np.any(load):
         axis = int(np.argmax(np.abs(load)))
         sign = float(np.sign(load[axis]))

@@ -89,3 +89,49 @@ def find_bonds(points: np.ndarray, horizon: float, cracks: tuple[Crack, ...] = (
     rows = np.repeat(np.arange(n), np.diff(indptr))
     lengths = np.linalg.norm(points[indices] - points[rows], axis=1)
     return BondFamily(indptr=indptr, indices=indices, lengths=lengths)
+
+
+def find_bonds_of(
+    points: np.ndarray, rows: np.ndarray, horizon: float, cracks: tuple[Crack, ...] = ()
+) -> BondFamily:
+    """The bonds of particles ``rows`` only, exactly as :func:`find_bonds` gives them: the same
+    pairs, each row's neighbours sorted by global index, the same lengths bit for bit.
+
+    Parameters
+    ----------
+    points
+        Reference positions of the whole body, shape (n, d), m.
+    rows
+        Particles whose bonds to build, ascending, shape (k,).
+
+    Returns
+    -------
+    BondFamily
+        k rows; ``indices`` are global particle indices.
+    """
+    rows = np.asarray(rows, dtype=np.int64)
+    sub = cKDTree(points[rows])
+    full = cKDTree(points)
+    pairs = sub.sparse_distance_matrix(
+        full, horizon * (1.0 + HORIZON_TOLERANCE), output_type="ndarray"
+    )
+    r = pairs["i"].astype(np.int64)
+    j = pairs["j"].astype(np.int64)
+    keep = rows[r] != j
+    r, j = r[keep], j[keep]
+    if cracks and r.size:
+        gi = rows[r]
+        lo, hi = np.minimum(gi, j), np.maximum(gi, j)  # as find_bonds: from the lower index
+        a = points[lo]
+        b = points[hi]
+        cut = np.zeros(r.size, dtype=bool)
+        for crack in cracks:
+            cut |= crack.cuts(a, b)
+        r, j = r[~cut], j[~cut]
+    order = np.lexsort((j, r))
+    r, j = r[order], j[order]
+    indptr = np.zeros(rows.size + 1, dtype=np.int64)
+    np.cumsum(np.bincount(r, minlength=rows.size), out=indptr[1:])
+    indices = j.astype(np.int32)
+    lengths = np.linalg.norm(points[indices] - points[rows[r]], axis=1)
+    return BondFamily(indptr=indptr, indices=indices, lengths=lengths)

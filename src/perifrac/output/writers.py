@@ -1,4 +1,5 @@
-"""Writers for a run directory: ``summary.json``, ``history.csv``, ``vtk/*.vtu`` + ``.pvd``.
+"""Writers for a run directory: ``summary.json``, ``history.csv``, ``vtk/*.vtu`` + ``.pvd``
+(and, in a parallel run, a ``.pvtu`` per frame that ties each rank's ``.vtu`` piece together).
 
 VTK files go through meshio as unstructured grids of vertex cells; the ``.pvd`` collection
 that ties them into a time series is a few lines of XML that ParaView reads.
@@ -87,6 +88,38 @@ def write_vtu(path: Path, points: np.ndarray, point_data: dict[str, np.ndarray])
         data[name] = arr
     cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
     meshio.write(path, meshio.Mesh(pts, cells, point_data=data), file_format="vtu", binary=True)
+
+
+def write_pvtu(path: Path, pieces: list[str], point_data: dict[str, np.ndarray]) -> None:
+    """A ParaView parallel unstructured grid: the ``.vtu`` pieces (paths relative to
+    ``path``'s folder) and the point arrays they hold, as :func:`write_vtu` writes them.
+
+    Parameters
+    ----------
+    point_data
+        One piece's fields (only their names and component counts are used).
+    """
+    lines = [
+        '<?xml version="1.0"?>',
+        '<VTKFile type="PUnstructuredGrid" version="0.1" byte_order="LittleEndian">',
+        '  <PUnstructuredGrid GhostLevel="0">',
+        "    <PPointData>",
+    ]
+    for name, arr in point_data.items():
+        arr = np.asarray(arr)
+        comps = 1 if arr.ndim == 1 else (3 if arr.shape[1] == 2 else arr.shape[1])
+        lines.append(
+            f'      <PDataArray type="Float64" Name="{name}" NumberOfComponents="{comps}"/>'
+        )
+    lines += [
+        "    </PPointData>",
+        "    <PPoints>",
+        '      <PDataArray type="Float64" NumberOfComponents="3"/>',
+        "    </PPoints>",
+    ]
+    lines += [f'    <Piece Source="{p}"/>' for p in pieces]
+    lines += ["  </PUnstructuredGrid>", "</VTKFile>", ""]
+    write_atomic(path, "\n".join(lines))
 
 
 def write_pvd(path: Path, frames: list[tuple[float, str]]) -> None:

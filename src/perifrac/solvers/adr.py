@@ -37,6 +37,7 @@ class AdaptiveRelaxation:
             return math.inf
         c = self.model.conditions
         umax = float(np.max(np.linalg.norm(c.u_fix_load, axis=1))) if c.u_fix_load.size else 0.0
+        umax = self.model.comm.max(umax)
         return self.model.s0 * self.model.lattice.dx / umax if umax > 0.0 else math.inf
 
     def checkpoint_arrays(self) -> dict:
@@ -51,9 +52,6 @@ class AdaptiveRelaxation:
         """Relax at load factor ``lam`` until Eq. (19) holds with no bond breaking."""
         model = self.model
         spec = self.spec
-        c = model.conditions
-        b = model.bonds
-        lat = model.lattice
         resume = recorder.take("equilibrate")
         start = resume["start"] if resume else state.step
         first = resume["first"] if resume else True
@@ -61,36 +59,7 @@ class AdaptiveRelaxation:
         state.load_factor = lam
         while True:
             recorder.keep_good(state)
-            entries = adr_steps(
-                spec.check_interval,
-                first,
-                lat.points,
-                state.u,
-                self.v,
-                self.f_prev,
-                b.indptr,
-                b.indices,
-                b.lengths,
-                model.cv,
-                state.bond_state,
-                model.s0,
-                model.horizon,
-                0.5 * lat.dx,
-                model.current_rule,
-                c.b_load,
-                c.b_const,
-                lam,
-                c.fixed,
-                c.u_fix_load,
-                c.u_fix_const,
-                self.lam_diag,
-                state.force,
-                self.num,
-                self.den,
-                state.resid2,
-                state.ext2,
-                state.nbroke,
-            )
+            entries = self._steps(state, first, lam)
             first = False
             state.step += spec.check_interval
             state.u_prev[:] = state.u
@@ -100,3 +69,45 @@ class AdaptiveRelaxation:
                 return done
             recorder.loop["equilibrate"] = {"start": start, "broken": broken, "first": first}
             recorder.safe_point(state)
+
+    def _steps(self, state: State, first: bool, lam: float) -> int:
+        """``solver.check_interval`` ADR steps; bond entries broken in the whole body."""
+        model = self.model
+        spec = self.spec
+        if model.part is not None:
+            from perifrac.parallel.stepping import adr
+
+            return adr(self, state, spec.check_interval, first, lam)
+        c = model.conditions
+        b = model.bonds
+        lat = model.lattice
+        return adr_steps(
+            spec.check_interval,
+            first,
+            lat.points,
+            state.u,
+            self.v,
+            self.f_prev,
+            b.indptr,
+            b.indices,
+            b.lengths,
+            model.cv,
+            state.bond_state,
+            model.s0,
+            model.horizon,
+            0.5 * lat.dx,
+            model.current_rule,
+            c.b_load,
+            c.b_const,
+            lam,
+            c.fixed,
+            c.u_fix_load,
+            c.u_fix_const,
+            self.lam_diag,
+            state.force,
+            self.num,
+            self.den,
+            state.resid2,
+            state.ext2,
+            state.nbroke,
+        )

@@ -24,7 +24,9 @@ def increment_bound(model: Model, dt: float) -> float:
     c = model.conditions
     dx = model.lattice.dx
     fmax = float(np.max(np.linalg.norm(c.b_load, axis=1))) if c.b_load.size else 0.0
+    fmax = model.comm.max(fmax)
     umax = float(np.max(np.linalg.norm(c.u_fix_load, axis=1))) if c.u_fix_load.size else 0.0
+    umax = model.comm.max(umax)
     bound = math.inf
     if fmax > 0.0:
         bound = min(bound, 2.0 * model.density * model.s0 * dx / dt**2 / fmax)  # Eq. (17)

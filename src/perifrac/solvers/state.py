@@ -115,6 +115,8 @@ def initial_state(model: Model, dt: float, load_factor: float = 0.0) -> State:
     accel = (load_factor * c.b_load + c.b_const) / model.density
     u_prev = u - dt * c.velocity + 0.5 * dt * dt * accel
     u_prev[~free] = u[~free]
+    if model.part is not None:
+        model.part.halo.exchange(u)  # ghosts take their owners' prescribed values
     return State(
         u,
         u_prev,
@@ -137,7 +139,23 @@ def advance(
     lam_rate: float,
     lam_max: float,
 ) -> int:
-    """Run ``nsteps`` central-difference steps in place; returns bond entries broken."""
+    """Run ``nsteps`` central-difference steps in place; returns bond entries broken (in the
+    whole body, on every rank of a parallel run)."""
+    if model.part is not None:
+        from perifrac.parallel.stepping import central_difference
+
+        broke = central_difference(model, state, nsteps, damping, lam0, lam_rate, lam_max)
+        broke = model.comm.sum(broke)
+    else:
+        broke = _serial_steps(model, state, nsteps, damping, lam0, lam_rate, lam_max)
+    state.step += nsteps
+    state.load_factor = min(lam0 + lam_rate * state.step * state.dt, lam_max)
+    state.broken_entries += broke
+    return broke
+
+
+def _serial_steps(model, state, nsteps, damping, lam0, lam_rate, lam_max) -> int:
+    """The whole loop in one Numba call (serial runs)."""
     c = model.conditions
     lat = model.lattice
     broke = central_difference_steps(
@@ -170,23 +188,22 @@ def advance(
     )
     if nsteps % 2:
         state.u, state.u_prev = state.u_prev, state.u
-    state.step += nsteps
-    state.load_factor = min(lam0 + lam_rate * state.step * state.dt, lam_max)
-    state.broken_entries += broke
     return broke
 
 
 def check_finite(model: Model, state: State) -> None:
     """Raise :class:`DivergenceError` on non-finite or runaway displacements."""
-    u = state.u
+    comm = model.comm
+    u = state.u[: model.n_owned]
     bad = ~np.isfinite(u).all(axis=1)
     reason = "displacement is NaN or inf"
-    if not bad.any():
+    if not comm.any(bad.any()):
         span = float(np.linalg.norm(model.lattice.upper - model.lattice.lower))
         bad = np.linalg.norm(u, axis=1) > BLOWUP_FACTOR * span
         reason = f"displacement exceeds {BLOWUP_FACTOR:g} x the body's diagonal ({span:.3g} m)"
-    if bad.any():
-        raise DivergenceError(state.step, np.flatnonzero(bad).tolist(), reason)
+    if comm.any(bad.any()):
+        where = comm.concat(model.global_ids[np.flatnonzero(bad)].tolist())
+        raise DivergenceError(state.step, where, reason)
 
 
 def residual_norms(model: Model, state: State) -> tuple[float, float]:
@@ -195,11 +212,12 @@ def residual_norms(model: Model, state: State) -> tuple[float, float]:
     The reference is the external load ||F||; where no force acts on free degrees of freedom
     (displacement-driven loading) it is the norm of the reaction force densities instead.
     """
-    psi = math.sqrt(float(np.sum(state.resid2)))
-    ref = math.sqrt(float(np.sum(state.ext2)))
+    comm = model.comm  # ghost rows are inert: they add nothing to these sums
+    psi = math.sqrt(comm.sum(float(np.sum(state.resid2))))
+    ref = math.sqrt(comm.sum(float(np.sum(state.ext2))))
     if ref == 0.0:
         fixed = model.conditions.fixed.astype(bool)
-        ref = math.sqrt(float(np.sum(state.force[fixed] ** 2)))
+        ref = math.sqrt(comm.sum(float(np.sum(state.force[fixed] ** 2))))
     return psi, ref
 
 
@@ -241,9 +259,9 @@ class Outcome:
     reason: str = ""
 
 
-def count_broken(state: State) -> int:
-    """Broken bonds, counted once."""
-    return int(np.count_nonzero(state.bond_state == 0) // 2)
+def count_broken(model: Model, state: State) -> int:
+    """Broken bonds in the whole body, counted once."""
+    return model.comm.sum(int(np.count_nonzero(state.bond_state == 0))) // 2
 
 
 def judge_relaxation(

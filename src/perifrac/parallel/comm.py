@@ -1,0 +1,157 @@
+"""Communicators: how a run reduces across ranks, and how it finds out it runs on several.
+
+A serial run reduces through :data:`SERIAL`, whose reductions return their argument; it
+never imports mpi4py. Under ``mpiexec -n P`` with P > 1, :func:`world` wraps
+``MPI.COMM_WORLD``. Sums gather every rank's partial and add them in rank order on every
+rank, so all ranks get the same bits and take the same branches.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+#: environment variables in which MPI launchers publish the world size: MPICH / Intel MPI
+#: (Hydra, PMI), Open MPI, PMIx launchers, MVAPICH
+SIZE_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "MV2_COMM_WORLD_SIZE")
+
+
+class SerialComm:
+    """One process: every reduction is the identity."""
+
+    rank = 0
+    size = 1
+
+    def sum(self, value):
+        return value
+
+    def max(self, value):
+        return value
+
+    def min(self, value):
+        return value
+
+    def any(self, flag) -> bool:
+        return bool(flag)
+
+    def concat(self, values: list) -> list:
+        return list(values)
+
+    def gather(self, obj) -> list | None:
+        return [obj]
+
+    def bcast(self, obj):
+        return obj
+
+    def barrier(self) -> None:
+        pass
+
+
+SERIAL = SerialComm()
+
+
+class MpiComm:
+    """A wrapped mpi4py communicator with deterministic reductions.
+
+    Parameters
+    ----------
+    comm
+        An ``mpi4py.MPI.Comm``.
+    """
+
+    def __init__(self, comm):
+        from mpi4py import MPI
+
+        self.MPI = MPI
+        self.raw = comm
+        self.rank = comm.Get_rank()
+        self.size = comm.Get_size()
+
+    def _gathered(self, value) -> np.ndarray:
+        """Every rank's value, stacked in rank order, shape (P, ...)."""
+        arr = np.array(value, dtype=np.float64)  # a copy, contiguous, 0-d kept
+        out = np.empty((self.size, *arr.shape))
+        self.raw.Allgather(arr, out)
+        return out
+
+    def sum(self, value):
+        """Sum over ranks, added in rank order: the same bits on every rank."""
+        parts = self._gathered(value)
+        total = parts[0].copy()
+        for p in parts[1:]:
+            total += p
+        if np.ndim(value) == 0:
+            return int(total) if isinstance(value, (int, np.integer)) else float(total)
+        return total
+
+    def max(self, value):
+        out = self._gathered(value).max(axis=0)
+        return float(out) if np.ndim(value) == 0 else out
+
+    def min(self, value):
+        out = self._gathered(value).min(axis=0)
+        return float(out) if np.ndim(value) == 0 else out
+
+    def any(self, flag) -> bool:
+        return bool(self.raw.allreduce(bool(flag), op=self.MPI.LOR))
+
+    def concat(self, values: list) -> list:
+        """Every rank's list, joined in rank order, on every rank."""
+        return [v for part in self.raw.allgather(list(values)) for v in part]
+
+    def gather(self, obj) -> list | None:
+        """Every rank's object on rank 0 (in rank order); None elsewhere."""
+        return self.raw.gather(obj, root=0)
+
+    def bcast(self, obj):
+        return self.raw.bcast(obj, root=0)
+
+    def barrier(self) -> None:
+        self.raw.Barrier()
+
+
+def launched_size() -> int:
+    """World size that an MPI launcher announced in the environment (1 when none did)."""
+    for name in SIZE_VARIABLES:
+        value = os.environ.get(name)
+        if value and value.isdigit():
+            return int(value)
+    return 1
+
+
+_WORLD = None
+
+
+def world():
+    """The communicator of this process: :data:`SERIAL` unless an MPI launcher started more
+    than one rank, and then ``MPI.COMM_WORLD`` (mpi4py is imported only then).
+
+    Raises
+    ------
+    RuntimeError
+        Launched on several ranks without mpi4py installed.
+    """
+    global _WORLD
+    if _WORLD is not None:
+        return _WORLD
+    if launched_size() <= 1:
+        _WORLD = SERIAL
+        return _WORLD
+    try:
+        from mpi4py import MPI
+    except ImportError:
+        raise RuntimeError(
+            f"launched on {launched_size()} MPI ranks, but mpi4py is not installed "
+            "(pip install 'perifrac[mpi]')"
+        ) from None
+    comm = MpiComm(MPI.COMM_WORLD)
+    _WORLD = comm if comm.size > 1 else SERIAL
+    return _WORLD
+
+
+def threads_per_rank(comm) -> int:
+    """Numba threads for each rank by default: the cores of a node shared among the ranks
+    on it (``mpiexec -n 2`` on 2 cores: 1 thread each)."""
+    local = comm.raw.Split_type(comm.MPI.COMM_TYPE_SHARED).Get_size()
+    return max(1, (os.cpu_count() or 1) // local)

@@ -1,0 +1,177 @@
+"""A rank's piece of the body: its own particles, then the ghosts within a horizon of them.
+
+Every rank builds the per-particle part of the case (:func:`~perifrac.model.build_body`:
+lattice, sets, conditions, probes; O(n) and cheap), splits it by
+:func:`~perifrac.parallel.decomposition.rcb`, and builds the bonds of its own particles only
+(:func:`~perifrac.bonds.search.find_bonds_of`), in global neighbour order. An owned
+particle's force is then the same floating-point sum, term for term, as in a serial run,
+and its update the same bits.
+
+Local numbering: owned particles 0 .. n_owned - 1 by global index, then the ghosts by owner
+rank and global index. Ghost rows have no bonds and are inert: no loads, no constraints, no
+sets, so sums over all rows held here count each particle of the body once, on its owner.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from perifrac.bonds.search import BondFamily, find_bonds_of
+from perifrac.conditions import Conditions
+from perifrac.errors import CaseError
+from perifrac.geometry.lattice import Lattice
+from perifrac.model import Model, bond_constants, build_body, initial_bond_states
+from perifrac.parallel.decomposition import bond_counts, rcb
+from perifrac.parallel.halo import Halo
+from perifrac.schema import Case
+
+
+@dataclass
+class Partition:
+    """What a rank knows of the whole body beyond its own rows.
+
+    Attributes
+    ----------
+    comm
+        :class:`~perifrac.parallel.comm.MpiComm`.
+    n_owned
+        Particles this rank owns (local rows 0 .. n_owned - 1).
+    global_ids
+        Global index of each local row, owned then ghosts, shape (n_local,), int64.
+    owner
+        Rank of every particle of the body, shape (n_global,), int32.
+    halo
+        The ghost exchange plan.
+    probe_counts
+        Per probe, the particles it averages over in the whole body.
+    entries_global
+        Bond entries in the whole body.
+    """
+
+    comm: object
+    n_owned: int
+    global_ids: np.ndarray
+    owner: np.ndarray
+    halo: Halo
+    probe_counts: dict[str, int]
+    entries_global: int
+
+    @property
+    def n_global(self) -> int:
+        return int(self.owner.size)
+
+    def gather_owned(self, values: np.ndarray) -> np.ndarray | None:
+        """Rows of the owned particles from every rank, in global order, on rank 0 (None
+        elsewhere); ``values`` has shape (n_local, ...). For end-of-run plots only."""
+        parts = self.comm.gather((self.global_ids[: self.n_owned], values[: self.n_owned]))
+        if parts is None:
+            return None
+        out = np.empty((self.n_global, *values.shape[1:]), dtype=values.dtype)
+        for ids, vals in parts:
+            out[ids] = vals
+        return out
+
+
+def build_local_model(case: Case, comm) -> Model:
+    """This rank's :class:`~perifrac.model.Model` of ``case`` on the ranks of ``comm``."""
+    body = build_body(case)
+    lat = body.lattice
+    n = lat.n
+    size, rank = comm.size, comm.rank
+    if n < size:
+        raise CaseError("mpiexec -n", size, f"needs at most {n} ranks, one per particle")
+    # the load-balance weights, each rank counting a block and sharing it
+    lo, hi = rank * n // size, (rank + 1) * n // size
+    weights = np.asarray(comm.concat(bond_counts(lat.points, body.horizon, lo, hi).tolist()))
+    owner = rcb(lat.points, weights, size)
+    if np.bincount(owner, minlength=size).min() == 0:
+        raise CaseError("mpiexec -n", size, "leaves a rank without particles: use fewer ranks")
+
+    own = np.flatnonzero(owner == rank)
+    bonds = find_bonds_of(lat.points, own, body.horizon, body.cracks)
+    gids_rows = np.repeat(own, np.diff(bonds.indptr))
+    cols = bonds.indices.astype(np.int64)
+    ghosts = np.unique(cols[owner[cols] != rank])
+    ghosts = ghosts[np.lexsort((ghosts, owner[ghosts]))]
+    gids = np.concatenate([own, ghosts])
+    local = np.full(n, -1, dtype=np.int64)
+    local[gids] = np.arange(gids.size)
+
+    # the halo: ghosts received by owner rank; owned rows sent to every rank they touch
+    neighbours = sorted(set(owner[ghosts].tolist()))
+    recv, send = [], []
+    first = own.size
+    for q in neighbours:
+        count = int(np.count_nonzero(owner[ghosts] == q))
+        recv.append((first, first + count))
+        first += count
+        touches = owner[cols] == q
+        send.append(local[np.unique(gids_rows[touches])])
+    halo = Halo(comm, neighbours, send, recv, lat.dim)
+
+    n_local = gids.size
+    indptr = np.concatenate([bonds.indptr, np.full(ghosts.size, bonds.indptr[-1])])
+    local_bonds = BondFamily(
+        indptr=indptr, indices=local[cols].astype(np.int32), lengths=bonds.lengths
+    )
+    cv, vfac = bond_constants(case, body, bonds.lengths)
+    state0 = initial_bond_states(case, body.sets, gids_rows, cols)
+
+    is_owned = np.zeros(n_local, dtype=bool)
+    is_owned[: own.size] = True
+    lattice = Lattice(
+        points=np.ascontiguousarray(lat.points[gids]),
+        dx=lat.dx,
+        lower=lat.lower,
+        upper=lat.upper,
+        fictitious={k: v[gids] & is_owned for k, v in lat.fictitious.items()},
+    )
+    sets = {k: v[gids] & is_owned for k, v in body.sets.items()}
+    conditions = _local_conditions(body.conditions, gids, is_owned)
+    probes = {k: local[v[owner[v] == rank]] for k, v in body.probes.items()}
+    part = Partition(
+        comm=comm,
+        n_owned=int(own.size),
+        global_ids=gids,
+        owner=owner,
+        halo=halo,
+        probe_counts={k: int(v.size) for k, v in body.probes.items()},
+        entries_global=int(comm.sum(int(bonds.n_entries))),
+    )
+    assert n_local == lattice.n
+    return Model(
+        case,
+        lattice,
+        local_bonds,
+        body.volume,
+        body.horizon,
+        body.c0,
+        body.s0,
+        cv,
+        vfac,
+        state0,
+        conditions,
+        sets,
+        probes,
+        part,
+    )
+
+
+def _local_conditions(c: Conditions, gids: np.ndarray, is_owned: np.ndarray) -> Conditions:
+    """The conditions of the local rows, inert (zero) on the ghosts."""
+    keep = is_owned[:, None]
+
+    def take(a):
+        return np.ascontiguousarray(np.where(keep, a[gids], 0).astype(a.dtype))
+
+    return Conditions(
+        take(c.fixed),
+        take(c.u_fix_load),
+        take(c.u_fix_const),
+        take(c.b_load),
+        take(c.b_const),
+        take(c.velocity),
+        {k: take(v) for k, v in c.supports.items()},
+    )
