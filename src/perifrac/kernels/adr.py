@@ -7,8 +7,8 @@ bound of the stiffness, each step is
 
 with F = L u + b and the damping c^n = 2 sqrt(u^T K1 u / u^T u) from the local diagonal
 stiffness K1_ii = -(F_i^n - F_i^{n-1}) / (Lambda_ii v_i^{n-1/2}). The two sums run over the
-whole body in a fixed order (per particle, then a serial sum), so c^n does not depend on the
-thread count.
+whole body exactly (:mod:`perifrac.kernels.sums`), so c^n depends neither on the thread
+count nor on how many MPI ranks share the body.
 """
 
 from __future__ import annotations
@@ -16,8 +16,10 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 from perifrac.kernels.forces import _particle_force
+from perifrac.kernels.sums import ACC_LIMBS, acc_add, acc_normalise, acc_value
 
 
 @nb.njit(parallel=True, cache=True)
@@ -111,6 +113,32 @@ def _adr_update(u, v, force, f_prev, lam_diag, fixed, u_fix_load, u_fix_const, l
 
 
 @nb.njit(cache=True)
+def accumulate(num, den, n, acc):
+    """acc[0] = exact sum of num[:n], acc[1] of den[:n], both normalised; shape (3, L)."""
+    acc[:2] = 0
+    for i in range(n):
+        acc_add(acc[0], num[i])
+        acc_add(acc[1], den[i])
+    acc_normalise(acc[0])
+    acc_normalise(acc[1])
+
+
+@nb.njit(cache=True)
+def damping_sums(num, den, n, acc):
+    """(sum num, sum den) over rows 0 .. n - 1, exactly: the same bits for any split."""
+    accumulate(num, den, n, acc)
+    return acc_value(acc[0], acc[2]), acc_value(acc[1], acc[2])
+
+
+@nb.njit(cache=True)
+def damping_coefficient(snum, sden):
+    """c = 2 sqrt(u^T K1 u / u^T u), kept below 2 so that (2 - c) > 0; 0 when undefined."""
+    if snum > 0.0 and sden > 0.0:
+        return min(2.0 * math.sqrt(snum / sden), 1.999)
+    return 0.0
+
+
+@nb.njit(cache=True)
 def adr_steps(
     nsteps,
     first,
@@ -157,6 +185,7 @@ def adr_steps(
         Per-particle workspaces, shape (n,).
     """
     total = 0
+    acc = np.zeros((3, ACC_LIMBS), dtype=np.int64)  # once per call, not per step
     for k in range(nsteps):
         _adr_forces(
             x,
@@ -184,15 +213,10 @@ def adr_steps(
             ext2,
             nbroke,
         )
-        snum = 0.0
-        sden = 0.0
-        for i in range(num.size):  # serial: a fixed summation order for any thread count
-            snum += num[i]
-            sden += den[i]
+        for i in range(num.size):
             total += nbroke[i]
-        c = 0.0
-        if snum > 0.0 and sden > 0.0:
-            c = min(2.0 * math.sqrt(snum / sden), 1.999)  # c < 2 keeps (2 - c) > 0
+        snum, sden = damping_sums(num, den, num.size, acc)
+        c = damping_coefficient(snum, sden)
         _adr_update(
             u, v, force, f_prev, lam_diag, fixed, u_fix_load, u_fix_const, lam, c, first and k == 0
         )

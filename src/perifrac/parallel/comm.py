@@ -38,6 +38,9 @@ class SerialComm:
     def concat(self, values: list) -> list:
         return list(values)
 
+    def sum_limbs(self, acc: np.ndarray) -> None:
+        pass
+
     def gather(self, obj) -> list | None:
         return [obj]
 
@@ -95,6 +98,10 @@ class MpiComm:
 
     def any(self, flag) -> bool:
         return bool(self.raw.allreduce(bool(flag), op=self.MPI.LOR))
+
+    def sum_limbs(self, acc: np.ndarray) -> None:
+        """Add int64 arrays over ranks, in place: integer sums, exact in any order."""
+        self.raw.Allreduce(self.MPI.IN_PLACE, acc, op=self.MPI.SUM)
 
     def concat(self, values: list) -> list:
         """Every rank's list, joined in rank order, on every rank."""

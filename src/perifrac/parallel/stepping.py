@@ -10,13 +10,11 @@ values.
 
 from __future__ import annotations
 
-import math
-
-import numba as nb
 import numpy as np
 
-from perifrac.kernels.adr import _adr_forces, _adr_update
+from perifrac.kernels.adr import _adr_forces, _adr_update, accumulate, damping_coefficient
 from perifrac.kernels.forces import central_difference_steps
+from perifrac.kernels.sums import ACC_LIMBS, acc_normalise, acc_value
 
 
 def central_difference(model, state, nsteps: int, damping: float, lam0, lam_rate, lam_max):
@@ -61,32 +59,20 @@ def central_difference(model, state, nsteps: int, damping: float, lam0, lam_rate
     return broke
 
 
-@nb.njit(cache=True)
-def _owned_sums(num, den, nbroke, n_owned, out):
-    """out = (sum num, sum den, sum nbroke) over the owned rows, in row order."""
-    s0 = 0.0
-    s1 = 0.0
-    s2 = 0
-    for i in range(n_owned):
-        s0 += num[i]
-        s1 += den[i]
-        s2 += nbroke[i]
-    out[0] = s0
-    out[1] = s1
-    out[2] = s2
-
-
 def adr(relaxer, state, nsteps: int, first: bool, lam: float) -> int:
-    """``nsteps`` ADR steps on this rank's rows (see :mod:`perifrac.kernels.adr`); the two sums
-    of the damping coefficient are reduced over all ranks each step. Returns the bond entries
-    broken in the whole body."""
+    """``nsteps`` ADR steps on this rank's rows (see :mod:`perifrac.kernels.adr`).
+
+    The two sums of the damping coefficient are exact accumulators
+    (:mod:`perifrac.kernels.sums`), added over the ranks as integers each step: the same bits
+    as the serial run's. Returns the bond entries broken in the whole body."""
     model = relaxer.model
     c = model.conditions
     b = model.bonds
     lat = model.lattice
     comm = model.comm
     halo = model.part.halo
-    sums = np.zeros(3)
+    acc = np.zeros((3, ACC_LIMBS), dtype=np.int64)
+    work = np.empty(ACC_LIMBS, dtype=np.int64)
     total = 0
     for k in range(nsteps):
         halo.exchange(state.u)
@@ -116,12 +102,14 @@ def adr(relaxer, state, nsteps: int, first: bool, lam: float) -> int:
             state.ext2,
             state.nbroke,
         )
-        _owned_sums(relaxer.num, relaxer.den, state.nbroke, model.n_owned, sums)
-        snum, sden, broke = comm.sum(sums)
-        total += int(broke)
-        coef = 0.0
-        if snum > 0.0 and sden > 0.0:
-            coef = min(2.0 * math.sqrt(snum / sden), 1.999)  # as kernels.adr.adr_steps
+        accumulate(relaxer.num, relaxer.den, model.n_owned, acc)
+        acc[2] = 0
+        acc[2, 0] = state.nbroke[: model.n_owned].sum()
+        comm.sum_limbs(acc)
+        total += int(acc[2, 0])
+        acc_normalise(acc[0])
+        acc_normalise(acc[1])
+        coef = damping_coefficient(acc_value(acc[0], work), acc_value(acc[1], work))
         _adr_update(
             state.u,
             relaxer.v,

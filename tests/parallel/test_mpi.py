@@ -1,0 +1,180 @@
+"""The same cases on 2 MPI ranks and in one process give the same results.
+
+Bitwise: displacements, damage and broken bonds of the explicit, damped and ADR solvers,
+and the critical load of the searches. Every owned particle's force is the same
+floating-point sum as in serial (:mod:`perifrac.parallel.partition`), and ADR's two global
+sums are exact (:mod:`perifrac.kernels.sums`), so no summation order enters. The sums that
+only reach the history (energies, residual norms) add per-rank partials and may differ in
+the last bits; they are not compared here.
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pytest
+import yaml
+
+from perifrac.case import from_mapping
+from perifrac.run import run_case
+from tests.robustness.conftest import notched_bar, pulled_bar
+
+# the launcher beside this Python first: the pip wheels' MPICH, which mpi4py was built for
+_BESIDE = Path(sys.executable).with_name("mpiexec")
+MPIEXEC = str(_BESIDE) if _BESIDE.is_file() else (shutil.which("mpiexec") or str(_BESIDE))
+try:
+    import mpi4py  # noqa: F401
+
+    HAVE_MPI4PY = True
+except ImportError:
+    HAVE_MPI4PY = False
+pytestmark = pytest.mark.skipif(
+    not (HAVE_MPI4PY and Path(MPIEXEC).is_file()),
+    reason="needs mpi4py and mpiexec (pip install 'perifrac[mpi]')",
+)
+
+RANKS = 2
+SRC = str(Path(__file__).resolve().parents[2] / "src")
+ROOT = str(Path(__file__).resolve().parents[2])
+
+
+def explicit_2d() -> dict:
+    data = notched_bar({"type": "explicit", "steps": 300}, dx=0.002)
+    data["name"] = "bar2d"
+    data["solver"]["load_factor"] = {"type": "ramp", "rate": 1.0e4}  # breaks within 300 steps
+    return data
+
+
+def explicit_3d() -> dict:
+    """A 3D notched block pulled apart, bonds breaking (12 x 8 x 6 cells)."""
+    return {
+        "name": "block3d",
+        "dimension": "3d",
+        "geometry": {
+            "size": [0.024, 0.016, 0.012],
+            "cracks": [
+                {"points": [[0.012, 0.016, 0.0], [0.012, 0.008, 0.0], [0.012, 0.008, 0.012]]}
+            ],
+        },
+        "discretization": {"dx": 0.002},
+        "material": {
+            "youngs_modulus": 22e9,
+            "density": 2400.0,
+            "critical_stretch": {"source": "value", "value": 1.0e-3},
+        },
+        "sets": {
+            "left_end": {"boundary": "left", "layers": 2},
+            "right_end": {"boundary": "right", "layers": 2},
+        },
+        "boundary_conditions": [
+            {"type": "displacement", "set": "left_end", "ux": 0.0, "uy": 0.0, "uz": 0.0},
+            {"type": "displacement", "set": "right_end", "ux": 1.0e-4, "uy": 0.0, "uz": 0.0},
+        ],
+        "solver": {
+            "type": "explicit",
+            "steps": 200,
+            "load_factor": {"type": "ramp", "rate": 1.0e4},
+        },
+        "output": {"vtk_frames": 2, "plots": False},
+    }
+
+
+def search(kind: str) -> dict:
+    solver = {
+        "type": kind,
+        "beta": 3e-3,  # loose: a short search (the bar fails at 3 MPa either way)
+        "check_interval": 50,
+        "load_control": {"coarse": 2.0, "fine": 0.5, "max": 40.0},
+    }
+    if kind == "damped":
+        solver["damping"] = 2.0e8
+    data = pulled_bar(solver)
+    data["name"] = f"search_{kind}"
+    return data
+
+
+CASES = {"explicit_2d": explicit_2d, "explicit_3d": explicit_3d}
+CASES["damped_search"] = lambda: search("damped")
+CASES["adr_search"] = lambda: search("adr")
+
+
+def _fields(run: Path) -> dict[str, np.ndarray]:
+    """The last frame's displacement and damage, in global particle order."""
+    frame = sorted((run / "vtk").glob("frame_?????.*"))[-1]
+    if frame.suffix == ".vtu":
+        mesh = meshio.read(frame)
+        return {k: mesh.point_data[k] for k in ("displacement", "damage")}
+    out = {}
+    for piece in sorted((run / "vtk").glob(f"{frame.stem}_*.vtu")):
+        mesh = meshio.read(piece)
+        ids = mesh.point_data["global_id"].astype(np.int64)
+        for k in ("displacement", "damage"):
+            arr = mesh.point_data[k]
+            out.setdefault(k, {})[tuple(ids)] = arr
+    joined = {}
+    for k, parts in out.items():
+        n = sum(len(ids) for ids in parts)
+        full = np.full((n, *next(iter(parts.values())).shape[1:]), np.nan)
+        for ids, arr in parts.items():
+            full[list(ids)] = arr
+        joined[k] = full
+    return joined
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Every case once serially (in this process) and once on 2 ranks (one launch)."""
+    root = tmp_path_factory.mktemp("mpi")
+    args = []
+    for name, make in CASES.items():
+        data = make()
+        path = root / f"{name}.yaml"
+        path.write_text(yaml.safe_dump(data))
+        run_case(from_mapping(data), root / name / "serial")
+        args += [str(path), str(root / name / "mpi")]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
+    out = subprocess.run(
+        [
+            MPIEXEC,
+            "-n",
+            str(RANKS),
+            sys.executable,
+            str(Path(__file__).with_name("mpi_driver.py")),
+            *args,
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stdout + out.stderr
+    return root
+
+
+def _summary(run: Path) -> dict:
+    return json.loads((run / "summary.json").read_text())
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_fields_are_bitwise_those_of_the_serial_run(runs, name):
+    serial, mpi = _fields(runs / name / "serial"), _fields(runs / name / "mpi")
+    for key in ("displacement", "damage"):
+        assert np.array_equal(serial[key], mpi[key]), key
+    s, p = _summary(runs / name / "serial"), _summary(runs / name / "mpi")
+    assert s["broken_bonds"] == p["broken_bonds"] > 0
+    assert p["parallel"]["ranks"] == RANKS
+    assert s["steps"] == p["steps"]
+
+
+@pytest.mark.parametrize("kind", ["damped", "adr"])
+def test_critical_load_is_identical(runs, kind):
+    s = _summary(runs / f"{kind}_search" / "serial")["critical_load"]
+    p = _summary(runs / f"{kind}_search" / "mpi")["critical_load"]
+    assert s["value"] is not None
+    for key in ("value", "last_stable", "first_damage", "max_new_broken", "failure_rule"):
+        assert s[key] == p[key], key
