@@ -344,6 +344,15 @@ class Compare(Strict):
     closed_form: Literal["timoshenko_cantilever"]
 
 
+class Parallel(Strict):
+    """How ``mpiexec -n P`` splits the body (ignored in a serial run; docs/parallel.md).
+    ``decomposition``: recursive coordinate bisection; ``balance``: the work each cut
+    balances, bond entries (the force loop's work) or particles."""
+
+    decomposition: Literal["rcb"] = "rcb"
+    balance: Literal["bonds", "particles"] = "bonds"
+
+
 class Case(Strict):
     name: str = "case"
     dimension: Literal["plane_stress", "plane_strain", "3d"] = "plane_stress"
@@ -358,6 +367,7 @@ class Case(Strict):
     solver: Solver
     output: Output = Output()
     run: RunOptions = RunOptions()
+    parallel: Parallel = Parallel()
 
     @property
     def dim(self) -> int:

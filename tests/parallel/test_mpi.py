@@ -126,34 +126,47 @@ def _fields(run: Path) -> dict[str, np.ndarray]:
     return joined
 
 
+def static_case() -> dict:
+    data = notched_bar({"type": "static"})
+    data["name"] = "static"
+    return data
+
+
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """Every case once serially (in this process) and once on 2 ranks (one launch)."""
+    """Every case once serially (in this process) and once on 2 ranks, all in one launch;
+    then the explicit 2D case again with a checkpoint at step 200, resumed from it, and the
+    static solver, refused."""
     root = tmp_path_factory.mktemp("mpi")
-    args = []
+    cmds = []
     for name, make in CASES.items():
         data = make()
         path = root / f"{name}.yaml"
         path.write_text(yaml.safe_dump(data))
         run_case(from_mapping(data), root / name / "serial")
-        args += [str(path), str(root / name / "mpi")]
+        cmds.append(["run", str(path), "--out", str(root / name / "mpi"), "--quiet"])
+    data = explicit_2d()
+    data["run"] = {"checkpoint_every": 200}  # at step 200 of 300
+    path = root / "checkpointed.yaml"
+    path.write_text(yaml.safe_dump(data))
+    cmds.append(["run", str(path), "--out", str(root / "checkpointed"), "--quiet"])
+    cmds.append(["resume", str(root / "checkpointed"), "--quiet"])
+    path = root / "static.yaml"
+    path.write_text(yaml.safe_dump(static_case()))
+    cmds.append(["run", str(path), "--out", str(root / "static"), "--quiet"])
+    args = [a for cmd in cmds for a in [*cmd, "--"]]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
+    driver = str(Path(__file__).with_name("mpi_driver.py"))
     out = subprocess.run(
-        [
-            MPIEXEC,
-            "-n",
-            str(RANKS),
-            sys.executable,
-            str(Path(__file__).with_name("mpi_driver.py")),
-            *args,
-        ],
+        [MPIEXEC, "-n", str(RANKS), sys.executable, driver, *args],
         capture_output=True,
         text=True,
         env=env,
         timeout=300,
     )
     assert out.returncode == 0, out.stdout + out.stderr
-    return root
+    codes = json.loads(out.stdout.strip().splitlines()[-1])["codes"]
+    return root, codes, out.stderr
 
 
 def _summary(run: Path) -> dict:
@@ -162,6 +175,8 @@ def _summary(run: Path) -> dict:
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_fields_are_bitwise_those_of_the_serial_run(runs, name):
+    runs, codes, _ = runs
+    assert codes[: len(CASES)] == [0] * len(CASES)
     serial, mpi = _fields(runs / name / "serial"), _fields(runs / name / "mpi")
     for key in ("displacement", "damage"):
         assert np.array_equal(serial[key], mpi[key]), key
@@ -173,8 +188,29 @@ def test_fields_are_bitwise_those_of_the_serial_run(runs, name):
 
 @pytest.mark.parametrize("kind", ["damped", "adr"])
 def test_critical_load_is_identical(runs, kind):
+    runs = runs[0]
     s = _summary(runs / f"{kind}_search" / "serial")["critical_load"]
     p = _summary(runs / f"{kind}_search" / "mpi")["critical_load"]
     assert s["value"] is not None
     for key in ("value", "last_stable", "first_damage", "max_new_broken", "failure_rule"):
         assert s[key] == p[key], key
+
+
+def test_checkpoints_per_rank_resume_on_the_same_ranks(runs):
+    root, codes, _ = runs
+    assert codes[len(CASES) : len(CASES) + 2] == [0, 0]
+    held = sorted(p.name for p in (root / "checkpointed").glob("checkpoint*.npz"))
+    assert held == [f"checkpoint_rank{r:04d}_of_{RANKS:04d}.npz" for r in range(RANKS)]
+    serial, resumed = _fields(root / "explicit_2d" / "serial"), _fields(root / "checkpointed")
+    for key in ("displacement", "damage"):
+        assert np.array_equal(serial[key], resumed[key]), key
+    assert _summary(root / "checkpointed")["steps"] == 300
+
+
+def test_static_is_refused_on_several_ranks(runs):
+    root, codes, stderr = runs
+    assert codes[-1] == 2  # bad input
+    lines = [ln for ln in stderr.splitlines() if "solver.type" in ln]
+    assert len(lines) == 1, stderr  # one line, from rank 0
+    assert "static" in lines[0] and "MPI" in lines[0]
+    assert not (root / "static").exists()

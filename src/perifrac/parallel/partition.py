@@ -82,9 +82,12 @@ def build_local_model(case: Case, comm) -> Model:
     size, rank = comm.size, comm.rank
     if n < size:
         raise CaseError("mpiexec -n", size, f"needs at most {n} ranks, one per particle")
-    # the load-balance weights, each rank counting a block and sharing it
-    lo, hi = rank * n // size, (rank + 1) * n // size
-    weights = np.asarray(comm.concat(bond_counts(lat.points, body.horizon, lo, hi).tolist()))
+    if case.parallel.balance == "bonds":  # each rank counts a block of particles, all share
+        lo, hi = rank * n // size, (rank + 1) * n // size
+        counts = bond_counts(lat.points, body.horizon, lo, hi).tolist()
+        weights = np.asarray(comm.concat(counts))
+    else:
+        weights = np.zeros(n)
     owner = rcb(lat.points, weights, size)
     if np.bincount(owner, minlength=size).min() == 0:
         raise CaseError("mpiexec -n", size, "leaves a rank without particles: use fewer ranks")
