@@ -177,8 +177,21 @@ def main(argv=None) -> int:
             "parallel_efficiency": t1 / (p * r["wall_s"]),
         }
         print(json.dumps(rec), flush=True)
+    cells = (50, 50, 10) if args.quick else (100, 100, 10)
     for rank, row in enumerate(runs[2]["per_rank"]):
-        print(json.dumps({"benchmark": "mpi_halo", "machine": machine, "rank": rank, **row}))
+        # the model's face term for this split: one face of cells[1] x cells[2] cells
+        face = cells[1] * cells[2] * GHOST_LAYERS
+        print(
+            json.dumps(
+                {
+                    "benchmark": "mpi_halo",
+                    "machine": machine,
+                    "rank": rank,
+                    "ghosts_face_model": face,
+                    **row,
+                }
+            )
+        )
     # the model's inputs: compute per particle-step (1 rank), exchange cost (2 ranks)
     r1 = runs[1]
     t_particle = r1["wall_s"] / r1["steps"] / r1["n_particles"]
