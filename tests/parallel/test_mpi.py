@@ -214,3 +214,18 @@ def test_static_is_refused_on_several_ranks(runs):
     assert len(lines) == 1, stderr  # one line, from rank 0
     assert "static" in lines[0] and "MPI" in lines[0]
     assert not (root / "static").exists()
+
+
+def test_a_serial_run_never_imports_mpi4py(tmp_path):
+    argv = ["run", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o"), "--quiet"]
+    code = (
+        f"import sys; from perifrac.cli import main; main({argv!r}); "
+        "assert 'mpi4py' not in sys.modules, 'mpi4py imported'"
+    )
+    data = explicit_2d()
+    data["solver"]["steps"] = 5
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
+    env = {k: v for k, v in os.environ.items() if k not in ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE")}
+    env["PYTHONPATH"] = os.pathsep.join([SRC, ROOT])
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert out.returncode == 0, out.stderr

@@ -39,3 +39,20 @@ def test_crack_removes_crossing_bonds():
     low = np.maximum(xa[:, 1], xb[:, 1]) < 10.0
     assert not np.any(crossing & low)
     assert np.any(crossing & ~low)  # bonds above the crack tip remain
+
+
+def test_bonds_of_some_rows_are_those_rows_of_all_bonds():
+    from perifrac.bonds.search import find_bonds, find_bonds_of
+    from perifrac.geometry.cracks import Crack
+    from perifrac.geometry.lattice import build_lattice
+
+    lat = build_lattice(np.zeros(2), np.array([0.02, 0.01]), 0.001)
+    crack = Crack(((0.0, 0.005), (0.01, 0.005)))
+    whole = find_bonds(lat.points, 3e-3, (crack,))
+    rows = np.arange(0, lat.n, 3)
+    part = find_bonds_of(lat.points, rows, 3e-3, (crack,))
+    for k, i in enumerate(rows):
+        a, b = whole.indptr[i], whole.indptr[i + 1]
+        c, d = part.indptr[k], part.indptr[k + 1]
+        assert np.array_equal(whole.indices[a:b], part.indices[c:d])
+        assert np.array_equal(whole.lengths[a:b], part.lengths[c:d])  # bit for bit
