@@ -62,6 +62,7 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument(
         "--reuse", action="store_true", help="read back completed runs of an earlier verify"
     )
+    v.add_argument("--dx", type=float, default=None, help="grid spacing for every study, m")
     rs = sub.add_parser("resume", help="continue an interrupted run from its checkpoint")
     rs.add_argument("run_dir", help="the run directory holding case.yaml and checkpoint.npz")
     rs.add_argument("--threads", default=None, help="Numba threads (default: all)")
@@ -184,7 +185,7 @@ def main(argv: list[str] | None = None) -> int:
 def _verify(args) -> int:
     from perifrac.verify import run_verify
 
-    records = run_verify(args.cases, fast=args.fast, out=args.out, reuse=args.reuse)
+    records = run_verify(args.cases, fast=args.fast, out=args.out, reuse=args.reuse, dx=args.dx)
     print(f"perifrac verify: {len(records)} quantities; see {Path(args.out) / 'REPORT.md'}")
     return 0
 

@@ -35,7 +35,14 @@ class Context:
     fast: bool
     quiet: bool = True
     reuse: bool = False
+    dx: float | None = None
     timings: dict[str, float] = field(default_factory=dict)
+
+    def resolution(self, fast: float, full: float) -> float:
+        """A study's grid spacing, m: ``fast`` or ``full`` by mode, unless ``--dx`` set one."""
+        if self.dx is not None:
+            return self.dx
+        return fast if self.fast else full
 
     @property
     def figures(self) -> Path:

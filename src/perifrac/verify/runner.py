@@ -33,11 +33,13 @@ def run_verify(
     out: Path | str = "runs/verify",
     quiet: bool = True,
     reuse: bool = False,
+    dx: float | None = None,
 ) -> list[Record]:
     """Run the studies of ``cases`` (default: all) and write verify.json, REPORT.md, figures.
 
     ``reuse`` reads back the completed runs of an earlier verify in ``out`` (same case files)
-    instead of running them again.
+    instead of running them again. ``dx`` replaces the grid spacing of every study but the
+    grid study (whose spacings are the study).
     """
     names = list(cases) if cases else list(CASES)
     for k, name in enumerate(names):
@@ -49,7 +51,9 @@ def run_verify(
         raise CaseError("verify", "scikit-fem", "is needed: pip install 'perifrac[verify]'")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    ctx = Context(out, fast, quiet, reuse)
+    if dx is not None and not dx > 0.0:
+        raise CaseError("--dx", dx, "must be a positive grid spacing in m")
+    ctx = Context(out, fast, quiet, reuse, dx)
     t0 = time.perf_counter()
     records: list[Record] = []
     for name in names:

@@ -20,7 +20,7 @@ FRAMES = 28
 
 
 def run(ctx: Context) -> list[Record]:
-    dx = 4.0e-3 if ctx.fast else 1.0e-3  # fast: 100 x 100 particles; full: the paper's 1 mm
+    dx = ctx.resolution(4.0e-3, 1.0e-3)  # fast: 100 x 100 particles; full: the paper's 1 mm
     case = ctx.case(
         "dynamic_branching",
         {"discretization.dx": dx, "output.vtk_frames": FRAMES, "output.history_every": 10},

@@ -33,7 +33,7 @@ def _mode(ctx: Context) -> str:
 
 
 def _dx(ctx: Context) -> float:
-    return 10.0e-3 if ctx.fast else 1.0e-3  # fast: 100 x 20 particles; full: the paper's
+    return ctx.resolution(10.0e-3, 1.0e-3)  # fast: 100 x 20 particles; full: the paper's
 
 
 def _fem(case, force: float, ctx: Context):

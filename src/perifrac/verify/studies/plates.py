@@ -25,7 +25,7 @@ RING_MIN = 20.0e-3
 
 
 def run(ctx: Context, name: str) -> list[Record]:
-    dx = 10.0e-3 if ctx.fast else 1.0e-3  # fast: 40 x 40 particles; full: the paper's 1 mm
+    dx = ctx.resolution(10.0e-3, 1.0e-3)  # fast: 40 x 40 particles; full: the paper's 1 mm
     case = ctx.case(name, {"discretization.dx": dx})
     res, wall = ctx.run(case, name)
     cl = res.summary["critical_load"]

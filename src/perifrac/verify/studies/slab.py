@@ -24,7 +24,7 @@ def _relative_l2(ours: np.ndarray, ref: np.ndarray) -> float:
 
 def run(ctx: Context, name: str) -> list[Record]:
     records = []
-    dx = 5.0e-3 if ctx.fast else 1.0e-3  # fast: 40 x 20 particles; full: the paper's 1 mm
+    dx = ctx.resolution(5.0e-3, 1.0e-3)  # fast: 40 x 20 particles; full: the paper's 1 mm
     for calibration in ("continuum", "lattice"):
         case = ctx.case(name, {"discretization.dx": dx, "material.calibration": calibration})
         res, wall = ctx.run(case, f"{name}_{calibration}")
