@@ -207,7 +207,10 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
             "before": before,
             "saved": saved_meta,
         }
-        out = _apply(relaxer, state, lam_from, lam_to, recorder, cap)
+        # a coarse increment before any damage is taken back at its first broken bond (see
+        # below), so it stops there instead of growing the damage it will discard
+        probing = first_damage is None and step > 1
+        out = _apply(relaxer, state, lam_from, lam_to, recorder, 0 if probing else cap)
         new = count_broken(model, state) - before
         before = None
         if new > 0 and first_damage is None and step > 1:
