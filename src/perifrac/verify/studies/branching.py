@@ -13,8 +13,6 @@ from perifrac.verify.records import Record
 PAPER_FIRST_DAMAGE = 1.08e6
 #: the notch: 20 mm from the middle of the left edge (section 4.3)
 TIP = (0.02, 0.2)
-#: Fig. 15's four snapshots, s (the captions say us; 1.08 MPa at 1 GPa/s is 1.08 ms)
-PAPER_TIMES = (1.08e-3, 1.12e-3, 1.24e-3, 1.38e-3)
 #: frames written over the 1.4 ms run: one per 50 us, fine enough to time the branching
 FRAMES = 28
 
@@ -63,12 +61,17 @@ def run(ctx: Context) -> list[Record]:
                reference_source="Rayleigh speed, plane stress, nu = 1/3", unit="m/s",
                note="between frames 50 us apart; must stay below c_R", **common),
     ]  # fmt: skip
-    picks = [min(frames, key=lambda f, t=t: abs(f[0] - t)) for t in PAPER_TIMES]
+    # Fig. 15's four stages, at our own times: first damage, first branching, and two later
+    # frames (the paper's 1.08-1.38 ms would show our plate long fragmented, see REPORT.md)
+    t_end = frames[-1][0]
+    t_fork = fork["time"] if fork else t_end
+    stages = [t_first if t_first is not None else 0.0, t_fork, 0.5 * (t_fork + t_end), t_end]
+    picks = [next((f for f in frames if f[0] >= t), frames[-1]) for t in stages]
     damage_maps(
         ctx.figures / "fig15_dynamic_branching.png",
         pts,
         [(f"t = {t * 1e3:.2f} ms ({t * rate / 1e6:.2f} MPa)", d) for t, d in picks],
-        f"Dynamic branching, dx = {dx * 1e3:g} mm, s0 = {res.model.s0:.3g} "
-        "(paper Fig. 15 at 1.08, 1.12, 1.24, 1.38 ms)",
+        f"Dynamic branching, dx = {dx * 1e3:g} mm, s0 = {res.model.s0:.3g}: first damage, "
+        "first branching, two later frames (paper Fig. 15: 1.08, 1.12, 1.24, 1.38 ms)",
     )
     return records
