@@ -41,8 +41,8 @@ solver:
   # advance at a 0.01 MPa step arrests within a few re-solves; still breaking after 30 (some
   # 100 bonds, about 5 dx of crack: 18 bonds cross each dx of a straight crack at m = 3) is
   # taken as unstable, as LEFM predicts for this load-controlled plate once K reaches its
-  # toughness. (The default, 200, costs hours at
-  # dx = 1 mm: a re-solve of 320k unknowns takes about a minute there.)
+  # toughness. (The default, 200, costs hours at dx = 1 mm, where a re-solve of 320k
+  # unknowns takes about a minute.)
   max_breaking_solves: 30
   load_control:
     coarse: 0.1                  # x 1 MPa: the paper's 0.1 MPa steps
