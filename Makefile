@@ -28,6 +28,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_memory_setup.py
 	$(BIN)/python benchmarks/quasistatic.py
 	$(BIN)/python benchmarks/bench_mpi.py
+	$(BIN)/python benchmarks/bench_branching.py
 
 # the peer code for the throughput comparison: LAMMPS with PERI and Open MPI, from Debian
 bench-peers:
