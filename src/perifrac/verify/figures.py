@@ -41,7 +41,10 @@ def contour_pairs(
 
 
 def damage_maps(path: Path, points: np.ndarray, maps: list[tuple[str, np.ndarray]], title: str):
-    """Damage maps side by side, one colour scale [0, 1] (paper Figs. 11, 13, 14, 15)."""
+    """Damage maps side by side, one colour scale [0, 1] (paper Figs. 11, 13, 14, 15); of
+    consecutive maps with the same label (a run's last snapshot and its final frame) the last
+    is kept."""
+    maps = [m for k, m in enumerate(maps) if k + 1 == len(maps) or maps[k + 1][0] != m[0]]
     plt = _pyplot()
     span = np.ptp(points, axis=0)
     aspect = span[1] / span[0]
