@@ -58,12 +58,25 @@ WHY = """\
   axial) but cannot fix the Poisson's ratio or the shear modulus, a property of bond-based PD on
   this lattice. Both variants are in the table. The paper reports 1 % agreement with ANSYS; we
   do not reproduce that with its stated model at m = 3, and we do not know its m.
-- **Critical loads.** They depend on dx through delta = 3 dx: a coarse run (fast mode) has a
-  horizon of 30 mm on a 200 mm beam, so the stress at the clamp is averaged over a large zone.
+- **Cantilever failure.** With the strength s0 = ft / E and a fully fixed clamp, the top corner
+  of the clamp is a re-entrant corner: a stress singularity, which Eq. 27 (beam theory) leaves
+  out. The bond stretch there grows as dx shrinks, so the first-damage load falls with dx
+  (measured: 8.7 kN at dx = 10 mm, 5.8 kN at 1 mm, against Eq. 27's 10.67 kN). The paper's
+  10.8 kN suggests it held its clamp differently; its text does not say how.
+- **Notched plates.** The PD plate is stronger than Eq. 30 (+10 % at dx = 10 mm, +16 % at
+  2 mm) although W = 2.84 is the long-strip factor, and a square plate's W is larger. Possible
+  causes, not yet resolved: the lattice's fracture energy against the continuum integral
+  behind Eq. 13, and the partial volumes at the notch faces. The mode II kink is measured on
+  a ring of delta to delta + max(10 dx, 20 mm) around the tip; the crack turns downward
+  (K_II > 0) but less steeply than Eq. 31 near the tip. The pure shear on all four sides
+  (our choice) adds a T-stress that the paper's loading may not have.
 - **Dynamic branching.** The paper does not say which s0 it used. With the fracture-energy s0
   (Eq. 13) a 20 mm edge notch needs about 5 MPa by LEFM, and nothing breaks by 1.4 MPa; with
   the strength s0 = ft / E the crack starts near 0.3 MPa and fragments. The case uses the
   strength s0; the first-damage stress is therefore not comparable with the paper's 1.08 MPa.
+- **Resolution.** Every study records its dx. At the paper's dx = 1 mm the static solver's
+  break-and-re-solve rounds for a running crack take about a minute each on 2 cores, so a
+  full run may set the plates coarser (`--dx`); the table says which dx each number has.
 """
 
 
