@@ -13,50 +13,21 @@ from __future__ import annotations
 import numpy as np
 
 from perifrac.kernels.adr import _adr_forces, _adr_update, accumulate, damping_coefficient
-from perifrac.kernels.forces import central_difference_steps
 from perifrac.kernels.sums import ACC_LIMBS, acc_normalise, acc_value
+from perifrac.solvers.state import kernel_steps
 
 
 def central_difference(model, state, nsteps: int, damping: float, lam0, lam_rate, lam_max):
     """``nsteps`` steps of paper Eq. (25) on this rank's rows; returns the bond entries broken
     here (not reduced). Leaves ``state.u`` and ``state.u_prev`` in their roles."""
-    c = model.conditions
-    lat = model.lattice
     halo = model.part.halo
     work = model.workspace()
     broke = 0
     for k in range(nsteps):
         halo.exchange(state.u)
-        broke += central_difference_steps(
-            1,
-            state.step + k,
-            lat.points,
-            state.u,
-            state.u_prev,
-            *model.kernel_args(),
-            state.bond_state,
-            model.s0,
-            model.horizon,
-            0.5 * lat.dx,
-            model.current_rule,
-            model.density,
-            state.dt,
-            damping,
-            c.b_load,
-            c.b_const,
-            lam0,
-            lam_rate,
-            lam_max,
-            c.fixed,
-            c.u_fix_load,
-            c.u_fix_const,
-            state.force,
-            state.resid2,
-            state.ext2,
-            state.nbroke,
-            work,
+        broke += kernel_steps(
+            model, state, 1, state.step + k, damping, lam0, lam_rate, lam_max, work
         )
-        state.u, state.u_prev = state.u_prev, state.u  # one step: the kernel swapped them
     halo.exchange(state.u)
     return broke
 

@@ -147,20 +147,24 @@ def advance(
         broke = central_difference(model, state, nsteps, damping, lam0, lam_rate, lam_max)
         broke = model.comm.sum(broke)
     else:
-        broke = _serial_steps(model, state, nsteps, damping, lam0, lam_rate, lam_max)
+        broke = kernel_steps(
+            model, state, nsteps, state.step, damping, lam0, lam_rate, lam_max, model.workspace()
+        )
     state.step += nsteps
     state.load_factor = min(lam0 + lam_rate * state.step * state.dt, lam_max)
     state.broken_entries += broke
     return broke
 
 
-def _serial_steps(model, state, nsteps, damping, lam0, lam_rate, lam_max) -> int:
-    """The whole loop in one Numba call (serial runs)."""
+def kernel_steps(model, state, nsteps, step0, damping, lam0, lam_rate, lam_max, scratch) -> int:
+    """``nsteps`` steps from step ``step0`` in one Numba call, ``state.u`` and ``state.u_prev``
+    left in their roles; ``state.step`` is not advanced. A serial run hands it its whole loop,
+    a rank one step at a time (:mod:`perifrac.parallel.stepping`)."""
     c = model.conditions
     lat = model.lattice
     broke = central_difference_steps(
         nsteps,
-        state.step,
+        step0,
         lat.points,
         state.u,
         state.u_prev,
@@ -185,7 +189,7 @@ def _serial_steps(model, state, nsteps, damping, lam0, lam_rate, lam_max) -> int
         state.resid2,
         state.ext2,
         state.nbroke,
-        model.workspace(),
+        scratch,
     )
     if nsteps % 2:
         state.u, state.u_prev = state.u_prev, state.u

@@ -28,8 +28,9 @@ def run(ctx: Context) -> list[Record]:
     hist = read_history(res.out_dir)
     broken = hist["broken_bonds"] > 0
     t_first = float(hist["time"][np.argmax(broken)]) if broken.any() else None
-    frames = [(t, data["damage"]) for t, _, data in read_frames(res.out_dir)]
-    pts = read_frames(res.out_dir)[0][1][:, :2]
+    stored = read_frames(res.out_dir)
+    frames = [(t, data["damage"]) for t, _, data in stored]
+    pts = stored[0][1][:, :2]
     mat = case.material
     bounds = (0.0, 0.0, *case.geometry.size)
     fork = crack_paths.first_branching(pts, frames, np.array(TIP), dx)
