@@ -141,3 +141,60 @@ def slab(
     prescribed[end] = displacement
     u = solve(*condense(stiffness, np.zeros(basis.N), x=prescribed, D=fixed))
     return _solution(basis, u, fixed)
+
+
+@lru_cache(maxsize=4)
+def edge_crack_energy_release(
+    width: float,
+    height: float,
+    crack: float,
+    youngs_modulus: float,
+    poisson: float = 1.0 / 3.0,
+    thickness: float = 1.0,
+    cells_across: int = 100,
+) -> float:
+    """Mode I energy release rate of an edge crack per unit remote stress squared, m^3/N.
+
+    The plate ``width`` x ``height`` has a crack of length ``crack`` from the middle of its
+    left edge, along the mid-line, and a uniform normal traction sigma on its top and bottom
+    edges (the paper's mode I plate, Fig. 12a). By symmetry the upper half is meshed:
+    uy = 0 on the ligament (y = 0, x > crack), the crack face is free, ux is held at the
+    ligament's far end against rigid sliding. For a dead load the energy release rate is
+    G = (1/t) d(f.u)/da (f.u is twice the strain energy of a half, which is half of the
+    plate's), here by central differences over one cell, a +- h; G = g sigma^2 returns g.
+    Then K_I = sqrt(E G) in plane stress, and the geometry factor of Eq. (29) is
+    W = sqrt(E g / (pi a)).
+
+    Parameters
+    ----------
+    cells_across
+        Square cells across the half height; the crack length must be a whole number of
+        cells, and so must the width.
+    """
+    from skfem import FacetBasis, LinearForm, asm, condense, solve
+
+    half = 0.5 * height
+    mesh, basis, stiffness = _plate(width, half, youngs_modulus, poisson, thickness, cells_across)
+    h = half / cells_across
+    if abs(crack / h - round(crack / h)) > 1e-9 or round(crack / h) < 2:
+        raise ValueError(f"crack {crack} m is not a whole number (>= 2) of cells of {h} m")
+    top = FacetBasis(
+        mesh, basis.elem, facets=mesh.facets_satisfying(lambda x: np.isclose(x[1], half))
+    )
+
+    @LinearForm
+    def unit_traction(v, w):
+        return thickness * v[1]  # sigma = 1 Pa normal to the top edge
+
+    load = asm(unit_traction, top)
+    corner = int(np.argmin((mesh.p[0] - width) ** 2 + mesh.p[1] ** 2))
+    slide = np.array([basis.nodal_dofs[0, corner]])
+
+    def work(a: float) -> float:
+        ligament = mesh.facets_satisfying(
+            lambda x: np.isclose(x[1], 0.0) & (x[0] > a), boundaries_only=True
+        )
+        held = np.unique(np.concatenate([basis.get_dofs(ligament).all("u^2"), slide]))
+        return float(load @ solve(*condense(stiffness, load, D=held)))
+
+    return (work(crack + h) - work(crack - h)) / (2.0 * h * thickness)

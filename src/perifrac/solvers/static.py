@@ -12,7 +12,10 @@ Per load factor lambda:
    (equilibrium) or the breaking runs away.
 
 Reuse: after bonds break, the last factorisation preconditions CG on the new matrix; the
-matrix is factored again only when CG needs more than :data:`REFACTOR_AFTER` iterations.
+matrix is factored again when one CG solve needs more than :data:`REFACTOR_AFTER` iterations,
+or at the next solve after one that needed more than :data:`STALE_ITERATIONS`. Each CG solve
+is an inexact-Newton step: it stops once its residual is :data:`FORCING` times the Eq. (19)
+target, since the outer iteration re-evaluates the true residual anyway.
 
 Rigid-body modes: where the displacement conditions leave some rigid motion free (e.g. the
 self-equilibrated notched plates), the solver pins the fewest degrees of freedom that remove
@@ -36,8 +39,19 @@ from perifrac.model import Model
 from perifrac.solvers import linear
 from perifrac.solvers.state import Outcome, State, evaluate_force
 
-#: PCG iterations with a stale factorisation beyond which the matrix is factored anew
+#: PCG iterations with a stale factorisation beyond which that solve stops and the matrix is
+#: factored anew
 REFACTOR_AFTER = 40
+#: a PCG solve that needed more iterations than this has the matrix factored anew at the next
+#: solve. Break-even measured on the 1 mm mode I plate (320k unknowns, PARDISO, 2 cores): a
+#: factorisation costs 5.8 s, a PCG iteration 0.28 s (back-substitution 0.25 s, product 0.03 s),
+#: and a breaking round takes about 3 corrections, so above ~7 iterations per correction the
+#: stale factor costs more than a fresh one
+STALE_ITERATIONS = 8
+#: inexact-Newton forcing term: a PCG solve stops at this fraction of the Eq. (19) target
+#: beta ||F|| (and reduces its right-hand side at least this much), so the linear error stays a
+#: tenth of what Eq. (19) allows while no iterations are spent beyond it
+FORCING = 0.1
 
 
 def stiffness_matrix(model: Model, bond_state: np.ndarray) -> sp.csr_matrix:
@@ -143,6 +157,7 @@ class StaticSolve:
         self.factorisations = 0
         self.pin_reaction = 0.0
         self.pcg_iterations = 0
+        self._last_pcg = 0  # iterations of the last PCG solve (see STALE_ITERATIONS)
         self._nbroke = np.zeros(n, dtype=np.int64)
         self._near_null = rigid_modes(model.lattice.points)[self.free] if d else None
         self.loose = np.zeros(self.free.size, dtype=bool)  # set by _assemble
@@ -179,21 +194,29 @@ class StaticSolve:
         self.factored_state = bond_state.copy()
         self.factorisations += 1
 
-    def _solve(self, state: State, rhs: np.ndarray) -> np.ndarray:
-        x = self._solve_system(state, rhs)
+    def _solve(self, state: State, rhs: np.ndarray, rtol: float) -> np.ndarray:
+        x = self._solve_system(state, rhs, rtol)
         x[self.loose] = 0.0  # loose particles stay put (see _assemble)
         return x
 
-    def _solve_system(self, state: State, rhs: np.ndarray) -> np.ndarray:
-        if self.factor is None:
+    def _solve_system(self, state: State, rhs: np.ndarray, rtol: float) -> np.ndarray:
+        """A du = rhs; by CG on a stale factor to ``rtol`` (relative), else exactly."""
+        stale = self.factor is not None and not np.array_equal(
+            self.factored_state, state.bond_state
+        )
+        if self.factor is None or (stale and self._last_pcg > STALE_ITERATIONS):
+            self._last_pcg = 0
             self._refactor(state.bond_state)
-        elif not np.array_equal(self.factored_state, state.bond_state):
+        elif stale:
             # bonds broke since the factorisation: it preconditions CG on the new matrix
             if self.matrix is None or not np.array_equal(self.matrix_state, state.bond_state):
                 self.matrix = self._assemble(state.bond_state)
                 self.matrix_state = state.bond_state.copy()
-            x, its = linear.preconditioned_cg(self.matrix, rhs, self.factor, REFACTOR_AFTER)
+            x, its = linear.preconditioned_cg(
+                self.matrix, rhs, self.factor, REFACTOR_AFTER, rtol=rtol
+            )
             self.pcg_iterations += its
+            self._last_pcg = its
             if x is not None:
                 return x
             self._refactor(state.bond_state)
@@ -244,8 +267,10 @@ class StaticSolve:
                     return Outcome(
                         False, broken, solves, "Eq. (19) not met by the Newton-type iteration"
                     )
+                # inexact Newton: the linear error a FORCING fraction of the Eq. (19) target
+                rtol = min(FORCING, max(linear.CG_RTOL, FORCING * spec.beta * ref / psi))
                 try:
-                    du = self._solve(state, r[self.free])
+                    du = self._solve(state, r[self.free], rtol)
                 except (RuntimeError, ArithmeticError) as exc:
                     state.u_prev[:] = state.u
                     return Outcome(False, broken, solves, f"the linear solve failed ({exc})")
