@@ -104,6 +104,11 @@ def test_plates(report):
     crit = rec[("mode1_plate", "critical stress")]
     assert abs(crit["rel_error"]) < 0.20
     assert abs(rec[("mode1_plate", "crack angle")]["ours"]) < 5.0
+    # the square plate's own LEFM (FEM W = 2.99 at 25 cells, not the strip's 2.84) is lower
+    # than Eq. 30 by 5 %: measured +15.8 % against it at dx = 10 mm. Bound: 25 %
+    own = rec[("mode1_plate", "critical stress, this plate's W")]
+    assert own["reference"] == pytest.approx(crit["reference"] * 2.84 / 2.99, rel=0.01)
+    assert abs(own["rel_error"]) < 0.25
     # mode II kinks downward (K_II > 0, Eq. 31: -70.5 deg); on the 30 mm horizon of the fast
     # grid the measured direction is -50 deg. Bound: negative and within 30 deg of Eq. 31
     kink = rec[("mode2_plate", "kink angle")]

@@ -103,3 +103,35 @@ def lattice_calibration(
     dim = spatial_dim(dimension)
     moduli = discrete_moduli(kernel, dimension, horizon_factor, partial_volume)
     return axial_modulus(continuum_moduli(dimension, 1.0), dim) / axial_modulus(moduli, dim)
+
+
+def discrete_fracture_energy(
+    kernel: Kernel,
+    dimension: str,
+    horizon_factor: float,
+    critical_stretch: float,
+    partial_volume: str = "paper-reference",
+    youngs_modulus: float = 1.0,
+    dx: float = 1.0,
+) -> float:
+    """Energy of the bonds that cross a lattice plane, each at stretch s0, per unit area, J/m^2.
+
+    The lattice's counterpart of the continuum integral behind Eq. (13): a crack along the
+    plane between two lattice rows (normal to the last axis) breaks every bond across it, each
+    holding w V_i V_ij = (1/2) c s0^2 |xi| V_i V_ij. A particle r rows below the plane
+    (r = 1, 2, ...) owns the bonds whose offset crosses r - 1/2 rows, and there is one such
+    particle per dx^(d-1) of the plane. c0 from the continuum energy match (Eq. 10/11).
+    """
+    dim = spatial_dim(dimension)
+    horizon = horizon_factor * dx
+    offs = lattice_offsets(horizon_factor, dim)
+    length = np.linalg.norm(offs, axis=1) * dx
+    rule = "none" if partial_volume == "none" else "paper-reference"
+    vol = dx**dim * reference_factors(length, horizon, dx, rule)
+    c = micromodulus_constant(kernel, dimension, youngs_modulus, horizon) * kernel(
+        np.minimum(length / horizon, 1.0)
+    )
+    bond = 0.5 * c * critical_stretch**2 * length * vol * dx**dim  # J per bond
+    rows = np.arange(1, int(np.ceil(horizon_factor)) + 2)
+    crossing = offs[None, :, -1] > rows[:, None] - 0.5  # (rows, offsets)
+    return float(np.sum(crossing * bond[None, :])) / dx ** (dim - 1)

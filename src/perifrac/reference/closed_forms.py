@@ -47,6 +47,21 @@ def mode1_critical_stress(
     return math.sqrt(youngs_modulus * fracture_energy / (math.pi * crack_length)) / geometry_factor
 
 
+def edge_crack_factor(relative_depth: float) -> float:
+    """Geometry factor F = K_I / (sigma sqrt(pi a)) of a single edge crack of depth a in a long
+    strip of width b under uniform tension, a / b = ``relative_depth`` (Tada, Paris and Irwin,
+    The Stress Analysis of Cracks Handbook, 1973; quoted to 0.5 % for any a / b). At a / b = 0.5
+    it gives 2.83, the paper's W = 2.84.
+    """
+    r = relative_depth
+    x = 0.5 * math.pi * r
+    return (
+        math.sqrt(math.tan(x) / x)
+        * (0.752 + 2.02 * r + 0.37 * (1.0 - math.sin(x)) ** 3)
+        / math.cos(x)
+    )
+
+
 def mode2_kink_angle() -> float:
     """Kink angle of a pure mode II crack by maximum circumferential stress, paper Eq. (31), deg.
 

@@ -5,7 +5,13 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from perifrac.material.calibration import axial_modulus, continuum_moduli, discrete_moduli
+from perifrac.material.calibration import (
+    axial_modulus,
+    continuum_moduli,
+    discrete_fracture_energy,
+    discrete_moduli,
+)
+from perifrac.material.constants import critical_stretch
 from perifrac.material.kernels import get_kernel
 from perifrac.output.writers import write_atomic
 from perifrac.verify.records import Record
@@ -42,6 +48,21 @@ def _anisotropy() -> str:
     )
 
 
+def _fracture_energy() -> dict[str, str]:
+    """G of the bonds across a lattice line over G0, quartic, m = 3, by s0 source, computed now."""
+    quartic = get_kernel("quartic")
+    e, g0 = 22e9, 110.0  # paper section 4 (the ratio depends on neither)
+    out = {}
+    for src in ("paper", "energy"):
+        s0 = critical_stretch(
+            src, kernel=quartic, dimension="plane_stress", youngs_modulus=e, horizon=3e-3,
+            fracture_energy=g0, tensile_strength=None, value=None,
+        )  # fmt: skip
+        g = discrete_fracture_energy(quartic, "plane_stress", 3.0, s0, youngs_modulus=e, dx=1e-3)
+        out[f"g_{src}"] = f"{g / g0:.3f}"
+    return out
+
+
 WHY = """\
 ## Where perifrac differs from the paper, and why we think so
 
@@ -63,13 +84,18 @@ WHY = """\
   out. The bond stretch there grows as dx shrinks, so the first-damage load falls with dx
   (measured: 8.7 kN at dx = 10 mm, 5.8 kN at 1 mm, against Eq. 27's 10.67 kN). The paper's
   10.8 kN suggests it held its clamp differently; its text does not say how.
-- **Notched plates.** The PD plate is stronger than Eq. 30 (+10 % at dx = 10 mm, +16 % at
-  2 mm) although W = 2.84 is the long-strip factor, and a square plate's W is larger. Possible
-  causes, not yet resolved: the lattice's fracture energy against the continuum integral
-  behind Eq. 13, and the partial volumes at the notch faces. The mode II kink is measured on
-  a ring of delta to delta + max(10 dx, 20 mm) around the tip; the crack turns downward
-  (K_II > 0) but less steeply than Eq. 31 near the tip. The pure shear on all four sides
-  (our choice) adds a T-stress that the paper's loading may not have.
+- **Notched plates.** Eq. 30 takes W = 2.84, the long-strip factor (Tada's handbook gives 2.83
+  at a / b = 0.5). The paper's plate is square, and it bends more: FEM P2 gives W = 3.00 for it
+  (`perifrac.reference.fem.edge_crack_energy_release`, the energy release rate), so its own LEFM
+  critical stress is 0.654 MPa, not 0.691. The table gives both. The PD plate is stronger than
+  either. It is not the lattice's fracture energy: the bonds that cross a lattice line, each at
+  s0, hold {g_paper} G0 at the paper's s0 (m = 3; {g_energy} G0 with the exact Eq. 13 integral),
+  which would make the plate weaker, not stronger. Nor the moduli: E_x = 1.037 E raises the
+  critical stress by 1.8 % only. Not resolved; a candidate is lattice trapping, the discrete
+  crack tip waiting for a higher load than Griffith's before it advances by a bond. The mode II
+  kink is measured on a ring of delta to delta + max(10 dx, 20 mm) around the tip; the crack
+  turns downward (K_II > 0) but less steeply than Eq. 31 near the tip. The pure shear on all
+  four sides (our choice) adds a T-stress that the paper's loading may not have.
 - **Dynamic branching.** The paper does not say which s0 it used. With the fracture-energy s0
   (Eq. 13) a 20 mm edge notch needs about 5 MPa by LEFM, and nothing breaks by 1.4 MPa; with
   the strength s0 = ft / E the crack starts near 0.3 MPa and fragments. The case uses the
@@ -108,7 +134,7 @@ def write_report(path: Path, records: list[Record], meta: dict, figures: list[Pa
             f" | {err} | {_pct(r.paper_error) if r.unit != 'deg' else '-'} | {r.solver} | "
             f"{r.wall_time_s:.1f} |"
         )
-    lines += ["", WHY.format(anisotropy=_anisotropy()), "## Figures", ""]
+    lines += ["", WHY.format(anisotropy=_anisotropy(), **_fracture_energy()), "## Figures", ""]
     for fig in figures:
         lines += [f"![{fig.stem}](figures/{fig.name})", ""]
     write_atomic(path, "\n".join(lines))

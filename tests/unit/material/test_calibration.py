@@ -4,6 +4,8 @@ The table printed by ``test_report_table`` (run pytest with -s) is the one in th
 issue's note. The assertions check structure and convergence, not a tuned band.
 """
 
+import math
+
 import pytest
 
 from perifrac.material.calibration import (
@@ -83,3 +85,44 @@ def test_lattice_calibration_makes_the_axial_modulus_e(dimension):
     assert axial_modulus(scaled, dim) == pytest.approx(target, rel=1e-12)
     if dimension == "plane_stress":
         assert factor == pytest.approx(1.0 / 1.037, abs=1e-3)  # E_x = 1.037 E at m = 3
+
+
+@pytest.mark.parametrize("dimension", ["plane_stress", "3d"])
+def test_lattice_fracture_energy_tends_to_the_continuum_integral(dimension):
+    from perifrac.material.calibration import discrete_fracture_energy
+    from perifrac.material.constants import critical_stretch
+
+    quartic = KERNELS["quartic"]
+    e, g0, dx = 22e9, 110.0, 1e-3  # paper section 4
+
+    def ratio(m):
+        s0 = critical_stretch(
+            "energy", kernel=quartic, dimension=dimension, youngs_modulus=e, horizon=m * dx,
+            fracture_energy=g0, tensile_strength=1.6e6, value=None,
+        )  # fmt: skip
+        return discrete_fracture_energy(quartic, dimension, m, s0, youngs_modulus=e, dx=dx) / g0
+
+    ratios = [ratio(m) for m in (3, 5, 8, 16)]
+    # measured 0.960 / 0.989 / 0.994 / 0.999 in 2D and 0.947 / 0.978 / 0.991 / 0.998 in 3D:
+    # below G0 at m = 3, rising to the exact integral (s0 by Eq. 13's integral, 'energy')
+    assert all(a < b for a, b in zip(ratios, ratios[1:], strict=False))
+    assert ratios[0] < 0.97
+    assert ratios[-1] == pytest.approx(1.0, abs=0.003)
+
+
+def test_lattice_fracture_energy_scales_with_s0_squared():
+    from perifrac.material.calibration import discrete_fracture_energy
+    from perifrac.material.constants import critical_stretch
+
+    quartic = KERNELS["quartic"]
+    args = dict(kernel=quartic, dimension="plane_stress", youngs_modulus=22e9, horizon=3e-3,
+                fracture_energy=110.0, tensile_strength=1.6e6, value=None)  # fmt: skip
+    g = {
+        src: discrete_fracture_energy(
+            quartic, "plane_stress", 3, critical_stretch(src, **args), youngs_modulus=22e9,
+            dx=1e-3,
+        )
+        for src in ("paper", "energy")
+    }  # fmt: skip
+    # Eq. 14's factor against the exact integral: s0_paper^2 / s0_energy^2 = 240 / (120 pi - 133)
+    assert g["paper"] / g["energy"] == pytest.approx(240.0 / (120.0 * math.pi - 133.0), rel=1e-12)

@@ -51,3 +51,40 @@ def test_slab_converges():
     assert abs(fine - coarse) < 1e-3 * fine
     # uniaxial stress away from the clamp: |uy| at a corner near nu d H / (2 L)
     assert fine == pytest.approx(D / SLAB_L * (1.0 / 3.0) * SLAB_H / 2, rel=0.05)
+
+
+def test_edge_crack_energy_release_matches_the_handbook_strip():
+    from perifrac.reference.closed_forms import edge_crack_factor
+    from perifrac.reference.fem import edge_crack_energy_release
+
+    # a long strip (height = 2 widths, measured: height 4 and 8 change W by < 0.05 %),
+    # a / b = 0.3, 15 cells along the crack: measured W = 1.6498 (50 cells per half height)
+    # and 1.6547 (100) against Tada's 1.6551, itself quoted to 0.5 %. Bound: 1 %
+    g = edge_crack_energy_release(1.0, 2.0, 0.3, E, cells_across=50)
+    w = np.sqrt(E * g / (np.pi * 0.3))
+    assert w == pytest.approx(edge_crack_factor(0.3), rel=0.01)
+    # G does not depend on E for a traction load: K is fixed by the tractions, G = K^2 / E
+    assert edge_crack_energy_release(1.0, 2.0, 0.3, 2 * E, cells_across=50) == pytest.approx(
+        g / 2, rel=1e-9
+    )
+
+
+def test_square_plate_factor_converges_above_the_strip():
+    from perifrac.reference.fem import edge_crack_energy_release
+
+    # the paper's plate, 400 x 400 mm, a = 200 mm: measured W = 2.9895 / 2.9974 at 25 / 50
+    # cells per half height (3.0026 at 100), above the long strip's 2.83 (Eq. 29's 2.84):
+    # the short plate bends more. Bound: the two grids within 0.5 % of each other
+    ws = [
+        np.sqrt(E * edge_crack_energy_release(0.4, 0.4, 0.2, E, cells_across=c) / (np.pi * 0.2))
+        for c in (25, 50)
+    ]
+    assert ws[1] == pytest.approx(ws[0], rel=0.005)
+    assert ws[1] > 2.84 * 1.03
+
+
+def test_edge_crack_off_the_grid_is_refused():
+    from perifrac.reference.fem import edge_crack_energy_release
+
+    with pytest.raises(ValueError, match="whole number"):
+        edge_crack_energy_release(0.4, 0.4, 0.2005, E, cells_across=25)

@@ -3,8 +3,11 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from perifrac.reference import fem
 from perifrac.reference.closed_forms import mode1_critical_stress, mode2_kink_angle
 from perifrac.verify import crack_paths
 from perifrac.verify.context import Context, read_frames
@@ -22,6 +25,27 @@ TIP = (0.2, 0.2)
 #: notch tip: outside the tip's own horizon, and near enough to give the initial direction
 RING_DX = 10
 RING_MIN = 20.0e-3
+#: FEM cells across the half height for the plate's own LEFM factor: at 25 / 50 / 100 cells
+#: W = 2.990 / 2.997 / 3.003 (measured), so 100 is within about 0.3 % of converged (22 s)
+FEM_CELLS = {"fast": 25, "full": 100}
+
+
+def plate_lefm(case, fast: bool) -> tuple[float, float, int]:
+    """Eq. (30)'s critical stress with the geometry factor W of this plate from FEM instead of
+    the long-strip 2.84: (sigma_cr in Pa, W, FEM cells across the half height).
+
+    G = g sigma^2 from :func:`perifrac.reference.fem.edge_crack_energy_release`, so
+    sigma_cr = sqrt(G0 / g) and W = sqrt(E g / (pi a)) (plane stress, K = sqrt(E G)).
+    """
+    mat = case.material
+    width, height = case.geometry.size
+    cells = FEM_CELLS["fast" if fast else "full"]
+    g = fem.edge_crack_energy_release(
+        width, height, TIP[0], mat.youngs_modulus, thickness=case.geometry.thickness,
+        cells_across=cells,
+    )  # fmt: skip
+    w = math.sqrt(mat.youngs_modulus * g / (math.pi * TIP[0]))
+    return math.sqrt(mat.fracture_energy / g), w, cells
 
 
 def run(ctx: Context, name: str) -> list[Record]:
@@ -36,6 +60,12 @@ def run(ctx: Context, name: str) -> list[Record]:
         sigma = mode1_critical_stress(mat.youngs_modulus, mat.fracture_energy, TIP[0])
         ref = {"reference": sigma, "reference_source": "Eq. 30: LEFM, W = 2.84"}
         angle_ref = {"reference": 0.0, "reference_source": "Eq. 31 with K_II = 0"}
+        plate_sigma, plate_w, cells = plate_lefm(case, ctx.fast)
+        plate_ref = {
+            "reference": plate_sigma,
+            "reference_source": f"LEFM, W = {plate_w:.3f} of this plate by FEM P2",
+            "note": f"energy release rate of the square plate, {cells} cells per half height",
+        }
     else:
         ref = {"reference": None, "reference_source": None}
         angle_ref = {"reference": mode2_kink_angle(), "reference_source": "Eq. 31, K_I = 0"}
@@ -59,6 +89,13 @@ def run(ctx: Context, name: str) -> list[Record]:
                f"{horizon * 1e3:g}-{(horizon + max(RING_DX * dx, RING_MIN)) * 1e3:g} mm",
                **angle_ref, **common),
     ]  # fmt: skip
+    if name == "mode1_plate":
+        records += [
+            Record(quantity="critical stress, this plate's W", ours=cl["value"],
+                   paper=paper["critical"], unit="Pa", **plate_ref, **common),
+            Record(quantity="first-damage stress, this plate's W", ours=cl["first_damage"],
+                   paper=paper["first"], unit="Pa", **plate_ref, **common),
+        ]  # fmt: skip
     t_fail = frames[1][0] if len(frames) > 1 else frames[0][0]
     failed = cl["value"] / 1e6 if cl["value"] else float("nan")
     maps = [
