@@ -95,6 +95,17 @@ def test_cantilever_failure(report):
     x = rec[("cantilever_failure", "first damage, x of its centroid")]["ours"]
     y = rec[("cantilever_failure", "first damage, y of its centroid")]["ours"]
     assert x < 0.03 and y > 0.2 - 0.03
+    # the same beam mirrored about its root (no clamp corner, Eq. 27's own root): measured
+    # 10.5 kN, -1.6 % from Eq. 27, where the clamped beam is -18 % at first damage. Bound: 5 %,
+    # and nearer Eq. 27 than the clamp; damage starts at the root
+    sym = rec[("cantilever_failure", "first-damage load, symmetric root")]
+    assert abs(sym["rel_error"]) < 0.05 and abs(sym["rel_error"]) < abs(first["rel_error"])
+    assert (
+        rec[("cantilever_failure", "first damage, |x - L| of its centroid, symmetric root")][
+            "ours"
+        ]
+        < 0.03
+    )
 
 
 def test_plates(report):

@@ -19,7 +19,7 @@ CASES: dict[str, list[Callable[[Context], list[Record]]]] = {
     "slab_tension": [lambda ctx: slab.run(ctx, "slab_tension")],
     "slab_compression": [lambda ctx: slab.run(ctx, "slab_compression")],
     "cantilever_elastic": [cantilever.elastic, cantilever.load_displacement, cantilever.grid],
-    "cantilever_failure": [cantilever.failure],
+    "cantilever_failure": [cantilever.failure, cantilever.failure_symmetric_root],
     "mode1_plate": [lambda ctx: plates.run(ctx, "mode1_plate")],
     "mode2_plate": [lambda ctx: plates.run(ctx, "mode2_plate")],
     "dynamic_branching": [branching.run],

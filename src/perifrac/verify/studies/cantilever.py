@@ -307,3 +307,66 @@ def failure(ctx: Context) -> list[Record]:
         f"{cl['last_stable']} N (paper: 10.8 kN holds, 10.9 kN fails; Eq. 27: {eq27:.4g} N)",
     )
     return records
+
+
+def failure_symmetric_root(ctx: Context) -> list[Record]:
+    """The failure study with the root of beam theory instead of a fixed clamp.
+
+    Eq. (27) is beam theory: plane sections, the root's face x = 0 held against axial motion
+    but free of any corner. A fixed clamp (our case file) makes the top corner of the root a
+    stress singularity. Here the beam is mirrored about its root: a 2L beam with F down at
+    both ends and the reaction 2F up as a uniform body force on the two columns of particles
+    beside x = L. By symmetry the section x = L stays plane and vertical, with no corner,
+    which is Eq. (27)'s root. Loads are quoted as the tip force F (``load_control.reference``
+    1 kN per load factor, as in the case file).
+    """
+    dx = _dx(ctx)
+    base = ctx.case("cantilever_failure", {"discretization.dx": dx})
+    length, height = base.geometry.size
+    force = _tip_force(base)
+    half = 0.6 * dx  # the box takes the two columns at L +- dx/2
+    case = ctx.case(
+        "cantilever_failure",
+        {
+            "name": "cantilever_failure_symmetric_root",
+            "discretization.dx": dx,
+            "geometry.size": [2.0 * length, height],
+            "geometry.fictitious_layers": [],
+            "sets": {
+                "left_tip": {"boundary": "left"},
+                "right_tip": {"boundary": "right"},
+                "root": {"box": {"lower": [length - half, -height], "upper": [length + half,
+                                                                             2.0 * height]}},
+            },
+            "boundary_conditions": [
+                {"type": "force", "set": "left_tip", "total": [0.0, force]},
+                {"type": "force", "set": "right_tip", "total": [0.0, force]},
+                {"type": "force", "set": "root", "total": [0.0, -2.0 * force]},
+            ],
+            "probes": [{"name": "tip", "point": [2.0 * length, 0.5 * height]}],
+            "solver.load_control.reference": abs(force),
+            "solver.load_control.unit": "N",
+            "solver.post_failure": None,
+        },
+    )  # fmt: skip
+    res, wall = ctx.run(case, "cantilever_failure_symmetric_root")
+    cl = res.summary["critical_load"]
+    eq27 = cantilever_failure_load(case.material.tensile_strength, length, height)
+    common = dict(
+        case="cantilever_failure",
+        dx=dx,
+        solver=case.solver.type,
+        wall_time_s=wall,
+        note="symmetric root: the 2L beam mirrored about its root, no clamp corner",
+    )
+    region = cl["first_damage_region"] or {"centroid": [np.nan, np.nan]}
+    return [
+        Record(quantity="critical load, symmetric root", ours=cl["value"], paper=PAPER_FAILURE,
+               reference=eq27, reference_source="Eq. 27: ft H^2 / (6 L)", unit="N", **common),
+        Record(quantity="first-damage load, symmetric root", ours=cl["first_damage"],
+               paper=PAPER_FAILURE, reference=eq27, reference_source="Eq. 27: ft H^2 / (6 L)",
+               unit="N", **common),
+        Record(quantity="first damage, |x - L| of its centroid, symmetric root",
+               ours=abs(region["centroid"][0] - length), paper=None, reference=0.0,
+               reference_source="beam theory: the root", unit="m", **common),
+    ]  # fmt: skip
