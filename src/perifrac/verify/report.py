@@ -95,7 +95,11 @@ WHY = """\
   crack tip waiting for a higher load than Griffith's before it advances by a bond. The mode II
   kink is measured on a ring of delta to delta + max(10 dx, 20 mm) around the tip; the crack
   turns downward (K_II > 0) but less steeply than Eq. 31 near the tip. The pure shear on all
-  four sides (our choice) adds a T-stress that the paper's loading may not have.
+  four sides (our choice) is antisymmetric about the crack line, so the tip is in pure mode II
+  with no T-stress (sigma_xx on the ligament vanishes by that antisymmetry) and Eq. 31 applies
+  as it stands. Measured at dx = 2 mm, the crack leaves the tip at about -41 deg (ring 6-12 mm)
+  and steepens to -58 deg 50-80 mm out: near the tip it does not follow Eq. 31, for reasons not
+  resolved.
 - **Dynamic branching.** The paper does not say which s0 it used. With the fracture-energy s0
   (Eq. 13) a 20 mm edge notch needs about 5 MPa by LEFM, and nothing breaks by 1.4 MPa; with
   the strength s0 = ft / E the crack starts near 0.3 MPa and fragments. The case uses the

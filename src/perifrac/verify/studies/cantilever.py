@@ -315,16 +315,37 @@ def failure_symmetric_root(ctx: Context) -> list[Record]:
     Eq. (27) is beam theory: plane sections, the root's face x = 0 held against axial motion
     but free of any corner. A fixed clamp (our case file) makes the top corner of the root a
     stress singularity. Here the beam is mirrored about its root: a 2L beam with F down at
-    both ends and the reaction 2F up as a uniform body force on the two columns of particles
-    beside x = L. By symmetry the section x = L stays plane and vertical, with no corner,
-    which is Eq. (27)'s root. Loads are quoted as the tip force F (``load_control.reference``
-    1 kN per load factor, as in the case file).
+    both ends and the reaction 2F up as a body force on the two columns of particles beside
+    x = L, row by row in the parabolic shear of beam theory (Timoshenko's root shear
+    tau(y) = 6 F y (H - y) / H^3, each row taking its integral, so nothing acts at the free
+    surfaces; a uniform line load would end in a stress concentration there). By symmetry the
+    section x = L stays plane and vertical, with no corner: Eq. (27)'s root. Loads are quoted
+    as the tip force F (``load_control.reference`` = |F|).
     """
     dx = _dx(ctx)
     base = ctx.case("cantilever_failure", {"discretization.dx": dx})
     length, height = base.geometry.size
     force = _tip_force(base)
-    half = 0.6 * dx  # the box takes the two columns at L +- dx/2
+    half = 0.6 * dx  # the boxes take the two columns at L +- dx/2
+    rows = round(height / dx)
+    edges = np.linspace(0.0, height, rows + 1)
+    # integral of 6 y (H - y) / H^3 from 0 to y: 3 (y/H)^2 - 2 (y/H)^3 (the share of F)
+    share = np.diff(3.0 * (edges / height) ** 2 - 2.0 * (edges / height) ** 3)
+    sets = {"left_tip": {"boundary": "left"}, "right_tip": {"boundary": "right"}}
+    loads = [
+        {"type": "force", "set": "left_tip", "total": [0.0, force]},
+        {"type": "force", "set": "right_tip", "total": [0.0, force]},
+    ]
+    for k in range(rows):
+        sets[f"root_{k}"] = {
+            "box": {
+                "lower": [length - half, edges[k] + 0.25 * dx],
+                "upper": [length + half, edges[k + 1] - 0.25 * dx],
+            }
+        }
+        loads.append(
+            {"type": "force", "set": f"root_{k}", "total": [0.0, -2.0 * force * float(share[k])]}
+        )
     case = ctx.case(
         "cantilever_failure",
         {
@@ -332,17 +353,8 @@ def failure_symmetric_root(ctx: Context) -> list[Record]:
             "discretization.dx": dx,
             "geometry.size": [2.0 * length, height],
             "geometry.fictitious_layers": [],
-            "sets": {
-                "left_tip": {"boundary": "left"},
-                "right_tip": {"boundary": "right"},
-                "root": {"box": {"lower": [length - half, -height], "upper": [length + half,
-                                                                             2.0 * height]}},
-            },
-            "boundary_conditions": [
-                {"type": "force", "set": "left_tip", "total": [0.0, force]},
-                {"type": "force", "set": "right_tip", "total": [0.0, force]},
-                {"type": "force", "set": "root", "total": [0.0, -2.0 * force]},
-            ],
+            "sets": sets,
+            "boundary_conditions": loads,
             "probes": [{"name": "tip", "point": [2.0 * length, 0.5 * height]}],
             "solver.load_control.reference": abs(force),
             "solver.load_control.unit": "N",
