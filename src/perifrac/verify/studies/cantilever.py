@@ -21,6 +21,17 @@ PAPER_FAILURE = 10.9e3
 #: FEM mesh cells across the 0.2 m height: -2.33408e-5 at 20, -2.33437e-5 m at 80 cells
 #: (tests/unit/reference/test_fem.py), so 80 is converged to 1e-4
 FEM_CELLS = {"fast": 20, "full": 80}
+#: the issue's "larger m" beside the paper's plain model at m = 3: the quartic lattice at m = 5
+#: has E_x = 1.010 E, G = 0.979 G and nu = 0.325 (m = 3: 1.037, 0.894, 0.295; calibration.py)
+LARGER_M = 5
+
+
+def larger_m(ctx: Context, variant: tuple) -> list[tuple]:
+    """The m = 5 variant, full mode only: on the fast grids delta = 5 dx is a quarter of the
+    beam's or the slab's height (at 5 mm the slab's clamp bonds even break)."""
+    return [] if ctx.fast else [(*variant, LARGER_M)]
+
+
 #: Fig. 9 samples F = 0, 2, ..., 10 kN: five load increments of 2 kN
 CURVE_FORCE = 10.0e3
 CURVE_INCREMENTS = 5
@@ -55,33 +66,38 @@ def _timoshenko(case, force: float) -> float:
 
 
 def elastic(ctx: Context) -> list[Record]:
-    """Tip uy and max |ux| at 1 kN, both kernels and the lattice-calibrated quartic (Fig. 8)."""
+    """Tip uy and max |ux| at 1 kN, both kernels, the lattice-calibrated quartic, and the
+    quartic at m = 5, the issue's "larger m" (Fig. 8)."""
     dx = _dx(ctx)
     records = []
     base = ctx.case("cantilever_elastic")
     force = _tip_force(base)
     ref, source = _fem(base, force, ctx)
     tip_fem = float(ref.at(np.array([[1.0, 0.1]]))[0, 1])  # the probe point of the case
-    for kernel, calibration in (
-        ("quartic", "continuum"),
-        ("constant", "continuum"),
-        ("quartic", "lattice"),
+    for kernel, calibration, m in (
+        ("quartic", "continuum", 3),
+        ("constant", "continuum", 3),
+        ("quartic", "lattice", 3),
+        *larger_m(ctx, ("quartic", "continuum")),
     ):
         case = ctx.case(
             "cantilever_elastic",
             {
                 "discretization.dx": dx,
+                "discretization.horizon_factor": m,
                 "material.kernel": kernel,
                 "material.calibration": calibration,
             },
         )
-        res, wall = ctx.run(case, f"cantilever_{kernel}_{calibration}")
+        tag = f"cantilever_{kernel}_{calibration}" + (f"_m{m}" if m != 3 else "")
+        res, wall = ctx.run(case, tag)
         keep = res.model.lattice.physical_mask()
         pts = res.model.lattice.points[keep]
         u = res.state.u[keep]
         u_fem = ref.at(pts)
         tip = res.summary["probes"]["tip"]["uy"]
         variant = f"{kernel}" + (", lattice-calibrated c0" if calibration == "lattice" else "")
+        variant += f", m = {m}" if m != 3 else ""
         common = dict(case="cantilever_elastic", dx=dx, solver=case.solver.type, wall_time_s=wall)
         records += [
             Record(
@@ -112,7 +128,7 @@ def elastic(ctx: Context) -> list[Record]:
                 **common,
             ),
         ]
-        if (kernel, calibration) == ("quartic", "continuum"):
+        if (kernel, calibration, m) == ("quartic", "continuum", 3):
             contour_pairs(
                 ctx.figures / "fig08_cantilever.png",
                 pts,

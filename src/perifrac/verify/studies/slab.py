@@ -8,6 +8,7 @@ from perifrac.reference import fem
 from perifrac.verify.context import Context
 from perifrac.verify.figures import contour_pairs
 from perifrac.verify.records import Record
+from perifrac.verify.studies.cantilever import larger_m
 
 #: FEM mesh cells across the 100 mm height; 80 cells (P2, 103k DOF) changes max |uy| by less
 #: than 1e-3 relative from 40 cells (convergence run in tests/unit/reference/test_fem.py)
@@ -25,9 +26,17 @@ def _relative_l2(ours: np.ndarray, ref: np.ndarray) -> float:
 def run(ctx: Context, name: str) -> list[Record]:
     records = []
     dx = ctx.resolution(5.0e-3, 1.0e-3)  # fast: 40 x 20 particles; full: the paper's 1 mm
-    for calibration in ("continuum", "lattice"):
-        case = ctx.case(name, {"discretization.dx": dx, "material.calibration": calibration})
-        res, wall = ctx.run(case, f"{name}_{calibration}")
+    # the paper's plain model (m = 3), the lattice-calibrated c0, and the "larger m"
+    for calibration, m in (("continuum", 3), ("lattice", 3), *larger_m(ctx, ("continuum",))):
+        case = ctx.case(
+            name,
+            {
+                "discretization.dx": dx,
+                "discretization.horizon_factor": m,
+                "material.calibration": calibration,
+            },
+        )
+        res, wall = ctx.run(case, f"{name}_{calibration}" + (f"_m{m}" if m != 3 else ""))
         model = res.model
         keep = model.lattice.physical_mask()
         pts = model.lattice.points[keep]
@@ -44,6 +53,7 @@ def run(ctx: Context, name: str) -> list[Record]:
         u_fem = ref.at(pts)
         source = f"FEM P2 plane stress, nu = 1/3, {ref.dofs} DOF"
         variant = "" if calibration == "continuum" else ", lattice-calibrated c0"
+        variant += f", m = {m}" if m != 3 else ""
         common = dict(case=name, dx=dx, solver=case.solver.type, wall_time_s=wall)
         records += [
             Record(
@@ -77,7 +87,7 @@ def run(ctx: Context, name: str) -> list[Record]:
                 **common,
             ),
         ]
-        if calibration == "continuum":
+        if (calibration, m) == ("continuum", 3):
             contour_pairs(
                 ctx.figures / FIGURE[name],
                 pts,
