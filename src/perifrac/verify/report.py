@@ -80,10 +80,17 @@ WHY = """\
   this lattice. Both variants are in the table. The paper reports 1 % agreement with ANSYS; we
   do not reproduce that with its stated model at m = 3, and we do not know its m.
 - **Cantilever failure.** With the strength s0 = ft / E and a fully fixed clamp, the top corner
-  of the clamp is a re-entrant corner: a stress singularity, which Eq. 27 (beam theory) leaves
-  out. The bond stretch there grows as dx shrinks, so the first-damage load falls with dx
-  (measured: 8.7 kN at dx = 10 mm, 5.8 kN at 1 mm, against Eq. 27's 10.67 kN). The paper's
-  10.8 kN suggests it held its clamp differently; its text does not say how.
+  of the clamp is a stress singularity, which Eq. 27 (beam theory) leaves out. The bond stretch
+  there grows as dx shrinks, so the first-damage load falls with dx (measured: 8.7 kN at dx = 10
+  mm, 6.7 kN at 2 mm, 5.8 kN at 1 mm, against Eq. 27's 10.67 kN; at 10 mm the bonds from the top
+  row into the fixed layer are stretched 1.23 times beam theory's top-fibre strain). The rows
+  marked *symmetric root* take the corner away and keep everything else: the beam mirrored about
+  its root, the reaction applied as beam theory's parabolic shear, so the root section stays
+  plane as Eq. 27 assumes. Then first damage comes at 10.7 / 10.6 / 10.5 kN at dx = 10 / 5 / 2
+  mm, within 2 % of Eq. 27, at the top of the root, and the beam fails at the same load. So the
+  PD beam reproduces Eq. 27 when its root is Eq. 27's, and the clamp's corner is what lowers it.
+  The paper's 10.8-10.9 kN suggests its clamp did not have that corner either; its text does not
+  say how it held the beam.
 - **Notched plates.** Eq. 30 takes W = 2.84, the long-strip factor (Tada's handbook gives 2.83
   at a / b = 0.5). The paper's plate is square, and it bends more: FEM P2 gives W = 3.00 for it
   (`perifrac.reference.fem.edge_crack_energy_release`, the energy release rate), so its own LEFM
