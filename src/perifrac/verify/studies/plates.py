@@ -13,6 +13,7 @@ from perifrac.verify import crack_paths
 from perifrac.verify.context import Context, read_frames
 from perifrac.verify.figures import damage_maps
 from perifrac.verify.records import Record
+from perifrac.verify.studies.cantilever import larger_m
 
 #: paper section 4.2: first damage and the load at which the crack runs, Pa
 PAPER = {
@@ -49,9 +50,18 @@ def plate_lefm(case, fast: bool) -> tuple[float, float, int]:
 
 
 def run(ctx: Context, name: str) -> list[Record]:
+    """The plate at m = 3 (the paper's plain model, with the figure), and in full mode at the
+    issue's larger m = 5 too."""
+    records = []
+    for m in (3, *(variant[-1] for variant in larger_m(ctx, ()))):
+        records += _run_one(ctx, name, m)
+    return records
+
+
+def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
     dx = ctx.resolution(10.0e-3, 1.0e-3)  # fast: 40 x 40 particles; full: the paper's 1 mm
-    case = ctx.case(name, {"discretization.dx": dx})
-    res, wall = ctx.run(case, name)
+    case = ctx.case(name, {"discretization.dx": dx, "discretization.horizon_factor": m})
+    res, wall = ctx.run(case, name + (f"_m{m}" if m != 3 else ""))
     cl = res.summary["critical_load"]
     mat = case.material
     paper = PAPER[name]
@@ -96,6 +106,10 @@ def run(ctx: Context, name: str) -> list[Record]:
             Record(quantity="first-damage stress, this plate's W", ours=cl["first_damage"],
                    paper=paper["first"], unit="Pa", **plate_ref, **common),
         ]  # fmt: skip
+    if m != 3:
+        for r in records:
+            r.quantity += f", m = {m}"
+        return records  # the figure shows the paper's plain model
     t_fail = frames[1][0] if len(frames) > 1 else frames[0][0]
     failed = cl["value"] / 1e6 if cl["value"] else float("nan")
     maps = [
