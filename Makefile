@@ -27,6 +27,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_explicit.py
 	$(BIN)/python benchmarks/bench_memory_setup.py
 	$(BIN)/python benchmarks/quasistatic.py
+	$(BIN)/python benchmarks/bench_crack_growth.py
 	$(BIN)/python benchmarks/bench_mpi.py
 	$(BIN)/python benchmarks/bench_branching.py
 

@@ -26,6 +26,10 @@ SPLU_MAX_DOF = 60_000
 #: PARDISO partitions its work for this many threads whatever the real count (iparm 34),
 #: which makes its results independent of the thread count (MKL's CNR mode)
 PARDISO_CNR_THREADS = 2
+#: PARDISO's iterative refinement steps per solve (iparm 8): none. Its default, 2, costs a
+#: product and another back-substitution each; the plain Cholesky solve's relative residual is
+#: 7e-13 on the 1 mm mode I plate (320k unknowns), and it is 2.4 times faster
+PARDISO_REFINEMENT = 0
 #: relative tolerance of the iterative solves (well below any beta of Eq. 19 in use)
 CG_RTOL = 1e-12
 
@@ -80,11 +84,8 @@ class PardisoFactor(Factor):
                 f"PARDISO could not factor the stiffness matrix ({exc}); it is singular when "
                 "a part of the body has come loose"
             ) from None
-        # (set after the factorisation, whose first call fills MKL's defaults, iparm 1 = 0)
-        # no iterative refinement (pypardiso's default is 2 steps, each a product and another
-        # back-substitution): for this SPD Cholesky factor the plain solve has a relative
-        # residual of 7e-13 (1 mm mode I plate, 320k unknowns), and it is 2.4 times faster
-        self._solver.set_iparm(8, 0)
+        # set after the factorisation, whose first call fills MKL's defaults (iparm 1 = 0)
+        self._solver.set_iparm(8, PARDISO_REFINEMENT)
 
     def solve(self, b):
         self._solver.set_phase(33)  # solve with the stored factor, no re-check of A
