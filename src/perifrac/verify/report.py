@@ -104,9 +104,11 @@ WHY = """\
   turns downward (K_II > 0) but less steeply than Eq. 31 near the tip. The pure shear on all
   four sides (our choice) is antisymmetric about the crack line, so the tip is in pure mode II
   with no T-stress (sigma_xx on the ligament vanishes by that antisymmetry) and Eq. 31 applies
-  as it stands. Measured at dx = 2 mm, the crack leaves the tip at about -41 deg (ring 6-12 mm)
-  and steepens to -58 deg 50-80 mm out: near the tip it does not follow Eq. 31, for reasons not
-  resolved.
+  as it stands. The measured crack leaves the tip shallower and steepens: at dx = 2 mm -41 deg
+  on the ring 6-12 mm, -53 deg on 20-30 mm, -58 deg on 50-80 mm; at dx = 1 mm -52, -65 and -66
+  deg on 6-12, 20-30 and 30-50 mm. So the path approaches Eq. 31 as dx shrinks, and the shallow
+  start lies within a few horizons of the tip, where the damage field is smeared over delta; the
+  ring of the table's kink angle (fixed before any run) lies mostly there.
 - **Dynamic branching.** The paper does not say which s0 it used. With the fracture-energy s0
   (Eq. 13) a 20 mm edge notch needs about 5 MPa by LEFM, and nothing breaks by 1.4 MPa; with
   the strength s0 = ft / E the crack starts near 0.3 MPa and fragments. The case uses the
