@@ -98,17 +98,22 @@ WHY = """\
   either. It is not the lattice's fracture energy: the bonds that cross a lattice line, each at
   s0, hold {g_paper} G0 at the paper's s0 (m = 3; {g_energy} G0 with the exact Eq. 13 integral),
   which would make the plate weaker, not stronger. Nor the moduli: E_x = 1.037 E raises the
-  critical stress by 1.8 % only. Not resolved; a candidate is lattice trapping, the discrete
-  crack tip waiting for a higher load than Griffith's before it advances by a bond. The mode II
-  kink is measured on a ring of delta to delta + max(10 dx, 20 mm) around the tip; the crack
-  turns downward (K_II > 0) but less steeply than Eq. 31 near the tip. The pure shear on all
-  four sides (our choice) is antisymmetric about the crack line, so the tip is in pure mode II
-  with no T-stress (sigma_xx on the ligament vanishes by that antisymmetry) and Eq. 31 applies
-  as it stands. The measured crack leaves the tip shallower and steepens: at dx = 2 mm -41 deg
-  on the ring 6-12 mm, -53 deg on 20-30 mm, -58 deg on 50-80 mm; at dx = 1 mm -52, -65 and -66
-  deg on 6-12, 20-30 and 30-50 mm. So the path approaches Eq. 31 as dx shrinks, and the shallow
-  start lies within a few horizons of the tip, where the damage field is smeared over delta; the
-  ring of the table's kink angle (fixed before any run) lies mostly there.
+  critical stress by 1.8 % only. What does change it is the horizon factor: at dx = 1 mm the
+  plate runs at 0.81 MPa with m = 3 (first damage 0.79) and at 0.72 MPa with m = 5 (first damage
+  0.62, then stable growth), +4.2 % over Eq. 30 and +10 % over the plate's own LEFM; at 2 mm, m
+  = 5 gives 0.61 / 0.70 MPa. So most of the m = 3 excess comes from the few bonds across the tip
+  (a lattice-trapping effect: the discrete tip needs more than Griffith's load to advance by a
+  bond), and the paper's 0.6 / 0.7 MPa, with its stable growth between them, look like a horizon
+  larger than m = 3, which its text does not state. The mode II kink is measured on a ring of
+  delta to delta + max(10 dx, 20 mm) around the tip; the crack turns downward (K_II > 0) but
+  less steeply than Eq. 31 near the tip. The pure shear on all four sides (our choice) is
+  antisymmetric about the crack line, so the tip is in pure mode II with no T-stress (sigma_xx
+  on the ligament vanishes by that antisymmetry) and Eq. 31 applies as it stands. The measured
+  crack leaves the tip shallower and steepens: at dx = 2 mm -41 deg on the ring 6-12 mm, -53 deg
+  on 20-30 mm, -58 deg on 50-80 mm; at dx = 1 mm -52, -65 and -66 deg on 6-12, 20-30 and 30-50
+  mm. So the path approaches Eq. 31 as dx shrinks, and the shallow start lies within a few
+  horizons of the tip, where the damage field is smeared over delta; the ring of the table's
+  kink angle (fixed before any run) lies mostly there.
 - **Dynamic branching.** The paper does not say which s0 it used. With the fracture-energy s0
   (Eq. 13) a 20 mm edge notch needs about 5 MPa by LEFM, and nothing breaks by 1.4 MPa; with
   the strength s0 = ft / E the crack starts near 0.3 MPa and fragments. The case uses the
