@@ -86,3 +86,38 @@ def test_a_loose_particle_does_not_stop_the_solve():
     # the plate with a hole of one particle stretches a little more than the intact one
     tip = model.lattice.points[:, 0].argmax()
     assert loose.state.u[tip, 0] > intact.state.u[tip, 0]
+
+
+def test_crack_growth_rules_change_the_cost_not_the_result(monkeypatch):
+    """PARDISO without refinement, inexact-Newton CG and early refactoring (static.py) find the
+    same loads and break the same bonds as the exact rules: the mode I plate at dx = 10 mm."""
+    pytest.importorskip("pypardiso")
+    from pathlib import Path
+
+    from perifrac.case import load_case
+    from perifrac.solvers import static
+
+    root = Path(__file__).resolve().parents[3]
+
+    def search():
+        case = load_case(
+            root / "examples" / "mode1_plate.yaml",
+            ["discretization.dx=0.01", "solver.post_failure=null", "solver.linear_solver=pardiso"],
+        )
+        res = run_case(case, None, quiet=True)
+        cl = res.summary["critical_load"]
+        info = res.summary["solver_info"]
+        loads = (cl["first_damage"], cl["last_stable"], cl["value"])
+        return loads, res.state.bond_state.copy(), info, res.state.u.copy()
+
+    loads, bonds, info, u = search()
+    monkeypatch.setattr(linear, "PARDISO_REFINEMENT", 2)  # the earlier rules
+    monkeypatch.setattr(static, "FORCING", linear.CG_RTOL)
+    monkeypatch.setattr(static, "STALE_ITERATIONS", static.REFACTOR_AFTER)
+    loads_exact, bonds_exact, info_exact, u_exact = search()
+    assert loads == loads_exact
+    np.testing.assert_array_equal(bonds, bonds_exact)
+    # displacements agree to well within what Eq. 19 allows (beta = 5e-7 on the forces)
+    np.testing.assert_allclose(u, u_exact, rtol=0.0, atol=1e-5 * np.abs(u_exact).max())
+    # and the point of the rules: fewer CG iterations (measured 266 against 1056)
+    assert info["pcg_iterations"] < info_exact["pcg_iterations"]
