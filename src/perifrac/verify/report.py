@@ -78,7 +78,10 @@ WHY = """\
   `material.calibration: lattice` scales c0 so that E_x = E; it fixes the beam (its bending is
   axial) but cannot fix the Poisson's ratio or the shear modulus, a property of bond-based PD on
   this lattice. Both variants are in the table. The paper reports 1 % agreement with ANSYS; we
-  do not reproduce that with its stated model at m = 3, and we do not know its m.
+  do not reproduce that with its stated model at m = 3, and we do not know its m. A larger m
+  (the table's m = 5 rows, full mode) brings the lattice near isotropy: E_x = 1.010 E,
+  G = 0.979 G, nu = 0.325. Measured at dx = 1 mm it puts the cantilever tip at +0.5 % and
+  max |ux| at +0.4 % from FEM, and the slab's max |uy| at -2.2 % (the Poisson's ratio again).
 - **Cantilever failure.** With the strength s0 = ft / E and a fully fixed clamp, the top corner
   of the clamp is a stress singularity, which Eq. 27 (beam theory) leaves out. The bond stretch
   there grows as dx shrinks, so the first-damage load falls with dx (measured: 8.7 kN at dx = 10
@@ -86,11 +89,11 @@ WHY = """\
   row into the fixed layer are stretched 1.23 times beam theory's top-fibre strain). The rows
   marked *symmetric root* take the corner away and keep everything else: the beam mirrored about
   its root, the reaction applied as beam theory's parabolic shear, so the root section stays
-  plane as Eq. 27 assumes. Then first damage comes at 10.7 / 10.6 / 10.5 kN at dx = 10 / 5 / 2
-  mm, within 2 % of Eq. 27, at the top of the root, and the beam fails at the same load. So the
-  PD beam reproduces Eq. 27 when its root is Eq. 27's, and the clamp's corner is what lowers it.
-  The paper's 10.8-10.9 kN suggests its clamp did not have that corner either; its text does not
-  say how it held the beam.
+  plane as Eq. 27 assumes. Then first damage comes at 10.7 / 10.6 / 10.5 / 10.4 kN at dx = 10 /
+  5 / 2 / 1 mm, within 2.5 % of Eq. 27, at the top of the root, and the beam fails at the same
+  load. So the PD beam reproduces Eq. 27 when its root is Eq. 27's, and the clamp's corner is
+  what lowers it. The paper's 10.8-10.9 kN suggests its clamp did not have that corner either;
+  its text does not say how it held the beam.
 - **Notched plates.** Eq. 30 takes W = 2.84, the long-strip factor (Tada's handbook gives 2.83
   at a / b = 0.5). The paper's plate is square, and it bends more: FEM P2 gives W = 3.00 for it
   (`perifrac.reference.fem.edge_crack_energy_release`, the energy release rate), so its own LEFM
@@ -113,14 +116,17 @@ WHY = """\
   on 20-30 mm, -58 deg on 50-80 mm; at dx = 1 mm -52, -65 and -66 deg on 6-12, 20-30 and 30-50
   mm. So the path approaches Eq. 31 as dx shrinks, and the shallow start lies within a few
   horizons of the tip, where the damage field is smeared over delta; the ring of the table's
-  kink angle (fixed before any run) lies mostly there.
+  kink angle (fixed before any run) lies mostly there. At m = 5 the mode II plate fails earlier
+  (1.26 MPa at 1 mm), and when the run ends its crack has grown only about 8 mm, along the
+  lattice diagonal (-45 deg): that kink angle is not a converged measurement.
 - **Dynamic branching.** The paper does not say which s0 it used. With the fracture-energy s0
   (Eq. 13) a 20 mm edge notch needs about 5 MPa by LEFM, and nothing breaks by 1.4 MPa; with
   the strength s0 = ft / E the crack starts near 0.3 MPa and fragments. The case uses the
   strength s0; the first-damage stress is therefore not comparable with the paper's 1.08 MPa.
-- **Resolution.** Every study records its dx. At the paper's dx = 1 mm the static solver's
-  break-and-re-solve rounds for a running crack take about a minute each on 2 cores, so a
-  full run may set the plates coarser (`--dx`); the table says which dx each number has.
+- **Resolution.** Every study records its dx. At the paper's dx = 1 mm a break-and-re-solve
+  round of the static solver takes a few seconds on 2 cores (320k unknowns); the plates took 5
+  to 22 min each at 1 mm (m = 3 and 5). `--dx` sets one spacing for a quicker look; the table
+  says which dx each number has.
 """
 
 
