@@ -43,6 +43,29 @@ def continuum_moduli(dimension: str, youngs_modulus: float) -> dict[str, float]:
     return {"C11": lam + 2.0 * mu, "C12": lam, "C66": mu}
 
 
+def interior_family(
+    kernel: Kernel,
+    dimension: str,
+    horizon_factor: float,
+    partial_volume: str,
+    youngs_modulus: float,
+    dx: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The bonds of an interior particle: offsets xi (k, d) m, lengths (k,) m, partial volumes
+    V_ij (k,) m^d by the Eq. (21) rule on the reference lengths, micromoduli c (k,), with c0
+    from the continuum energy match."""
+    dim = spatial_dim(dimension)
+    horizon = horizon_factor * dx
+    xi = lattice_offsets(horizon_factor, dim) * dx
+    length = np.linalg.norm(xi, axis=1)
+    rule = "none" if partial_volume == "none" else "paper-reference"
+    vol = dx**dim * reference_factors(length, horizon, dx, rule)
+    c = micromodulus_constant(kernel, dimension, youngs_modulus, horizon) * kernel(
+        np.minimum(length / horizon, 1.0)
+    )
+    return xi, length, vol, c
+
+
 def discrete_moduli(
     kernel: Kernel,
     dimension: str,
@@ -56,14 +79,8 @@ def discrete_moduli(
     ``partial_volume`` is the Eq. (21) rule at the reference configuration (``paper-current``
     and ``paper-reference`` coincide there).
     """
-    dim = spatial_dim(dimension)
-    horizon = horizon_factor * dx
-    xi = lattice_offsets(horizon_factor, dim) * dx
-    length = np.linalg.norm(xi, axis=1)
-    rule = "none" if partial_volume == "none" else "paper-reference"
-    vol = dx**dim * reference_factors(length, horizon, dx, rule)
-    c = micromodulus_constant(kernel, dimension, youngs_modulus, horizon) * kernel(
-        np.minimum(length / horizon, 1.0)
+    xi, length, vol, c = interior_family(
+        kernel, dimension, horizon_factor, partial_volume, youngs_modulus, dx
     )
     w = 0.5 * c * vol / length**3
     c11 = float(np.sum(w * xi[:, 0] ** 4))
@@ -123,14 +140,10 @@ def discrete_fracture_energy(
     particle per dx^(d-1) of the plane. c0 from the continuum energy match (Eq. 10/11).
     """
     dim = spatial_dim(dimension)
-    horizon = horizon_factor * dx
-    offs = lattice_offsets(horizon_factor, dim)
-    length = np.linalg.norm(offs, axis=1) * dx
-    rule = "none" if partial_volume == "none" else "paper-reference"
-    vol = dx**dim * reference_factors(length, horizon, dx, rule)
-    c = micromodulus_constant(kernel, dimension, youngs_modulus, horizon) * kernel(
-        np.minimum(length / horizon, 1.0)
+    xi, length, vol, c = interior_family(
+        kernel, dimension, horizon_factor, partial_volume, youngs_modulus, dx
     )
+    offs = xi / dx
     bond = 0.5 * c * critical_stretch**2 * length * vol * dx**dim  # J per bond
     rows = np.arange(1, int(np.ceil(horizon_factor)) + 2)
     crossing = offs[None, :, -1] > rows[:, None] - 0.5  # (rows, offsets)
