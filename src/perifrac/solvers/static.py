@@ -187,9 +187,15 @@ class StaticSolve:
             a = (a + sp.diags(np.where(self.loose, diag[~self.loose].mean(), 0.0))).tocsr()
         return a
 
+    def _matrix_for(self, bond_state: np.ndarray) -> sp.csr_matrix:
+        """A for these bond states, assembled once per change of them."""
+        if self.matrix is None or not np.array_equal(self.matrix_state, bond_state):
+            self.matrix = self._assemble(bond_state)
+            self.matrix_state = bond_state.copy()
+        return self.matrix
+
     def _refactor(self, bond_state: np.ndarray) -> None:
-        self.matrix = self._assemble(bond_state)
-        self.matrix_state = bond_state.copy()
+        self._matrix_for(bond_state)  # the one CG just used, if it was for these bonds
         self.factor = linear.factor(self.method, self.matrix, self._near_null)
         self.factored_state = bond_state.copy()
         self.factorisations += 1
@@ -209,11 +215,8 @@ class StaticSolve:
             self._refactor(state.bond_state)
         elif stale:
             # bonds broke since the factorisation: it preconditions CG on the new matrix
-            if self.matrix is None or not np.array_equal(self.matrix_state, state.bond_state):
-                self.matrix = self._assemble(state.bond_state)
-                self.matrix_state = state.bond_state.copy()
             x, its = linear.preconditioned_cg(
-                self.matrix, rhs, self.factor, REFACTOR_AFTER, rtol=rtol
+                self._matrix_for(state.bond_state), rhs, self.factor, REFACTOR_AFTER, rtol=rtol
             )
             self.pcg_iterations += its
             self._last_pcg = its

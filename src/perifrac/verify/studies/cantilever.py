@@ -26,10 +26,11 @@ FEM_CELLS = {"fast": 20, "full": 80}
 LARGER_M = 5
 
 
-def larger_m(ctx: Context, variant: tuple) -> list[tuple]:
-    """The m = 5 variant, full mode only: on the fast grids delta = 5 dx is a quarter of the
-    beam's or the slab's height (at 5 mm the slab's clamp bonds even break)."""
-    return [] if ctx.fast else [(*variant, LARGER_M)]
+def larger_m(ctx: Context) -> tuple[int, ...]:
+    """The horizon factors run beside m = 3: m = 5 in full mode only. On the fast grids
+    delta = 5 dx is a quarter of the beam's or the slab's height (at 5 mm the slab's clamp
+    bonds even break)."""
+    return () if ctx.fast else (LARGER_M,)
 
 
 #: Fig. 9 samples F = 0, 2, ..., 10 kN: five load increments of 2 kN
@@ -78,7 +79,7 @@ def elastic(ctx: Context) -> list[Record]:
         ("quartic", "continuum", 3),
         ("constant", "continuum", 3),
         ("quartic", "lattice", 3),
-        *larger_m(ctx, ("quartic", "continuum")),
+        *(("quartic", "continuum", m) for m in larger_m(ctx)),
     ):
         case = ctx.case(
             "cantilever_elastic",

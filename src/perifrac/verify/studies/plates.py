@@ -53,7 +53,7 @@ def run(ctx: Context, name: str) -> list[Record]:
     """The plate at m = 3 (the paper's plain model, with the figure), and in full mode at the
     issue's larger m = 5 too."""
     records = []
-    for m in (3, *(variant[-1] for variant in larger_m(ctx, ()))):
+    for m in (3, *larger_m(ctx)):
         records += _run_one(ctx, name, m)
     return records
 

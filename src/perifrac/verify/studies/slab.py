@@ -27,7 +27,8 @@ def run(ctx: Context, name: str) -> list[Record]:
     records = []
     dx = ctx.resolution(5.0e-3, 1.0e-3)  # fast: 40 x 20 particles; full: the paper's 1 mm
     # the paper's plain model (m = 3), the lattice-calibrated c0, and the "larger m"
-    for calibration, m in (("continuum", 3), ("lattice", 3), *larger_m(ctx, ("continuum",))):
+    variants = [("continuum", 3), ("lattice", 3), *(("continuum", m) for m in larger_m(ctx))]
+    for calibration, m in variants:
         case = ctx.case(
             name,
             {
