@@ -28,6 +28,7 @@ from perifrac.kernels.forces import INTACT, SCRATCH_PER_ENTRY, UNBREAKABLE, stif
 from perifrac.material.calibration import lattice_calibration
 from perifrac.material.constants import POISSON, critical_stretch, micromodulus_constant
 from perifrac.material.kernels import get_kernel
+from perifrac.material.surface import bond_factors, bulk_energy, particle_energy, particle_factors
 from perifrac.resources import check_size
 from perifrac.schema import Case
 
@@ -177,6 +178,8 @@ def build_model(case: Case) -> Model:
     body = build_body(case)
     bonds = find_bonds(body.lattice.points, body.horizon, body.cracks)
     cv, vfac = bond_constants(case, body, bonds.lengths)
+    if case.material.surface_correction == "energy":
+        cv *= surface_factors(case, body, body.lattice.points, bonds)
     state0 = initial_bond_states(case, body.sets, bonds.rows(), bonds.indices)
     return Model(
         case,
@@ -272,6 +275,29 @@ def bond_constants(case: Case, body: Body, lengths: np.ndarray) -> tuple[np.ndar
     if m.partial_volume != "paper-current":
         cv *= vfac  # fixed at set-up; paper-current applies Eq. (21) every step
     return cv, vfac.astype(np.float32)
+
+
+def surface_factors(
+    case: Case, body: Body, points: np.ndarray, bonds: BondFamily, exchange=None
+) -> np.ndarray:
+    """Energy-method surface correction G_ij of each bond entry, shape (nb,)
+    (:mod:`perifrac.material.surface`).
+
+    ``points`` (n, d) m are the rows of ``bonds``. On a rank of a parallel run only the owned
+    rows have bonds: ``exchange`` (the halo's) then fills the ghosts' factors from their owners
+    before the bonds take the mean of their two ends.
+    """
+    pv = case.material.partial_volume
+    rule = "none" if pv == "none" else "paper-reference"  # the two coincide at set-up
+    vfac = reference_factors(bonds.lengths, body.horizon, body.lattice.dx, pv)
+    energy = particle_energy(
+        points, bonds.indptr, bonds.indices, bonds.lengths, vfac, body.horizon, body.kernel
+    )
+    bulk = bulk_energy(body.kernel, points.shape[1], case.discretization.horizon_factor, rule)
+    g = np.ascontiguousarray(particle_factors(energy, bulk))
+    if exchange is not None:
+        exchange(g)
+    return bond_factors(points, bonds.indptr, bonds.indices, bonds.lengths, g)
 
 
 def initial_bond_states(

@@ -12,6 +12,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from perifrac.bonds.volumes import PARTIAL_VOLUME_RULES
+from perifrac.material.surface import SURFACE_CORRECTIONS
 
 PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
@@ -71,6 +72,9 @@ class Material(Strict):
     # c0 from the continuum energy match (the paper), or scaled so the lattice's axial
     # modulus equals E (perifrac.material.calibration.lattice_calibration)
     calibration: Literal["continuum", "lattice"] = "continuum"
+    # stiffen the bonds of particles near free surfaces and pre-crack faces so that each
+    # stores the bulk's energy under uniaxial strains (perifrac.material.surface)
+    surface_correction: Literal[SURFACE_CORRECTIONS] = "none"  # type: ignore[valid-type]
     no_fail: list[str] = []
 
     @field_validator("kernel")

@@ -98,7 +98,16 @@ def search(kind: str) -> dict:
     return data
 
 
+def explicit_2d_surface() -> dict:
+    """The 2D bar with the surface correction: the ghosts' factors come through the halo."""
+    data = explicit_2d()
+    data["name"] = "bar2d_surface"
+    data["material"]["surface_correction"] = "energy"
+    return data
+
+
 CASES = {"explicit_2d": explicit_2d, "explicit_3d": explicit_3d}
+CASES["explicit_2d_surface"] = explicit_2d_surface
 CASES["damped_search"] = lambda: search("damped")
 CASES["adr_search"] = lambda: search("adr")
 

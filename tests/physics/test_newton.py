@@ -16,9 +16,12 @@ def _random_u(model, scale, seed):
 
 @pytest.mark.parametrize("dimension", ["plane_stress", "3d"])
 @pytest.mark.parametrize("rule", RULES)
-def test_internal_forces_sum_to_zero(build, dimension, rule):
+@pytest.mark.parametrize("surface", ["none", "energy"])
+def test_internal_forces_sum_to_zero(build, dimension, rule, surface):
     three = dimension == "3d"
-    data = plate_case(dimension, material__partial_volume=rule)
+    data = plate_case(
+        dimension, material__partial_volume=rule, material__surface_correction=surface
+    )
     # a hole and a pre-crack make the neighbourhoods irregular
     data["geometry"]["holes"] = [
         {"center": [0.01, 0.01] + ([0.008] if three else []), "radius": 0.003}

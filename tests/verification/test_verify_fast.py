@@ -58,6 +58,12 @@ def test_slabs(report):
         # the lateral contraction follows the lattice's Poisson's ratio (11.5 % below 1/3 at
         # m = 3): the max |uy| error is that deficit within 3 % (measured -12.7 %)
         assert rec[(case, "max |uy|")]["rel_error"] == pytest.approx(deficit, abs=0.03)
+        # a surface correction cannot mend a bulk Poisson's ratio. Stiffening the surface rows
+        # contracts them a little less still: measured -14.9 % at 5 mm (-12.4 % at 1 mm).
+        # Bound: below the plain model's error, and within 5 % of the deficit
+        key = (case, "max |uy|, lattice-calibrated c0, surface-corrected")
+        assert rec[key]["rel_error"] < rec[(case, "max |uy|")]["rel_error"]
+        assert rec[key]["rel_error"] == pytest.approx(deficit, abs=0.05)
 
 
 def test_cantilever_elastic(report):
@@ -77,6 +83,14 @@ def test_cantilever_elastic(report):
     }
     assert abs(grid[4]) < abs(grid[8]) < abs(grid[10])
     assert abs(grid[4]) < 0.02
+    # with the lattice-calibrated c0 (bulk E_x = E) and the energy-method surface correction
+    # the 1 % holds at every fast dx too (measured -0.85 / -0.75 / -0.28 %; at 2 and
+    # 1 mm +0.11 / +0.34 %, REPORT.md): the bound is the target
+    corrected = ", lattice-calibrated c0, surface-corrected"
+    for dx in (10, 8, 4):
+        key = ("cantilever_elastic", f"grid study tip uy, dx = {dx} mm{corrected}")
+        assert abs(rec[key]["rel_error"]) < 0.01, dx
+    assert abs(rec[("cantilever_elastic", f"tip uy (quartic{corrected})")]["rel_error"]) < 0.01
     # the load-displacement curve is linear: 10 kN deflects 10 x 1 kN to 1e-3
     ten = rec[("cantilever_elastic", "tip uy at 10 kN (quartic)")]["ours"]
     one = rec[("cantilever_elastic", "tip uy (quartic)")]["ours"]

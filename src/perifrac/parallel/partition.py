@@ -22,7 +22,13 @@ from perifrac.bonds.search import BondFamily, find_bonds_of
 from perifrac.conditions import Conditions
 from perifrac.errors import CaseError
 from perifrac.geometry.lattice import Lattice
-from perifrac.model import Model, bond_constants, build_body, initial_bond_states
+from perifrac.model import (
+    Model,
+    bond_constants,
+    build_body,
+    initial_bond_states,
+    surface_factors,
+)
 from perifrac.parallel.decomposition import bond_counts, rcb
 from perifrac.parallel.halo import Halo
 from perifrac.schema import Case
@@ -121,11 +127,14 @@ def build_local_model(case: Case, comm) -> Model:
     )
     cv, vfac = bond_constants(case, body, bonds.lengths)
     state0 = initial_bond_states(case, body.sets, gids_rows, cols)
+    points = np.ascontiguousarray(lat.points[gids])
+    if case.material.surface_correction == "energy":
+        cv *= surface_factors(case, body, points, local_bonds, halo.exchange)
 
     is_owned = np.zeros(n_local, dtype=bool)
     is_owned[: own.size] = True
     lattice = Lattice(
-        points=np.ascontiguousarray(lat.points[gids]),
+        points=points,
         dx=lat.dx,
         lower=lat.lower,
         upper=lat.upper,

@@ -33,6 +33,18 @@ def larger_m(ctx: Context) -> tuple[int, ...]:
     return () if ctx.fast else (LARGER_M,)
 
 
+def variant_label(calibration: str, surface: str, m: float) -> str:
+    """The suffix a record's quantity gets for a variant beside the paper's plain model."""
+    label = ", lattice-calibrated c0" if calibration == "lattice" else ""
+    label += ", surface-corrected" if surface != "none" else ""
+    return label + (f", m = {m}" if m != 3 else "")
+
+
+#: the grid study's variant beside the paper's plain model: both corrections the issue offers
+#: that leave m = 3, the lattice-calibrated c0 (bulk E_x = E) and the energy-method surface
+#: correction (perifrac.material.surface)
+CORRECTED = {"material.calibration": "lattice", "material.surface_correction": "energy"}
+
 #: Fig. 9 samples F = 0, 2, ..., 10 kN: five load increments of 2 kN
 CURVE_FORCE = 10.0e3
 CURVE_INCREMENTS = 5
@@ -75,11 +87,12 @@ def elastic(ctx: Context) -> list[Record]:
     force = _tip_force(base)
     ref, source = _fem(base, force, ctx)
     tip_fem = float(ref.at(np.array([[1.0, 0.1]]))[0, 1])  # the probe point of the case
-    for kernel, calibration, m in (
-        ("quartic", "continuum", 3),
-        ("constant", "continuum", 3),
-        ("quartic", "lattice", 3),
-        *(("quartic", "continuum", m) for m in larger_m(ctx)),
+    for kernel, calibration, surface, m in (
+        ("quartic", "continuum", "none", 3),
+        ("constant", "continuum", "none", 3),
+        ("quartic", "lattice", "none", 3),
+        ("quartic", "lattice", "energy", 3),
+        *(("quartic", "continuum", "none", m) for m in larger_m(ctx)),
     ):
         case = ctx.case(
             "cantilever_elastic",
@@ -88,17 +101,18 @@ def elastic(ctx: Context) -> list[Record]:
                 "discretization.horizon_factor": m,
                 "material.kernel": kernel,
                 "material.calibration": calibration,
+                "material.surface_correction": surface,
             },
         )
         tag = f"cantilever_{kernel}_{calibration}" + (f"_m{m}" if m != 3 else "")
+        tag += "_surface" if surface != "none" else ""
         res, wall = ctx.run(case, tag)
         keep = res.model.lattice.physical_mask()
         pts = res.model.lattice.points[keep]
         u = res.state.u[keep]
         u_fem = ref.at(pts)
         tip = res.summary["probes"]["tip"]["uy"]
-        variant = f"{kernel}" + (", lattice-calibrated c0" if calibration == "lattice" else "")
-        variant += f", m = {m}" if m != 3 else ""
+        variant = kernel + variant_label(calibration, surface, m)
         common = dict(case="cantilever_elastic", dx=dx, solver=case.solver.type, wall_time_s=wall)
         records += [
             Record(
@@ -129,7 +143,7 @@ def elastic(ctx: Context) -> list[Record]:
                 **common,
             ),
         ]
-        if (kernel, calibration, m) == ("quartic", "continuum", 3):
+        if (kernel, calibration, surface, m) == ("quartic", "continuum", "none", 3):
             contour_pairs(
                 ctx.figures / "fig08_cantilever.png",
                 pts,
@@ -213,29 +227,33 @@ def grid(ctx: Context) -> list[Record]:
     ref, source = _fem(base, force, ctx)
     tip_fem = float(ref.at(np.array([[1.0, 0.1]]))[0, 1])
     series = []
-    for dx in GRID[_mode(ctx)]:
-        case = ctx.case("cantilever_elastic", {"discretization.dx": dx})
-        res, wall = ctx.run(case, f"grid_{dx * 1e3:g}mm")
-        pts = res.model.lattice.points
-        keep = res.model.lattice.physical_mask() & (np.abs(pts[:, 1] - 0.1) < 0.5001 * dx)
-        xs, inverse = np.unique(np.round(pts[keep, 0], 12), return_inverse=True)
-        axis_uy = np.bincount(inverse, res.state.u[keep, 1]) / np.bincount(inverse)
-        series.append((f"PD, dx = {dx * 1e3:g} mm", xs, -axis_uy * 1e6, "-"))
-        records.append(
-            Record(
-                case="cantilever_elastic",
-                quantity=f"grid study tip uy, dx = {dx * 1e3:g} mm",
-                ours=res.summary["probes"]["tip"]["uy"],
-                paper=PAPER_TIP_UY,
-                reference=tip_fem,
-                reference_source=source,
-                unit="m",
-                dx=dx,
-                solver=case.solver.type,
-                wall_time_s=wall,
-                note="paper: deflection unchanged with dx",
+    for corrected, style in ((False, "-"), (True, "--")):
+        for dx in GRID[_mode(ctx)]:
+            overrides = {"discretization.dx": dx, **(CORRECTED if corrected else {})}
+            case = ctx.case("cantilever_elastic", overrides)
+            tag = f"grid_{dx * 1e3:g}mm" + ("_corrected" if corrected else "")
+            res, wall = ctx.run(case, tag)
+            pts = res.model.lattice.points
+            keep = res.model.lattice.physical_mask() & (np.abs(pts[:, 1] - 0.1) < 0.5001 * dx)
+            xs, inverse = np.unique(np.round(pts[keep, 0], 12), return_inverse=True)
+            axis_uy = np.bincount(inverse, res.state.u[keep, 1]) / np.bincount(inverse)
+            variant = variant_label("lattice", "energy", 3) if corrected else ""
+            series.append((f"PD, dx = {dx * 1e3:g} mm{variant}", xs, -axis_uy * 1e6, style))
+            records.append(
+                Record(
+                    case="cantilever_elastic",
+                    quantity=f"grid study tip uy, dx = {dx * 1e3:g} mm{variant}",
+                    ours=res.summary["probes"]["tip"]["uy"],
+                    paper=PAPER_TIP_UY,
+                    reference=tip_fem,
+                    reference_source=source,
+                    unit="m",
+                    dx=dx,
+                    solver=case.solver.type,
+                    wall_time_s=wall,
+                    note="paper: deflection unchanged with dx",
+                )
             )
-        )
     x = np.linspace(0.0, 1.0, 101)
     series.append(
         ("FEM P2", x, -ref.at(np.column_stack([x, np.full_like(x, 0.1)]))[:, 1] * 1e6, "k:")

@@ -8,11 +8,15 @@ from perifrac.reference import fem
 from perifrac.verify.context import Context
 from perifrac.verify.figures import contour_pairs
 from perifrac.verify.records import Record
-from perifrac.verify.studies.cantilever import larger_m
+from perifrac.verify.studies.cantilever import larger_m, variant_label
 
 #: FEM mesh cells across the 100 mm height; 80 cells (P2, 103k DOF) changes max |uy| by less
 #: than 1e-3 relative from 40 cells (convergence run in tests/unit/reference/test_fem.py)
 FEM_CELLS = {"fast": 20, "full": 80}
+#: full mode runs the slab at m = 8 too: the quartic lattice's Poisson's ratio C12 / C11 is
+#: 0.295 / 0.325 / 0.331 at m = 3 / 5 / 8 (perifrac.material.calibration), and the slab's
+#: lateral contraction follows it
+SLAB_LARGEST_M = 8
 FIGURE = {
     "slab_tension": "fig05_slab_tension.png",
     "slab_compression": "fig06_slab_compression.png",
@@ -26,18 +30,27 @@ def _relative_l2(ours: np.ndarray, ref: np.ndarray) -> float:
 def run(ctx: Context, name: str) -> list[Record]:
     records = []
     dx = ctx.resolution(5.0e-3, 1.0e-3)  # fast: 40 x 20 particles; full: the paper's 1 mm
-    # the paper's plain model (m = 3), the lattice-calibrated c0, and the issue's "larger m"
-    variants = [("continuum", 3), ("lattice", 3), *(("continuum", m) for m in larger_m(ctx))]
-    for calibration, m in variants:
+    # the paper's plain model (m = 3), the lattice-calibrated c0 without and with the surface
+    # correction, and the issue's "larger m"
+    variants = [
+        ("continuum", "none", 3),
+        ("lattice", "none", 3),
+        ("lattice", "energy", 3),
+        *(("continuum", "none", m) for m in larger_m(ctx)),
+        *(() if ctx.fast else (("continuum", "none", SLAB_LARGEST_M),)),
+    ]
+    for calibration, surface, m in variants:
         case = ctx.case(
             name,
             {
                 "discretization.dx": dx,
                 "discretization.horizon_factor": m,
                 "material.calibration": calibration,
+                "material.surface_correction": surface,
             },
         )
-        res, wall = ctx.run(case, f"{name}_{calibration}" + (f"_m{m}" if m != 3 else ""))
+        tag = f"{name}_{calibration}" + (f"_m{m}" if m != 3 else "")
+        res, wall = ctx.run(case, tag + ("_surface" if surface != "none" else ""))
         model = res.model
         keep = model.lattice.physical_mask()
         pts = model.lattice.points[keep]
@@ -53,8 +66,9 @@ def run(ctx: Context, name: str) -> list[Record]:
         )
         u_fem = ref.at(pts)
         source = f"FEM P2 plane stress, nu = 1/3, {ref.dofs} DOF"
-        variant = "" if calibration == "continuum" else ", lattice-calibrated c0"
-        variant += f", m = {m}" if m != 3 else ""
+        variant = variant_label(calibration, surface, m)
+        # Eq. (14)'s s0 falls as delta^(-1/2): at m = 8 bonds at the clamp corners break
+        broken = int(res.summary.get("broken_bonds") or 0)
         common = dict(case=name, dx=dx, solver=case.solver.type, wall_time_s=wall)
         records += [
             Record(
@@ -64,7 +78,8 @@ def run(ctx: Context, name: str) -> list[Record]:
                 reference=float(np.abs(u_fem[:, 1]).max()),
                 reference_source=source + " (at the particles)",
                 unit="m",
-                note="paper: within 1 % of its FEM (ANSYS), no number given",
+                note="paper: within 1 % of its FEM (ANSYS), no number given"
+                + (f"; {broken} bonds broke" if broken else ""),
                 **common,
             ),
             Record(
@@ -88,7 +103,7 @@ def run(ctx: Context, name: str) -> list[Record]:
                 **common,
             ),
         ]
-        if (calibration, m) == ("continuum", 3):
+        if (calibration, surface, m) == ("continuum", "none", 3):
             contour_pairs(
                 ctx.figures / FIGURE[name],
                 pts,

@@ -1,0 +1,88 @@
+"""Surface correction of the micro-moduli by the energy method.
+
+A particle within a horizon of a free surface (a pre-crack face included) misses part of its
+family, so under a uniform strain it stores less energy than a particle in the bulk: a PD body
+is softer near its surfaces. The energy method (Madenci and Oterkus, *Peridynamic Theory and
+Its Applications*, 2014, ch. 4; one of the corrections compared by Le and Bobaru, Comput.
+Mech. 61, 2018, 499-518) stiffens the bonds there:
+
+- for each axis a, the uniaxial strain eps_aa = e (u_a = e x_a) stretches a bond of direction
+  n by s = e n_a^2, and particle i stores W_i^a = (1/4) sum_j c_ij s^2 |xi_ij| V_ij;
+- the particle's factor is g_i^a = W_bulk^a / W_i^a, with W_bulk^a the value of an interior
+  particle of the same lattice (:func:`perifrac.material.calibration.interior_family`), so a
+  full family has g = 1 and the bulk keeps the energy match (and any lattice calibration);
+- a bond's factor is G_ij = [sum_a (n_a / gbar_a)^2]^(-1/2), gbar_a = (g_i^a + g_j^a) / 2, an
+  ellipse in the bond's direction. It is symmetric in i and j, so Newton's third law holds.
+
+The factors are fixed on the reference configuration, with the reference partial volumes of
+Eq. (21). c0 and the thickness cancel in g, so the weights below leave them out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perifrac.bonds.volumes import reference_factors
+from perifrac.material.calibration import lattice_offsets
+from perifrac.material.kernels import Kernel
+
+#: the rules of ``material.surface_correction``
+SURFACE_CORRECTIONS = ("none", "energy")
+
+
+def _weights(kernel: Kernel, ratio: np.ndarray, vfac: np.ndarray, unit: np.ndarray) -> np.ndarray:
+    """c(|xi|) / c0 * V_ij / V * |xi| / delta * n_a^4 of each bond entry, shape (nb, d):
+    proportional to the energy the bond stores under eps_aa (c0, V, e and delta cancel in g)."""
+    return (kernel(np.minimum(ratio, 1.0)) * vfac * ratio)[:, None] * unit**4
+
+
+def bulk_energy(kernel: Kernel, dim: int, horizon_factor: float, rule: str) -> np.ndarray:
+    """W_bulk^a in the units of :func:`particle_energy`: an interior particle's sum, (d,)."""
+    offs = lattice_offsets(horizon_factor, dim)
+    length = np.linalg.norm(offs, axis=1)
+    vfac = reference_factors(length, horizon_factor, 1.0, rule)
+    return _weights(kernel, length / horizon_factor, vfac, offs / length[:, None]).sum(axis=0)
+
+
+def particle_energy(
+    points: np.ndarray,
+    indptr: np.ndarray,
+    indices: np.ndarray,
+    lengths: np.ndarray,
+    vfac: np.ndarray,
+    horizon: float,
+    kernel: Kernel,
+) -> np.ndarray:
+    """W_i^a of every particle up to a common constant, shape (n, d).
+
+    ``points`` (n, d) m; CSR ``indptr`` (n + 1,), ``indices`` (nb,); reference ``lengths``
+    (nb,) m and partial-volume factors ``vfac`` (nb,). Rows without bonds (an isolated
+    particle, or a ghost of a parallel run) get zero.
+    """
+    n, dim = points.shape
+    rows = np.repeat(np.arange(indptr.size - 1), np.diff(indptr))
+    unit = (points[indices] - points[rows]) / lengths[:, None]
+    w = _weights(kernel, lengths / horizon, vfac.astype(float), unit)
+    return np.stack([np.bincount(rows, w[:, a], minlength=n) for a in range(dim)], axis=1)
+
+
+def particle_factors(energy: np.ndarray, bulk: np.ndarray) -> np.ndarray:
+    """g_i^a = W_bulk^a / W_i^a, shape (n, d); 1 where a row has no bonds."""
+    g = np.ones_like(energy)
+    has = energy > 0.0
+    np.divide(np.broadcast_to(bulk, energy.shape), energy, out=g, where=has)
+    return g
+
+
+def bond_factors(
+    points: np.ndarray,
+    indptr: np.ndarray,
+    indices: np.ndarray,
+    lengths: np.ndarray,
+    factors: np.ndarray,
+) -> np.ndarray:
+    """G_ij of every bond entry from the particle factors g (n, d), shape (nb,)."""
+    rows = np.repeat(np.arange(indptr.size - 1), np.diff(indptr))
+    unit = (points[indices] - points[rows]) / lengths[:, None]
+    gbar = 0.5 * (factors[rows] + factors[indices])
+    return 1.0 / np.sqrt(np.sum((unit / gbar) ** 2, axis=1))
