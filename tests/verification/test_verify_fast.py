@@ -84,8 +84,8 @@ def test_cantilever_elastic(report):
     assert abs(grid[4]) < abs(grid[8]) < abs(grid[10])
     assert abs(grid[4]) < 0.02
     # with the lattice-calibrated c0 (bulk E_x = E) and the energy-method surface correction
-    # the 1 % holds at every fast dx too (measured -0.85 / -0.75 / -0.28 %; at 2 and
-    # 1 mm +0.11 / +0.34 %, REPORT.md): the bound is the target
+    # the 1 % holds at every fast dx too (measured -0.85 / -0.76 / -0.29 %; at 2 and
+    # 1 mm +0.09 / +0.33 %, full REPORT.md): the bound is the target
     corrected = ", lattice-calibrated c0, surface-corrected"
     for dx in (10, 8, 4):
         key = ("cantilever_elastic", f"grid study tip uy, dx = {dx} mm{corrected}")

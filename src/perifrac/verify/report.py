@@ -82,6 +82,26 @@ WHY = """\
   (the table's m = 5 rows, full mode) brings the lattice near isotropy: E_x = 1.010 E,
   G = 0.979 G, nu = 0.325. Measured at dx = 1 mm it puts the cantilever tip at +0.5 % and
   max |ux| at +0.4 % from FEM, and the slab's max |uy| at -2.2 % (the Poisson's ratio again).
+  The slab at m = 8 (nu = 0.331) is within 0.4 % (+0.36 % in tension, +0.39 % in
+  compression); there Eq. 14's s0, which falls as delta^(-1/2), breaks 54 bonds at the clamp
+  corners in tension.
+- **Surfaces.** A particle within delta of a free surface misses part of its family and is
+  softer than the bulk; on the beam this softening grows with delta / H, which is why the
+  plain model's grid study runs from +3.4 % at dx = 10 mm (delta = 30 mm on H = 200 mm) to
+  -2.4 % at 1 mm, where the bulk's E_x = 1.037 E dominates. `material.surface_correction:
+  energy` (the energy method of Madenci and Oterkus, one of those Le and Bobaru 2018 compare)
+  stiffens the bonds near surfaces so that each particle stores the bulk's energy under
+  uniaxial strains, and leaves complete families alone. With the lattice-calibrated c0 beside
+  it the grid study is within 1 % of FEM at every dx (the rows marked *surface-corrected*:
+  -0.86 / -0.77 / -0.30 / +0.09 / +0.33 % at 10 / 8 / 4 / 2 / 1 mm). What is left has two
+  parts: the lattice's low shear modulus (0.862 G with the calibrated c0) adds +0.6 % by Eq.
+  26's shear term on this L / H = 5 beam, and the correction, which is approximate (a bond
+  takes the mean of its two ends' factors), leaves the surfaces a little stiff, most at
+  coarse dx. The
+  correction does not mend the slab: its lateral contraction is the bulk's Poisson's ratio,
+  and stiffer surface rows make max |uy| 0.4 % smaller still at 1 mm (2 % at 5 mm). On the
+  mode I plate (2 mm, m = 3) it moves the critical stress from 0.80 to 0.81 MPa (0.79 with
+  the lattice-calibrated c0): the surfaces are not what makes the plate strong.
 - **Cantilever failure.** With the strength s0 = ft / E and a fully fixed clamp, the top corner
   of the clamp is a stress singularity, which Eq. 27 (beam theory) leaves out. The bond stretch
   there grows as dx shrinks, so the first-damage load falls with dx (measured: 8.7 kN at dx = 10
