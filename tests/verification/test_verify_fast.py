@@ -134,6 +134,12 @@ def test_plates(report):
     own = rec[("mode1_plate", "critical stress, this plate's W")]
     assert own["reference"] == pytest.approx(crit["reference"] * 2.84 / 2.99, rel=0.01)
     assert abs(own["rel_error"]) < 0.25
+    # the horizon study: a larger m weakens the plate at one dx (measured at 10 mm: 0.76 MPa
+    # at m = 3, 0.67 at m = 4; at 4 mm, full mode, 0.78 / 0.72 / 0.69 / 0.66 / 0.60 MPa at
+    # m = 3 / 4 / 5 / 6 / 8). The m = 3 point is the main study's run without the dynamics
+    study = {m: rec[("mode1_plate", f"critical stress, dx = 10 mm, m = {m}")] for m in (3, 4)}
+    assert study[3]["ours"] == crit["ours"]
+    assert study[4]["ours"] < study[3]["ours"]
     # mode II kinks downward (K_II > 0, Eq. 31: -70.5 deg); on the 30 mm horizon of the fast
     # grid the measured direction is -50 deg. Bound: negative and within 30 deg of Eq. 31
     kink = rec[("mode2_plate", "kink angle")]

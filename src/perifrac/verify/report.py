@@ -127,7 +127,15 @@ WHY = """\
   = 5 gives 0.61 / 0.70 MPa. So most of the m = 3 excess comes from the few bonds across the tip
   (a lattice-trapping effect: the discrete tip needs more than Griffith's load to advance by a
   bond), and the paper's 0.6 / 0.7 MPa, with its stable growth between them, look like a horizon
-  larger than m = 3, which its text does not state. The mode II kink is measured on a ring of
+  larger than m = 3, which its text does not state. The horizon study (full mode, dx = 4 mm,
+  `horizon_study_mode1_plate.png`) shows that the fall with m has no plateau: 0.78 / 0.72 /
+  0.69 / 0.66 / 0.60 MPa at m = 3 / 4 / 5 / 6 / 8 (first damage 0.78 / 0.68 / 0.61 / 0.55 /
+  0.46), while at a fixed m the dx changes little (m = 3: 0.78 / 0.80 / 0.81 MPa at 4 / 2 / 1
+  mm; m = 5: 0.69 / 0.70 / 0.72). At m = 8 the plate is weaker than both LEFM values: with
+  delta = 32 mm, 16 % of the crack, the horizon itself enters the answer, and first damage
+  parts from the critical load as m grows. So Eq. 30 is crossed near m = 5 at every dx we ran,
+  not converged to; we do not pick m to hit it, and the table keeps m = 3 and 5, chosen
+  before the runs. The mode II kink is measured on a ring of
   delta to delta + max(10 dx, 20 mm) around the tip; the crack turns downward (K_II > 0) but
   less steeply than Eq. 31 near the tip. The pure shear on all four sides (our choice) is
   antisymmetric about the crack line, so the tip is in pure mode II with no T-stress (sigma_xx

@@ -20,7 +20,7 @@ CASES: dict[str, list[Callable[[Context], list[Record]]]] = {
     "slab_compression": [lambda ctx: slab.run(ctx, "slab_compression")],
     "cantilever_elastic": [cantilever.elastic, cantilever.load_displacement, cantilever.grid],
     "cantilever_failure": [cantilever.failure, cantilever.failure_symmetric_root],
-    "mode1_plate": [lambda ctx: plates.run(ctx, "mode1_plate")],
+    "mode1_plate": [lambda ctx: plates.run(ctx, "mode1_plate"), plates.horizon_study],
     "mode2_plate": [lambda ctx: plates.run(ctx, "mode2_plate")],
     "dynamic_branching": [branching.run],
 }

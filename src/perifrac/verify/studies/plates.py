@@ -11,7 +11,7 @@ from perifrac.reference import fem
 from perifrac.reference.closed_forms import mode1_critical_stress, mode2_kink_angle
 from perifrac.verify import crack_paths
 from perifrac.verify.context import Context, read_frames
-from perifrac.verify.figures import damage_maps
+from perifrac.verify.figures import curves, damage_maps
 from perifrac.verify.records import Record
 from perifrac.verify.studies.cantilever import larger_m
 
@@ -29,6 +29,11 @@ RING_MIN = 20.0e-3
 #: FEM cells across the half height for the plate's own LEFM factor: at 25 / 50 / 100 cells
 #: W = 2.990 / 2.997 / 3.003 (measured), so 100 is within about 0.3 % of converged (22 s)
 FEM_CELLS = {"fast": 25, "full": 100}
+
+
+#: the mode I plate's horizon-factor study: m at one dx, so that the m = 3 excess over Eq. 30
+#: is seen beside the trend in m (fast: two points on the coarse grid, to exercise it)
+HORIZON_STUDY = {"fast": (10.0e-3, (3, 4)), "full": (4.0e-3, (3, 4, 5, 6, 8))}
 
 
 def plate_lefm(case, fast: bool) -> tuple[float, float, int]:
@@ -122,5 +127,56 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
         maps or [("final", damage)],
         f"{name}, dx = {dx * 1e3:g} mm: first damage {cl['first_damage']} Pa, critical "
         f"{cl['value']} Pa (paper Fig. {paper['figure']})",
+    )
+    return records
+
+
+def horizon_study(ctx: Context) -> list[Record]:
+    """Critical and first-damage stress of the mode I plate against m at one dx (a figure)."""
+    name = "mode1_plate"
+    dx, factors = HORIZON_STUDY["fast" if ctx.fast else "full"]
+    records, first, critical = [], [], []
+    for m in factors:
+        case = ctx.case(
+            name,
+            {
+                "discretization.dx": dx,
+                "discretization.horizon_factor": m,
+                "solver.post_failure": None,  # the loads only
+            },
+        )
+        res, wall = ctx.run(case, f"{name}_horizon_{dx * 1e3:g}mm_m{m}")
+        cl = res.summary["critical_load"]
+        mat = case.material
+        sigma = mode1_critical_stress(mat.youngs_modulus, mat.fracture_energy, TIP[0])
+        common = dict(case=name, dx=dx, solver=case.solver.type, wall_time_s=wall, unit="Pa",
+                      reference=sigma, reference_source="Eq. 30: LEFM, W = 2.84")  # fmt: skip
+        tag = f", dx = {dx * 1e3:g} mm, m = {m}"
+        records += [
+            Record(quantity="critical stress" + tag, ours=cl["value"],
+                   paper=PAPER[name]["critical"], **common),
+            Record(quantity="first-damage stress" + tag, ours=cl["first_damage"],
+                   paper=PAPER[name]["first"], **common),
+        ]  # fmt: skip
+        first.append(np.nan if cl["first_damage"] is None else cl["first_damage"] / 1e6)
+        critical.append(np.nan if cl["value"] is None else cl["value"] / 1e6)
+    ms = np.array(factors, dtype=float)
+    plate_sigma, plate_w, _ = plate_lefm(case, ctx.fast)
+    curves(
+        ctx.figures / "horizon_study_mode1_plate.png",
+        [
+            ("PD critical stress", ms, np.array(critical), "o-"),
+            ("PD first-damage stress", ms, np.array(first), "s--"),
+            ("Eq. 30 (W = 2.84)", ms, np.full_like(ms, sigma / 1e6), "k-"),
+            (
+                f"LEFM, this plate's W = {plate_w:.3f}",
+                ms,
+                np.full_like(ms, plate_sigma / 1e6),
+                "k:",
+            ),  # fmt: skip
+        ],
+        "horizon factor m = delta / dx",
+        "remote stress (MPa)",
+        f"Mode I plate against m at dx = {dx * 1e3:g} mm",
     )
     return records
