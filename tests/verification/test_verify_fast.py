@@ -1,5 +1,5 @@
 """``perifrac verify --fast``: every example of the paper's section 4 on coarse grids, with the
-errors held to bounds stated here. It runs in the default suite (about 40 s on 2 cores).
+errors held to bounds stated here. It runs in the default suite (about 2 min on 2 cores).
 
 The bounds are for the fast resolutions (dx = 10 mm for the beam and the plates, 5 mm for the
 slab, 4 mm for branching), where delta = 3 dx is a sizeable part of the body. Each is the
