@@ -34,6 +34,8 @@ def test_writes_the_report_and_every_figure(report):
     assert data["mode"] == "fast" and data["cases"] == list(CASES)
     for fig in (5, 6, 8, 9, 10, 11, 13, 14, 15):  # the paper's figures, issue 4
         assert list((out / "figures").glob(f"fig{fig:02d}_*.png")), fig
+    for extra in ("fig10_grid_study_tip_error.png", "horizon_study_mode1_plate.png"):
+        assert (out / "figures" / extra).is_file(), extra
     text = (out / "REPORT.md").read_text()
     assert "| cantilever_elastic | tip uy (quartic) |" in text
     for r in data["records"]:

@@ -265,6 +265,22 @@ def grid(ctx: Context) -> list[Record]:
         "deflection -uy on the axis (um)",
         "Cantilever deflection along its axis, F = 1 kN (paper Fig. 10)",
     )
+    # the tip's error against FEM by dx, both variants, with the issue's 1 % band
+    spacings = np.array(GRID[_mode(ctx)]) * 1e3
+    errors = np.array([100.0 * r.rel_error for r in records]).reshape(2, -1)
+    band = np.ones_like(spacings)
+    curves(
+        ctx.figures / "fig10_grid_study_tip_error.png",
+        [
+            ("PD, the paper's plain model", spacings, errors[0], "o-"),
+            ("PD" + variant_label("lattice", "energy", 3), spacings, errors[1], "s--"),
+            ("+-1 % (issue 4's target)", spacings, band, "k:"),
+            ("_lower band", spacings, -band, "k:"),
+        ],
+        "dx (mm)",
+        "tip uy against FEM P2 (%)",
+        "Cantilever tip deflection error by grid spacing, m = 3 (paper Fig. 10)",
+    )
     return records
 
 
