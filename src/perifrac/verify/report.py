@@ -83,8 +83,8 @@ WHY = """\
   G = 0.979 G, nu = 0.325. Measured at dx = 1 mm it puts the cantilever tip at +0.5 % and
   max |ux| at +0.4 % from FEM, and the slab's max |uy| at -2.2 % (the Poisson's ratio again).
   The slab at m = 8 (nu = 0.331) is within 0.4 % (+0.36 % in tension, +0.39 % in
-  compression); there Eq. 14's s0, which falls as delta^(-1/2), breaks 54 bonds at the clamp
-  corners in tension.
+  compression); there Eq. 14's s0, which falls as delta^(-1/2), breaks 54 bonds at the corners
+  of the two held ends in tension.
 - **Surfaces.** A particle within delta of a free surface misses part of its family and is
   softer than the bulk; on the beam this softening grows with delta / H, which is why the
   plain model's grid study runs from +3.4 % at dx = 10 mm (delta = 30 mm on H = 200 mm) to
