@@ -28,7 +28,13 @@ from perifrac.kernels.forces import INTACT, SCRATCH_PER_ENTRY, UNBREAKABLE, stif
 from perifrac.material.calibration import lattice_calibration
 from perifrac.material.constants import POISSON, critical_stretch, micromodulus_constant
 from perifrac.material.kernels import get_kernel
-from perifrac.material.surface import bond_factors, bulk_energy, particle_energy, particle_factors
+from perifrac.material.surface import (
+    bond_directions,
+    bond_factors,
+    bulk_energy,
+    particle_energy,
+    particle_factors,
+)
 from perifrac.resources import check_size
 from perifrac.schema import Case
 
@@ -290,14 +296,16 @@ def surface_factors(
     pv = case.material.partial_volume
     rule = "none" if pv == "none" else "paper-reference"  # the two coincide at set-up
     vfac = reference_factors(bonds.lengths, body.horizon, body.lattice.dx, pv)
+    rows = bonds.rows()
+    unit = bond_directions(points, rows, bonds.indices, bonds.lengths)
     energy = particle_energy(
-        points, bonds.indptr, bonds.indices, bonds.lengths, vfac, body.horizon, body.kernel
+        rows, unit, bonds.lengths, vfac, body.horizon, body.kernel, points.shape[0]
     )
     bulk = bulk_energy(body.kernel, points.shape[1], case.discretization.horizon_factor, rule)
-    g = np.ascontiguousarray(particle_factors(energy, bulk))
+    g = particle_factors(energy, bulk)  # (n, d), C-contiguous as the halo needs
     if exchange is not None:
         exchange(g)
-    return bond_factors(points, bonds.indptr, bonds.indices, bonds.lengths, g)
+    return bond_factors(rows, bonds.indices, unit, g)
 
 
 def initial_bond_states(

@@ -44,26 +44,33 @@ def bulk_energy(kernel: Kernel, dim: int, horizon_factor: float, rule: str) -> n
     return _weights(kernel, length / horizon_factor, vfac, offs / length[:, None]).sum(axis=0)
 
 
+def bond_directions(
+    points: np.ndarray, rows: np.ndarray, indices: np.ndarray, lengths: np.ndarray
+) -> np.ndarray:
+    """Unit reference direction n of each bond entry rows[k] -> indices[k], shape (nb, d).
+
+    ``points`` (n, d) m; ``lengths`` (nb,) m are the reference |xi|.
+    """  # fmt: skip
+    return (points[indices] - points[rows]) / lengths[:, None]
+
+
 def particle_energy(
-    points: np.ndarray,
-    indptr: np.ndarray,
-    indices: np.ndarray,
+    rows: np.ndarray,
+    unit: np.ndarray,
     lengths: np.ndarray,
     vfac: np.ndarray,
     horizon: float,
     kernel: Kernel,
+    n: int,
 ) -> np.ndarray:
-    """W_i^a of every particle up to a common constant, shape (n, d).
+    """W_i^a of each of the ``n`` particles up to a common constant, shape (n, d).
 
-    ``points`` (n, d) m; CSR ``indptr`` (n + 1,), ``indices`` (nb,); reference ``lengths``
-    (nb,) m and partial-volume factors ``vfac`` (nb,). Rows without bonds (an isolated
-    particle, or a ghost of a parallel run) get zero.
+    Per bond entry: owning particle ``rows`` (nb,), direction ``unit`` (nb, d), reference
+    ``lengths`` (nb,) m and partial-volume factors ``vfac`` (nb,). Rows without bonds (an
+    isolated particle, or a ghost of a parallel run) get zero.
     """
-    n, dim = points.shape
-    rows = np.repeat(np.arange(indptr.size - 1), np.diff(indptr))
-    unit = (points[indices] - points[rows]) / lengths[:, None]
     w = _weights(kernel, lengths / horizon, vfac.astype(float), unit)
-    return np.stack([np.bincount(rows, w[:, a], minlength=n) for a in range(dim)], axis=1)
+    return np.stack([np.bincount(rows, w[:, a], minlength=n) for a in range(unit.shape[1])], 1)
 
 
 def particle_factors(energy: np.ndarray, bulk: np.ndarray) -> np.ndarray:
@@ -75,14 +82,9 @@ def particle_factors(energy: np.ndarray, bulk: np.ndarray) -> np.ndarray:
 
 
 def bond_factors(
-    points: np.ndarray,
-    indptr: np.ndarray,
-    indices: np.ndarray,
-    lengths: np.ndarray,
-    factors: np.ndarray,
+    rows: np.ndarray, indices: np.ndarray, unit: np.ndarray, factors: np.ndarray
 ) -> np.ndarray:
-    """G_ij of every bond entry from the particle factors g (n, d), shape (nb,)."""
-    rows = np.repeat(np.arange(indptr.size - 1), np.diff(indptr))
-    unit = (points[indices] - points[rows]) / lengths[:, None]
+    """G_ij of every bond entry rows[k] -> indices[k] of direction ``unit`` (nb, d), from the
+    particle factors g (n, d), shape (nb,)."""
     gbar = 0.5 * (factors[rows] + factors[indices])
     return 1.0 / np.sqrt(np.sum((unit / gbar) ** 2, axis=1))

@@ -97,11 +97,10 @@ WHY = """\
   parts: the lattice's low shear modulus (0.862 G with the calibrated c0) adds +0.6 % by Eq.
   26's shear term on this L / H = 5 beam, and the correction, which is approximate (a bond
   takes the mean of its two ends' factors), leaves the surfaces a little stiff, most at
-  coarse dx. The
-  correction does not mend the slab: its lateral contraction is the bulk's Poisson's ratio,
-  and stiffer surface rows make max |uy| 0.4 % smaller still at 1 mm (2 % at 5 mm). On the
-  mode I plate (2 mm, m = 3) it moves the critical stress from 0.80 to 0.81 MPa (0.79 with
-  the lattice-calibrated c0): the surfaces are not what makes the plate strong.
+  coarse dx. The correction does not mend the slab: its lateral contraction is the bulk's
+  Poisson's ratio, and stiffer surface rows make max |uy| 0.4 % smaller still at 1 mm (2 % at
+  5 mm). On the mode I plate (2 mm, m = 3) it moves the critical stress from 0.80 to 0.81 MPa
+  (0.79 with the lattice-calibrated c0): the surfaces are not what makes the plate strong.
 - **Cantilever failure.** With the strength s0 = ft / E and a fully fixed clamp, the top corner
   of the clamp is a stress singularity, which Eq. 27 (beam theory) leaves out. The bond stretch
   there grows as dx shrinks, so the first-damage load falls with dx (measured: 8.7 kN at dx = 10

@@ -40,6 +40,15 @@ def variant_label(calibration: str, surface: str, m: float) -> str:
     return label + (f", m = {m}" if m != 3 else "")
 
 
+def variant_tag(calibration: str, surface: str, m: float) -> str:
+    """The run-directory suffix of the same variant, e.g. ``_lattice_surface``."""
+    return (
+        f"_{calibration}"
+        + (f"_m{m}" if m != 3 else "")
+        + ("_surface" if surface != "none" else "")
+    )
+
+
 #: the grid study's variant beside the paper's plain model: both corrections the issue offers
 #: that leave m = 3, the lattice-calibrated c0 (bulk E_x = E) and the energy-method surface
 #: correction (perifrac.material.surface)
@@ -104,9 +113,7 @@ def elastic(ctx: Context) -> list[Record]:
                 "material.surface_correction": surface,
             },
         )
-        tag = f"cantilever_{kernel}_{calibration}" + (f"_m{m}" if m != 3 else "")
-        tag += "_surface" if surface != "none" else ""
-        res, wall = ctx.run(case, tag)
+        res, wall = ctx.run(case, f"cantilever_{kernel}" + variant_tag(calibration, surface, m))
         keep = res.model.lattice.physical_mask()
         pts = res.model.lattice.points[keep]
         u = res.state.u[keep]

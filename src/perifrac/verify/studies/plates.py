@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -36,6 +37,11 @@ FEM_CELLS = {"fast": 25, "full": 100}
 HORIZON_STUDY = {"fast": (10.0e-3, (3, 4)), "full": (4.0e-3, (3, 4, 5, 6, 8))}
 
 
+#: one FEM solve per plate and mesh within a verify: the main study (at each m) and the horizon
+#: study ask for the same geometry factor
+_energy_release = functools.lru_cache(maxsize=None)(fem.edge_crack_energy_release)
+
+
 def plate_lefm(case, fast: bool) -> tuple[float, float, int]:
     """Eq. (30)'s critical stress with the geometry factor W of this plate from FEM instead of
     the long-strip 2.84: (sigma_cr in Pa, W, FEM cells across the half height).
@@ -46,7 +52,7 @@ def plate_lefm(case, fast: bool) -> tuple[float, float, int]:
     mat = case.material
     width, height = case.geometry.size
     cells = FEM_CELLS["fast" if fast else "full"]
-    g = fem.edge_crack_energy_release(
+    g = _energy_release(
         width, height, TIP[0], mat.youngs_modulus, thickness=case.geometry.thickness,
         cells_across=cells,
     )  # fmt: skip

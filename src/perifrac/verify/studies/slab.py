@@ -8,7 +8,7 @@ from perifrac.reference import fem
 from perifrac.verify.context import Context
 from perifrac.verify.figures import contour_pairs
 from perifrac.verify.records import Record
-from perifrac.verify.studies.cantilever import larger_m, variant_label
+from perifrac.verify.studies.cantilever import larger_m, variant_label, variant_tag
 
 #: FEM mesh cells across the 100 mm height; 80 cells (P2, 103k DOF) changes max |uy| by less
 #: than 1e-3 relative from 40 cells (convergence run in tests/unit/reference/test_fem.py)
@@ -49,8 +49,7 @@ def run(ctx: Context, name: str) -> list[Record]:
                 "material.surface_correction": surface,
             },
         )
-        tag = f"{name}_{calibration}" + (f"_m{m}" if m != 3 else "")
-        res, wall = ctx.run(case, tag + ("_surface" if surface != "none" else ""))
+        res, wall = ctx.run(case, name + variant_tag(calibration, surface, m))
         model = res.model
         keep = model.lattice.physical_mask()
         pts = model.lattice.points[keep]
@@ -67,7 +66,7 @@ def run(ctx: Context, name: str) -> list[Record]:
         u_fem = ref.at(pts)
         source = f"FEM P2 plane stress, nu = 1/3, {ref.dofs} DOF"
         variant = variant_label(calibration, surface, m)
-        # Eq. (14)'s s0 falls as delta^(-1/2): at m = 8 bonds at the clamp corners break
+        # Eq. (14)'s s0 falls as delta^(-1/2): at m = 8 bonds at the held ends' corners break
         broken = int(res.summary.get("broken_bonds") or 0)
         common = dict(case=name, dx=dx, solver=case.solver.type, wall_time_s=wall)
         records += [
