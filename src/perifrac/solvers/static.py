@@ -199,6 +199,7 @@ class StaticSolve:
         self.factor = linear.factor(self.method, self.matrix, self._near_null)
         self.factored_state = bond_state.copy()
         self.factorisations += 1
+        self._last_pcg = 0  # a fresh factor: the next change of bonds tries CG on it first
 
     def _solve(self, state: State, rhs: np.ndarray, rtol: float) -> np.ndarray:
         x = self._solve_system(state, rhs, rtol)
@@ -211,7 +212,6 @@ class StaticSolve:
             self.factored_state, state.bond_state
         )
         if self.factor is None or (stale and self._last_pcg > STALE_ITERATIONS):
-            self._last_pcg = 0
             self._refactor(state.bond_state)
         elif stale:
             # bonds broke since the factorisation: it preconditions CG on the new matrix

@@ -121,3 +121,42 @@ def test_crack_growth_rules_change_the_cost_not_the_result(monkeypatch):
     np.testing.assert_allclose(u, u_exact, rtol=0.0, atol=1e-5 * np.abs(u_exact).max())
     # and the point of the rules: fewer CG iterations (measured 266 against 1056)
     assert info["pcg_iterations"] < info_exact["pcg_iterations"]
+
+
+def test_a_failed_cg_refactors_and_the_next_change_tries_cg_again(monkeypatch):
+    """After CG on a stale factor fails (REFACTOR_AFTER iterations), the matrix is factored
+    afresh, and the next change of bonds is solved by CG on that new factor, not refactored
+    at once: the STALE_ITERATIONS rule counts the last CG on the factor in use."""
+    from perifrac.run import prepare
+    from perifrac.solvers import static
+    from perifrac.solvers.state import initial_state
+
+    data = plate_case()
+    data["boundary_conditions"] = [
+        {"type": "traction", "boundary": "left", "traction": [-1.0e6, 0.0]},
+        {"type": "traction", "boundary": "right", "traction": [1.0e6, 0.0]},
+    ]
+    data["solver"] = {"type": "static", "linear_solver": "splu"}
+    model, dt = prepare(from_mapping(data))
+    state = initial_state(model, dt)
+    solver = static.StaticSolve(model, state)
+    rhs = np.ones(solver.free.size)
+    solver._solve_system(state, rhs, 1e-10)
+    assert solver.factorisations == 1
+
+    def fails(a, b, old, maxiter, rtol=linear.CG_RTOL):
+        return None, maxiter  # CG ran out of iterations
+
+    real_cg = linear.preconditioned_cg
+    monkeypatch.setattr(linear, "preconditioned_cg", fails)
+    state.bond_state[0] = 0  # a bond breaks: the factor is stale
+    solver._solve_system(state, rhs, 1e-10)
+    assert solver.factorisations == 2  # refactored after the failed CG
+
+    monkeypatch.setattr(linear, "preconditioned_cg", real_cg)
+    state.bond_state[1] = 0  # another bond breaks
+    x = solver._solve_system(state, rhs, 1e-10)
+    assert solver.factorisations == 2  # CG on the fresh factor, no refactor
+    assert solver.pcg_iterations > 0
+    a = solver._matrix_for(state.bond_state)
+    np.testing.assert_allclose(a @ x, rhs, rtol=0.0, atol=1e-8 * np.abs(rhs).max())
