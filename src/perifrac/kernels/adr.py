@@ -147,10 +147,10 @@ def damping_coefficient(snum, sden):
 def adr_steps(
     nsteps,
     first,
+    u_fix_load,
+    u_fix_const,
     x,
     u,
-    v,
-    f_prev,
     indptr,
     indices,
     length,
@@ -164,9 +164,9 @@ def adr_steps(
     b_const,
     lam,
     fixed,
-    u_fix_load,
-    u_fix_const,
     lam_diag,
+    v,
+    f_prev,
     force,
     num,
     den,
@@ -176,6 +176,10 @@ def adr_steps(
     scratch,
 ):
     """Advance ``nsteps`` ADR steps in place; returns bond entries broken.
+
+    After ``nsteps``, ``first`` and the prescribed displacements, the arguments are those of
+    ``_adr_forces`` in its order (:meth:`perifrac.solvers.adr.AdaptiveRelaxation.force_args`
+    builds them for the serial loop and for a rank's).
 
     Parameters
     ----------

@@ -40,43 +40,15 @@ def adr(relaxer, state, nsteps: int, first: bool, lam: float) -> int:
     as the serial run's. Returns the bond entries broken in the whole body."""
     model = relaxer.model
     c = model.conditions
-    b = model.bonds
-    lat = model.lattice
     comm = model.comm
     halo = model.part.halo
     acc = np.zeros((3, ACC_LIMBS), dtype=np.int64)
     work = np.empty(ACC_LIMBS, dtype=np.int64)
-    scratch = model.workspace()
+    args = relaxer.force_args(state, lam)
     total = 0
     for k in range(nsteps):
         halo.exchange(state.u)
-        _adr_forces(
-            lat.points,
-            state.u,
-            b.indptr,
-            b.indices,
-            b.lengths,
-            model.cv,
-            state.bond_state,
-            model.s0,
-            model.horizon,
-            0.5 * lat.dx,
-            model.current_rule,
-            c.b_load,
-            c.b_const,
-            lam,
-            c.fixed,
-            relaxer.lam_diag,
-            relaxer.v,
-            relaxer.f_prev,
-            state.force,
-            relaxer.num,
-            relaxer.den,
-            state.resid2,
-            state.ext2,
-            state.nbroke,
-            scratch,
-        )
+        _adr_forces(*args)
         accumulate(relaxer.num, relaxer.den, model.n_owned, acc)
         acc[2] = 0
         acc[2, 0] = state.nbroke[: model.n_owned].sum()

@@ -70,45 +70,27 @@ class AdaptiveRelaxation:
             recorder.loop["equilibrate"] = {"start": start, "broken": broken, "first": first}
             recorder.safe_point(state)
 
-    def _steps(self, state: State, first: bool, lam: float) -> int:
-        """``solver.check_interval`` ADR steps; bond entries broken in the whole body."""
+    def force_args(self, state: State, lam: float) -> tuple:
+        """The arguments of ``perifrac.kernels.adr._adr_forces`` at load factor ``lam``, in
+        its order; ``adr_steps`` takes the same after its first four."""
         model = self.model
-        spec = self.spec
-        if model.part is not None:
-            from perifrac.parallel.stepping import adr
-
-            return adr(self, state, spec.check_interval, first, lam)
         c = model.conditions
         b = model.bonds
         lat = model.lattice
-        return adr_steps(
-            spec.check_interval,
-            first,
-            lat.points,
-            state.u,
-            self.v,
-            self.f_prev,
-            b.indptr,
-            b.indices,
-            b.lengths,
-            model.cv,
-            state.bond_state,
-            model.s0,
-            model.horizon,
-            0.5 * lat.dx,
-            model.current_rule,
-            c.b_load,
-            c.b_const,
-            lam,
-            c.fixed,
-            c.u_fix_load,
-            c.u_fix_const,
-            self.lam_diag,
-            state.force,
-            self.num,
-            self.den,
-            state.resid2,
-            state.ext2,
-            state.nbroke,
-            model.workspace(),
-        )
+        return (
+            lat.points, state.u, b.indptr, b.indices, b.lengths, model.cv, state.bond_state,
+            model.s0, model.horizon, 0.5 * lat.dx, model.current_rule, c.b_load, c.b_const,
+            lam, c.fixed, self.lam_diag, self.v, self.f_prev, state.force, self.num, self.den,
+            state.resid2, state.ext2, state.nbroke, model.workspace(),
+        )  # fmt: skip
+
+    def _steps(self, state: State, first: bool, lam: float) -> int:
+        """``solver.check_interval`` ADR steps; bond entries broken in the whole body."""
+        model = self.model
+        nsteps = self.spec.check_interval
+        if model.part is not None:
+            from perifrac.parallel.stepping import adr
+
+            return adr(self, state, nsteps, first, lam)
+        c = model.conditions
+        return adr_steps(nsteps, first, c.u_fix_load, c.u_fix_const, *self.force_args(state, lam))
