@@ -146,6 +146,12 @@ def test_plates(report):
     # grid the measured direction is -50 deg. Bound: negative and within 30 deg of Eq. 31
     kink = rec[("mode2_plate", "kink angle")]
     assert kink["ours"] < 0.0 and abs(kink["abs_error"]) < 30.0
+    # the direction farther out, on the profile's rings beyond the 30 mm horizon (measured
+    # -44.8 deg on 30-50 mm and -49.0 deg on 50-80 mm at dx = 10 mm). Same bound
+    for ring in ("30-50", "50-80"):
+        direction = rec[("mode2_plate", f"crack direction, ring {ring} mm")]
+        assert direction["ours"] < 0.0 and abs(direction["abs_error"]) < 30.0
+    assert ("mode2_plate", "crack direction, ring 20-30 mm") not in rec  # inside the horizon
 
 
 def test_branching(report):

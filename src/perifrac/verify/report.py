@@ -139,13 +139,16 @@ WHY = """\
   less steeply than Eq. 31 near the tip. The pure shear on all four sides (our choice) is
   antisymmetric about the crack line, so the tip is in pure mode II with no T-stress (sigma_xx
   on the ligament vanishes by that antisymmetry) and Eq. 31 applies as it stands. The measured
-  crack leaves the tip shallower and steepens: at dx = 2 mm -41 deg on the ring 6-12 mm, -53 deg
-  on 20-30 mm, -58 deg on 50-80 mm; at dx = 1 mm -52, -65 and -66 deg on 6-12, 20-30 and 30-50
-  mm. So the path approaches Eq. 31 as dx shrinks, and the shallow start lies within a few
-  horizons of the tip, where the damage field is smeared over delta; the ring of the table's
-  kink angle (fixed before any run) lies mostly there. At m = 5 the mode II plate fails earlier
-  (1.26 MPa at 1 mm), and when the run ends its crack has grown only about 8 mm, along the
-  lattice diagonal (-45 deg): that kink angle is not a converged measurement.
+  crack leaves the tip shallower and steepens (the table's *crack direction* rows, the same
+  measure on rings farther out): at dx = 2 mm -41 deg on the ring 6-12 mm, -53 deg on 20-30
+  mm, -58 deg on 50-80 mm; at dx = 1 mm -52, -65 and -66 deg on 6-12, 20-30 and 30-50 mm. In
+  LEFM the path would do the opposite under remote pure shear: leave at Eq. 31's angle, then
+  turn towards -45 deg, normal to the remote principal tension. The path approaches Eq. 31 as
+  dx shrinks, and the shallow start lies within a few horizons of the tip, where the damage
+  field is smeared over delta; the ring of the table's kink angle (fixed before any run) lies
+  mostly there. At m = 5 the mode II plate fails earlier (1.26 MPa at 1 mm), and when the run
+  ends its crack has grown only about 8 mm, along the lattice diagonal (-45 deg): that kink
+  angle is not a converged measurement.
 - **Dynamic branching.** The paper does not say which s0 it used. With the fracture-energy s0
   (Eq. 13) a 20 mm edge notch needs about 5 MPa by LEFM, and nothing breaks by 1.4 MPa; with
   the strength s0 = ft / E the crack starts near 0.3 MPa and fragments. The case uses the

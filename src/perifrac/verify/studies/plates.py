@@ -27,6 +27,10 @@ TIP = (0.2, 0.2)
 #: notch tip: outside the tip's own horizon, and near enough to give the initial direction
 RING_DX = 10
 RING_MIN = 20.0e-3
+#: the mode II crack's direction farther out, on rings of fixed radii (m): the path leaves the
+#: tip shallower than Eq. 31 and steepens (REPORT.md); a ring inside the tip's horizon, or one
+#: the crack has not reached, gives no direction
+PROFILE_RINGS = ((6.0e-3, 12.0e-3), (20.0e-3, 30.0e-3), (30.0e-3, 50.0e-3), (50.0e-3, 80.0e-3))
 #: FEM cells across the half height for the plate's own LEFM factor: at 25 / 50 / 100 cells
 #: W = 2.990 / 2.997 / 3.003 (measured), so 100 is within about 0.3 % of converged (22 s)
 FEM_CELLS = {"fast": 25, "full": 100}
@@ -110,6 +114,8 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
                f"{horizon * 1e3:g}-{(horizon + max(RING_DX * dx, RING_MIN)) * 1e3:g} mm",
                **angle_ref, **common),
     ]  # fmt: skip
+    if name == "mode2_plate":
+        records += direction_profile(pts, damage, horizon, angle_ref, common)
     if name == "mode1_plate":
         records += [
             Record(quantity="critical stress, this plate's W", ours=cl["value"],
@@ -134,6 +140,34 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
         f"{name}, dx = {dx * 1e3:g} mm: first damage {cl['first_damage']} Pa, critical "
         f"{cl['value']} Pa (paper Fig. {paper['figure']})",
     )
+    return records
+
+
+def direction_profile(
+    pts: np.ndarray, damage: np.ndarray, horizon: float, angle_ref: dict, common: dict
+) -> list[Record]:
+    """The crack's direction from the notch tip, deg, on each of :data:`PROFILE_RINGS` that lies
+    outside the tip's horizon: the kink angle's damage-weighted measure
+    (:func:`perifrac.verify.crack_paths.crack_angle`). ``pts`` (n, 2) m, ``damage`` (n,);
+    ``angle_ref`` and ``common`` are the other fields of each Record."""
+    records = []
+    for r_min, r_max in PROFILE_RINGS:
+        if r_min < horizon:
+            continue
+        angle = crack_paths.crack_angle(pts, damage, np.array(TIP), r_min, r_max)
+        quantity = f"crack direction, ring {r_min * 1e3:g}-{r_max * 1e3:g} mm"
+        note = "damage-weighted direction from the notch tip, last frame"
+        records.append(
+            Record(
+                quantity=quantity,
+                ours=angle,
+                paper=None,
+                unit="deg",
+                note=note,
+                **angle_ref,
+                **common,
+            )
+        )
     return records
 
 
