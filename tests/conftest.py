@@ -4,9 +4,16 @@ from __future__ import annotations
 
 import copy
 
+import numba
 import pytest
 
 from perifrac.case import from_mapping
+
+#: thread-count tests compare 1 and 2 threads; on one thread they would compare a run with itself
+two_threads = pytest.mark.skipif(
+    numba.config.NUMBA_NUM_THREADS < 2,
+    reason="needs 2 Numba threads (NUMBA_NUM_THREADS = 1): 1 and 2 would be the same run",
+)
 
 # the paper's material, section 4: E = 22 GPa, rho = 2400 kg/m^3, G0 = 110 J/m^2, ft = 1.6 MPa
 PAPER_MATERIAL = {

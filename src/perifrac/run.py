@@ -25,7 +25,7 @@ from perifrac.kernels.fields import damage_field, strain_field, stress_field, vo
 from perifrac.kernels.forces import strain_energy_density
 from perifrac.loading import critical_load_search, load_reference, post_failure, step_loading
 from perifrac.model import Model, build_model
-from perifrac.output import checkpoint, plots, writers
+from perifrac.output import checkpoint, curves, plots, writers
 from perifrac.parallel.comm import world
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
 from perifrac.resources import MAX_WORK, check_resources
@@ -359,7 +359,9 @@ def prepare(
             )
     if case.solver.type == "static":
         from perifrac.solvers import linear
+        from perifrac.solvers.static import check_supports
 
+        check_supports(model)
         try:
             linear.choose(case.solver.linear_solver, model.n * model.dim)
         except ValueError as exc:
@@ -529,9 +531,9 @@ def run_case(
             if with_plots
             else (None, None, None)
         )
-        load = total_load(model)
+        inputs = curve_inputs(model)
         if comm.rank == 0:
-            write_outputs(out, model, state, summary, recorder, pts, u, dmg_all, load)
+            write_outputs(out, model, state, summary, recorder, pts, u, dmg_all, inputs)
         comm.barrier()
     if error is not None:
         raise error
@@ -656,11 +658,11 @@ def write_outputs(
     points: np.ndarray | None,
     u: np.ndarray | None,
     dmg: np.ndarray | None,
-    load: np.ndarray,
+    curve: dict,
 ) -> None:
     """history.csv, series.pvd, summary.json and, where ``points`` is given, the plots of the
-    whole body (``points``, ``u``, ``dmg``: shapes (n, d), (n, d), (n,)); ``load`` is
-    :func:`total_load`."""
+    whole body (``points``, ``u``, ``dmg``: shapes (n, d), (n, d), (n,)); ``curve`` is
+    :func:`curve_inputs`."""
     writers.write_history(out / "history.csv", recorder.rows)
     if recorder.frames:
         writers.write_pvd(out / "series.pvd", recorder.frames)
@@ -668,32 +670,46 @@ def write_outputs(
         title = model.case.name
         plots.plot_damage(out / "damage.png", points, dmg, f"{title}: damage, step {state.step}")
         plots.plot_displacement(out / "displacement.png", points, u, title)
-        _plot_history(out, model, recorder.rows, load)
+        skipped = _plot_history(out, model, recorder.rows, curve)
+        if skipped is not None:
+            summary["load_curve"] = f"not plotted: {skipped}"
     writers.write_summary(out / "summary.json", summary)
 
 
-def _plot_history(out: Path, model: Model, rows: list[dict], load: np.ndarray) -> None:
-    """Load-probe curve, where the case has a load history and a probe: the load magnitude
-    against the first probe's displacement along the load (both positive when they agree)."""
-    if len(rows) < 2 or not model.probes:
-        return
-    lam = np.array([r["load_factor"] for r in rows])
-    if np.ptp(lam) == 0.0:
-        return
-    if np.any(load):
-        axis = int(np.argmax(np.abs(load)))
-        sign = float(np.sign(load[axis]))
-    else:
-        axis, sign = model.dim - 1, 1.0
-    probe = next(iter(model.probes))
-    comp = f"u{COMPONENTS[axis]}"
-    x = sign * np.array([r[f"{probe}_{comp}"] for r in rows])
-    y = np.array([r["load"] for r in rows])
-    ref, unit = load_reference(model)
+def curve_inputs(model: Model) -> dict:
+    """What :func:`perifrac.output.curves.load_displacement` needs of the conditions, summed
+    over every rank (collective): the net and summed-magnitude scaled loads at lambda = 1,
+    shape (d,), N, and per displacement-driven set its largest prescribed displacement at
+    lambda = 1 per component, shape (d,), m."""
+    c = model.conditions
+    comm = model.comm
+    drives = {}
+    for name, dof in c.supports.items():
+        u = np.where(dof, c.u_fix_load, 0.0)
+        top = comm.max(u.max(axis=0) if u.size else np.zeros(model.dim))
+        low = comm.min(u.min(axis=0) if u.size else np.zeros(model.dim))
+        drives[name] = np.where(top >= -low, top, low)
+    return {
+        "load": total_load(model),
+        "magnitudes": comm.sum(np.abs(c.b_load).sum(axis=0) * model.volume),
+        "drives": drives,
+    }
+
+
+def _plot_history(out: Path, model: Model, rows: list[dict], inputs: dict) -> str | None:
+    """``load_curve.png`` where the case names a load-displacement pair
+    (:mod:`perifrac.output.curves`); returns the reason when it names none."""
+    _, unit = load_reference(model)
+    curve = curves.load_displacement(
+        rows, inputs["load"], inputs["magnitudes"], list(model.probes), inputs["drives"], unit
+    )
+    if isinstance(curve, str):
+        return curve
     plots.plot_load_curve(
         out / "load_curve.png",
-        y,
-        x,
-        f"{probe} {'-' if sign < 0 else ''}{comp} (m)",
-        f"load ({unit})",
+        curve.load,
+        curve.displacement,
+        curve.displacement_label,
+        curve.load_label,
     )
+    return None

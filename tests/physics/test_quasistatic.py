@@ -4,7 +4,7 @@ import numba
 import numpy as np
 import pytest
 
-from tests.conftest import EXAMPLE, run_example
+from tests.conftest import EXAMPLE, run_example, two_threads
 
 FAILURE = "examples/cantilever_failure.yaml"
 
@@ -59,10 +59,9 @@ def test_critical_load_search_static():
     assert region["centroid"][0] < 0.06 and region["centroid"][1] > 0.2 - 0.06
 
 
+@two_threads
 @pytest.mark.parametrize("solver", ["static", "adr"])
 def test_critical_load_search_thread_independent(solver):
-    runs = [_failure(t, solver) for t in sorted({1, min(2, numba.config.NUMBA_NUM_THREADS)})]
-    base = runs[0]
-    for r in runs[1:]:
-        assert r.summary["critical_load"] == base.summary["critical_load"]
-        assert np.array_equal(r.state.bond_state, base.state.bond_state)
+    one, two = (_failure(t, solver) for t in (1, 2))
+    assert two.summary["critical_load"] == one.summary["critical_load"]
+    assert np.array_equal(two.state.bond_state, one.state.bond_state)

@@ -18,10 +18,10 @@ import yaml
 
 from perifrac.case import from_mapping
 from perifrac.run import run_case
+from tests.conftest import two_threads
 from tests.robustness.conftest import ADR, DAMPED, EXPLICIT, SEARCH_FORCE, notched_bar, pulled_bar
 
 TIMING = ("wall_time_s", "peak_rss_mb")
-TWO = min(2, numba.config.NUMBA_NUM_THREADS)
 
 
 def _numbers(summary):
@@ -38,10 +38,11 @@ def _fields(out):
     [notched_bar(EXPLICIT), notched_bar(DAMPED), notched_bar(ADR), pulled_bar(SEARCH_FORCE)],
     ids=["explicit", "damped", "adr", "adr-search"],
 )
+@two_threads
 def test_one_and_two_threads_agree_bitwise(tmp_path, data):
     top = numba.get_num_threads()
     results = []
-    for threads in (1, TWO):
+    for threads in (1, 2):
         numba.set_num_threads(threads)
         try:
             out = tmp_path / f"t{threads}"
@@ -56,13 +57,14 @@ def test_one_and_two_threads_agree_bitwise(tmp_path, data):
         assert np.array_equal(fa[name], fb[name]), name
 
 
+@two_threads
 def test_static_solver_threads(tmp_path):
     data = pulled_bar(dict(SEARCH_FORCE, type="static"))
     del data["solver"]["check_interval"]
     case = tmp_path / "bar.yaml"
     case.write_text(yaml.safe_dump(data))
     outs = []
-    for threads in (1, TWO):
+    for threads in (1, 2):
         out = tmp_path / f"t{threads}"
         env = dict(
             os.environ,

@@ -5,6 +5,8 @@ import json
 import math
 import shutil
 
+import pytest
+
 from perifrac.bench import lammps_input
 from perifrac.cli import main
 
@@ -39,7 +41,11 @@ def test_bench_quick_json(tmp_path, capsys):
     assert {(r["dimension"], r["threads"]) for r in ours} >= {("plane_stress", 1), ("3d", 1)}
     for r in records:
         assert KEYS <= set(r)
-        assert r["bond_entries_per_s"] > 0
+        # the rate is the record's own entries x steps over its wall time, not another timer
+        assert r["steps"] >= 1 and r["wall_s"] > 0.0
+        assert r["bond_entries_per_s"] == pytest.approx(
+            r["bond_entries"] * r["steps"] / r["wall_s"], rel=1e-12
+        )
     if shutil.which("lmp"):
         peers = [r for r in records if r["code"] != "perifrac"]
         assert peers and all(r["bond_entries"] == ours[-1]["bond_entries"] for r in peers)

@@ -33,9 +33,11 @@ def test_reference_override(build):
 
 def test_section_bonds_counts_a_cut(build):
     model = build(plate_case())
-    # the 40 x 20 mm plate is longest along x: the cut is x = 20 mm; count it by brute force
-    n = section_bonds(model)
-    rows = model.bonds.rows()
-    x = model.lattice.points[:, 0]
-    brute = sum(1 for a, b in zip(rows, model.bonds.indices, strict=True) if x[a] < 0.02 < x[b])
-    assert n == brute > 0
+    # the 40 x 20 mm plate at dx = 2 mm is 20 x 10 particles; the cut x = 20 mm has 10
+    # columns on each side. A bond of lattice offset (p, q), p >= 1, p^2 + q^2 <= m^2 = 9,
+    # crosses it from p columns in each of the 10 - |q| rows where both ends are inside
+    expected = sum(
+        p * (10 - abs(q)) for p in range(1, 4) for q in range(-3, 4) if p * p + q * q <= 9
+    )
+    assert expected == 162  # 44 bonds of p = 1, 2 x 44 of p = 2, 3 x 10 of p = 3
+    assert section_bonds(model) == expected

@@ -10,7 +10,7 @@ from perifrac.case import from_mapping
 from perifrac.errors import CaseError
 from perifrac.kernels.forces import UNBREAKABLE
 from perifrac.run import run_case
-from tests.conftest import plate_case
+from tests.conftest import plate_case, two_threads
 
 
 @pytest.mark.parametrize("dimension", ["plane_stress", "plane_strain", "3d"])
@@ -78,6 +78,7 @@ def test_tension_runs_and_stretches(dimension):
     assert 0.5 < u[:, 0].max() / (1e6 / 22e9 * 0.04) < 2.0
 
 
+@two_threads
 def test_thread_count_does_not_change_results():
     data = plate_case(solver={"type": "explicit", "steps": 50})
     data["initial_conditions"] = [{"set": "left_half", "velocity": [1.0, 0.5]}]
@@ -85,15 +86,15 @@ def test_thread_count_does_not_change_results():
     data["material"]["critical_stretch"] = {"source": "value", "value": 1e-4}
     top = numba.get_num_threads()
     runs = []
-    for threads in sorted({1, min(2, numba.config.NUMBA_NUM_THREADS)}):
+    for threads in (1, 2):
         numba.set_num_threads(threads)
         try:
             runs.append(run_case(from_mapping(data)))
         finally:
             numba.set_num_threads(top)
-    for r in runs[1:]:
-        assert np.array_equal(r.state.u, runs[0].state.u)
-        assert np.array_equal(r.state.bond_state, runs[0].state.bond_state)
+    one, two = runs
+    assert np.array_equal(two.state.u, one.state.u)
+    assert np.array_equal(two.state.bond_state, one.state.bond_state)
 
 
 def test_lattice_calibration_scales_c0_and_keeps_g0(build):

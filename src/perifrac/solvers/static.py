@@ -33,6 +33,7 @@ import math
 import numpy as np
 import scipy.sparse as sp
 
+from perifrac.errors import CaseError
 from perifrac.kernels.forces import break_bonds
 from perifrac.kernels.stiffness import stiffness_coo
 from perifrac.model import Model
@@ -87,6 +88,53 @@ def rigid_modes(points: np.ndarray) -> np.ndarray:
         m[:, b] = c[:, a]
         modes.append(m)
     return np.stack([m.ravel() for m in modes], axis=1)
+
+
+#: a load whose work on a free rigid motion is below this fraction of the largest it could be
+#: is balanced to round-off (float64 sums of the per-particle loads); above it the pins
+#: would carry a load of their own
+UNBALANCED = 1e-8
+
+
+def check_supports(model: Model) -> None:
+    """Refuse loads that the rigid-body pins would carry.
+
+    The pins (:func:`rigid_pins`) hold only the rigid motions that no displacement condition
+    holds. A load with a net force or moment along such a motion would be reacted by the
+    pins, and the run would "converge" to a body hanging on three particles.
+
+    Raises
+    ------
+    CaseError
+        Naming the net force (and moment) on the rigid motions left free.
+    """
+    from scipy.linalg import null_space
+
+    points = model.lattice.points
+    modes = rigid_modes(points)
+    modes = modes / np.abs(modes).max(axis=0)
+    fixed = model.conditions.fixed.astype(bool).ravel()
+    free = null_space(modes[fixed]) if fixed.any() else np.eye(modes.shape[1])
+    if free.shape[1] == 0:
+        return
+    motions = modes @ free  # the rigid motions no condition holds, shape (n d, k)
+    c = model.conditions
+    for loads in (c.b_load, c.b_const):
+        f = loads.ravel() * model.volume
+        work = motions.T @ f
+        bound = np.abs(motions).T @ np.abs(f)
+        if np.any(np.abs(work) > UNBALANCED * bound):
+            net = rigid_modes(points).T @ f  # force, then moment about the centroid
+            d = points.shape[1]
+            force = ", ".join(f"{v:.4g}" for v in net[:d])
+            moment = ", ".join(f"{v:.4g}" for v in net[d:])
+            raise CaseError(
+                "boundary_conditions",
+                f"a net force of ({force}) N and moment of ({moment}) N m",
+                "the loads would move the body rigidly, and the static solver's rigid-body "
+                "pins would carry them: add displacement conditions that hold the body, or "
+                "balance the loads",
+            )
 
 
 def rigid_pins(points: np.ndarray, fixed: np.ndarray) -> np.ndarray:

@@ -17,6 +17,7 @@ from perifrac.material.calibration import (
     lattice_offsets,
 )
 from perifrac.material.kernels import KERNELS
+from tests.conftest import PAPER_MATERIAL
 
 DIMS = ("plane_stress", "plane_strain", "3d")
 
@@ -83,8 +84,40 @@ def test_lattice_calibration_makes_the_axial_modulus_e(dimension):
     scaled = {k: v * factor for k, v in d.items()}
     target = axial_modulus(continuum_moduli(dimension, 1.0), dim)
     assert axial_modulus(scaled, dim) == pytest.approx(target, rel=1e-12)
-    if dimension == "plane_stress":
-        assert factor == pytest.approx(1.0 / 1.037, abs=1e-3)  # E_x = 1.037 E at m = 3
+
+
+def test_lattice_calibration_matches_the_energy_of_a_uniform_strain(build):
+    """The factor against an independent measurement: the bond-energy kernel's density at an
+    interior particle under uniform strains gives C11 (uniaxial) and C11 + C12 (biaxial),
+    hence E_x = C11 - C12^2 / C11; the factor is E / E_x."""
+    import numpy as np
+
+    from perifrac.kernels.forces import strain_energy_density
+    from perifrac.solvers.state import initial_state
+    from tests.conftest import plate_case
+
+    data = plate_case(geometry={"size": [0.06, 0.06]})  # 30 x 30 particles: the centre is
+    data["material"]["partial_volume"] = "paper-reference"  # 4 horizons from any side
+    model = build(data)
+    state = initial_state(model, 1.0e-9)
+    x = model.lattice.points
+    centre = int(np.argmin(np.linalg.norm(x - x.mean(axis=0), axis=1)))
+    eps = 1.0e-6  # small: the bond stretch is linear in eps to O(eps), 1e-6 relative
+    b = model.bonds
+
+    def density(grad):
+        u = x @ np.asarray(grad, dtype=float).T
+        out = np.empty(model.n)
+        args = (b.indptr, b.indices, b.lengths, model.cv, model.vfac, model.current_rule)
+        strain_energy_density(x, u, *args, state.bond_state, out)
+        return out[centre]
+
+    c11 = 2.0 * density([[eps, 0.0], [0.0, 0.0]]) / eps**2  # W = C11 eps^2 / 2
+    c12 = density([[eps, 0.0], [0.0, eps]]) / eps**2 - c11  # W = (C11 + C12) eps^2
+    e_x = c11 - c12**2 / c11
+    youngs = PAPER_MATERIAL["youngs_modulus"]
+    factor = lattice_calibration(KERNELS["quartic"], "plane_stress", 3.0, "paper-current")
+    assert factor == pytest.approx(youngs / e_x, rel=1e-5)
 
 
 @pytest.mark.parametrize("dimension", ["plane_stress", "3d"])
