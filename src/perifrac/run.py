@@ -375,9 +375,9 @@ def prepare(
             raise CaseError(
                 f"compare[{k}].component", cmp.component, "timoshenko_cantilever compares uy in 2D"
             )
-        if not np.any(model.conditions.b_load[:, 1]) and not np.any(
-            model.conditions.b_const[:, 1]
-        ):
+        # over every rank: the tip force may sit on another rank's particles
+        pulled = np.any(model.conditions.b_load[:, 1]) or np.any(model.conditions.b_const[:, 1])
+        if not model.comm.any(pulled):
             raise CaseError(
                 f"compare[{k}].closed_form", cmp.closed_form, "needs a force in y on the beam"
             )

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 import yaml
 
-from perifrac.case import from_mapping
+from perifrac.case import from_mapping, load_case
 from perifrac.run import run_case
 from tests.robustness.conftest import notched_bar, pulled_bar
 
@@ -135,6 +135,10 @@ def _fields(run: Path) -> dict[str, np.ndarray]:
     return joined
 
 
+FLAGSHIP = str(Path(ROOT) / "examples" / "cantilever_elastic.yaml")
+FLAGSHIP_SETS = ["discretization.dx=0.01", "solver.type=adr"]
+
+
 def static_case() -> dict:
     data = notched_bar({"type": "static"})
     data["name"] = "static"
@@ -160,6 +164,10 @@ def runs(tmp_path_factory):
     path.write_text(yaml.safe_dump(data))
     cmds.append(["run", str(path), "--out", str(root / "checkpointed"), "--quiet"])
     cmds.append(["resume", str(root / "checkpointed"), "--quiet"])
+    # the flagship example with ADR: its tip force sits on one rank only
+    run_case(load_case(FLAGSHIP, FLAGSHIP_SETS), root / "flagship" / "serial")
+    sets = [a for s in FLAGSHIP_SETS for a in ("--set", s)]
+    cmds.append(["run", FLAGSHIP, *sets, "--out", str(root / "flagship" / "mpi"), "--quiet"])
     path = root / "static.yaml"
     path.write_text(yaml.safe_dump(static_case()))
     cmds.append(["run", str(path), "--out", str(root / "static"), "--quiet"])
@@ -214,6 +222,16 @@ def test_checkpoints_per_rank_resume_on_the_same_ranks(runs):
     for key in ("displacement", "damage"):
         assert np.array_equal(serial[key], resumed[key]), key
     assert _summary(root / "checkpointed")["steps"] == 300
+
+
+def test_the_flagship_example_runs_on_two_ranks_as_in_one(runs):
+    root, codes, _ = runs
+    assert codes[len(CASES) + 2] == 0
+    serial, mpi = _fields(root / "flagship" / "serial"), _fields(root / "flagship" / "mpi")
+    assert np.array_equal(serial["displacement"], mpi["displacement"])
+    s, p = _summary(root / "flagship" / "serial"), _summary(root / "flagship" / "mpi")
+    assert s["compare"][0]["ours"] == p["compare"][0]["ours"]
+    assert s["compare"][0]["reference"] == p["compare"][0]["reference"]
 
 
 def test_static_is_refused_on_several_ranks(runs):

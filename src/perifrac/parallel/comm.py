@@ -50,8 +50,18 @@ class SerialComm:
     def barrier(self) -> None:
         pass
 
+    def all_failed(self, timeout: float) -> bool:
+        return True
+
+    def abort(self, code: int) -> None:
+        raise SystemExit(code)
+
 
 SERIAL = SerialComm()
+
+#: how long a failing rank waits for the others to fail too before it aborts them all, s
+#: (a failure every rank meets, e.g. a refused case, takes them all there within ms)
+FAILURE_WAIT = 5.0
 
 
 class MpiComm:
@@ -70,6 +80,9 @@ class MpiComm:
         self.raw = comm
         self.rank = comm.Get_rank()
         self.size = comm.Get_size()
+        # failures meet on a communicator of their own, so that a rank that failed alone
+        # never enters a collective that the others are waiting in on ``comm``
+        self._failures = comm.Dup()
 
     def _gathered(self, value) -> np.ndarray:
         """Every rank's value, stacked in rank order, shape (P, ...)."""
@@ -116,6 +129,31 @@ class MpiComm:
 
     def barrier(self) -> None:
         self.raw.Barrier()
+
+    def all_failed(self, timeout: float) -> bool:
+        """Whether every rank reached a failure within ``timeout`` seconds of this one.
+
+        Each failing rank enters a non-blocking barrier on a communicator used for nothing
+        else; it completes only when all ranks failed (then they can exit alike, the error
+        printed by rank 0). A rank that failed alone sees it time out while the others wait
+        in a collective of the run: it must :meth:`abort` them.
+        """
+        import time
+
+        request = self._failures.Ibarrier()
+        end = time.monotonic() + timeout
+        while not request.Test():
+            if time.monotonic() > end:
+                return False
+            time.sleep(0.01)
+        return True
+
+    def abort(self, code: int) -> None:
+        """End every rank of the run now, with exit status ``code``."""
+        import sys
+
+        sys.stderr.flush()
+        self.raw.Abort(code)
 
 
 def launched_size() -> int:
