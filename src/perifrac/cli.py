@@ -1,7 +1,9 @@
 """The ``perifrac`` command: run, validate, info.
 
 Bad input prints one line, ``perifrac: error: <key>: got <value>; <allowed>``, exits with
-status 2 and writes nothing. A run that diverges writes its last good state and exits 1.
+status 2 and writes nothing. A run that diverges writes its last good state and exits 1, and
+so does a run whose outputs cannot be written (a full disk): one line, the files written before
+are kept. Output cut short by a closed pipe (``perifrac info CASE | head -1``) ends quietly.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from pathlib import Path
 EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 1
 EXIT_INTERRUPTED = 130  # the shell's convention for SIGINT
+EXIT_BROKEN_PIPE = 141  # the shell's convention for SIGPIPE: 128 + signal 13
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -47,7 +50,12 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default=None, help="run directory (default: runs/<case name>)")
     r.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     r.add_argument("--overwrite", action="store_true", help="replace an earlier run in --out")
-    r.add_argument("--force", action="store_true", help="run past the memory and work guards")
+    r.add_argument(
+        "--force",
+        action="store_true",
+        help="run past the memory and work guards, and write into an --out that holds files "
+        "perifrac did not write (they are left alone)",
+    )
     case_command("validate", "check a case without solving")
     i = case_command("info", "particles, bonds, memory, stable dt, c0 and s0 of a case")
     i.add_argument("--force", action="store_true", help="build it past the memory guard")
@@ -105,6 +113,20 @@ def _set_threads(value: str | None) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""
+    try:
+        status = _main(argv)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+    except BrokenPipeError:
+        # the reader left (`| head`): no traceback, and no second error when Python flushes
+        # stdout at exit (the recipe of the Python docs, "Note on SIGPIPE")
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return EXIT_BROKEN_PIPE
+    return status
+
+
+def _main(argv: list[str] | None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     if args.version:
@@ -117,7 +139,8 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
 
     from perifrac.case import load_case
-    from perifrac.errors import CaseError, DivergenceError, Interrupted
+    from perifrac.errors import CaseError, DivergenceError, Interrupted, OutputError
+    from perifrac.output.rundir import check_out
     from perifrac.parallel.comm import world
     from perifrac.run import prepare, resume_run, run_case
 
@@ -147,6 +170,8 @@ def main(argv: list[str] | None = None) -> int:
         else:
             case = load_case(args.case, args.overrides)
             out = Path(args.out) if getattr(args, "out", None) else Path("runs") / case.name
+            if args.command == "run":  # an explicit --out needs its parent directory
+                check_out(out, parents=args.out is None)
             force = getattr(args, "force", False)
             prepared = prepare(case, out if args.command == "run" else None, force=force)
             if args.command == "validate":
@@ -160,7 +185,12 @@ def main(argv: list[str] | None = None) -> int:
                 return 0
             _install_handlers()
             result = run_case(
-                case, out, quiet=args.quiet, prepared=prepared, overwrite=args.overwrite
+                case,
+                out,
+                quiet=args.quiet,
+                prepared=prepared,
+                overwrite=args.overwrite,
+                force=args.force,
             )
     except CaseError as exc:
         if lead:
@@ -169,6 +199,16 @@ def main(argv: list[str] | None = None) -> int:
     except DivergenceError as exc:
         if lead:
             print(f"perifrac: error: {exc}; last good state written to {out}", file=sys.stderr)
+        return EXIT_RUN_FAILED
+    except OutputError as exc:
+        if lead:
+            print(f"perifrac: error: {exc}; the files written before are kept", file=sys.stderr)
+        return EXIT_RUN_FAILED
+    except BrokenPipeError:
+        raise
+    except OSError as exc:  # an output written outside perifrac.output (a checkpoint ...)
+        if lead:
+            print(f"perifrac: error: {exc}", file=sys.stderr)
         return EXIT_RUN_FAILED
     except Interrupted as exc:
         if lead:

@@ -50,3 +50,11 @@ class Interrupted(RuntimeError):
     def __init__(self, step: int):
         self.step = step
         super().__init__(f"interrupted at step {step}; checkpoint written")
+
+
+class OutputError(OSError):
+    """An output could not be written: the disk is full, a permission is missing, or a symlink
+    stands where perifrac writes. The files written before it are kept as they were."""
+
+    def __str__(self) -> str:
+        return f"cannot write {self.filename}: {self.strerror}"

@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 import os
 import resource
-import shutil
 import sys
 import threading
 import time
@@ -26,6 +25,7 @@ from perifrac.kernels.forces import strain_energy_density
 from perifrac.loading import critical_load_search, load_reference, post_failure, step_loading
 from perifrac.model import Model, build_model
 from perifrac.output import checkpoint, plots, writers
+from perifrac.output.rundir import RunDir, check_out
 from perifrac.parallel.comm import world
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
 from perifrac.resources import MAX_WORK, check_resources
@@ -45,8 +45,19 @@ COMPONENTS = "xyz"
 #: set by the CLI's SIGINT / SIGTERM handler: the next safe point checkpoints and stops
 INTERRUPT = threading.Event()
 
-#: what a run directory holds; --overwrite removes exactly these
-RUN_OUTPUTS = ("summary.json", "history.csv", "series.pvd", "case.yaml", checkpoint.NAME, "vtk")
+#: what a run writes in its directory (glob patterns of relative paths): a directory holding
+#: such a name but no manifest is refused, and so is a symlink at one (output/rundir.py);
+#: --overwrite removes only the files the earlier run's manifest names
+RUN_OUTPUTS = (
+    "summary.json",
+    "history.csv",
+    "series.pvd",
+    "case.yaml",
+    "checkpoint*.npz",
+    "*.png",
+    "vtk",
+    "vtk/*",
+)
 
 
 @dataclass
@@ -62,9 +73,10 @@ class RunResult:
 class Recorder:
     """Collects history rows and VTK frames while a solver runs."""
 
-    def __init__(self, model: Model, out_dir: Path | None, quiet: bool):
+    def __init__(self, model: Model, run_dir: RunDir | None, quiet: bool):
         self.model = model
-        self.out_dir = out_dir
+        self.run_dir = run_dir
+        self.out_dir = None if run_dir is None else run_dir.root
         self.quiet = quiet
         self.rows: list[dict] = []
         self.frames: list[tuple[float, str]] = []
@@ -78,8 +90,8 @@ class Recorder:
         self.checkpoints = 0
         self._ck_step = 0
         self._ck_time = time.monotonic()
-        if out_dir is not None and model.case.output.vtk:
-            (out_dir / "vtk").mkdir(parents=True, exist_ok=True)
+        if run_dir is not None and model.case.output.vtk:
+            run_dir.subdir("vtk")
 
     # -- progress ---------------------------------------------------------------------------
     def start(self, total: int) -> None:
@@ -190,7 +202,7 @@ class Recorder:
             pts, dmg = whole_body(self.model, self.model.lattice.points, dmg)
             if pts is not None:
                 plots.plot_damage(
-                    self.out_dir / name,
+                    self.run_dir.path(name),
                     pts,
                     dmg,
                     f"{self.model.case.name}: damage {since * 1e3:.3f} ms after failure",
@@ -293,17 +305,21 @@ class Recorder:
         m = self.model
         stem = f"vtk/frame_{len(self.frames):05d}"
         data = self.fields(state, dmg)
+        run = self.run_dir
         if m.part is None:
             name = f"{stem}.vtu"
-            writers.write_vtu(self.out_dir / name, m.lattice.points, data)
+            writers.write_vtu(run.path(name), m.lattice.points, data)
         else:  # a piece per rank, tied together by a .pvtu from rank 0
             comm = m.comm
             name = f"{stem}.pvtu"
             pieces = [f"{Path(stem).name}_{r:04d}.vtu" for r in range(comm.size)]
-            piece = self.out_dir / "vtk" / pieces[comm.rank]
+            # rank 0 keeps the manifest: it names every rank's piece before any is written
+            run.register(*(f"vtk/{p}" for p in pieces))
+            comm.barrier()
+            piece = run.path(f"vtk/{pieces[comm.rank]}")
             writers.write_vtu(piece, m.lattice.points[: m.n_owned], data)
             if comm.rank == 0:
-                writers.write_pvtu(self.out_dir / name, pieces, data)
+                writers.write_pvtu(run.path(name), pieces, data)
         self.frames.append((state.time, name))
 
 
@@ -432,31 +448,21 @@ def solve(model: Model, state: State, recorder: Recorder) -> str:
     return status
 
 
-def _claim_run_dir(out: Path, overwrite: bool, comm) -> None:
-    """Refuse to write over an earlier run unless ``overwrite``; then clear its outputs.
+def _claim_run_dir(
+    out: Path, comm, *, overwrite: bool = False, force: bool = False, resume: bool = False
+) -> RunDir:
+    """Lock ``out`` for the run (rank 0 locks; every rank gets the same verdict), refusing an
+    earlier run unless ``overwrite`` and files perifrac did not write unless ``force``; then
+    clear the earlier run's files (only those its manifest names). See output/rundir.py.
 
-    Every rank of a parallel run looks before rank 0 clears, so all refuse alike."""
-    held = (
-        [
-            p
-            for p in out.iterdir()
-            if p.name in RUN_OUTPUTS or p.suffix == ".png" or checkpoint.is_checkpoint(p.name)
-        ]
-        if out.is_dir()
-        else []
+    The checkpoint names of every rank are put in the manifest at once: the checkpoints are
+    written by each rank when due, and rank 0 keeps the manifest."""
+    run = RunDir.claim(
+        out, overwrite=overwrite, force=force, resume=resume, outputs=RUN_OUTPUTS, comm=comm
     )
+    run.register(*(checkpoint.name(r, comm.size) for r in range(comm.size)))
     comm.barrier()
-    if held and not overwrite:
-        raise CaseError(
-            "--out",
-            str(out),
-            "holds a run already; pass --overwrite to replace "
-            "it, or `perifrac resume` to continue it",
-        )
-    if comm.rank == 0:
-        for p in held:
-            shutil.rmtree(p) if p.is_dir() else p.unlink()
-    comm.barrier()
+    return run
 
 
 def run_case(
@@ -466,6 +472,7 @@ def run_case(
     quiet: bool = True,
     prepared: tuple[Model, float] | None = None,
     overwrite: bool = False,
+    force: bool = False,
     resume: checkpoint.Checkpoint | None = None,
 ) -> RunResult:
     """Run a case and write its outputs to ``out_dir`` (none are written when it is None).
@@ -473,31 +480,60 @@ def run_case(
     Parameters
     ----------
     overwrite
-        Replace the outputs of an earlier run in ``out_dir`` (refused otherwise).
+        Replace the outputs of an earlier run in ``out_dir`` (refused otherwise): only the files
+        its manifest names are removed.
+    force
+        Write into an ``out_dir`` that holds files perifrac did not write (refused otherwise);
+        they are left alone.
     resume
         Continue from this checkpoint of a run in ``out_dir`` (see :func:`resume_run`).
 
     Raises
     ------
     CaseError
-        On bad input, before anything is written.
+        On bad input, or an ``out_dir`` that cannot be claimed (output/rundir.py), before
+        anything is written.
+    OutputError
+        When an output cannot be written (a full disk ...): the files written before are kept.
     DivergenceError
         After writing the last good state, when the run blows up.
     Interrupted
         After writing a checkpoint and the outputs so far, on SIGINT / SIGTERM.
     """
     t0 = time.perf_counter()
-    model, dt = prepared or prepare(case, out_dir)
     out = Path(out_dir) if out_dir is not None else None
-    comm = model.comm
     if out is not None:
-        if resume is None:
-            _claim_run_dir(out, overwrite, comm)
-        out.mkdir(parents=True, exist_ok=True)
-        if resume is None and comm.rank == 0:
-            text = yaml.safe_dump(case.model_dump(exclude_defaults=True), sort_keys=False)
-            writers.write_atomic(out / "case.yaml", text)
-    recorder = Recorder(model, out, quiet)
+        check_out(out, key="--out" if resume is None else "RUN_DIR", parents=True)
+    model, dt = prepared or prepare(case, out_dir)
+    comm = model.comm
+    run = None
+    if out is not None:
+        run = _claim_run_dir(
+            out, comm, overwrite=overwrite, force=force, resume=resume is not None
+        )
+    try:
+        return _run_in(case, model, dt, run, comm, quiet, resume, t0)
+    finally:
+        if run is not None:
+            run.close()
+
+
+def _run_in(
+    case: Case,
+    model: Model,
+    dt: float,
+    run: RunDir | None,
+    comm,
+    quiet: bool,
+    resume: checkpoint.Checkpoint | None,
+    t0: float,
+) -> RunResult:
+    """The body of :func:`run_case`, in a claimed run directory ``run`` (or none)."""
+    out = None if run is None else run.root
+    if run is not None and resume is None and comm.rank == 0:
+        text = yaml.safe_dump(case.model_dump(exclude_defaults=True), sort_keys=False)
+        writers.write_atomic(run.path("case.yaml"), text)
+    recorder = Recorder(model, run, quiet)
     lam0 = 0.0
     if case.solver.type == "explicit":
         start, _, top = case.solver.load_factor.coefficients()
@@ -531,7 +567,7 @@ def run_case(
         )
         load = total_load(model)
         if comm.rank == 0:
-            write_outputs(out, model, state, summary, recorder, pts, u, dmg_all, load)
+            write_outputs(run, model, state, summary, recorder, pts, u, dmg_all, load)
         comm.barrier()
     if error is not None:
         raise error
@@ -648,7 +684,7 @@ def summarize(
 
 
 def write_outputs(
-    out: Path,
+    run: RunDir,
     model: Model,
     state: State,
     summary: dict,
@@ -660,19 +696,21 @@ def write_outputs(
 ) -> None:
     """history.csv, series.pvd, summary.json and, where ``points`` is given, the plots of the
     whole body (``points``, ``u``, ``dmg``: shapes (n, d), (n, d), (n,)); ``load`` is
-    :func:`total_load`."""
-    writers.write_history(out / "history.csv", recorder.rows)
+    :func:`total_load`. Each file is named in ``run``'s manifest before it is written."""
+    if recorder.rows:
+        writers.write_history(run.path("history.csv"), recorder.rows)
     if recorder.frames:
-        writers.write_pvd(out / "series.pvd", recorder.frames)
+        writers.write_pvd(run.path("series.pvd"), recorder.frames)
     if points is not None:
         title = model.case.name
-        plots.plot_damage(out / "damage.png", points, dmg, f"{title}: damage, step {state.step}")
-        plots.plot_displacement(out / "displacement.png", points, u, title)
-        _plot_history(out, model, recorder.rows, load)
-    writers.write_summary(out / "summary.json", summary)
+        dmg_title = f"{title}: damage, step {state.step}"
+        plots.plot_damage(run.path("damage.png"), points, dmg, dmg_title)
+        plots.plot_displacement(run.path("displacement.png"), points, u, title)
+        _plot_history(run, model, recorder.rows, load)
+    writers.write_summary(run.path("summary.json"), summary)
 
 
-def _plot_history(out: Path, model: Model, rows: list[dict], load: np.ndarray) -> None:
+def _plot_history(run: RunDir, model: Model, rows: list[dict], load: np.ndarray) -> None:
     """Load-probe curve, where the case has a load history and a probe: the load magnitude
     against the first probe's displacement along the load (both positive when they agree)."""
     if len(rows) < 2 or not model.probes:
@@ -691,7 +729,7 @@ def _plot_history(out: Path, model: Model, rows: list[dict], load: np.ndarray) -
     y = np.array([r["load"] for r in rows])
     ref, unit = load_reference(model)
     plots.plot_load_curve(
-        out / "load_curve.png",
+        run.path("load_curve.png"),
         y,
         x,
         f"{probe} {'-' if sign < 0 else ''}{comp} (m)",

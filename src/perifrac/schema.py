@@ -7,6 +7,7 @@ a case file describes. ``docs/case-files.md`` documents every key.
 from __future__ import annotations
 
 import math
+import re
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -357,6 +358,12 @@ class Parallel(Strict):
     balance: Literal["bonds", "particles"] = "bonds"
 
 
+#: a case name: the run directory is runs/<name>, so a plain file name of letters, digits,
+#: '.', '_' and '-' (no '/', no '..', no hidden name), at most 100 characters (well below the
+#: 255 bytes of a file name on Linux and macOS file systems)
+CASE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9._-]{0,99}")
+
+
 class Case(Strict):
     name: str = "case"
     dimension: Literal["plane_stress", "plane_strain", "3d"] = "plane_stress"
@@ -372,6 +379,16 @@ class Case(Strict):
     output: Output = Output()
     run: RunOptions = RunOptions()
     parallel: Parallel = Parallel()
+
+    @field_validator("name")
+    @classmethod
+    def _plain_name(cls, v: str) -> str:
+        if CASE_NAME.fullmatch(v) is None:
+            raise ValueError(
+                "must be a plain file name (the run directory is runs/<name>): 1 to 100 "
+                "letters, digits, '.', '_' or '-', not starting with '.' or '-'"
+            )
+        return v
 
     @property
     def dim(self) -> int:

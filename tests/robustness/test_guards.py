@@ -79,7 +79,10 @@ def test_overwrite_guard(tmp_path, capsys):
     keep.write_text("mine")
     rc, err = _run(capsys, "run", case, "--out", out, "--quiet")
     assert rc == EXIT_BAD_INPUT and err[0].startswith("perifrac: error: --out")
-    assert _run(capsys, "run", case, "--out", out, "--quiet", "--overwrite")[0] == 0
+    # a file perifrac did not write: --overwrite alone refuses, --force writes beside it
+    rc, err = _run(capsys, "run", case, "--out", out, "--quiet", "--overwrite")
+    assert rc == EXIT_BAD_INPUT and "notes.txt" in err[0] and "--force" in err[0]
+    assert _run(capsys, "run", case, "--out", out, "--quiet", "--overwrite", "--force")[0] == 0
     assert keep.read_text() == "mine"  # only perifrac's own outputs are replaced
     assert (out / "summary.json").exists()
 

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from perifrac.output.rundir import write_file
+
 
 def _pyplot():
     import matplotlib
@@ -17,6 +19,14 @@ def _pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def _save(plt, fig, path: Path) -> None:
+    """Write a figure as PNG, atomically and never through a symlink, and close it."""
+    try:
+        write_file(path, lambda f: fig.savefig(f, format="png", dpi=120))
+    finally:
+        plt.close(fig)
 
 
 def _plane(points: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -60,8 +70,7 @@ def plot_damage(path: Path, points: np.ndarray, damage: np.ndarray, title: str) 
     ax.set_title(title)
     fig.colorbar(sc, ax=ax, label="damage", shrink=0.8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(plt, fig, path)
 
 
 def plot_displacement(path: Path, points: np.ndarray, u: np.ndarray, title: str) -> None:
@@ -83,8 +92,7 @@ def plot_displacement(path: Path, points: np.ndarray, u: np.ndarray, title: str)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(plt, fig, path)
 
 
 def plot_load_curve(
@@ -106,5 +114,4 @@ def plot_load_curve(
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(plt, fig, path)

@@ -3,17 +3,22 @@
 
 VTK files go through meshio as unstructured grids of vertex cells; the ``.pvd`` collection
 that ties them into a time series is a few lines of XML that ParaView reads.
+
+Every file is written atomically and never through a symlink (:mod:`perifrac.output.rundir`):
+a failed write raises :class:`perifrac.errors.OutputError` and leaves the old file as it was.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
+
+from perifrac.output.rundir import write_file, write_text, write_via_path
 
 
 def jsonable(value, finite_only: bool = True):
@@ -34,10 +39,9 @@ def jsonable(value, finite_only: bool = True):
 
 
 def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to a temporary file beside ``path``, then rename it into place."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    """Write ``text`` to a temporary file created exclusively beside ``path``, then rename it
+    into place (a symlink at ``path`` is refused)."""
+    write_text(path, text)
 
 
 def write_summary(path: Path, summary: dict) -> None:
@@ -50,13 +54,16 @@ def write_history(path: Path, rows: list[dict]) -> None:
     if not rows:
         return
     fields = list(rows[0])
-    tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w", newline="") as f:
+
+    def write(raw) -> None:
+        f = io.TextIOWrapper(raw, encoding="utf-8", newline="", write_through=True)
         w = csv.DictWriter(f, fieldnames=fields)
         w.writeheader()
         for row in rows:
             w.writerow({k: _fmt(row.get(k)) for k in fields})
-    os.replace(tmp, path)
+        f.detach()  # the file stays open: write_file closes it
+
+    write_file(path, write)
 
 
 def _fmt(v):
@@ -87,7 +94,8 @@ def write_vtu(path: Path, points: np.ndarray, point_data: dict[str, np.ndarray])
             arr = np.column_stack([arr, np.zeros(n)])
         data[name] = arr
     cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
-    meshio.write(path, meshio.Mesh(pts, cells, point_data=data), file_format="vtu", binary=True)
+    mesh = meshio.Mesh(pts, cells, point_data=data)
+    write_via_path(path, lambda tmp: meshio.write(tmp, mesh, file_format="vtu", binary=True))
 
 
 def write_pvtu(path: Path, pieces: list[str], point_data: dict[str, np.ndarray]) -> None:

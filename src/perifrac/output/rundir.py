@@ -1,0 +1,486 @@
+"""The run directory: claimed, locked for the run's life, and a manifest of what perifrac wrote.
+
+A run directory holds, beside the outputs, two files of perifrac's own:
+
+``.perifrac.lock``
+    An exclusive ``fcntl.flock`` held from the claim to the end of the run (resume included),
+    so a second run into the same directory is refused instead of mixing its files in. In an
+    MPI run only rank 0 takes it; the ranks share the directory.
+``.perifrac-manifest.json``
+    Every path perifrac wrote or reserved in the directory, relative to it, rewritten
+    atomically each time a name is added (before the file itself is written, so the
+    manifest is never short of a file on disk). ``--overwrite`` removes exactly these
+    files (regular files only: a symlink put in their place is refused), then the empty
+    directories perifrac created; a file the manifest does not name is never removed.
+
+Claiming a directory refuses, with one line and before anything is written:
+
+- a path that is a symlink, not a directory (a file, ``/dev/null``), or whose parent is not a
+  directory, or that cannot be created or locked (permissions, a read-only file system, a
+  name too long);
+- a directory another perifrac run holds locked;
+- an earlier run (unless ``overwrite``), and files perifrac did not write (unless ``force``:
+  then they are left alone);
+- outputs of a perifrac run without a manifest (perifrac before 0.2 wrote none): which files
+  are perifrac's cannot be told, so the line asks to remove them by hand;
+- a symlink where perifrac writes (``vtk/``, ``vtk/frame_00000.vtu``, ``summary.json`` ...).
+
+Every file goes through :func:`write_file` / :func:`write_via_path`: a temporary file is
+created exclusively (``tempfile.mkstemp``: ``O_CREAT | O_EXCL``, never a symlink) beside the
+target, filled, and renamed over it with ``os.replace``; a target that is a symlink is
+refused, so no write ever goes through a link.
+"""
+
+from __future__ import annotations
+
+import errno
+import fnmatch
+import json
+import os
+import stat
+import tempfile
+from collections.abc import Callable, Iterable
+from contextlib import suppress
+from pathlib import Path, PurePosixPath
+from typing import BinaryIO
+
+from perifrac.errors import CaseError, OutputError
+
+MANIFEST = ".perifrac-manifest.json"
+LOCK = ".perifrac.lock"
+#: the manifest's layout; a reader refuses any other
+MANIFEST_FORMAT = 1
+#: at most this many names are shown in a refusal line
+_SHOWN = 3
+
+
+# -- safe writes ------------------------------------------------------------------------------
+def _refuse_link(path: Path) -> None:
+    if path.is_symlink():
+        raise OutputError(errno.ELOOP, "is a symlink; perifrac never writes through one", path)
+
+
+def _file_mode() -> int:
+    """rw for whom the umask allows, as ``open`` would give (mkstemp gives 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def _replace_into(path: Path, fill: Callable[[BinaryIO, str], None]) -> None:
+    path = Path(path)
+    _refuse_link(path)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise OutputError(exc.errno, exc.strerror, path) from None
+    try:
+        with os.fdopen(fd, "w+b") as f:
+            os.fchmod(f.fileno(), _file_mode())
+            fill(f, tmp)
+            f.flush()
+            made = os.fstat(f.fileno())
+        now = os.lstat(tmp)
+        if (now.st_dev, now.st_ino) != (made.st_dev, made.st_ino):
+            raise OutputError(errno.EEXIST, "its temporary file was replaced meanwhile", path)
+        _refuse_link(path)
+        os.replace(tmp, path)
+    except BaseException as exc:
+        with suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(exc, OSError) and not isinstance(exc, OutputError):
+            raise OutputError(exc.errno, exc.strerror or str(exc), path) from exc
+        raise
+
+
+def write_file(path: Path, write: Callable[[BinaryIO], None]) -> None:
+    """Atomically write ``path`` by calling ``write`` on a binary file object.
+
+    Raises
+    ------
+    OutputError
+        When ``path`` is a symlink, or the write fails (the old file is kept as it was).
+    """
+    _replace_into(path, lambda f, _tmp: write(f))
+
+
+def write_via_path(path: Path, write: Callable[[str], None]) -> None:
+    """Atomically write ``path`` with a writer that only takes a file name (meshio): it is
+    given the exclusively created temporary file's name. Raises as :func:`write_file`."""
+    _replace_into(path, lambda _f, tmp: write(tmp))
+
+
+def write_text(path: Path, text: str) -> None:
+    """Atomically write ``text`` (UTF-8) to ``path``. Raises as :func:`write_file`."""
+    write_file(path, lambda f: f.write(text.encode()))
+
+
+# -- checks -----------------------------------------------------------------------------------
+def check_out(path: Path, *, key: str = "--out", parents: bool = False) -> None:
+    """Refuse a run directory path that cannot be one; writes nothing.
+
+    Parameters
+    ----------
+    key
+        The name the error line gives the path (``--out``, ``RUN_DIR``).
+    parents
+        Allow missing parent directories (``runs/`` of the default ``runs/<name>``); otherwise
+        the parent must be an existing directory.
+
+    Raises
+    ------
+    CaseError
+        When ``path`` is a symlink, exists and is not a directory, or has a parent that is not
+        a directory.
+    """
+    path = Path(path)
+    try:
+        if path.is_symlink():
+            raise CaseError(
+                key,
+                str(path),
+                "is a symlink; give the directory itself (perifrac never writes "
+                "through a symlink)",
+            )
+        if path.exists() and not path.is_dir():
+            raise CaseError(key, str(path), f"must be a directory, not {_kind(path)}")
+        parent = path.parent
+        while parents and not parent.exists() and parent != parent.parent:
+            parent = parent.parent
+        if not parent.is_dir():
+            what = _kind(parent) if parent.exists() else "missing"
+            raise CaseError(
+                key, str(path), f"must be a directory in an existing one; {parent} is {what}"
+            )
+    except OSError as exc:  # a name too long, a loop of links ...
+        raise CaseError(key, str(path), f"cannot be a run directory: {exc.strerror}") from None
+
+
+def _kind(path: Path) -> str:
+    mode = path.stat().st_mode
+    if stat.S_ISREG(mode):
+        return "a file"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "not a directory" if not stat.S_ISDIR(mode) else "a directory"
+
+
+def _safe_rel(rel: object) -> bool:
+    """Whether ``rel`` is a plain relative path inside a directory: no '..', not absolute."""
+    if not isinstance(rel, str) or not rel or "\0" in rel or "\\" in rel:
+        return False
+    p = PurePosixPath(rel)
+    plain = all(part not in ("..", ".") for part in p.parts)
+    return plain and not p.is_absolute() and str(p) == rel
+
+
+def _scan(root: Path) -> tuple[list[str], list[str]]:
+    """Every non-directory entry and every symlink under ``root`` (relative, no links
+    followed), without perifrac's lock and manifest."""
+    files, links = [], []
+
+    def walk(d: Path, prefix: str) -> None:
+        with os.scandir(d) as it:
+            for e in it:
+                rel = prefix + e.name
+                if rel in (LOCK, MANIFEST):
+                    continue
+                if e.is_symlink():
+                    files.append(rel)
+                    links.append(rel)
+                elif e.is_dir(follow_symlinks=False):
+                    walk(Path(e.path), rel + "/")
+                else:
+                    files.append(rel)
+
+    walk(root, "")
+    return sorted(files), sorted(links)
+
+
+def _shown(names: list[str]) -> str:
+    more = f" and {len(names) - _SHOWN} more" if len(names) > _SHOWN else ""
+    return ", ".join(names[:_SHOWN]) + more
+
+
+# -- the run directory ------------------------------------------------------------------------
+class RunDir:
+    """A claimed run directory: the root, the manifest it keeps and the lock it holds.
+
+    Use :meth:`claim`; :meth:`path` gives the path of an output to write (checked, and named in
+    the manifest), :meth:`subdir` a directory; :meth:`close` releases the lock.
+    """
+
+    def __init__(self, root: Path, lead: bool = True):
+        self.root = Path(root)
+        self.lead = lead  # the rank that locks and keeps the manifest
+        self.files: set[str] = set()
+        self.dirs: set[str] = set()
+        self._lock_fd: int | None = None
+
+    # -- claim --------------------------------------------------------------------------------
+    @classmethod
+    def claim(
+        cls,
+        root: Path | str,
+        *,
+        overwrite: bool = False,
+        force: bool = False,
+        resume: bool = False,
+        outputs: Iterable[str] = (),
+        comm=None,
+    ) -> RunDir:
+        """Lock ``root`` for this run, after the checks in the module docstring.
+
+        Parameters
+        ----------
+        overwrite
+            Remove the earlier run's files (those its manifest names) first.
+        force
+            Write beside files perifrac did not write (they are left alone).
+        resume
+            Continue the run already in ``root``: its manifest is kept and extended.
+        outputs
+            Glob patterns (relative paths) of what a run writes: a directory holding such a
+            name without a manifest is refused, and so is a symlink at such a name.
+        comm
+            The run's communicator: rank 0 claims, every rank gets its verdict.
+
+        Raises
+        ------
+        CaseError
+            With key ``--out`` (``RUN_DIR`` when resuming), before anything is written.
+        """
+        root = Path(root)
+        key = "RUN_DIR" if resume else "--out"
+        lead = comm is None or comm.rank == 0
+        run = cls(root, lead)
+        verdict = None
+        if lead:
+            try:
+                run._claim(key, overwrite, force, resume, tuple(outputs))
+            except CaseError as exc:
+                verdict = (exc.key, exc.value, exc.allowed)
+        if comm is not None and comm.size > 1:
+            verdict = comm.bcast(verdict)
+        if verdict is not None:
+            raise CaseError(*verdict)
+        return run
+
+    def _claim(
+        self, key: str, overwrite: bool, force: bool, resume: bool, outputs: tuple[str, ...]
+    ) -> None:
+        root = self.root
+        check_out(root, key=key, parents=True)
+        if resume and not root.is_dir():
+            raise CaseError(key, str(root), "must be the directory of an earlier run")
+        try:
+            if root.is_dir() and os.path.lexists(root / LOCK):
+                self._lock(key, create=False)
+            self._decide(key, overwrite, force, resume, outputs)
+            if self._lock_fd is None:
+                try:
+                    root.mkdir(parents=True)
+                    made = True
+                except FileExistsError:
+                    made = False
+                try:
+                    self._lock(key, create=True)
+                    self._decide(key, overwrite, force, resume, outputs)  # a run that just left
+                except CaseError:
+                    self.close()
+                    if made:  # ours and empty but for the lock: leave nothing behind
+                        with suppress(OSError):
+                            os.unlink(root / LOCK)
+                            root.rmdir()
+                    raise
+            if not resume:
+                self._clear()
+            self._write_manifest()
+        except CaseError:
+            self.close()
+            raise
+        except OSError as exc:
+            self.close()
+            why = f"cannot be used as a run directory: {exc.strerror}"
+            raise CaseError(key, str(root), why) from None
+
+    def _lock(self, key: str, create: bool) -> None:
+        import fcntl
+
+        flags = os.O_RDWR | os.O_NOFOLLOW | (os.O_CREAT if create else 0)
+        try:
+            fd = os.open(self.root / LOCK, flags, _file_mode())
+        except OSError as exc:
+            raise CaseError(key, str(self.root), f"cannot lock {LOCK}: {exc.strerror}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            raise CaseError(
+                key,
+                str(self.root),
+                "is in use by another perifrac run (it holds the lock on "
+                f"{LOCK}); wait for it to end, or choose another --out",
+            ) from None
+        self._lock_fd = fd
+
+    def _decide(
+        self, key: str, overwrite: bool, force: bool, resume: bool, outputs: tuple[str, ...]
+    ) -> None:
+        """Refuse the directory as it is now, or note the earlier run's files to remove."""
+        root = self.root
+        if not root.is_dir():
+            return
+        manifest = self._read_manifest(key)
+        files, links = _scan(root)
+        known = [f for f in files if any(fnmatch.fnmatchcase(f, p) for p in outputs)]
+        if manifest is None and known and not resume:
+            raise CaseError(
+                key,
+                str(root),
+                f"holds files named like perifrac's outputs ({_shown(known)}) "
+                f"but no {MANIFEST}, so which are perifrac's cannot be told: remove them by hand, "
+                "or choose another --out",
+            )
+        ours, dirs = manifest or (set(), set())
+        in_way = [f for f in links if f in ours or f in known]
+        if in_way:
+            raise CaseError(
+                key,
+                str(root),
+                f"holds a symlink where perifrac writes ({_shown(in_way)}); "
+                "perifrac never writes through a symlink: remove it",
+            )
+        self.files, self.dirs = ours, dirs
+        if resume:
+            return
+        mine = sorted(ours & set(files))
+        if mine and not overwrite:
+            raise CaseError(
+                key,
+                str(root),
+                "holds a run already; pass --overwrite to replace it, or "
+                "`perifrac resume` to continue it",
+            )
+        others = [f for f in files if f not in ours]
+        if others and not force:
+            raise CaseError(
+                key,
+                str(root),
+                f"holds files perifrac did not write ({_shown(others)}); choose "
+                "a new or empty directory, or pass --force to write beside them (they are "
+                "left alone)",
+            )
+
+    def _read_manifest(self, key: str) -> tuple[set[str], set[str]] | None:
+        path = self.root / MANIFEST
+        if not os.path.lexists(path):
+            return None
+        bad = CaseError(
+            key, str(self.root), f"has an unreadable or foreign {MANIFEST}: remove the run by hand"
+        )
+        if path.is_symlink() or not path.is_file():
+            raise bad
+        try:
+            data = json.loads(path.read_text())
+        except (OSError, ValueError):
+            raise bad from None
+        if not isinstance(data, dict) or data.get("format") != MANIFEST_FORMAT:
+            raise bad
+        files, dirs = data.get("files"), data.get("dirs")
+        if not isinstance(files, list) or not isinstance(dirs, list):
+            raise bad
+        if not all(_safe_rel(p) for p in files + dirs):
+            raise bad
+        return set(files), set(dirs)
+
+    def _real(self, rel: str) -> Path | None:
+        """``root/rel`` when every directory on the way is a real directory inside root."""
+        path = self.root
+        for part in PurePosixPath(rel).parts[:-1]:
+            path = path / part
+            if path.is_symlink() or not path.is_dir():
+                return None
+        return path / PurePosixPath(rel).name
+
+    def _clear(self) -> None:
+        """Remove the earlier run's regular files, then its directories that are now empty."""
+        for rel in sorted(self.files):
+            p = self._real(rel)
+            if p is not None and p.is_file() and not p.is_symlink():
+                p.unlink()
+        for rel in sorted(self.dirs, key=lambda r: -len(PurePosixPath(r).parts)):
+            p = self._real(rel)
+            if p is not None and p.is_dir() and not p.is_symlink():
+                with suppress(OSError):  # holds a file of the user's: kept
+                    p.rmdir()
+        self.files, self.dirs = set(), set()
+
+    # -- while running ------------------------------------------------------------------------
+    def _write_manifest(self) -> None:
+        if not self.lead:
+            return
+        from perifrac import __version__
+
+        data = {
+            "format": MANIFEST_FORMAT,
+            "written_by": f"perifrac {__version__}",
+            "files": sorted(self.files),
+            "dirs": sorted(self.dirs),
+        }
+        write_text(self.root / MANIFEST, json.dumps(data, indent=1) + "\n")
+
+    def register(self, *rels: str) -> None:
+        """Name files in the manifest (rank 0; other ranks keep none)."""
+        new = set(rels) - self.files
+        if not new:
+            return
+        for rel in new:
+            if not _safe_rel(rel) or rel in (LOCK, MANIFEST):
+                raise ValueError(f"not a run directory path: {rel!r}")
+        self.files |= new
+        self._write_manifest()
+
+    def path(self, rel: str) -> Path:
+        """The path of the output ``rel`` (a relative POSIX path), named in the manifest.
+
+        Raises
+        ------
+        OutputError
+            When a directory on the way is a symlink or missing.
+        """
+        p = self._real(rel)
+        if p is None:
+            raise OutputError(
+                errno.ENOTDIR, "a directory on the way is a symlink or missing", self.root / rel
+            )
+        self.register(rel)
+        return p
+
+    def subdir(self, rel: str) -> Path:
+        """Create the directory ``rel`` (named in the manifest); a symlink there is refused."""
+        p = self._real(rel)
+        if p is None or p.is_symlink():
+            raise OutputError(errno.ELOOP, "is a symlink or under one", self.root / rel)
+        if self.lead and rel not in self.dirs and not p.exists():
+            self.dirs.add(rel)
+            self._write_manifest()
+        try:
+            p.mkdir(exist_ok=True)
+        except OSError as exc:
+            raise OutputError(exc.errno, exc.strerror, p) from None
+        if p.is_symlink() or not p.is_dir():
+            raise OutputError(errno.ENOTDIR, "is not a directory", p)
+        return p
+
+    def close(self) -> None:
+        """Release the lock (the lock file stays: removing it would race a waiting run)."""
+        if self._lock_fd is not None:
+            os.close(self._lock_fd)  # closing the descriptor releases the flock
+            self._lock_fd = None
+
+    def __enter__(self) -> RunDir:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
