@@ -334,14 +334,6 @@ class RunDir:
         manifest = self._read_manifest(key)
         files, links = _scan(root)
         known = [f for f in files if any(fnmatch.fnmatchcase(f, p) for p in outputs)]
-        if manifest is None and known and not resume:
-            raise CaseError(
-                key,
-                str(root),
-                f"holds files named like perifrac's outputs ({_shown(known)}) "
-                f"but no {MANIFEST}, so which are perifrac's cannot be told: remove them by hand, "
-                "or choose another --out",
-            )
         ours, dirs = manifest or (set(), set())
         in_way = [f for f in links if f in ours or f in known]
         if in_way:
@@ -350,6 +342,14 @@ class RunDir:
                 str(root),
                 f"holds a symlink where perifrac writes ({_shown(in_way)}); "
                 "perifrac never writes through a symlink: remove it",
+            )
+        if manifest is None and known and not resume:
+            raise CaseError(
+                key,
+                str(root),
+                f"holds files named like perifrac's outputs ({_shown(known)}) "
+                f"but no {MANIFEST}, so which are perifrac's cannot be told: remove them by hand, "
+                "or choose another --out",
             )
         self.files, self.dirs = ours, dirs
         if resume:
