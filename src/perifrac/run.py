@@ -92,6 +92,10 @@ class Recorder:
         self._ck_time = time.monotonic()
         if run_dir is not None and model.case.output.vtk:
             run_dir.subdir("vtk")
+            # the frames the case asks for, the first and a last one named in the manifest at
+            # once, not one rewrite of it per frame (more, as snapshots, are named as they come)
+            planned = model.case.output.vtk_frames + 2
+            run_dir.register(*(f for k in range(planned) for f in self._frame_files(k)))
 
     # -- progress ---------------------------------------------------------------------------
     def start(self, total: int) -> None:
@@ -299,24 +303,31 @@ class Recorder:
         data["global_id"] = m.global_ids[:own]
         return data
 
+    def _frame_files(self, k: int) -> list[str]:
+        """The files of frame ``k``: its ``.vtu``, or its ``.pvtu`` and every rank's piece."""
+        stem = f"vtk/frame_{k:05d}"
+        if self.model.part is None:
+            return [f"{stem}.vtu"]
+        size = self.model.comm.size
+        return [f"{stem}.pvtu"] + [f"{stem}_{r:04d}.vtu" for r in range(size)]
+
     def write_frame(self, state: State, dmg: np.ndarray) -> None:
         if self.out_dir is None or not self.model.case.output.vtk:
             return
         m = self.model
-        stem = f"vtk/frame_{len(self.frames):05d}"
         data = self.fields(state, dmg)
         run = self.run_dir
+        files = self._frame_files(len(self.frames))
         if m.part is None:
-            name = f"{stem}.vtu"
+            name = files[0]
             writers.write_vtu(run.path(name), m.lattice.points, data)
         else:  # a piece per rank, tied together by a .pvtu from rank 0
             comm = m.comm
-            name = f"{stem}.pvtu"
-            pieces = [f"{Path(stem).name}_{r:04d}.vtu" for r in range(comm.size)]
+            name, pieces = files[0], [Path(f).name for f in files[1:]]
             # rank 0 keeps the manifest: it names every rank's piece before any is written
-            run.register(*(f"vtk/{p}" for p in pieces))
+            run.register(*files)
             comm.barrier()
-            piece = run.path(f"vtk/{pieces[comm.rank]}")
+            piece = run.path(files[1 + comm.rank])
             writers.write_vtu(piece, m.lattice.points[: m.n_owned], data)
             if comm.rank == 0:
                 writers.write_pvtu(run.path(name), pieces, data)

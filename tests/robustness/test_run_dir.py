@@ -56,9 +56,8 @@ def _tree(root: Path) -> dict[str, tuple]:
     out = {}
     for p in sorted(root.rglob("*")):
         st = p.lstat()
-        out[str(p.relative_to(root))] = (
-            ("link", os.readlink(p)) if p.is_symlink() else (st.st_mode, st.st_size, st.st_mtime_ns)
-        )
+        seen = (st.st_mode, st.st_size, st.st_mtime_ns)
+        out[str(p.relative_to(root))] = ("link", os.readlink(p)) if p.is_symlink() else seen
     return out
 
 
@@ -109,8 +108,12 @@ def test_overwrite_removes_only_the_files_of_the_manifest(tmp_path, capsys):
     line = _refused(*_run(capsys, "run", case, "--out", out, "--quiet", "--overwrite"), "--out")
     assert "notes.png" in line and "vtk/state.pvsm" in line and "--force" in line
     assert _tree(tmp_path) == before
+    # a temporary file of perifrac's own, left by a killed run (mkstemp's 8 random characters)
+    leftover = out / "vtk" / ".frame_00001.vtu.k3j_x9q2.tmp"
+    leftover.write_bytes(b"<?xml")
     rc, err = _run(capsys, "run", case, "--out", out, "--quiet", "--overwrite", "--force")
     assert rc == 0, err
+    assert not leftover.exists()
     assert (out / "vtk" / "state.pvsm").read_text() == "<ParaView/>"
     assert (out / "notes.png").read_bytes() == b"mine"
     assert "notes.png" not in _manifest(out) and frames <= _manifest(out)

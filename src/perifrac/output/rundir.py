@@ -37,6 +37,7 @@ import errno
 import fnmatch
 import json
 import os
+import re
 import stat
 import tempfile
 from collections.abc import Callable, Iterable
@@ -52,6 +53,9 @@ LOCK = ".perifrac.lock"
 MANIFEST_FORMAT = 1
 #: at most this many names are shown in a refusal line
 _SHOWN = 3
+#: a temporary file of :func:`write_file` for ``<dir>/<name>``: ``<dir>/.<name>.XXXXXXXX.tmp``,
+#: the 8 characters of tempfile's random names (CPython's ``tempfile._RandomNameSequence``)
+_TEMP = re.compile(r"(?P<dir>(?:.*/)?)\.(?P<name>.+)\.[a-z0-9_]{8}\.tmp")
 
 
 # -- safe writes ------------------------------------------------------------------------------
@@ -197,6 +201,12 @@ def _scan(root: Path) -> tuple[list[str], list[str]]:
     return sorted(files), sorted(links)
 
 
+def _temp_of(rel: str) -> str | None:
+    """The file a temporary file of :func:`write_file` was for, or None."""
+    m = _TEMP.fullmatch(rel)
+    return None if m is None else m["dir"] + m["name"]
+
+
 def _shown(names: list[str]) -> str:
     more = f" and {len(names) - _SHOWN} more" if len(names) > _SHOWN else ""
     return ", ".join(names[:_SHOWN]) + more
@@ -215,6 +225,7 @@ class RunDir:
         self.lead = lead  # the rank that locks and keeps the manifest
         self.files: set[str] = set()
         self.dirs: set[str] = set()
+        self._leftovers: list[str] = []
         self._lock_fd: int | None = None
 
     # -- claim --------------------------------------------------------------------------------
@@ -362,7 +373,9 @@ class RunDir:
                 "holds a run already; pass --overwrite to replace it, or "
                 "`perifrac resume` to continue it",
             )
-        others = [f for f in files if f not in ours]
+        # temporary files of the earlier run's own writes, left by a killed process
+        self._leftovers = [f for f in files if _temp_of(f) in ours]
+        others = [f for f in files if f not in ours and f not in self._leftovers]
         if others and not force:
             raise CaseError(
                 key,
@@ -404,8 +417,9 @@ class RunDir:
         return path / PurePosixPath(rel).name
 
     def _clear(self) -> None:
-        """Remove the earlier run's regular files, then its directories that are now empty."""
-        for rel in sorted(self.files):
+        """Remove the earlier run's regular files (and its temporary files left by a killed
+        process), then its directories that are now empty."""
+        for rel in sorted(self.files) + self._leftovers:
             p = self._real(rel)
             if p is not None and p.is_file() and not p.is_symlink():
                 p.unlink()
@@ -458,11 +472,16 @@ class RunDir:
         return p
 
     def subdir(self, rel: str) -> Path:
-        """Create the directory ``rel`` (named in the manifest); a symlink there is refused."""
+        """Create the directory ``rel`` (named in the manifest); a symlink there is refused.
+
+        Only the lead rank creates it (so that it alone can tell that it did): the other ranks
+        get its path and must wait on a barrier before writing into it."""
         p = self._real(rel)
         if p is None or p.is_symlink():
             raise OutputError(errno.ELOOP, "is a symlink or under one", self.root / rel)
-        if self.lead and rel not in self.dirs and not p.exists():
+        if not self.lead:
+            return p
+        if rel not in self.dirs and not p.exists():
             self.dirs.add(rel)
             self._write_manifest()
         try:
