@@ -11,8 +11,8 @@ from tests.robustness.conftest import DAMPED, notched_bar
 COARSE = ["--set", "discretization.dx=0.02", "--quiet"]  # the cantilever at 20 mm: 600 particles
 
 
-def _run(tmp_path, *sets):
-    out = tmp_path / "run"
+def _run(tmp_path, *sets, name="run"):
+    out = tmp_path / name
     args = ["run", EXAMPLE, "--out", str(out), *COARSE]
     for s in sets:
         args += ["--set", s]
@@ -87,6 +87,6 @@ def test_a_displacement_driven_bar_plots_its_reaction(tmp_path):
 def test_the_cantilever_plots_its_tip_and_without_a_probe_says_why(tmp_path):
     code, out = _run(tmp_path, "solver.increments=2")
     assert code == 0 and (out / "load_curve.png").is_file()
-    code, out = _run(tmp_path / "b", "solver.increments=2", "probes=[]", "compare=[]")
+    code, out = _run(tmp_path, "solver.increments=2", "probes=[]", "compare=[]", name="b")
     assert code == 0 and not (out / "load_curve.png").exists()
     assert "probe" in json.loads((out / "summary.json").read_text())["load_curve"]
