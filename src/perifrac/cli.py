@@ -71,10 +71,19 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _on_signal(signum, frame) -> None:
-    """SIGINT / SIGTERM: the run checkpoints at its next safe point and stops."""
+    """SIGINT / SIGTERM: the run checkpoints at its next safe point and stops.
+
+    A second signal stops at once: it raises KeyboardInterrupt where the run is (a checkpoint
+    being written removes its temporary file and keeps the last complete one), which
+    :func:`main` reports in one line with status 130. A third one takes the system's default
+    action and ends the process as it stands."""
+    import signal
+
     from perifrac.run import INTERRUPT
 
     if INTERRUPT.is_set():  # a second signal: stop now
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_DFL)
         raise KeyboardInterrupt
     INTERRUPT.set()
 
@@ -82,8 +91,29 @@ def _on_signal(signum, frame) -> None:
 def _install_handlers() -> None:
     import signal
 
+    from perifrac.run import INTERRUPT
+
+    INTERRUPT.clear()  # a signal before the run started counts as none
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _on_signal)
+
+
+def _stopped(out: Path | None) -> str:
+    """The line printed for a KeyboardInterrupt: a second signal, which stops a run at once,
+    or a signal that came before the handlers were installed."""
+    from perifrac.output import checkpoint
+    from perifrac.parallel.comm import world
+    from perifrac.run import INTERRUPT
+
+    if out is None or not INTERRUPT.is_set():
+        return "perifrac: stopped by a signal"
+    comm = world()
+    if (out / checkpoint.name(comm.rank, comm.size)).is_file():
+        return (
+            "perifrac: stopped at once by a second signal; the last complete checkpoint in "
+            f"{out} is kept: continue with `perifrac resume {out}`"
+        )
+    return f"perifrac: stopped at once by a second signal; no checkpoint had been written to {out}"
 
 
 def _set_threads(value: str | None) -> None:
@@ -117,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
 
     from perifrac.case import load_case
-    from perifrac.errors import CaseError, DivergenceError, Interrupted
+    from perifrac.errors import CaseError, DivergenceError, Interrupted, OutputError
     from perifrac.parallel.comm import world
     from perifrac.run import prepare, resume_run, run_case
 
@@ -127,6 +157,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"perifrac: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     lead = comm.rank == 0  # the rank that talks
+    out = None
 
     if args.command == "bench":
         from perifrac.bench import main as bench_main
@@ -177,6 +208,14 @@ def main(argv: list[str] | None = None) -> int:
                 file=sys.stderr,
             )
         return EXIT_INTERRUPTED
+    except KeyboardInterrupt:
+        if lead:
+            print(_stopped(out), file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OutputError as exc:
+        if lead:
+            print(f"perifrac: error: {exc}", file=sys.stderr)
+        return EXIT_RUN_FAILED
     if not args.quiet and lead:
         _print_summary(result.summary, out)
     return 0 if result.summary["status"] == "completed" else EXIT_RUN_FAILED

@@ -50,3 +50,15 @@ class Interrupted(RuntimeError):
     def __init__(self, step: int):
         self.step = step
         super().__init__(f"interrupted at step {step}; checkpoint written")
+
+
+class OutputError(OSError):
+    """A run could not write an output (a full disk while checkpointing ...); the previous
+    checkpoint is kept. Reported as one line; the run stops."""
+
+    def __init__(self, path: str, exc: OSError, kept: str):
+        self.path = path
+        super().__init__(exc.errno, f"cannot write {path}: {exc.strerror or exc}; {kept}")
+
+    def __str__(self) -> str:
+        return self.strerror

@@ -25,7 +25,8 @@ import numpy as np
 
 from perifrac.kernels.fields import damage_field
 from perifrac.model import Model
-from perifrac.solvers.state import Outcome, State, advance, check_finite, count_broken
+from perifrac.solvers.pace import Pace, paced_advance
+from perifrac.solvers.state import Outcome, State, check_finite, count_broken
 
 #: fraction of the mid-section's bonds that may break at one load before it counts as runaway
 RUNAWAY_SECTION_FRACTION = 0.5
@@ -116,7 +117,8 @@ def step_loading(model: Model, state: State, recorder, relaxer, increments: int)
             state.extra["stop_reason"] = out.reason
             return "not_converged"
         recorder.loop["loading"] = {"m": m + 1}
-        recorder.safe_point(state)
+        if m < increments:  # none after the last: a signal then leaves the run completed
+            recorder.safe_point(state)
     return "completed"
 
 
@@ -238,7 +240,8 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
                 "before": None,
                 "saved": saved_meta,
             }
-            recorder.safe_point(state)
+            if (units + step) * lc.fine <= lc.max * (1.0 + 1e-12):  # not after the last
+                recorder.safe_point(state)
             continue
         failed = lam_to
         reason = out.reason
@@ -283,17 +286,22 @@ def post_failure(model: Model, state: State, recorder) -> None:
         {max(1, round(t / state.dt)) for t in spec.snapshots if round(t / state.dt) < total}
         | {total}
     )
-    for mark in marks:
+    pace = Pace(model)
+    recorder.loop["post_failure"] = {"start_step": start_step}
+    for before, mark in zip([0, *marks], marks, strict=False):
         while state.step - start_step < mark:
-            n = min(POST_FAILURE_CHUNK, mark - (state.step - start_step))
+            done = state.step - start_step
+            # blocks of POST_FAILURE_CHUNK steps from the last mark, in calls of bounded wall
+            # time: a run resumed within a block checks divergence where an uninterrupted does
+            n = min(POST_FAILURE_CHUNK - (done - before) % POST_FAILURE_CHUNK, mark - done)
             # the load factor stays at the failing load: lam0 = lam, rate 0
             recorder.keep_good(state)
-            advance(model, state, n, 0.0, lam, 0.0, math.inf)
+            paced_advance(model, state, recorder, pace, n, 0.0, lam, 0.0, math.inf)
             check_finite(model, state)
             if state.step - start_step == mark:
                 recorder.snapshot(state, state.time - start_time)
-            recorder.loop["post_failure"] = {"start_step": start_step}
-            recorder.safe_point(state)
+            if state.step - start_step < total:  # none after the last step
+                recorder.safe_point(state)
     state.extra["post_failure"] = {
         "steps": state.step - start_step,
         "duration_s": state.time - start_time,

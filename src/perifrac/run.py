@@ -20,7 +20,7 @@ import numpy as np
 import yaml
 
 from perifrac import __version__
-from perifrac.errors import CaseError, DivergenceError, Interrupted
+from perifrac.errors import MISSING, CaseError, DivergenceError, Interrupted, OutputError
 from perifrac.kernels.fields import damage_field, strain_field, stress_field, von_mises
 from perifrac.kernels.forces import strain_energy_density
 from perifrac.loading import critical_load_search, load_reference, post_failure, step_loading
@@ -139,11 +139,19 @@ class Recorder:
             raise Interrupted(state.step)
 
     def write_checkpoint(self, state: State) -> None:
+        """This rank's checkpoint: the state, the solver arrays and what ties them to the run
+        (the case's hash, the version, ranks, counts), checked by :func:`resume_run`.
+
+        Raises :class:`OutputError` when it cannot be written (a full disk): then no rank's
+        checkpoint is replaced, and no temporary file is left."""
+        m = self.model
+        comm = m.comm
         arrays = {"u": state.u, "u_prev": state.u_prev, "bond_state": state.bond_state}
         arrays.update(self.arrays)
         meta = writers.jsonable(
             {
                 "perifrac_version": __version__,
+                "case_hash": checkpoint.case_hash(m.case),
                 "step": state.step,
                 "dt": state.dt,
                 "load_factor": state.load_factor,
@@ -153,12 +161,24 @@ class Recorder:
                 "rows": self.rows,
                 "frames": self.frames,
                 "last_tick": self._last_tick,
-                "ranks": self.model.comm.size,
+                "ranks": comm.size,
+                "rank": comm.rank,
+                "particles": m.n,
+                "entries": int(state.bond_state.size),
+                "particles_global": m.n_global,
+                "entries_global": m.entries_global,
             },
             finite_only=False,
         )
-        comm = self.model.comm
-        checkpoint.save(self.out_dir, arrays, meta, checkpoint.name(comm.rank, comm.size))
+        filename = checkpoint.name(comm.rank, comm.size)
+        try:
+            checkpoint.save(
+                self.out_dir, arrays, meta, filename, agree=lambda ok: not comm.any(not ok)
+            )
+        except OSError as exc:
+            had = (self.out_dir / filename).is_file()
+            kept = "the previous checkpoint is kept" if had else "no checkpoint was written"
+            raise OutputError(str(self.out_dir / filename), exc, kept) from None
         self.checkpoints += 1
         self._ck_step = state.step
         self._ck_time = time.monotonic()
@@ -179,6 +199,33 @@ class Recorder:
         self._ck_step = state.step
         self.resume = dict(meta["loop"])
         self.resume_arrays = ck.arrays
+        self._ck_time = time.monotonic()
+
+    def resumed_arrays(self, expected: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """The checkpoint's solver arrays, once each of ``expected`` (the solver's own, by
+        name) is found there with its shape; {} when not resuming.
+
+        Raises
+        ------
+        CaseError
+            On every rank, when a rank's checkpoint lacks one.
+        """
+        if not self.resume_arrays:
+            return {}
+        missing = [
+            k
+            for k, a in expected.items()
+            if k not in self.resume_arrays or self.resume_arrays[k].shape != a.shape
+        ]
+        comm = self.model.comm
+        missing = comm.concat(missing)
+        if missing:
+            raise CaseError(
+                f"checkpoint.{missing[0]}",
+                "nothing",
+                f"a {self.model.case.solver.type} run's checkpoint must hold it",
+            )
+        return self.resume_arrays
 
     def snapshot(self, state: State, since: float) -> None:
         """A VTK frame and a damage map at ``since`` seconds after the failing load."""
@@ -410,7 +457,7 @@ def solve(model: Model, state: State, recorder: Recorder) -> str:
         return solve_explicit(model, state, recorder)
     relaxer = QUASI_STATIC[spec.type](model, state)
     recorder.arrays.update(relaxer.checkpoint_arrays())
-    relaxer.restore_arrays(recorder.resume_arrays)
+    relaxer.restore_arrays(recorder.resumed_arrays(relaxer.checkpoint_arrays()))
     state.extra.setdefault("solver_info", {})
     if spec.load_control is not None:
         status = critical_load_search(model, state, recorder, relaxer)
@@ -539,22 +586,194 @@ def run_case(
 
 
 def resume_run(run_dir: Path | str, *, quiet: bool = True) -> RunResult:
-    """Continue an interrupted run from its ``case.yaml`` and ``checkpoint.npz``."""
+    """Continue an interrupted run from its ``case.yaml`` and ``checkpoint.npz``.
+
+    The checkpoint must be this case's (:func:`checkpoint.case_hash` of the resolved
+    ``case.yaml``), written by this perifrac version on as many ranks, with every array and
+    value fitting the case (:func:`check_checkpoint`); otherwise a CaseError, before anything
+    is written.
+    """
     from perifrac.case import load_case
 
     run_dir = Path(run_dir)
     comm = world()
     mine = checkpoint.name(comm.rank, comm.size)
     for name in ("case.yaml", mine):
-        if not (run_dir / name).is_file():
+        # a checkpoint that is there but no regular file is refused by checkpoint.load
+        there = (run_dir / name).is_file() or (name == mine and os.path.lexists(run_dir / name))
+        if not there:
             found = sorted(p.name for p in run_dir.glob("checkpoint*.npz"))
             hint = (
                 f" (found {', '.join(found)}: resume on the ranks that wrote it)" if found else ""
             )
             raise CaseError("RUN_DIR", str(run_dir), f"must hold {name} from an earlier run{hint}")
     case = load_case(run_dir / "case.yaml")
-    ck = checkpoint.load(run_dir, mine)
-    return run_case(case, run_dir, quiet=quiet, prepared=prepare(case), resume=ck)
+    model, dt = prepare(case)
+    error = None
+    try:
+        ck = checkpoint.load(run_dir, mine)
+        check_checkpoint(ck, model, dt, run_dir / "case.yaml")
+    except CaseError as exc:
+        error = exc
+    # every rank refuses alike, with the first refusing rank's reason
+    reasons = comm.concat([] if error is None else [(error.key, error.value, error.allowed)])
+    if reasons:
+        raise CaseError(*reasons[0])
+    steps = [ck.meta["step"]]
+    if comm.min(steps[0]) != comm.max(steps[0]):
+        raise CaseError(
+            "checkpoint.step",
+            sorted(set(comm.concat(steps))),
+            "must be the same in every rank's checkpoint",
+        )
+    return run_case(case, run_dir, quiet=quiet, prepared=(model, dt), resume=ck)
+
+
+#: the loops a checkpoint may hold positions of (the solvers' ``recorder.loop`` keys)
+LOOPS = ("explicit", "loading", "apply", "equilibrate", "search", "post_failure")
+#: the most characters of a refused checkpoint value an error line shows
+SHOWN = 80
+#: what a VTK frame written by :meth:`Recorder.write_frame` is called
+_FRAME = "vtk/frame_{:05d}.{}"
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_real(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def step_bound(model: Model, dt: float) -> int:
+    """The most steps (``state.step``) a run of the case can take: the explicit solver's
+    steps; for the quasi-static ones, the load increments times their sub-increments
+    (Eq. 17's bound) times the steps one sub-increment may take, plus the post-failure
+    dynamics. Larger steps in a checkpoint cannot come from this case."""
+    from perifrac.solvers.damped import increment_bound
+
+    spec = model.case.solver
+    if spec.type == "explicit":
+        return spec.steps if spec.steps is not None else math.ceil(spec.duration / dt - 1e-9)
+    post = 0 if spec.post_failure is None else math.ceil(spec.post_failure.duration / dt)
+    if spec.type == "static":
+        per_part = (spec.max_iterations + 1) * (spec.max_breaking_solves + 1)
+        bound = math.inf
+    else:
+        per_part = spec.max_steps_per_increment + spec.check_interval
+        # the smaller of the force and displacement bounds: no solver splits finer
+        bound = increment_bound(model, dt)
+    lc = spec.load_control
+    if lc is None:
+        loads = spec.increments
+        if spec.type == "damped":
+            loads = increment_count(model, dt, spec.increments, spec.increment_check)
+        widest = 1.0 / loads
+    else:  # each fine unit once, each coarse increment and one taken back
+        loads = math.ceil(lc.max / lc.fine) + math.ceil(lc.max / lc.coarse) + 1
+        widest = lc.coarse + lc.fine
+    parts = 1 if not math.isfinite(bound) else math.floor(widest / bound) + 1
+    return loads * parts * per_part + post
+
+
+def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_file: Path) -> None:
+    """Refuse a checkpoint that is not this run's: another case, another version or rank
+    count, arrays of other shapes, dtypes or values, or values out of range.
+
+    Raises
+    ------
+    CaseError
+        Naming the first key of the checkpoint that does not fit.
+    """
+    meta = ck.meta
+    case = model.case
+    comm = model.comm
+
+    def need(key: str, ok: bool, allowed: str) -> None:
+        if not ok:
+            value = meta.get(key, MISSING)
+            shown = repr(value)  # a long value (the history rows) is cut, to keep one line
+            if len(shown) > SHOWN:
+                value = shown[: SHOWN - 3] + "..."
+            raise CaseError(f"checkpoint.meta.{key}", value, allowed)
+
+    need(
+        "perifrac_version",
+        meta.get("perifrac_version") == __version__,
+        f"must be {__version__}: a run resumes on the perifrac version that wrote it",
+    )
+    need(
+        "case_hash",
+        meta.get("case_hash") == checkpoint.case_hash(case),
+        f"must be the hash of the case in {case_file}: {ck.path} is another case's",
+    )
+    need("ranks", meta.get("ranks") == comm.size, f"must be {comm.size}, the ranks resuming it")
+    need("rank", meta.get("rank") == comm.rank, f"must be {comm.rank}, its file's rank")
+    for key, want in (
+        ("particles", model.n),
+        ("entries", int(model.state0.size)),
+        ("particles_global", model.n_global),
+        ("entries_global", model.entries_global),
+    ):
+        need(key, meta.get(key) == want, f"must be {want}, the case's")
+    step = meta.get("step")
+    most = step_bound(model, dt)
+    need(
+        "step",
+        _is_int(step) and 0 <= step <= most,
+        f"must be an integer from 0 to {most}, the most steps this case takes",
+    )
+    need("dt", meta.get("dt") == dt, f"must be {dt!r}, the case's time step")
+    lam = meta.get("load_factor")
+    need("load_factor", _is_real(lam) and math.isfinite(lam), "must be a finite number")
+    broken = meta.get("broken_entries")
+    need(
+        "broken_entries",
+        _is_int(broken) and 0 <= broken <= model.entries_global,
+        f"must be an integer from 0 to {model.entries_global}, the case's bond entries",
+    )
+    tick = meta.get("last_tick")
+    need("last_tick", _is_int(tick) and 0 <= tick <= step, f"must be an integer from 0 to {step}")
+    need("extra", isinstance(meta.get("extra"), dict), "must be a JSON object")
+    loop = meta.get("loop")
+    need(
+        "loop",
+        isinstance(loop, dict)
+        and all(k in LOOPS and isinstance(v, dict) for k, v in loop.items()),
+        f"must map loops of {LOOPS} to their positions",
+    )
+    rows = meta.get("rows")
+    need(
+        "rows",
+        isinstance(rows, list)
+        and all(
+            isinstance(r, dict) and all(v is None or _is_real(v) for v in r.values()) for r in rows
+        ),
+        "must be a list of history rows of numbers",
+    )
+    frames = meta.get("frames")
+    suffix = "vtu" if model.part is None else "pvtu"
+    need(
+        "frames",
+        isinstance(frames, list)
+        and all(
+            isinstance(f, list)
+            and len(f) == 2
+            and _is_real(f[0])
+            and math.isfinite(f[0])
+            and f[1] == _FRAME.format(k, suffix)
+            for k, f in enumerate(frames)
+        ),
+        f"must list the frames written, [time, {_FRAME.format(0, suffix)!r}] ...",
+    )
+    search = loop.get("search")
+    saved = () if search is None or search.get("done") else checkpoint.SAVED
+    checkpoint.check_arrays(
+        ck,
+        floats=(model.n, model.dim),
+        bond_state0=model.state0,
+        required=checkpoint.STATE + saved,
+    )
 
 
 def compare_rows(model: Model, state: State, probes: dict) -> list[dict]:

@@ -154,3 +154,206 @@ def test_signal_then_resume(tmp_path, sig):
         assert "perifrac resume" in err
     subprocess.run(_cli("resume", str(part), "--quiet"), check=True, env=dict(os.environ))
     _same_outputs(whole, part)
+
+
+# -- checkpoints tied to their case (issue 19 items 4 and 13) ----------------------------------
+
+#: a short explicit bar run: 1136 steps at dt = 0.44 us, a few safe points
+SHORT = dict(EXPLICIT, duration=5.0e-4)
+
+
+def _interrupted(tmp_path, monkeypatch, data=None, name="part"):
+    """A run of the short bar stopped at its first safe point; returns its directory."""
+    out = tmp_path / name
+    with monkeypatch.context() as m:
+        _patch_safe_points(m, 1)
+        with pytest.raises(Interrupted):
+            run_case(from_mapping(data or notched_bar(SHORT)), out)
+    return out
+
+
+def _listing(directory):
+    """Every file under ``directory`` with its bytes: what a refusal must leave as it was."""
+    return {
+        str(p.relative_to(directory)): p.read_bytes()
+        for p in sorted(directory.rglob("*"))
+        if p.is_file() and not p.is_symlink()
+    }
+
+
+def _refused(capsys, run_dir):
+    """`perifrac resume run_dir`: its status and its one line of stderr."""
+    from perifrac.cli import main
+
+    before = _listing(run_dir)
+    rc = main(["resume", str(run_dir), "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert _listing(run_dir) == before  # a refusal writes nothing
+    return rc, err
+
+
+def test_checkpoint_of_another_case_is_refused(tmp_path, monkeypatch, capsys):
+    """Another case with the same particles and bonds (the right end pulled 1 % further):
+    its case.yaml beside this checkpoint is refused by the case hash, in one line."""
+    part = _interrupted(tmp_path, monkeypatch)
+    other = from_mapping(notched_bar(SHORT, ux=3.03e-4))
+    (part / "case.yaml").write_text(yaml.safe_dump(other.model_dump(exclude_defaults=True)))
+    rc, err = _refused(capsys, part)
+    assert rc == 2 and len(err) == 1
+    assert err[0].startswith("perifrac: error: checkpoint.meta.case_hash: got '")
+    assert "another case's" in err[0]
+
+
+def _craft_meta(key, value):
+    def craft(arrays, meta):
+        meta[key] = value
+
+    return craft
+
+
+def _craft_array(key, change):
+    def craft(arrays, meta):
+        arrays[key] = change(arrays[key].copy())
+
+    return craft
+
+
+def _set_first(value):
+    def change(a):
+        a[0] = value
+        return a
+
+    return change
+
+
+CRAFTED = {
+    "step 1e9": (_craft_meta("step", 10**9), "checkpoint.meta.step: got 1000000000"),
+    "step -1": (_craft_meta("step", -1), "checkpoint.meta.step: got -1"),
+    "step 1.5": (_craft_meta("step", 1.5), "checkpoint.meta.step: got 1.5"),
+    "version 99": (_craft_meta("perifrac_version", "99"), "checkpoint.meta.perifrac_version"),
+    "ranks 2": (_craft_meta("ranks", 2), "checkpoint.meta.ranks: got 2"),
+    "load factor nan": (_craft_meta("load_factor", float("nan")), "checkpoint.meta.load_factor"),
+    "broken -3": (_craft_meta("broken_entries", -3), "checkpoint.meta.broken_entries: got -3"),
+    "frame path": (
+        _craft_meta("frames", [[0.0, "../../elsewhere.vtu"]]),
+        "checkpoint.meta.frames",
+    ),
+    "loop unknown": (_craft_meta("loop", {"rm -rf": {}}), "checkpoint.meta.loop"),
+    "bond state 7": (_craft_array("bond_state", _set_first(7)), "checkpoint.bond_state: got 7"),
+    "u nan": (_craft_array("u", _set_first(np.nan)), "checkpoint.u: got 'non-finite values'"),
+    "u short": (_craft_array("u", lambda a: a[1:]), "checkpoint.u: got 'shape"),
+    "u float32": (
+        _craft_array("u", lambda a: a.astype(np.float32)),
+        "checkpoint.u: got 'dtype float32'",
+    ),
+    "u_prev missing": (lambda arrays, meta: arrays.pop("u_prev"), "checkpoint.u_prev"),
+}
+
+
+@pytest.mark.parametrize("name", list(CRAFTED))
+def test_crafted_checkpoint_is_refused(tmp_path, monkeypatch, capsys, name):
+    craft, expected = CRAFTED[name]
+    part = _interrupted(tmp_path, monkeypatch)
+    ck = checkpoint.load(part)
+    craft(ck.arrays, ck.meta)
+    checkpoint.save(part, ck.arrays, ck.meta)
+    rc, err = _refused(capsys, part)
+    assert rc == 2 and len(err) == 1, err
+    assert err[0].startswith(f"perifrac: error: {expected}"), err[0]
+
+
+def _truncated(path):
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+
+
+def _random(path):
+    # seed 0: the same bytes every time
+    path.write_bytes(np.random.default_rng(0).bytes(path.stat().st_size))
+
+
+def _empty(path):
+    path.write_bytes(b"")
+
+
+def _fifo(path):
+    path.unlink()
+    os.mkfifo(path)
+
+
+def _symlink(path):
+    target = path.with_name("elsewhere.npz")
+    path.rename(target)
+    path.symlink_to(target)
+
+
+@pytest.mark.parametrize("spoil", [_truncated, _random, _empty, _fifo, _symlink])
+def test_unreadable_checkpoint_is_refused_in_one_line(tmp_path, monkeypatch, capsys, spoil):
+    part = _interrupted(tmp_path, monkeypatch)
+    spoil(part / checkpoint.NAME)
+    rc, err = _refused(capsys, part)
+    assert rc == 2 and len(err) == 1, err
+    assert err[0].startswith(f"perifrac: error: checkpoint: got '{part / checkpoint.NAME}'")
+    assert "must be a checkpoint written by perifrac" in err[0]
+
+
+def test_resume_accepts_its_own_checkpoint(tmp_path, monkeypatch):
+    """The checks refuse nothing that perifrac wrote: the interrupted run resumes."""
+    part = _interrupted(tmp_path, monkeypatch)
+    summary = resume_run(part).summary
+    assert summary["status"] == "completed" and summary["steps"] == 1136
+
+
+def _temporaries(directory):
+    return sorted(p.name for p in directory.iterdir() if p.name.endswith(".tmp"))
+
+
+def test_checkpoint_never_writes_through_a_planted_symlink(tmp_path, monkeypatch):
+    """A ``checkpoint.npz.tmp`` symlink planted in the run directory, pointing outside, is
+    neither written through nor removed; the temporary files are fresh ones, and none stays."""
+    data = notched_bar(SHORT)
+    data["run"] = {"checkpoint_every": 100}
+    part = _interrupted(tmp_path, monkeypatch, data)
+    victim = tmp_path / "victim.txt"
+    victim.write_text("the user's file")
+    planted = part / (checkpoint.NAME + ".tmp")
+    planted.symlink_to(victim)
+    before = checkpoint.load(part).meta["step"]
+    resume_run(part)
+    assert checkpoint.load(part).meta["step"] > before  # checkpoints were written
+    assert victim.read_text() == "the user's file"
+    assert planted.is_symlink() and _temporaries(part) == [planted.name]
+
+
+def test_full_disk_while_checkpointing_is_one_line(tmp_path, monkeypatch, capsys):
+    """ENOSPC in the second checkpoint: one line, status 1, the first checkpoint kept, no
+    temporary file left."""
+    import errno
+
+    from perifrac.cli import main
+
+    data = notched_bar(SHORT)
+    data["run"] = {"checkpoint_every": 300}
+    case = tmp_path / "bar.yaml"
+    case.write_text(yaml.safe_dump(data))
+    out = tmp_path / "run"
+    calls = {"n": 0}
+    savez = np.savez
+
+    def full_disk(f, **arrays):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            return savez(f, **arrays)
+        f.write(b"PK\x03\x04 half a zip")
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(np, "savez", full_disk)
+    rc = main(["run", str(case), "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 1 and len(err) == 1, err
+    assert "No space left on device" in err[0] and "the previous checkpoint is kept" in err[0]
+    assert calls["n"] == 2
+    monkeypatch.undo()
+    ck = checkpoint.load(out)
+    assert 300 <= ck.meta["step"] < 600  # the first one, at the first safe point past 300
+    assert _temporaries(out) == []
