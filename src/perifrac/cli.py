@@ -93,7 +93,7 @@ def _install_handlers() -> None:
 
     from perifrac.run import INTERRUPT
 
-    INTERRUPT.clear()  # a signal before the run started counts as none
+    INTERRUPT.clear()  # a flag left by an earlier run in this process is no signal
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _on_signal)
 

@@ -732,8 +732,8 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
         _is_int(broken) and 0 <= broken <= model.entries_global,
         f"must be an integer from 0 to {model.entries_global}, the case's bond entries",
     )
-    tick = meta.get("last_tick")
-    need("last_tick", _is_int(tick) and 0 <= tick <= step, f"must be an integer from 0 to {step}")
+    tick = meta.get("last_tick")  # may pass the step: the search steps back to a stable load
+    need("last_tick", _is_int(tick) and 0 <= tick <= most, f"must be an integer from 0 to {most}")
     need("extra", isinstance(meta.get("extra"), dict), "must be a JSON object")
     loop = meta.get("loop")
     need(

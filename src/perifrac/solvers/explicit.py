@@ -39,7 +39,9 @@ def solve_explicit(model: Model, state: State, recorder) -> str:
             nxt = min(upcoming)
         recorder.keep_good(state)
         recorder.loop["explicit"] = {"step": state.step}  # the stretch's start: a marker
-        paced_advance(model, state, recorder, pace, nxt - state.step, 0.0, lam0, rate, lam_max)
+        paced_advance(
+            model, state, recorder, pace, nxt - state.step, 0.0, lam0, rate, lam_max, progress=True
+        )
         check_finite(model, state)
         recorder.sample(state, frame=state.step in frames)
         if state.step < total:

@@ -49,13 +49,16 @@ def paced_advance(
     lam0: float,
     lam_rate: float,
     lam_max: float,
+    *,
+    progress: bool = False,
 ) -> None:
     """:func:`advance` ``nsteps`` steps in calls of about :data:`CALL_SECONDS`, with a
     ``recorder.safe_point`` between two calls (never after the last: the caller decides
     there). The caller publishes the loop position (``recorder.loop``) that resumes at any
     step of the stretch before calling. A safe point is skipped while the state fails
     :func:`check_finite`, so that no checkpoint replaces a good one with a blown-up state; the
-    caller's check at the end of the stretch names the step, as it would uncut."""
+    caller's check at the end of the stretch names the step, as it would uncut. ``progress``:
+    the progress bar counts steps, and moves after each call."""
     left = nsteps
     while left > 0:
         n = min(left, pace.steps)
@@ -63,7 +66,8 @@ def paced_advance(
         advance(model, state, n, damping, lam0, lam_rate, lam_max)
         pace.measure(n, time.perf_counter() - t0)
         left -= n
-        recorder.progress(state.step)
+        if progress:
+            recorder.progress(state.step)
         if left == 0:
             break
         try:
