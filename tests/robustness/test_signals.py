@@ -180,7 +180,7 @@ def test_signal_after_the_last_step_leaves_the_run_completed(tmp_path, monkeypat
 
         _interrupt_after_last(monkeypatch, pace_module, "advance", last)
     else:
-        data = notched_bar(DAMPED)
+        data = notched_bar(DAMPED, dx=0.004)  # coarse: the increments, not the physics
 
         def last(args):
             return args[3] == 1.0  # _apply(relaxer, state, lam_from, lam_to, ...)
