@@ -222,7 +222,7 @@ class Recorder:
         if missing:
             raise CaseError(
                 f"checkpoint.{missing[0]}",
-                "nothing",
+                MISSING,
                 f"a {self.model.case.solver.type} run's checkpoint must hold it",
             )
         return self.resume_arrays

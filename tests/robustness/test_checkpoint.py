@@ -246,7 +246,10 @@ CRAFTED = {
         _craft_array("u", lambda a: a.astype(np.float32)),
         "checkpoint.u: got 'dtype float32'",
     ),
-    "u_prev missing": (lambda arrays, meta: arrays.pop("u_prev"), "checkpoint.u_prev"),
+    "u_prev missing": (
+        lambda arrays, meta: arrays.pop("u_prev"),
+        "checkpoint.u_prev: got nothing",
+    ),
 }
 
 
@@ -260,6 +263,18 @@ def test_crafted_checkpoint_is_refused(tmp_path, monkeypatch, capsys, name):
     rc, err = _refused(capsys, part)
     assert rc == 2 and len(err) == 1, err
     assert err[0].startswith(f"perifrac: error: {expected}"), err[0]
+
+
+def test_adr_checkpoint_without_its_arrays_is_refused(tmp_path, monkeypatch, capsys):
+    """ADR resumes from its velocities: a checkpoint without them would restart it from rest,
+    a silently different run."""
+    part = _interrupted(tmp_path, monkeypatch, notched_bar(ADR))
+    ck = checkpoint.load(part)
+    del ck.arrays["adr_v"]
+    checkpoint.save(part, ck.arrays, ck.meta)
+    rc, err = _refused(capsys, part)
+    assert rc == 2 and len(err) == 1, err
+    assert err[0].startswith("perifrac: error: checkpoint.adr_v: got nothing"), err[0]
 
 
 def _truncated(path):

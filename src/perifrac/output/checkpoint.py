@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from perifrac.errors import CaseError
+from perifrac.errors import MISSING, CaseError
 
 NAME = "checkpoint.npz"
 _RANK_NAME = re.compile(r"checkpoint_rank\d{4}_of_\d{4}\.npz")
@@ -206,7 +206,7 @@ def check_arrays(
     """
     for key in required:
         if key not in ck.arrays:
-            raise CaseError(f"checkpoint.{key}", "nothing", f"{ck.path} must hold array {key}")
+            raise CaseError(f"checkpoint.{key}", MISSING, f"{ck.path} must hold array {key}")
     for key, a in ck.arrays.items():
         where = f"checkpoint.{key}"
         if a.dtype == np.float64:
