@@ -79,10 +79,19 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _on_signal(signum, frame) -> None:
-    """SIGINT / SIGTERM: the run checkpoints at its next safe point and stops."""
+    """SIGINT / SIGTERM: the run checkpoints at its next safe point and stops.
+
+    A second signal stops at once: it raises KeyboardInterrupt where the run is (a checkpoint
+    being written removes its temporary file and keeps the last complete one), which
+    :func:`main` reports in one line with status 130. A third one takes the system's default
+    action and ends the process as it stands."""
+    import signal
+
     from perifrac.run import INTERRUPT
 
     if INTERRUPT.is_set():  # a second signal: stop now
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_DFL)
         raise KeyboardInterrupt
     INTERRUPT.set()
 
@@ -90,8 +99,29 @@ def _on_signal(signum, frame) -> None:
 def _install_handlers() -> None:
     import signal
 
+    from perifrac.run import INTERRUPT
+
+    INTERRUPT.clear()  # a flag left by an earlier run in this process is no signal
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _on_signal)
+
+
+def _stopped(out: Path | None) -> str:
+    """The line printed for a KeyboardInterrupt: a second signal, which stops a run at once,
+    or a signal that came before the handlers were installed."""
+    from perifrac.output import checkpoint
+    from perifrac.parallel.comm import world
+    from perifrac.run import INTERRUPT
+
+    if out is None or not INTERRUPT.is_set():
+        return "perifrac: stopped by a signal"
+    comm = world()
+    if (out / checkpoint.name(comm.rank, comm.size)).is_file():
+        return (
+            "perifrac: stopped at once by a second signal; the last complete checkpoint in "
+            f"{out} is kept: continue with `perifrac resume {out}`"
+        )
+    return f"perifrac: stopped at once by a second signal; no checkpoint had been written to {out}"
 
 
 def _set_threads(value: str | None) -> None:
@@ -150,6 +180,7 @@ def _main(argv: list[str] | None) -> int:
         print(f"perifrac: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     lead = comm.rank == 0  # the rank that talks
+    out = None
 
     if args.command == "bench":
         from perifrac.bench import main as bench_main
@@ -216,6 +247,10 @@ def _main(argv: list[str] | None) -> int:
                 f"perifrac: {exc} to {out}; continue with `perifrac resume {out}`",
                 file=sys.stderr,
             )
+        return EXIT_INTERRUPTED
+    except KeyboardInterrupt:
+        if lead:
+            print(_stopped(out), file=sys.stderr)
         return EXIT_INTERRUPTED
     if not args.quiet and lead:
         _print_summary(result.summary, out)

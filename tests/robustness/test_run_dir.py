@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 import yaml
 
+import perifrac.cli as cli
 import perifrac.run as run_module
 from perifrac.cli import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_RUN_FAILED, main
 from perifrac.errors import OutputError
@@ -172,10 +173,12 @@ def test_resume_never_follows_a_planted_frame_symlink(tmp_path, monkeypatch, cap
     case = tmp_path / "bar.yaml"
     case.write_text(yaml.safe_dump(data))
     out = tmp_path / "run"
-    run_module.INTERRUPT.set()  # as SIGINT: the first safe point checkpoints and stops
+    # as SIGINT once the handlers are in: the first safe point checkpoints and stops
+    monkeypatch.setattr(cli, "_install_handlers", run_module.INTERRUPT.set)
     try:
         rc, err = _run(capsys, "run", case, "--out", out, "--quiet")
     finally:
+        monkeypatch.undo()
         run_module.INTERRUPT.clear()
     assert rc == 130 and (out / "checkpoint.npz").exists(), err
     written = sorted((out / "vtk").iterdir())
