@@ -18,6 +18,10 @@ PAPER_MAX_UX = 3.357e-6
 #: paper section 4.1, Fig. 11: holds 10.8 kN, damage and failure at 10.9 kN
 PAPER_LAST_STABLE = 10.8e3
 PAPER_FAILURE = 10.9e3
+#: paper section 4.1, Fig. 11, in words (no coordinates given)
+PAPER_DAMAGE_START = "damage starts at the top of the clamped end"
+#: paper section 4.1, Fig. 10, in words
+PAPER_GRID = "the deflection does not change with dx"
 #: FEM mesh cells across the 0.2 m height: -2.33408e-5 at 20, -2.33437e-5 m at 80 cells
 #: (tests/unit/reference/test_fem.py), so 80 is converged to 1e-4
 FEM_CELLS = {"fast": 20, "full": 80}
@@ -165,11 +169,10 @@ def load_displacement(ctx: Context) -> list[Record]:
     """Tip uy for F = 0..10 kN, quartic and constant kernels, beside Eq. 26 and FEM (Fig. 9)."""
     dx = _dx(ctx)
     records = []
-    series = []
+    pd = []
     base = ctx.case("cantilever_elastic")
     ref, source = _fem(base, -CURVE_FORCE, ctx)
     tip_fem = float(ref.at(np.array([[1.0, 0.1]]))[0, 1])
-    forces = np.linspace(0.0, CURVE_FORCE, CURVE_INCREMENTS + 1)
     for kernel, fmt in (("quartic", "o-"), ("constant", "s--")):
         case = ctx.case(
             "cantilever_elastic",
@@ -195,7 +198,7 @@ def load_displacement(ctx: Context) -> list[Record]:
         )
         res, wall = ctx.run(case, f"load_displacement_{kernel}")
         hist = read_history(res.out_dir)
-        series.append((f"PD, {kernel} kernel", -hist["load"] / 1e3, -hist["tip_uy"] * 1e6, fmt))
+        pd.append((kernel, hist, fmt))
         records.append(
             Record(
                 case="cantilever_elastic",
@@ -211,19 +214,36 @@ def load_displacement(ctx: Context) -> list[Record]:
                 note="Fig. 9 sampled at 0, 2, ..., 10 kN",
             )
         )
-    timo = np.array([_timoshenko(base, -f) for f in forces])
-    series += [
-        ("Eq. 26 (Timoshenko)", forces / 1e3, -timo * 1e6, "k-"),
-        ("FEM P2", forces / 1e3, -tip_fem * forces / CURVE_FORCE * 1e6, "g:"),
-    ]
     curves(
         ctx.figures / "fig09_load_displacement.png",
-        series,
+        fig9_series(pd, base, tip_fem),
         "tip load F (kN)",
         "tip deflection -uy (um)",
         f"Load-displacement of the cantilever, dx = {dx * 1e3:g} mm (paper Fig. 9)",
     )
     return records
+
+
+def pd_curve(label: str, hist: dict[str, np.ndarray], fmt: str) -> tuple:
+    """A PD series of Fig. 9 from a run's history: (label, F in kN, -tip uy in um, fmt).
+
+    The tip force is the load factor times the case's |F| = :data:`CURVE_FORCE` (downward),
+    so it is positive as on the references' axis, and so is the deflection -uy.
+    """
+    return (label, hist["load_factor"] * CURVE_FORCE / 1e3, -hist["tip_uy"] * 1e6, fmt)
+
+
+def fig9_series(pd: list[tuple[str, dict, str]], base, tip_fem: float) -> list[tuple]:
+    """Fig. 9's series: the PD runs ``pd`` as (kernel, history columns, format), then Eq. 26
+    and FEM at F = 0, 2, ..., 10 kN; ``tip_fem`` is FEM's tip uy at the downward
+    :data:`CURVE_FORCE`, m. Every series is (label, F in kN, -tip uy in um, format)."""
+    series = [pd_curve(f"PD, {kernel} kernel", hist, fmt) for kernel, hist, fmt in pd]
+    forces = np.linspace(0.0, CURVE_FORCE, CURVE_INCREMENTS + 1)
+    timo = np.array([_timoshenko(base, -f) for f in forces])
+    return series + [
+        ("Eq. 26 (Timoshenko)", forces / 1e3, -timo * 1e6, "k-"),
+        ("FEM P2", forces / 1e3, -tip_fem * forces / CURVE_FORCE * 1e6, "g:"),
+    ]
 
 
 def grid(ctx: Context) -> list[Record]:
@@ -258,7 +278,7 @@ def grid(ctx: Context) -> list[Record]:
                     dx=dx,
                     solver=case.solver.type,
                     wall_time_s=wall,
-                    note="paper: deflection unchanged with dx",
+                    paper_statement=PAPER_GRID,
                 )
             )
     x = np.linspace(0.0, 1.0, 101)
@@ -332,20 +352,22 @@ def failure(ctx: Context) -> list[Record]:
         Record(
             quantity="first damage, x of its centroid",
             ours=region["centroid"][0],
-            paper=0.0,
-            reference=None,
-            reference_source="beam theory: the clamp, x = 0",
+            paper=None,
+            reference=0.0,
+            reference_source="beam theory: the clamp, x = 0 (largest moment)",
             unit="m",
             note=f"{region.get('particles', 0)} particles",
+            paper_statement=PAPER_DAMAGE_START,
             **common,
         ),
         Record(
             quantity="first damage, y of its centroid",
             ours=region["centroid"][1],
-            paper=height,
+            paper=None,
             reference=height,
             reference_source="beam theory: the top surface, y = H (most tension)",
             unit="m",
+            paper_statement=PAPER_DAMAGE_START,
             **common,
         ),
     ]
