@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,8 +15,10 @@ import numpy as np
 
 from perifrac.case import from_mapping, read_yaml
 from perifrac.errors import CaseError
+from perifrac.output.writers import jsonable
 from perifrac.run import RunResult, run_case
 from perifrac.schema import Case
+from perifrac.solvers.state import State
 
 #: the example case files (one per example of the paper's section 4) sit in the repository
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
@@ -63,40 +68,107 @@ class Context:
     def run(self, case: Case, tag: str) -> tuple[RunResult, float]:
         """Run a case into ``out/runs/tag``; returns the result and its wall time (s).
 
-        With ``reuse``, a completed run of the same case already in that folder is read back
-        instead (its final frame holds the final displacements): an interrupted verify goes on
-        where it stopped.
+        The final state (displacements, bond states, counters) is kept in
+        ``out/states/tag.npz``. With ``reuse``, a completed run of the same case already in
+        that folder is read back instead, its state from that file: an interrupted verify goes
+        on where it stopped.
         """
         run_dir = self.out / "runs" / tag
+        saved = self.states / f"{tag}.npz"
         if self.reuse:
-            earlier = _completed(run_dir, case)
+            earlier = _completed(run_dir, saved, case)
             if earlier is not None:
                 self.timings[tag] = earlier[1]
                 return earlier
+        saved.unlink(missing_ok=True)  # verify's own file, of an earlier run of this tag
         t0 = time.perf_counter()
         result = run_case(case, run_dir, quiet=self.quiet, overwrite=True)
         wall = time.perf_counter() - t0
         self.timings[tag] = wall
+        save_state(saved, case, result.state)
         return result, wall
 
+    @property
+    def states(self) -> Path:
+        """``out/states``: the final state of each run, for ``reuse``."""
+        path = self.out / "states"
+        if path.is_symlink():
+            raise CaseError("--out", str(path), "must be a folder of its own, not a symlink")
+        path.mkdir(parents=True, exist_ok=True)
+        return path
 
-def _completed(run_dir: Path, case: Case) -> tuple[RunResult, float] | None:
-    """The run in ``run_dir`` if it completed the same ``case``, with its wall time (s)."""
-    from perifrac.model import build_model
+
+#: the arrays of a State that ``save_state`` keeps (the others are a step's workspace)
+STATE_ARRAYS = ("u", "u_prev", "bond_state")
+
+
+def _case_key(case: Case) -> str:
+    """A hash of the resolved case: a saved state is read back for this case only."""
+    text = json.dumps(case.model_dump(), sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def save_state(path: Path, case: Case, state: State) -> None:
+    """Write ``state`` (its :data:`STATE_ARRAYS` and counters) and the case's hash to
+    ``path`` (.npz), through a new temporary file beside it."""
+    meta = {
+        "case": _case_key(case),
+        "step": state.step,
+        "dt": state.dt,
+        "load_factor": state.load_factor,
+        "broken_entries": state.broken_entries,
+        "extra": jsonable(state.extra, finite_only=False),
+    }
+    arrays = {k: getattr(state, k) for k in STATE_ARRAYS}
+    with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".tmp", delete=False) as fh:
+        try:
+            np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
+        except BaseException:
+            os.unlink(fh.name)
+            raise
+    os.replace(fh.name, path)
+
+
+def load_state(path: Path, case: Case, model) -> State | None:
+    """The state ``save_state`` wrote for ``case``, or None when the file is missing, is of
+    another case, or does not fit ``model`` (shapes, dtypes)."""
     from perifrac.solvers.state import initial_state
+
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            arrays = {k: data[k] for k in STATE_ARRAYS}
+    except (OSError, ValueError, KeyError):
+        return None
+    if meta.get("case") != _case_key(case):
+        return None
+    state = initial_state(model, meta["dt"])
+    for key, value in arrays.items():
+        target = getattr(state, key)
+        if value.shape != target.shape or value.dtype != target.dtype:
+            return None
+        target[...] = value
+    state.step, state.load_factor = meta["step"], meta["load_factor"]
+    state.broken_entries, state.extra = meta["broken_entries"], meta["extra"]
+    return state
+
+
+def _completed(run_dir: Path, saved: Path, case: Case) -> tuple[RunResult, float] | None:
+    """The run in ``run_dir`` if it completed the same ``case`` and its final state was saved
+    to ``saved``, with its wall time (s)."""
+    from perifrac.model import build_model
 
     try:
         done = summary(run_dir)
         same = read_yaml(run_dir / "case.yaml") == case.model_dump(exclude_defaults=True)
     except (OSError, ValueError):
         return None
-    if not same or done.get("status") != "completed":
+    if not same or done.get("status") != "completed" or not saved.is_file():
         return None
     model = build_model(case)
-    state = initial_state(model, done["dt"])
-    last = read_frames(run_dir)[-1][2]
-    state.u[:] = np.asarray(last["displacement"])[:, : model.dim]
-    state.step, state.load_factor = done["steps"], done["load_factor"]
+    state = load_state(saved, case, model)
+    if state is None:
+        return None
     return RunResult(done, model, state, run_dir), done["wall_time_s"]
 
 
