@@ -8,6 +8,7 @@ are checked by ``make verify`` and reported in its REPORT.md.
 """
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -18,6 +19,9 @@ from perifrac.cli import main  # noqa: E402
 from perifrac.material.calibration import continuum_moduli, discrete_moduli  # noqa: E402
 from perifrac.material.kernels import get_kernel  # noqa: E402
 from perifrac.verify import CASES  # noqa: E402
+from perifrac.verify.context import Context  # noqa: E402
+from perifrac.verify.records import Record  # noqa: E402
+from perifrac.verify.report import write_report  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -131,10 +135,22 @@ def test_plates(report):
     crit = rec[("mode1_plate", "critical stress")]
     assert abs(crit["rel_error"]) < 0.20
     assert abs(rec[("mode1_plate", "crack angle")]["ours"]) < 5.0
-    # the square plate's own LEFM (FEM W = 2.99 at 25 cells, not the strip's 2.84) is lower
-    # than Eq. 30 by 5 %: measured +15.8 % against it at dx = 10 mm. Bound: 25 %
+    # the square plate's own geometry factor W (FEM), beside the long strip's. The strip's W
+    # at a / b = 0.5 by Brown and Srawley's fit (Tada, Paris and Irwin's handbook, 1973, p. 2.10:
+    # 1.12 - 0.231 r + 10.55 r^2 - 21.72 r^3 + 30.39 r^4, within 0.5 % for r <= 0.6), a fit
+    # other than the code's tangent form: the record's reference is that within 0.5 %
+    w = rec[("mode1_plate", "geometry factor W of this plate")]
+    r = 0.2 / 0.4  # a / b: the 200 mm notch in the 400 mm plate (paper Fig. 12)
+    strip = 1.12 - 0.231 * r + 10.55 * r**2 - 21.72 * r**3 + 30.39 * r**4
+    assert w["reference"] == pytest.approx(strip, rel=0.005)
+    # the square plate (half height = a) bends more than the long strip, so its W is larger;
+    # by less than 10 % (measured +5.8 % at 25 cells, docs/verification.md)
+    assert strip < w["ours"] < 1.10 * strip
+    # its own LEFM is Eq. 30 with that W: sigma_cr ~ 1 / W, the paper's W = 2.84 in Eq. 30
     own = rec[("mode1_plate", "critical stress, this plate's W")]
-    assert own["reference"] == pytest.approx(crit["reference"] * 2.84 / 2.99, rel=0.01)
+    assert own["reference"] == pytest.approx(crit["reference"] * w["paper"] / w["ours"], rel=1e-9)
+    assert w["paper"] == 2.84  # paper Eq. (29)-(30)
+    # measured +15.8 % against it at dx = 10 mm. Bound: 25 %
     assert abs(own["rel_error"]) < 0.25
     # the horizon study: a larger m weakens the plate at one dx (measured at 10 mm: 0.76 MPa
     # at m = 3, 0.67 at m = 4; at 4 mm, full mode, 0.78 / 0.72 / 0.69 / 0.66 / 0.60 MPa at
@@ -155,9 +171,22 @@ def test_plates(report):
 
 
 def test_branching(report):
-    _, _, rec = report
-    assert rec[("dynamic_branching", "remote stress at first damage")]["ours"] is not None
-    assert rec[("dynamic_branching", "time of first branching")]["ours"] is not None
+    out, _, rec = report
+    case = Context(out, fast=True).case("dynamic_branching")
+    mat, rate = case.material, case.solver.load_factor.rate * 1.0e6  # Pa/s (1 MPa per factor)
+    # first damage needs the load's wave to reach the notch: 200 mm from the loaded edges at
+    # no more than the plane-stress longitudinal speed sqrt(E / (rho (1 - nu^2))), nu = 1/3
+    # (the quartic lattice's E_x = 1.037 E makes it 1.8 % faster: 10 % covers that); and it
+    # comes below the strength ft, since the notch raises the remote stretch (measured
+    # 0.53 MPa, after the 0.06 MPa of the wave's transit)
+    c_d = 1.1 * np.sqrt(mat.youngs_modulus / (mat.density * (1.0 - 1.0 / 9.0)))
+    first = rec[("dynamic_branching", "remote stress at first damage")]["ours"]
+    assert rate * 0.2 / c_d < first < mat.tensile_strength
+    # the crack branches after it started and before the run ends, ahead of the notch tip
+    # (x = 20 mm) and inside the 400 mm plate (measured 0.65 ms, x = 134 mm)
+    fork = rec[("dynamic_branching", "time of first branching")]["ours"]
+    assert first / rate < fork <= case.solver.duration
+    assert 0.02 < rec[("dynamic_branching", "x of first branching")]["ours"] < 0.4
     assert rec[("dynamic_branching", "branches reaching a boundary")]["ours"] >= 2
     # the case is symmetric about the notch line and so is the lattice: the damage fields
     # mirror to round-off
@@ -192,3 +221,167 @@ def test_unknown_case_is_refused(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "CASE[0]" in err and "no_such_case" in err
     assert not (tmp_path / "v").exists()
+
+
+# -- REPORT.md: every number from the records (issue 19, item 9) ------------------------------
+
+#: a number as the report writes it: 12, -0.5, 2.334e-05 (not the digits inside a word, C12)
+NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?:e[-+]\d+)?")
+#: citations, not quantities: the paper's equations, figures and sections
+CITATION = re.compile(r"\b(?:Eqs?\.|Figs?\.|section) \d+(?:\.\d+)?")
+#: the scales the report writes values in: as they are, in mm / kN / MPa, um, percent
+SCALES = (1.0, 1e3, 1e-3, 1e-6, 1e6, 100.0)
+
+
+def _written(value: float) -> set[str]:
+    """``value`` at each of SCALES, in each fixed and significant-digit format up to the
+    report's precision (the formula "a record value, scaled, rounded"); unsigned."""
+    out = set()
+    for scale in SCALES:
+        x = abs(value * scale)
+        out |= {f"{x:.{k}f}" for k in range(5)} | {f"{x:.{k}g}" for k in range(1, 7)}
+        out.add(f"{x:g}")
+    return out
+
+
+def _from_records(records: list[dict], meta: dict) -> set[str]:
+    """Every number a report may write: the numeric fields of ``records`` (and their errors)
+    and of ``meta``, formatted as :func:`_written` does, and the numbers inside their text."""
+    allowed = _written(meta["wall_time_s"])
+    for r in records:
+        for key in ("ours", "paper", "reference", "rel_error", "abs_error", "paper_rel_error",
+                    "dx", "wall_time_s"):  # fmt: skip
+            if isinstance(r.get(key), (int, float)) and np.isfinite(r[key]):
+                allowed |= _written(r[key])
+        for key in ("case", "quantity", "reference_source", "note", "paper_statement"):
+            allowed |= set(NUMBER.findall(r.get(key) or ""))
+    return allowed
+
+
+def _stray_numbers(text: str, records: list[dict], meta: dict) -> list[str]:
+    """The numbers of ``text`` that no record of ``records`` gives, citations and the figure
+    links (whose names are the files') left out."""
+    lines = [line for line in text.splitlines() if not line.startswith("![")]
+    found = NUMBER.findall(CITATION.sub("", "\n".join(lines)))
+    allowed = _from_records(records, meta)
+    return [n for n in found if n not in allowed]
+
+
+def _report(tmp_path, records: list[dict], meta: dict) -> str:
+    fields = set(Record.__dataclass_fields__)
+    objs = [Record(**{k: v for k, v in r.items() if k in fields}) for r in records]
+    write_report(tmp_path / "REPORT.md", objs, meta, [])
+    return (tmp_path / "REPORT.md").read_text()
+
+
+def _latest(out) -> tuple[str, dict, dict]:
+    """REPORT.md, verify.json and its meta as the last verify into ``out`` wrote them (the
+    tests above rerun cases into the same folder)."""
+    data = json.loads((out / "verify.json").read_text())
+    meta = {k: data[k] for k in ("mode", "cases", "wall_time_s")}
+    return (out / "REPORT.md").read_text(), data, meta
+
+
+def test_every_number_of_the_report_comes_from_its_records(report):
+    text, data, meta = _latest(report[0])
+    assert "## Where perifrac differs" in text  # the prose is there, with numbers
+    assert len(NUMBER.findall(text.split("## Where", 1)[1])) > 50
+    assert _stray_numbers(text, data["records"], meta) == []
+    # the prose of the full run's numbers is not printed in a fast report
+    for absent in ("m = 5", "m = 8", "dx = 1 mm", "dx = 2 mm"):
+        assert absent not in text, absent
+
+
+def test_a_number_not_in_the_records_is_found(report, tmp_path):
+    # the check has teeth: one record's value changed after the report was written
+    text, data, meta = _latest(report[0])
+    changed = [dict(r) for r in data["records"]]
+    speed = next(r for r in changed if r["quantity"] == "max crack-front speed")
+    speed["ours"], speed["rel_error"] = speed["ours"] * 1.37, None
+    assert _stray_numbers(text, changed, meta) != []
+
+
+def test_a_report_of_some_cases_has_no_prose_of_the_others(report, tmp_path):
+    _, data, _ = report
+    kept = [r for r in data["records"] if r["case"] in ("slab_tension", "mode2_plate")]
+    meta = {"mode": "fast", "cases": ["slab_tension", "mode2_plate"], "wall_time_s": 1.0}
+    text = _report(tmp_path, kept, meta)
+    assert "Elastic displacements (slab)" in text and "The mode II plate" in text
+    for absent in ("antilever", "beam", "Notched plates", "horizon study", "branching",
+                   "Eq. 27", "Eq. 30"):  # fmt: skip
+        assert absent not in text, absent
+    assert _stray_numbers(text, kept, meta) == []
+
+
+def test_full_mode_prose_takes_its_numbers_from_the_records(report, tmp_path):
+    # the records of a full run, made from the fast ones (values scaled, so that no number
+    # of the fast run stands in): its m = 5 and m = 8 paragraphs quote those records only
+    _, data, _ = report
+    records = [dict(r) for r in data["records"]]
+    fields = set(Record.__dataclass_fields__)
+    extra = []
+    for r in records:
+        q = r["quantity"]
+        for m, factor in ((5, 0.97), (8, 0.93)):
+            if q.startswith("lattice ") and q.endswith("(quartic)"):
+                q_m = q[:-1] + f", m = {m})"
+            elif r["case"] in ("slab_tension", "slab_compression") and q == "max |uy|":
+                q_m = f"max |uy|, m = {m}"
+            elif m == 5 and q in ("tip uy (quartic)", "max |ux| (quartic)"):
+                q_m = q[:-1] + ", m = 5)"
+            elif m == 5 and (r["case"], q) in (
+                ("mode1_plate", "critical stress"), ("mode1_plate", "first-damage stress"),
+                ("mode1_plate", "critical stress, this plate's W"),
+                ("mode2_plate", "critical stress"), ("mode2_plate", "kink angle"),
+            ):  # fmt: skip
+                q_m = f"{q}, m = 5"
+            else:
+                continue
+            note = "54 bonds broke" if q_m.startswith("max |uy|, m = 8") else r["note"]
+            changed = dict(r, quantity=q_m, ours=r["ours"] * factor, note=note)
+            extra.append(Record(**{k: changed[k] for k in fields}).as_dict())  # its errors
+    full = records + extra
+    # the mode II path of the 1 mm run: shallow at the tip, steeper farther out
+    for r in full:
+        if r["case"] == "mode2_plate" and r["unit"] == "deg" and "m = 5" not in r["quantity"]:
+            r["ours"] = {"kink angle": -41.5, "crack direction, ring 30-50 mm": -53.5}.get(
+                r["quantity"], -58.5
+            )
+            r["abs_error"] = r["ours"] - r["reference"]
+    meta = {"mode": "full", "cases": data["cases"], "wall_time_s": data["wall_time_s"]}
+    text = _report(tmp_path, full, meta)
+    assert "m = 5 E_x = " in text
+    assert "The slab at m = 8" in text and "54 bonds broke" in text
+    assert "With m = 5 the plate runs at" in text
+    assert "At m = 5 the mode II plate fails at" in text
+    assert "leaves the tip shallower and steepens" in text
+    assert _stray_numbers(text, full, meta) == [], (_stray_numbers(text, full, meta), text)
+    assert _stray_numbers(text, records, meta) != []  # those numbers are the m = 5 records'
+
+
+# -- the paper's statements in words (issue 19, item 12) --------------------------------------
+
+
+def test_statements_of_the_paper_are_words_not_numbers(report):
+    _, data, rec = report
+    for key in (
+        ("cantilever_failure", "first damage, x of its centroid"),
+        ("cantilever_failure", "first damage, y of its centroid"),
+        ("mode1_plate", "crack angle"),
+        ("dynamic_branching", "symmetry error about the notch line"),
+        ("slab_tension", "max |uy|"),
+        ("cantilever_elastic", "grid study tip uy, dx = 10 mm"),
+    ):
+        assert rec[key]["paper_statement"], key
+        if key[1] != "grid study tip uy, dx = 10 mm":  # the paper's tip uy is a number
+            assert rec[key]["paper"] is None and rec[key]["paper_rel_error"] is None, key
+    # beam theory, not the paper, gives the first damage's place: x = 0, y = H
+    assert rec[("cantilever_failure", "first damage, x of its centroid")]["reference"] == 0.0
+    assert "*damage starts at the top of the clamped end*" in (out_text := _text(report))
+    assert "| cantilever_failure | first damage, x of its centroid |" in out_text
+    # no record holds a paper value of 0 (a location or a direction stated in words)
+    assert all(r["paper"] != 0.0 for r in data["records"])
+
+
+def _text(report) -> str:
+    return (report[0] / "REPORT.md").read_text()

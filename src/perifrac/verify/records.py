@@ -11,7 +11,9 @@ class Record:
     """A row of ``verify.json`` and of the table in ``REPORT.md``.
 
     ``reference`` is the independent value (FEM, a closed form) that ``rel_error`` is taken
-    against; ``paper`` is what the paper reports. Either may be None where none exists.
+    against; ``paper`` is the number the paper reports. Either may be None where none exists.
+    Where the paper states something without a number (where damage starts, that a crack runs
+    straight), ``paper`` is None and ``paper_statement`` says it in words.
     """
 
     case: str
@@ -25,6 +27,7 @@ class Record:
     wall_time_s: float
     unit: str = ""
     note: str = ""
+    paper_statement: str = ""
 
     @property
     def rel_error(self) -> float | None:

@@ -2,6 +2,8 @@
 
 import math
 
+import pytest
+
 from perifrac.verify.records import Record
 
 
@@ -10,10 +12,10 @@ def _record(ours, reference, paper=None):
 
 
 def test_relative_error_is_signed_by_magnitude():
-    # a deflection of -2.414e-5 against -2.334e-5 m is 3.4 % too large in magnitude
-    assert _record(-2.414e-5, -2.334e-5).rel_error == (-2.414e-5 / -2.334e-5) - 1.0
-    assert _record(-2.414e-5, -2.334e-5).rel_error > 0.0
-    assert _record(9.1e3, 10.67e3).rel_error < 0.0
+    # worked by hand: a deflection of -2.5 um against -2.0 um is 25 % too large in magnitude,
+    # a load of 8 kN against 10 kN is 20 % too small
+    assert _record(-2.5e-6, -2.0e-6).rel_error == pytest.approx(0.25, rel=1e-12)
+    assert _record(8.0e3, 10.0e3).rel_error == pytest.approx(-0.20, rel=1e-12)
 
 
 def test_missing_or_zero_reference_has_no_relative_error():
@@ -33,3 +35,15 @@ def test_as_dict_has_the_issue_fields():
         assert key in d
     assert d["rel_error"] == 1.0
     assert d["paper_rel_error"] == -0.5
+
+
+def test_a_statement_of_the_paper_has_no_paper_number_or_error():
+    # issue 19, item 12: "damage starts at the top of the clamped end" is not a paper value
+    # of 0.0 m (nor of the height) with an error against it
+    statement = "damage starts at the top of the clamp"
+    r = Record("c", "first damage, x of its centroid", 0.005, None, 0.0, "beam theory", 1e-2,
+               "static", 1.0, unit="m", paper_statement=statement)  # fmt: skip
+    d = r.as_dict()
+    assert d["paper"] is None and d["paper_rel_error"] is None
+    assert d["paper_statement"] == statement
+    assert d["abs_error"] == pytest.approx(0.005)  # against the reference, beam theory's x = 0

@@ -42,7 +42,8 @@ def test_reuse_returns_the_final_state_of_the_run(plate):
 def test_a_saved_state_is_read_back_for_its_own_case_only(plate):
     out, case, fresh = plate
     saved = Context(out, fast=True).states / "plate.npz"
-    assert load_state(saved, case, fresh.model) is not None
+    own = load_state(saved, case, fresh.model)
+    np.testing.assert_array_equal(own.bond_state, fresh.state.bond_state)
     # another case with the same particles (the post-failure run left on) gets nothing back
     other = Context(out, fast=True).case("mode1_plate", {"discretization.dx": 0.02})
     assert load_state(saved, other, fresh.model) is None

@@ -11,6 +11,8 @@ from perifrac.verify.records import Record
 
 #: paper section 4.3: damage at the notch tip at 1.08 MPa (1.08 ms at 1 GPa/s)
 PAPER_FIRST_DAMAGE = 1.08e6
+#: paper section 4.3, Fig. 15, in words
+PAPER_SYMMETRY = "the crack runs and branches successively and symmetrically"
 #: the notch: 20 mm from the middle of the left edge (section 4.3)
 TIP = (0.02, 0.2)
 #: frames written over the 1.4 ms run: one per 50 us, fine enough to time the branching
@@ -54,8 +56,9 @@ def run(ctx: Context) -> list[Record]:
                                                            dx)),
                paper=None, unit="1", note="top, bottom and right sides", **none, **common),
         Record(quantity="symmetry error about the notch line",
-               ours=crack_paths.symmetry_error(pts, final, TIP[1], dx), paper=0.0, reference=0.0,
+               ours=crack_paths.symmetry_error(pts, final, TIP[1], dx), paper=None, reference=0.0,
                reference_source="symmetry of the case", unit="1",
+               paper_statement=PAPER_SYMMETRY,
                note="max |damage(x, y) - damage(x, 2 y0 - y)|", **common),
         Record(quantity="max crack-front speed", ours=float(speeds.max()) if speeds.size else None,
                paper=None, reference=c_r,

@@ -11,6 +11,7 @@ from perifrac.reference.closed_forms import cantilever_failure_load, timoshenko_
 from perifrac.verify.context import Context, read_frames, read_history
 from perifrac.verify.figures import contour_pairs, curves, damage_maps
 from perifrac.verify.records import Record
+from perifrac.verify.studies import lattice
 
 #: paper section 4.1: max uy and max ux of its PD at dx = 1 mm, F = 1 kN
 PAPER_TIP_UY = -2.376e-5
@@ -154,6 +155,8 @@ def elastic(ctx: Context) -> list[Record]:
                 **common,
             ),
         ]
+        if (calibration, surface) == ("continuum", "none"):
+            records += lattice.moduli("cantilever_elastic", case)
         if (kernel, calibration, surface, m) == ("quartic", "continuum", "none", 3):
             contour_pairs(
                 ctx.figures / "fig08_cantilever.png",

@@ -9,18 +9,26 @@ import math
 import numpy as np
 
 from perifrac.reference import fem
-from perifrac.reference.closed_forms import mode1_critical_stress, mode2_kink_angle
+from perifrac.reference.closed_forms import (
+    edge_crack_factor,
+    mode1_critical_stress,
+    mode2_kink_angle,
+)
 from perifrac.verify import crack_paths
 from perifrac.verify.context import Context, read_frames
 from perifrac.verify.figures import curves, damage_maps
 from perifrac.verify.records import Record
+from perifrac.verify.studies import lattice
 from perifrac.verify.studies.cantilever import larger_m
 
 #: paper section 4.2: first damage and the load at which the crack runs, Pa
+#: and the crack's direction, deg, where the paper gives one ("angle"), or in words ("path")
 PAPER = {
-    "mode1_plate": {"first": 0.6e6, "critical": 0.7e6, "angle": 0.0, "figure": 13},
-    "mode2_plate": {"first": 1.8e6, "critical": 1.88e6, "angle": -70.2, "figure": 14},
-}
+    "mode1_plate": {"first": 0.6e6, "critical": 0.7e6, "angle": None,
+                    "path": "the crack runs horizontally", "figure": 13},
+    "mode2_plate": {"first": 1.8e6, "critical": 1.88e6, "angle": -70.2, "path": "",
+                    "figure": 14},
+}  # fmt: skip
 #: the notch tip of both plates: a = 200 mm from the middle of the left edge (Fig. 12)
 TIP = (0.2, 0.2)
 #: the crack direction is read on the ring delta <= r <= delta + max(10 dx, 20 mm) around the
@@ -109,7 +117,7 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
         Record(quantity="last stable stress", ours=cl["last_stable"], paper=None, unit="Pa",
                reference=None, reference_source=None, **common),
         Record(quantity="crack angle" if name == "mode1_plate" else "kink angle", ours=angle,
-               paper=paper["angle"], unit="deg",
+               paper=paper["angle"], paper_statement=paper["path"], unit="deg",
                note="damage-weighted direction from the notch tip, ring "
                f"{horizon * 1e3:g}-{(horizon + max(RING_DX * dx, RING_MIN)) * 1e3:g} mm",
                **angle_ref, **common),
@@ -126,6 +134,11 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
     if m != 3:
         for r in records:
             r.quantity += f", m = {m}"
+    if name == "mode1_plate":
+        records += lattice.moduli(name, case) + lattice.fracture_energy(name, case)
+        if m == 3:
+            records.append(geometry_factor(plate_w, cells, common))
+    if m != 3:
         return records  # the figure shows the paper's plain model
     t_fail = frames[1][0] if len(frames) > 1 else frames[0][0]
     failed = cl["value"] / 1e6 if cl["value"] else float("nan")
@@ -141,6 +154,22 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
         f"{cl['value']} Pa (paper Fig. {paper['figure']})",
     )
     return records
+
+
+def geometry_factor(w: float, cells: int, common: dict) -> Record:
+    """The square plate's W by FEM (``w``, ``cells`` per half height) beside the paper's 2.84
+    and Tada's long strip at a / b = 0.5; ``common`` holds the other fields of the Record."""
+    relative_depth = TIP[0] / (2.0 * TIP[1])  # a / b: the notch over the plate's width
+    return Record(
+        quantity="geometry factor W of this plate",
+        ours=w,
+        paper=2.84,  # paper Eq. (29)-(30)
+        reference=edge_crack_factor(relative_depth),
+        reference_source="Tada, Paris and Irwin: a long strip, a / b = 0.5",
+        unit="1",
+        note=f"FEM P2 energy release rate of the square plate, {cells} cells per half height",
+        **common,
+    )
 
 
 def direction_profile(

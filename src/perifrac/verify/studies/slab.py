@@ -8,6 +8,7 @@ from perifrac.reference import fem
 from perifrac.verify.context import Context
 from perifrac.verify.figures import contour_pairs
 from perifrac.verify.records import Record
+from perifrac.verify.studies import lattice
 from perifrac.verify.studies.cantilever import larger_m, variant_label, variant_tag
 
 #: FEM mesh cells across the 100 mm height; 80 cells (P2, 103k DOF) changes max |uy| by less
@@ -17,6 +18,8 @@ FEM_CELLS = {"fast": 20, "full": 80}
 #: 0.295 / 0.325 / 0.331 at m = 3 / 5 / 8 (perifrac.material.calibration), and the slab's
 #: lateral contraction follows it
 SLAB_LARGEST_M = 8
+#: paper section 4.1 on the slab's displacements, in words (no number given)
+PAPER_STATEMENT = "within 1 % of its FEM (ANSYS)"
 FIGURE = {
     "slab_tension": "fig05_slab_tension.png",
     "slab_compression": "fig06_slab_compression.png",
@@ -77,8 +80,8 @@ def run(ctx: Context, name: str) -> list[Record]:
                 reference=float(np.abs(u_fem[:, 1]).max()),
                 reference_source=source + " (at the particles)",
                 unit="m",
-                note="paper: within 1 % of its FEM (ANSYS), no number given"
-                + (f"; {broken} bonds broke" if broken else ""),
+                note=f"{broken} bonds broke" if broken else "",
+                paper_statement=PAPER_STATEMENT,
                 **common,
             ),
             Record(
@@ -102,6 +105,8 @@ def run(ctx: Context, name: str) -> list[Record]:
                 **common,
             ),
         ]
+        if (calibration, surface) == ("continuum", "none"):
+            records += lattice.moduli(name, case)
         if (calibration, surface, m) == ("continuum", "none", 3):
             contour_pairs(
                 ctx.figures / FIGURE[name],
