@@ -348,7 +348,8 @@ def _mode1(f: Facts) -> list[str]:
         w
         and own
         and f"Eq. 30 takes W = {w.paper:.2f}, the long-strip factor (Tada's handbook gives "
-        f"{w.reference:.2f} at a / b = 0.5). The paper's plate is square, and it bends more: "
+        f"{w.reference:.2f} for a long strip of the same a / b). The paper's plate is square, "
+        "and it bends more: "
         f"FEM P2 gives W = {w.ours:.3f} for it "
         "(`perifrac.reference.fem.edge_crack_energy_release`, the energy release rate), so its "
         f"own LEFM critical stress is {mpa(own.reference)}, not {mpa(crit.reference)}. The "

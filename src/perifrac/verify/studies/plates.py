@@ -137,7 +137,7 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
     if name == "mode1_plate":
         records += lattice.moduli(name, case) + lattice.fracture_energy(name, case)
         if m == 3:
-            records.append(geometry_factor(plate_w, cells, common))
+            records.append(geometry_factor(plate_w, cells, case.geometry.size[0], common))
     if m != 3:
         return records  # the figure shows the paper's plain model
     t_fail = frames[1][0] if len(frames) > 1 else frames[0][0]
@@ -156,16 +156,17 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
     return records
 
 
-def geometry_factor(w: float, cells: int, common: dict) -> Record:
-    """The square plate's W by FEM (``w``, ``cells`` per half height) beside the paper's 2.84
-    and Tada's long strip at a / b = 0.5; ``common`` holds the other fields of the Record."""
-    relative_depth = TIP[0] / (2.0 * TIP[1])  # a / b: the notch over the plate's width
+def geometry_factor(w: float, cells: int, width: float, common: dict) -> Record:
+    """The plate's W by FEM (``w``, ``cells`` per half height) beside the paper's 2.84 and
+    Tada's long strip of the same a / b (``width`` b, m); ``common`` holds the other fields of
+    the Record."""
+    relative_depth = TIP[0] / width
     return Record(
         quantity="geometry factor W of this plate",
         ours=w,
         paper=2.84,  # paper Eq. (29)-(30)
         reference=edge_crack_factor(relative_depth),
-        reference_source="Tada, Paris and Irwin: a long strip, a / b = 0.5",
+        reference_source=f"Tada, Paris and Irwin: a long strip, a / b = {relative_depth:g}",
         unit="1",
         note=f"FEM P2 energy release rate of the square plate, {cells} cells per half height",
         **common,
