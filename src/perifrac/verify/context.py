@@ -10,13 +10,10 @@ from pathlib import Path
 import meshio
 import numpy as np
 
+from perifrac import examples
 from perifrac.case import from_mapping, read_yaml
-from perifrac.errors import CaseError
 from perifrac.run import RunResult, run_case
 from perifrac.schema import Case
-
-#: the example case files (one per example of the paper's section 4) sit in the repository
-EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
 
 def _assign(data: dict, key: str, value) -> None:
@@ -52,10 +49,7 @@ class Context:
 
     def case(self, name: str, changes: dict | None = None) -> Case:
         """The example ``name`` with dotted-key ``changes`` (e.g. {"discretization.dx": 0.01})."""
-        path = EXAMPLES / f"{name}.yaml"
-        if not path.is_file():
-            raise CaseError("CASE", name, f"no example case file {path}")
-        data = read_yaml(path)
+        data = read_yaml(examples.path(name))  # package data (perifrac.examples)
         for key, value in (changes or {}).items():
             _assign(data, key, value)
         return from_mapping(data)
@@ -97,7 +91,7 @@ def _completed(run_dir: Path, case: Case) -> tuple[RunResult, float] | None:
     last = read_frames(run_dir)[-1][2]
     state.u[:] = np.asarray(last["displacement"])[:, : model.dim]
     state.step, state.load_factor = done["steps"], done["load_factor"]
-    return RunResult(done, model, state, run_dir), done["wall_time_s"]
+    return RunResult(done, model, state, run_dir, read_history(run_dir)), done["wall_time_s"]
 
 
 def read_frames(run_dir: Path) -> list[tuple[float, np.ndarray, dict[str, np.ndarray]]]:

@@ -2,7 +2,7 @@
 # The 400 x 400 mm plate with a 20 mm notch from the middle of its left edge, pulled on its top
 # and bottom layers by a traction ramped at 1 GPa/s; explicit dynamics, no damping, no load
 # steps. Paper: damage at 1.08 MPa (t = 1.08 ms; the figure captions say microseconds, but
-# 1.08 MPa at 1 GPa/s is 1.08 ms, SPEC section 4), then the crack runs and branches
+# 1.08 MPa at 1 GPa/s is 1.08 ms, docs/theory.md section 4), then the crack runs and branches
 # successively and symmetrically.
 name: dynamic_branching
 dimension: plane_stress
