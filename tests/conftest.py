@@ -7,6 +7,10 @@ import copy
 import pytest
 
 from perifrac.case import from_mapping
+from perifrac.process import apply_cli_environment
+
+# the tests run cases in this process as the perifrac command runs them in its own
+apply_cli_environment()
 
 # the paper's material, section 4: E = 22 GPa, rho = 2400 kg/m^3, G0 = 110 J/m^2, ft = 1.6 MPa
 PAPER_MATERIAL = {

@@ -6,17 +6,12 @@ Typical use::
     case = perifrac.load_case("examples/cantilever_elastic.yaml")
     result = perifrac.run_case(case, out_dir="runs/cantilever")
     print(result.summary["probes"]["tip"])
+
+Importing perifrac leaves the environment as it is. The ``perifrac`` command sets
+``OMP_WAIT_POLICY=PASSIVE`` for its own process (:mod:`perifrac.process`): set it yourself
+before starting Python on a busy or shared machine, where spinning OpenMP threads slow small
+models down many times over.
 """
-
-import os
-
-# Numba's OpenMP layer spins idle threads by default; on a loaded or shared machine that
-# costs 20x on small models (measured: 2.1 s against 0.12 s for 2000 steps of a 200-particle
-# plate, 2 cores, one busy). Passive waiting keeps it robust; users may override it.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-# MKL's conditional numerical reproducibility, with PARDISO's fixed partitioning (see
-# perifrac.solvers.linear): static solutions do not depend on the thread count (tested)
-os.environ.setdefault("MKL_CBWR", "AUTO")
 
 __version__ = "0.1.0"
 

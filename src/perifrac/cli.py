@@ -105,6 +105,9 @@ def _set_threads(value: str | None) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""
+    from perifrac.process import apply_cli_environment
+
+    apply_cli_environment()  # this process is perifrac's: before OpenMP starts
     parser = _parser()
     args = parser.parse_args(argv)
     if args.version:

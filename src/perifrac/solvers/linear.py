@@ -3,10 +3,10 @@
 Each solver factors (or preconditions) a symmetric positive definite matrix A once and then
 solves A x = b for many right-hand sides:
 
-- ``pardiso``: MKL PARDISO through pypardiso, sparse Cholesky (optional dependency);
-- ``cholmod``: CHOLMOD through scikit-sparse (optional dependency);
+- ``pardiso``: MKL PARDISO through pypardiso, sparse Cholesky (optional: ``perifrac[pardiso]``);
+- ``cholmod``: CHOLMOD through scikit-sparse (optional);
 - ``amg-cg``: conjugate gradients preconditioned by pyamg's smoothed aggregation, with the
-  rigid-body modes as near-null space (optional dependency);
+  rigid-body modes as near-null space (optional: ``perifrac[amg]``);
 - ``splu``: scipy's SuperLU, always available, the fallback.
 
 ``auto`` takes pardiso, then cholmod, then splu below :data:`SPLU_MAX_DOF` unknowns, then
@@ -16,6 +16,7 @@ amg-cg, then splu.
 from __future__ import annotations
 
 import importlib.util
+import os
 
 import numpy as np
 import scipy.sparse as sp
@@ -30,6 +31,8 @@ PARDISO_CNR_THREADS = 2
 #: product and another back-substitution each; the plain Cholesky solve's relative residual is
 #: 7e-13 on the 1 mm mode I plate (320k unknowns), and it is 2.4 times faster
 PARDISO_REFINEMENT = 0
+#: mkl_cbwr.h: MKL_CBWR_AUTO, the conditional numerical reproducibility mode perifrac asks for
+MKL_CBWR_AUTO = 2
 #: relative tolerance of the iterative solves (well below any beta of Eq. 19 in use)
 CG_RTOL = 1e-12
 
@@ -72,6 +75,7 @@ class PardisoFactor(Factor):
         self._upper = sp.triu(a, format="csr")
         self._upper.sort_indices()
         self._solver = pypardiso.PyPardisoSolver(mtype=2, size_limit_storage=0)  # SPD
+        _reproducible_mkl(self._solver.libmkl)
         # conditional numerical reproducibility: the factorisation is partitioned for a fixed
         # number of threads (iparm 34), so results do not depend on how many actually run
         self._solver.set_iparm(34, PARDISO_CNR_THREADS)
@@ -96,6 +100,18 @@ class PardisoFactor(Factor):
             self._solver.free_memory(everything=True)
         except Exception:  # noqa: BLE001 - best effort at interpreter exit
             pass
+
+
+def _reproducible_mkl(libmkl) -> None:
+    """MKL's conditional numerical reproducibility in AUTO mode, unless the user chose a mode
+    with ``MKL_CBWR``: with iparm 34, PARDISO's results then do not depend on the thread count.
+
+    Set through MKL's API, not the environment. MKL takes it only before its first computation
+    in the process (later it returns an error and keeps its mode), so a process that used MKL
+    before perifrac keeps the mode it had.
+    """
+    if "MKL_CBWR" not in os.environ:
+        libmkl.MKL_CBWR_Set(MKL_CBWR_AUTO)
 
 
 class CholmodFactor(Factor):
