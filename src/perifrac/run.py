@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import os
-import resource
 import shutil
 import sys
 import threading
@@ -27,6 +26,7 @@ from perifrac.loading import critical_load_search, load_reference, post_failure,
 from perifrac.model import Model, build_model
 from perifrac.output import checkpoint, plots, writers
 from perifrac.parallel.comm import world
+from perifrac.process import peak_rss_mb
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
 from perifrac.resources import MAX_WORK, check_resources
 from perifrac.schema import Case
@@ -51,12 +51,41 @@ RUN_OUTPUTS = ("summary.json", "history.csv", "series.pvd", "case.yaml", checkpo
 
 @dataclass
 class RunResult:
-    """What a run returns to Python callers: the summary dict, the model and final state."""
+    """What a run returns to Python callers, whether or not it wrote a run directory.
+
+    Attributes
+    ----------
+    summary
+        What ``summary.json`` holds.
+    model, state
+        The model and its final state.
+    out_dir
+        The run directory; None when the run wrote nothing.
+    history
+        The columns of ``history.csv`` (``step``, ``load``, the probes' ``tip_uy``, ...), each
+        an array of one value per sample, in order.
+    """
 
     summary: dict
     model: Model
     state: State
     out_dir: Path | None
+    history: dict[str, np.ndarray]
+
+    @property
+    def damage(self) -> np.ndarray:
+        """Damage of each particle in the final state, paper Eq. (5), shape (n,), in [0, 1]
+        (in a parallel run: this rank's owned particles, rows 0 .. n_owned - 1)."""
+        m = self.model
+        return damage_field(m.bonds.indptr, self.state.bond_state, m.vfac)[: m.n_owned]
+
+
+def history_columns(rows: list[dict]) -> dict[str, np.ndarray]:
+    """History rows as columns, named by the first row as in ``history.csv``; a value a row
+    lacks is NaN."""
+    if not rows:
+        return {}
+    return {key: np.asarray([row.get(key, math.nan) for row in rows]) for key in rows[0]}
 
 
 class Recorder:
@@ -535,7 +564,7 @@ def run_case(
         comm.barrier()
     if error is not None:
         raise error
-    return RunResult(summary, model, state, out)
+    return RunResult(summary, model, state, out, history_columns(recorder.rows))
 
 
 def resume_run(run_dir: Path | str, *, quiet: bool = True) -> RunResult:
@@ -599,7 +628,7 @@ def summarize(
     case = model.case
     own = model.n_owned
     probes = recorder.probes(state.u)
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
+    rss = peak_rss_mb()  # None on Windows
     s = {
         "perifrac_version": __version__,
         "case": case.name,
