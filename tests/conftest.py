@@ -8,6 +8,10 @@ import numba
 import pytest
 
 from perifrac.case import from_mapping
+from perifrac.process import apply_cli_environment
+
+# the tests run cases in this process as the perifrac command runs them in its own
+apply_cli_environment()
 
 #: thread-count tests compare 1 and 2 threads; on one thread they would compare a run with itself
 two_threads = pytest.mark.skipif(

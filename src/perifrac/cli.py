@@ -143,6 +143,9 @@ def _set_threads(value: str | None) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""
+    from perifrac.process import apply_cli_environment
+
+    apply_cli_environment()  # this process is perifrac's: before OpenMP starts
     try:
         status = _main(argv)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit

@@ -13,15 +13,13 @@ from pathlib import Path
 import meshio
 import numpy as np
 
+from perifrac import examples
 from perifrac.case import from_mapping, read_yaml
 from perifrac.errors import CaseError
 from perifrac.output.writers import jsonable
 from perifrac.run import RunResult, run_case
 from perifrac.schema import Case
 from perifrac.solvers.state import State
-
-#: the example case files (one per example of the paper's section 4) sit in the repository
-EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
 
 def _assign(data: dict, key: str, value) -> None:
@@ -57,10 +55,7 @@ class Context:
 
     def case(self, name: str, changes: dict | None = None) -> Case:
         """The example ``name`` with dotted-key ``changes`` (e.g. {"discretization.dx": 0.01})."""
-        path = EXAMPLES / f"{name}.yaml"
-        if not path.is_file():
-            raise CaseError("CASE", name, f"no example case file {path}")
-        data = read_yaml(path)
+        data = read_yaml(examples.path(name))  # package data (perifrac.examples)
         for key, value in (changes or {}).items():
             _assign(data, key, value)
         return from_mapping(data)
@@ -169,7 +164,7 @@ def _completed(run_dir: Path, saved: Path, case: Case) -> tuple[RunResult, float
     state = load_state(saved, case, model)
     if state is None:
         return None
-    return RunResult(done, model, state, run_dir), done["wall_time_s"]
+    return RunResult(done, model, state, run_dir, read_history(run_dir)), done["wall_time_s"]
 
 
 def read_frames(run_dir: Path) -> list[tuple[float, np.ndarray, dict[str, np.ndarray]]]:
