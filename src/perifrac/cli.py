@@ -227,37 +227,53 @@ def _main(argv: list[str] | None) -> int:
                 force=args.force,
             )
     except CaseError as exc:
-        if lead:
-            print(f"perifrac: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return _failed(comm, f"perifrac: error: {exc}", EXIT_BAD_INPUT)
     except DivergenceError as exc:
-        if lead:
-            print(f"perifrac: error: {exc}; last good state written to {out}", file=sys.stderr)
-        return EXIT_RUN_FAILED
+        message = f"perifrac: error: {exc}; last good state written to {out}"
+        return _failed(comm, message, EXIT_RUN_FAILED)
     except OutputError as exc:
-        if lead:
-            print(f"perifrac: error: {exc}; the files written before are kept", file=sys.stderr)
-        return EXIT_RUN_FAILED
+        message = f"perifrac: error: {exc}; the files written before are kept"
+        return _failed(comm, message, EXIT_RUN_FAILED)
     except BrokenPipeError:
         raise
     except OSError as exc:  # an output written outside perifrac.output (a checkpoint ...)
-        if lead:
-            print(f"perifrac: error: {exc}", file=sys.stderr)
-        return EXIT_RUN_FAILED
+        return _failed(comm, f"perifrac: error: {exc}", EXIT_RUN_FAILED)
     except Interrupted as exc:
-        if lead:
-            print(
-                f"perifrac: {exc} to {out}; continue with `perifrac resume {out}`",
-                file=sys.stderr,
-            )
-        return EXIT_INTERRUPTED
+        message = f"perifrac: {exc} to {out}; continue with `perifrac resume {out}`"
+        return _failed(comm, message, EXIT_INTERRUPTED)
     except KeyboardInterrupt:
-        if lead:
-            print(_stopped(out), file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _failed(comm, _stopped(out), EXIT_INTERRUPTED)
+    except Exception as exc:
+        if comm.size == 1:
+            raise  # a bug: its traceback is what a report needs
+        import traceback
+
+        message = "".join(traceback.format_exception(exc)).rstrip()
+        return _failed(comm, f"perifrac: internal error\n{message}", EXIT_RUN_FAILED)
     if not args.quiet and lead:
         _print_summary(result.summary, out)
     return 0 if result.summary["status"] == "completed" else EXIT_RUN_FAILED
+
+
+def _failed(comm, message: str, code: int) -> int:
+    """Report a failure once and return its exit status; on several MPI ranks, end them all.
+
+    A failure that every rank meets (a refused case, a divergence, an interrupt: the ranks
+    decide those together) is printed by rank 0, and every rank returns ``code``. A rank
+    that failed alone would leave the others waiting in a collective forever: it prints its
+    message, naming itself, and aborts the run with ``code``.
+    """
+    from perifrac.parallel.comm import FAILURE_WAIT
+
+    if comm.size == 1 or comm.all_failed(FAILURE_WAIT):
+        if comm.rank == 0:
+            print(message, file=sys.stderr)
+        return code
+    print(
+        f"{message} (rank {comm.rank} of {comm.size}, alone: stopping every rank)", file=sys.stderr
+    )
+    comm.abort(code)
+    return code  # not reached under MPI
 
 
 def _verify(args) -> int:

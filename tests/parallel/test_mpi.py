@@ -256,3 +256,36 @@ def test_a_serial_run_never_imports_mpi4py(tmp_path):
     env["PYTHONPATH"] = os.pathsep.join([SRC, ROOT])
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr
+
+
+@pytest.mark.parametrize(
+    "error", ["RuntimeError('boom on one rank')", "CaseError('k', 1, 'boom')"]
+)
+def test_a_failure_on_one_rank_stops_every_rank_and_is_printed_once(tmp_path, error):
+    """Rank 1 alone raises inside the solve while rank 0 waits in a collective: the run must
+    end on every rank (no hang), with the message printed once, by the rank that failed."""
+    data = explicit_2d()
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
+    argv = ["run", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o"), "--quiet"]
+    code = (
+        "import perifrac.run as run; from perifrac.cli import main\n"
+        "from perifrac.errors import CaseError\n"
+        "from perifrac.parallel.comm import world\n"
+        "real = run.solve\n"
+        "def solve(model, state, recorder):\n"
+        f"    if world().rank == 1: raise {error}\n"
+        "    return real(model, state, recorder)\n"
+        "run.solve = solve\n"
+        f"raise SystemExit(main({argv!r}))\n"
+    )
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
+    out = subprocess.run(
+        [MPIEXEC, "-n", str(RANKS), sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,  # a hang would run until this
+    )
+    assert out.returncode != 0
+    assert out.stderr.count("boom") == 1, out.stderr
+    assert "rank 1 of 2" in out.stderr
