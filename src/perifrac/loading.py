@@ -20,6 +20,7 @@ The critical load is the first load that failed; ``last_stable`` the largest tha
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -212,9 +213,19 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
         # a coarse increment before any damage is taken back at its first broken bond (see
         # below), so it stops there instead of growing the damage it will discard
         probing = first_damage is None and step > 1
+        t_load = time.perf_counter()
         out = _apply(relaxer, state, lam_from, lam_to, recorder, 0 if probing else cap)
-        new = count_broken(model, state) - before
+        broken = count_broken(model, state)
+        new = broken - before
         before = None
+        if new > 0 and first_damage is None and step > 1:
+            verdict = f"first bonds broke: back to {lam_from * ref:.6g} {unit}, fine steps"
+        else:
+            verdict = "held" if out.converged else f"failed ({out.reason})"
+        recorder.note(
+            f"  load {lam_to * ref:.6g} {unit}: {verdict}, {broken} broken bonds (+{new}), "
+            f"{time.perf_counter() - t_load:.1f} s"
+        )
         if new > 0 and first_damage is None and step > 1:
             state.restore(saved)  # the first damage is found at the fine resolution
             step = 1

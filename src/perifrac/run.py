@@ -45,6 +45,9 @@ COMPONENTS = "xyz"
 #: set by the CLI's SIGINT / SIGTERM handler: the next safe point checkpoints and stops
 INTERRUPT = threading.Event()
 
+#: shortest wall time between two rewrites of history.csv and series.pvd during a run, s
+STREAM_EVERY = 2.0
+
 #: what a run writes in its directory (glob patterns of relative paths): a directory holding
 #: such a name but no manifest is refused, and so is a symlink at one (output/rundir.py);
 #: --overwrite removes only the files the earlier run's manifest names
@@ -357,6 +360,33 @@ class Recorder:
         self.rows.append(row)
         if frame:
             self.write_frame(state, dmg)
+        self.stream()
+
+    def stream(self, force: bool = False) -> None:
+        """Bring ``history.csv`` and ``series.pvd`` up to date on disk while the run goes on,
+        at most every :data:`STREAM_EVERY` seconds (rank 0; each an atomic rewrite), so a
+        running job can be watched."""
+        if self.run_dir is None or self.model.comm.rank != 0:
+            return
+        now = time.monotonic()
+        if not force and now - self._streamed < STREAM_EVERY:
+            return
+        self._streamed = now
+        if self.rows:
+            writers.write_history(self.run_dir.path("history.csv"), self.rows)
+        if self.frames:
+            writers.write_pvd(self.run_dir.path("series.pvd"), self.frames)
+
+    _streamed = -math.inf
+
+    def note(self, text: str) -> None:
+        """One progress line on stderr (rank 0, unless quiet), above the bar if one shows."""
+        if self.quiet or self.model.comm.rank != 0:
+            return
+        if self.bar is not None:
+            self.bar.write(text, file=sys.stderr)
+        else:
+            print(text, file=sys.stderr, flush=True)
 
     def fields(self, state: State, dmg: np.ndarray) -> dict[str, np.ndarray]:
         """Point data of a frame for the owned particles, each shape (n_owned, ...)."""
@@ -409,6 +439,7 @@ class Recorder:
             if comm.rank == 0:
                 writers.write_pvtu(run.path(name), pieces, data)
         self.frames.append((state.time, name))
+        self.stream()
 
 
 def total_load(model: Model) -> np.ndarray:
