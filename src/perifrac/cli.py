@@ -277,7 +277,10 @@ def _failed(comm, message: str, code: int) -> int:
 
 
 def _verify(args) -> int:
+    from perifrac.output.rundir import check_out
     from perifrac.verify import run_verify
+
+    check_out(Path(args.out), parents=True)  # a bad --out is one line and exit 2
 
     records = run_verify(args.cases, fast=args.fast, out=args.out, reuse=args.reuse, dx=args.dx)
     print(f"perifrac verify: {len(records)} quantities; see {Path(args.out) / 'REPORT.md'}")

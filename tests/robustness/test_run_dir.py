@@ -306,3 +306,13 @@ def test_info_into_a_closed_pipe_is_quiet(tmp_path, capsys, monkeypatch):
     assert rc == EXIT_BROKEN_PIPE
     assert capsys.readouterr().err == ""
     pipe.close()
+
+
+def test_verify_out_that_cannot_be_a_directory_is_one_line(tmp_path, capsys):
+    afile = tmp_path / "afile"
+    afile.write_text("mine")
+    for out in (afile, afile / "sub"):
+        rc = main(["verify", "--fast", "slab_tension", "--out", str(out)])
+        err = capsys.readouterr().err.strip()
+        assert rc == EXIT_BAD_INPUT and err.count("\n") == 0 and "--out" in err
+    assert afile.read_text() == "mine" and sorted(tmp_path.iterdir()) == [afile]
