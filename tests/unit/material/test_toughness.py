@@ -1,0 +1,81 @@
+"""The K-field calibration problem of the toughness factor (perifrac.material.toughness)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from perifrac.material.constants import POISSON
+from perifrac.material.toughness import (
+    KFieldProblem,
+    balanced,
+    solve,
+    williams_displacement,
+    williams_stress,
+)
+
+E = 22.0e9  # the paper's E, section 4
+
+
+@pytest.mark.parametrize("mode", ["I", "II"])
+def test_williams_stress_is_hookes_law_of_williams_displacement(mode):
+    # an independent check of both tables: differentiate the displacement numerically and
+    # apply plane-stress Hooke's law with the bond-based nu = 1/3
+    nu = POISSON["plane_stress"]
+    rng = np.random.default_rng(1)
+    r = rng.uniform(0.01, 0.1, 20)
+    theta = rng.uniform(-0.9 * math.pi, 0.9 * math.pi, 20)
+    pts = np.column_stack([r * np.cos(theta), r * np.sin(theta)])
+    h = 1e-7  # m: central differences, error O(h^2 / r^2) ~ 1e-10 relative
+    grad = np.empty((20, 2, 2))
+    for b in range(2):
+        step = np.zeros(2)
+        step[b] = h
+        up = williams_displacement(pts + step, mode, 1.0e6, E, "plane_stress")
+        down = williams_displacement(pts - step, mode, 1.0e6, E, "plane_stress")
+        grad[:, :, b] = (up - down) / (2 * h)
+    exx, eyy = grad[:, 0, 0], grad[:, 1, 1]
+    gxy = grad[:, 0, 1] + grad[:, 1, 0]
+    f = E / (1 - nu * nu)
+    hooke = np.column_stack([f * (exx + nu * eyy), f * (eyy + nu * exx), E / (2 * (1 + nu)) * gxy])
+    sigma = williams_stress(pts, mode, 1.0e6)
+    assert np.allclose(hooke, sigma, rtol=1e-6, atol=1e-6 * np.abs(sigma).max())
+
+
+def test_the_crack_faces_are_free_of_traction():
+    # theta = +-pi: sigma_yy = sigma_xy = 0 in both modes (the crack along -x)
+    faces = np.array([[-0.05, 1e-12], [-0.05, -1e-12]])
+    for mode in ("I", "II"):
+        s = williams_stress(faces, mode, 1.0e6)
+        assert np.allclose(s[:, 1:], 0.0, atol=1e-3)
+
+
+def test_balanced_forces_have_no_net_force_or_moment():
+    rng = np.random.default_rng(2)
+    pts = rng.uniform(-1, 1, (50, 2))
+    f = balanced(rng.normal(size=(50, 2)), pts)
+    c = pts - pts.mean(axis=0)
+    assert np.allclose(f.sum(axis=0), 0.0, atol=1e-12)
+    assert abs(np.sum(c[:, 0] * f[:, 1] - c[:, 1] * f[:, 0])) < 1e-12
+
+
+SMALL = {"radius_horizons": 5.0, "coarse": 0.1, "fine": 0.01}  # 30 x 30 particles
+
+
+def test_the_factor_does_not_depend_on_dx():
+    # the problem is self-similar in dx at fixed m (module docstring): the same bonds break at
+    # the same load factors, up to the geometric nonlinearity of the stretch (~1e-3 strain)
+    a = solve(KFieldProblem(dx=0.004, **SMALL))
+    b = solve(KFieldProblem(dx=0.002, **SMALL))
+    assert a.critical is not None and a.first_damage < a.critical
+    assert b.critical == a.critical
+    # the first damage sits at a bond on the edge of breaking: one search step either way
+    assert abs(b.first_damage - a.first_damage) <= SMALL["fine"] * (1 + 1e-9)
+
+
+def test_dividing_s0_by_the_factor_puts_the_failure_at_k_ref():
+    # the load that breaks the bonds scales with s0 (linear until a bond breaks): s0 / f
+    # fails at f / f = 1, to the search's resolution
+    plain = solve(KFieldProblem(dx=0.004, **SMALL))
+    calibrated = solve(KFieldProblem(dx=0.004, stretch_divisor=plain.critical, **SMALL))
+    assert calibrated.critical == pytest.approx(1.0, abs=SMALL["fine"])
