@@ -1,30 +1,81 @@
 """Case files: YAML in, a validated :class:`~perifrac.schema.Case` out.
 
-YAML is read with the safe loader only. ``--set key.path=value`` overrides any key by its
-dotted path (list items by index, ``probes.0.point`` or ``probes[0].point``); the value is
-read as YAML (a scalar, or a flow sequence or mapping). Every failure becomes a one-line
-:class:`CaseError`.
+YAML is read with the safe loader only, from a regular file of at most :data:`MAX_BYTES`.
+The composed tree is checked before anything is built from it: at most :data:`MAX_DEPTH`
+levels, :data:`MAX_NODES` nodes once aliases are expanded, each key once per mapping, and
+integers that fit in 64 bits. ``--set key.path=value`` overrides any key by its dotted path
+(list items by index, ``probes.0.point`` or ``probes[0].point``); the value is read as YAML
+(a scalar, or a flow sequence or mapping). Every failure becomes a one-line
+:class:`CaseError`; a valid but implausible case gives :class:`~perifrac.errors.CaseWarning`
+warnings (:func:`plausibility`).
 """
 
 from __future__ import annotations
 
+import difflib
+import math
+import os
 import re
+import stat
+import types
+import typing
+import warnings
 from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
+from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
-from perifrac.errors import MISSING, CaseError
+from perifrac.errors import MISSING, CaseError, CaseWarning
 from perifrac.schema import Case
 
 #: discriminator tags pydantic puts into error locations of tagged unions
 _UNION_TAGS = {"explicit", "damped", "adr", "static", "displacement", "force", "traction"}
 
+#: the largest case file read, bytes: the examples are under 4 kB, and the pure-Python
+#: YAML reader takes seconds per 10 MB
+MAX_BYTES = 10 * 2**20
+#: the deepest nesting read: the deepest key of a case is 5 levels down
+#: (``sets.NAME.box.lower[0]``); 32 leaves room for flow-style values
+MAX_DEPTH = 32
+#: the most YAML nodes a case may hold once aliases are expanded: the largest case perifrac
+#: writes itself (verify's symmetric root, 200 boxed sets at dx = 1 mm) holds about 6000
+MAX_NODES = 200_000
+#: the most characters of an integer: 2**63 has 19 digits; a longer one is refused before
+#: Python converts it (which fails above 4300 digits and is slow well before)
+MAX_INT_CHARS = 24
+
+_INT_TAG = "tag:yaml.org,2002:int"
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
 
 class _CaseLoader(yaml.SafeLoader):
     """The safe loader, also reading ``1e6`` and ``2.2e-5`` as floats (YAML 1.2 style);
-    PyYAML's YAML 1.1 rules would read them as strings."""
+    PyYAML's YAML 1.1 rules would read them as strings. Composing stops at
+    :data:`MAX_DEPTH` levels and :data:`MAX_NODES` nodes (aliases counted later)."""
+
+    def __init__(self, stream, key: str):
+        super().__init__(stream)
+        self.key = key
+        self.depth = 0
+        self.composed = 0
+
+    def compose_node(self, parent, index):
+        self.depth += 1
+        self.composed += 1
+        if self.depth > MAX_DEPTH or self.composed > MAX_NODES:
+            mark = self.peek_event().start_mark
+            what = (
+                f"nests deeper than {MAX_DEPTH} levels"
+                if self.depth > MAX_DEPTH
+                else f"holds more than {MAX_NODES} values"
+            )
+            raise CaseError(self.key, f"line {mark.line + 1}", f"{what}; a case needs far less")
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self.depth -= 1
 
 
 _CaseLoader.add_implicit_resolver(
@@ -34,19 +85,118 @@ _CaseLoader.add_implicit_resolver(
 )
 
 
-def _load(text: str):
-    return yaml.load(text, Loader=_CaseLoader)  # noqa: S506 - a SafeLoader subclass
+class _Tree:
+    """Checks of a composed YAML tree before it is constructed: nodes with aliases expanded
+    (memoised per node, so an alias bomb costs its size, not its expansion), recursive
+    aliases, duplicate keys and oversized integers; errors name the dotted key."""
+
+    def __init__(self, key: str):
+        self.key = key
+        self.sizes: dict[int, int] = {}
+        self.open: set[int] = set()
+
+    def where(self, path: str) -> str:
+        return path or self.key
+
+    def size(self, node, path: str) -> int:
+        ident = id(node)
+        if ident in self.sizes:
+            return self.sizes[ident]
+        if ident in self.open:
+            raise CaseError(
+                self.where(path), f"line {node.start_mark.line + 1}", "must not contain itself"
+            )
+        self.open.add(ident)
+        n = 1
+        if isinstance(node, MappingNode):
+            seen: dict[object, int] = {}
+            for k, v in node.value:
+                name = k.value if isinstance(k, ScalarNode) else None
+                sub = f"{path}.{name}" if path else str(name)
+                if isinstance(k, ScalarNode) and k.tag != _MERGE_TAG:
+                    line = k.start_mark.line + 1
+                    if (k.tag, name) in seen:
+                        raise CaseError(
+                            sub,
+                            f"lines {seen[k.tag, name]} and {line}",
+                            "a key may be given only once",
+                        )
+                    seen[k.tag, name] = line
+                n += self.size(k, sub) + self.size(v, sub)
+        elif isinstance(node, SequenceNode):
+            for i, item in enumerate(node.value):
+                n += self.size(item, f"{path}[{i}]")
+        elif node.tag == _INT_TAG and len(node.value) > MAX_INT_CHARS:
+            raise CaseError(
+                self.where(path),
+                node.value,
+                f"an integer may have at most {MAX_INT_CHARS} characters",
+            )
+        if n > MAX_NODES:
+            raise CaseError(
+                self.where(path),
+                f"line {node.start_mark.line + 1}",
+                f"expands to more than {MAX_NODES} values (aliases counted); "
+                "a case needs far less",
+            )
+        self.open.discard(ident)
+        self.sizes[ident] = n
+        return n
+
+
+def _load(text: str, key: str = "case"):
+    """The YAML document in ``text``, after the checks of :class:`_Tree`; ``key`` names the
+    text in errors (``case`` or a ``--set`` key)."""
+    loader = _CaseLoader(text, key)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _Tree(key).size(node, "" if key == "case" else key)
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def _read_text(path: str | Path) -> str:
+    """The text of a regular file of at most :data:`MAX_BYTES`; a FIFO, device or directory
+    is refused without blocking (opened non-blocking, checked by fstat before reading)."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    except OSError as exc:
+        raise CaseError("case", str(path), f"must be a readable file ({exc.strerror})") from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise CaseError(
+                "case", str(path), "must be a regular file (not a directory, FIFO or device)"
+            )
+        if info.st_size > MAX_BYTES:
+            raise CaseError(
+                "case",
+                str(path),
+                f"is {info.st_size / 2**20:.1f} MB; a case file may have at most "
+                f"{MAX_BYTES / 2**20:.0f} MB",
+            )
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            raw = f.read(MAX_BYTES + 1)
+    except OSError as exc:
+        raise CaseError("case", str(path), f"must be a readable file ({exc.strerror})") from None
+    finally:
+        os.close(fd)
+    if len(raw) > MAX_BYTES:
+        raise CaseError(
+            "case", str(path), f"a case file may have at most {MAX_BYTES / 2**20:.0f} MB"
+        )
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise CaseError("case", str(path), "must be UTF-8 text") from None
 
 
 def read_yaml(path: str | Path) -> dict:
     """The raw mapping of a case file."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CaseError("case", str(path), f"must be a readable file ({exc.strerror})") from None
-    except UnicodeDecodeError:
-        raise CaseError("case", str(path), "must be UTF-8 text") from None
+    text = _read_text(path)
     try:
         data = _load(text)
     except yaml.YAMLError as exc:
@@ -76,7 +226,7 @@ def override(data: dict, assignment: str) -> dict:
     if not parts:
         raise CaseError("--set", assignment, "needs a key before '='")
     try:
-        value = _load(raw)
+        value = _load(raw, key.strip())
     except yaml.YAMLError:
         raise CaseError(key, raw, "must be a YAML scalar or flow sequence") from None
     node: Any = data
@@ -145,6 +295,62 @@ def _lookup(data: Any, loc: tuple) -> Any:
     return node
 
 
+def _unwrap(tp: Any) -> Any:
+    """``tp`` without ``Annotated`` and without ``None`` in an optional."""
+    while True:
+        origin = typing.get_origin(tp)
+        if origin is typing.Annotated:
+            tp = typing.get_args(tp)[0]
+        elif origin in (typing.Union, types.UnionType):
+            members = [a for a in typing.get_args(tp) if a is not type(None)]
+            if len(members) != 1:
+                return tp
+            tp = members[0]
+        else:
+            return tp
+
+
+def _is_model(tp: Any) -> bool:
+    return isinstance(tp, type) and issubclass(tp, BaseModel)
+
+
+def _inner(tp: Any, part: str | int) -> Any:
+    """The type one step of an error location below ``tp`` (None where unknown)."""
+    tp = _unwrap(tp)
+    origin = typing.get_origin(tp)
+    if origin is list:
+        return typing.get_args(tp)[0]
+    if origin is dict:
+        return typing.get_args(tp)[1]
+    if origin in (typing.Union, types.UnionType):  # a tagged union: the tag names the member
+        for member in typing.get_args(tp):
+            field = member.model_fields.get("type") if _is_model(member) else None
+            if field is not None and part in typing.get_args(field.annotation):
+                return member
+        return None
+    if _is_model(tp) and part in tp.model_fields:
+        return tp.model_fields[part].annotation
+    return None
+
+
+def allowed_keys(loc: tuple) -> list[str]:
+    """The keys the model at pydantic error location ``loc`` (its last part the key) allows."""
+    tp: Any = Case
+    for part in loc[:-1]:
+        tp = _inner(tp, part)
+        if tp is None:
+            return []
+    tp = _unwrap(tp)
+    return list(tp.model_fields) if _is_model(tp) else []
+
+
+def _unknown_key(loc: tuple) -> str:
+    """What an unknown key is told: the closest allowed key, if one is close."""
+    close = difflib.get_close_matches(str(loc[-1]), allowed_keys(loc), n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    return f"unknown key{hint} (see docs/case-files.md)"
+
+
 def from_mapping(data: dict) -> Case:
     """Validate a raw mapping into a Case; the first problem becomes a CaseError."""
     try:
@@ -155,7 +361,7 @@ def from_mapping(data: dict) -> Case:
         key = _location(loc, data)
         kind = err["type"]
         if kind == "extra_forbidden":
-            raise CaseError(key, err.get("input"), "unknown key; see docs/case-files.md") from None
+            raise CaseError(key, err.get("input"), _unknown_key(loc)) from None
         if kind == "missing":
             raise CaseError(key, MISSING, "is required") from None
         msg = err["msg"].removeprefix("Value error, ")
@@ -167,10 +373,85 @@ def from_mapping(data: dict) -> Case:
         ) from None
 
 
-def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:
-    """Read, override and validate a case file."""
+#: below this Young's modulus, Pa, a case is likely in MPa or GPa: the softest solids
+#: perifrac models (polymers) are above 1e8 Pa; rubbers are about 1e6 Pa
+LOW_MODULUS = 1.0e6
+#: below this density, kg/m^3, a case is likely in g/cm^3 or t/mm^3: the lightest foams
+#: are about 10 kg/m^3 (water is 1000)
+LOW_DENSITY = 10.0
+#: fewer particles than this across a dimension cannot resolve bending or a gradient
+MIN_ACROSS = 3
+
+
+def _loads(case: Case) -> bool:
+    """Whether any condition moves the body: a nonzero force, traction, prescribed
+    displacement or initial velocity."""
+    for bc in case.boundary_conditions:
+        if bc.type == "displacement" and any(v for v in (bc.ux, bc.uy, bc.uz) if v is not None):
+            return True
+        if bc.type == "force" and any(bc.total):
+            return True
+        if bc.type == "traction" and any(bc.traction):
+            return True
+    return any(any(ic.velocity) for ic in case.initial_conditions)
+
+
+def plausibility(case: Case) -> list[str]:
+    """Warnings about a valid case that is likely wrong: units of E or density, fewer than
+    :data:`MIN_ACROSS` particles across a dimension, or nothing that loads it. Each is one
+    line, ``key: got value; why``."""
+    out = []
+    mat = case.material
+    if mat.youngs_modulus < LOW_MODULUS:
+        out.append(
+            f"material.youngs_modulus: got {mat.youngs_modulus:g}; below {LOW_MODULUS:g} Pa, "
+            "is it in MPa or GPa? (E is in Pa)"
+        )
+    if mat.density < LOW_DENSITY:
+        out.append(
+            f"material.density: got {mat.density:g}; below {LOW_DENSITY:g} kg/m^3, "
+            "is it in g/cm^3? (density is in kg/m^3)"
+        )
+    dx = case.discretization.dx
+    for a, size in enumerate(case.geometry.size[: case.dim]):
+        across = size / dx
+        if across < MIN_ACROSS:
+            out.append(
+                f"geometry.size[{a}]: got {size:g}; {math.floor(across + 1e-9)} particles "
+                f"across at dx = {dx:g} m, fewer than {MIN_ACROSS}"
+            )
+    if not _loads(case):
+        out.append(
+            "boundary_conditions: got no load; no force, traction, nonzero displacement or "
+            "initial velocity, so nothing will move"
+        )
+    return out
+
+
+def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] | str = ()) -> Case:
+    """Read, override and validate a case file; each line of :func:`plausibility` is
+    issued as a :class:`~perifrac.errors.CaseWarning`.
+
+    Parameters
+    ----------
+    path
+        The YAML case file.
+    overrides
+        ``key.path=value`` assignments, applied in order; a single string is one assignment.
+    """
+    if isinstance(overrides, str):
+        overrides = (overrides,)
+    elif not isinstance(overrides, list | tuple):
+        raise TypeError(
+            f"overrides must be a list of 'key=value' strings, got {type(overrides).__name__}"
+        )
     data = read_yaml(path)
     for assignment in overrides:
+        if not isinstance(assignment, str):
+            raise TypeError(f"each override must be a 'key=value' string, got {assignment!r}")
         override(data, assignment)
     data.setdefault("name", Path(path).stem)
-    return from_mapping(data)
+    case = from_mapping(data)
+    for line in plausibility(case):
+        warnings.warn(line, CaseWarning, stacklevel=2)
+    return case

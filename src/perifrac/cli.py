@@ -116,7 +116,6 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return EXIT_BAD_INPUT
 
-    from perifrac.case import load_case
     from perifrac.errors import CaseError, DivergenceError, Interrupted
     from perifrac.parallel.comm import world
     from perifrac.run import prepare, resume_run, run_case
@@ -145,10 +144,12 @@ def main(argv: list[str] | None = None) -> int:
             _install_handlers()
             result = resume_run(out, quiet=args.quiet)
         else:
-            case = load_case(args.case, args.overrides)
+            case, doubts = _load_case(args.case, args.overrides)
             out = Path(args.out) if getattr(args, "out", None) else Path("runs") / case.name
             force = getattr(args, "force", False)
             prepared = prepare(case, out if args.command == "run" else None, force=force)
+            for line in doubts if lead else ():  # only for a case that passed every check
+                print(f"perifrac: warning: {line}", file=sys.stderr)
             if args.command == "validate":
                 model = prepared[0]
                 bonds = model.entries_global // 2
@@ -180,6 +181,22 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quiet and lead:
         _print_summary(result.summary, out)
     return 0 if result.summary["status"] == "completed" else EXIT_RUN_FAILED
+
+
+def _load_case(path: str, overrides: list[str]):
+    """The case and the lines of its CaseWarnings (other warnings are passed on)."""
+    import warnings
+
+    from perifrac.case import load_case
+    from perifrac.errors import CaseWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", CaseWarning)
+        case = load_case(path, overrides)
+    for w in caught:
+        if not issubclass(w.category, CaseWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return case, [str(w.message) for w in caught if issubclass(w.category, CaseWarning)]
 
 
 def _verify(args) -> int:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import reprlib
+
 
 class _Missing:
     """The value of a key that was not given."""
@@ -11,6 +13,21 @@ class _Missing:
 
 
 MISSING = _Missing()
+
+#: the longest value an error line shows, characters: a line stays readable on a terminal
+MAX_SHOWN = 80
+
+_SHORT = reprlib.Repr()
+# bounds on what reprlib expands at all, so that a value holding a huge (or alias-shared)
+# structure costs microseconds to show: a few items of each container, three levels deep
+_SHORT.maxlevel, _SHORT.maxlist, _SHORT.maxtuple, _SHORT.maxdict = 3, 6, 6, 4
+_SHORT.maxstring, _SHORT.maxother, _SHORT.maxlong = MAX_SHOWN, MAX_SHOWN, MAX_SHOWN
+
+
+def shown(value: object) -> str:
+    """``repr(value)`` cut to at most :data:`MAX_SHOWN` characters, ending in ``...`` if cut."""
+    text = repr(value) if isinstance(value, _Missing) else _SHORT.repr(value)
+    return text if len(text) <= MAX_SHOWN else text[: MAX_SHOWN - 3] + "..."
 
 
 class CaseError(ValueError):
@@ -30,7 +47,11 @@ class CaseError(ValueError):
         self.key = key
         self.value = value
         self.allowed = allowed
-        super().__init__(f"{key}: got {value!r}; {allowed}")
+        super().__init__(f"{key}: got {shown(value)}; {allowed}")
+
+
+class CaseWarning(UserWarning):
+    """A case that is valid but implausible (units, resolution, no load): it still runs."""
 
 
 class DivergenceError(RuntimeError):

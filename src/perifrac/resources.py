@@ -3,6 +3,12 @@
 The estimates use the lattice (particle count from the geometry, bond count from the interior
 neighbour family) and per-item costs measured on this code (see the constants), so a case that
 would not fit is refused in milliseconds instead of failing after minutes.
+
+Work is counted in bond-entry updates for every solver and loading (:func:`work_parts`):
+explicit steps, quasi-static increments (each at least one relaxation check of
+``check_interval`` steps, or one static solve), the most increments a critical-load search can
+take, and post-failure dynamics. Whatever needs the time step or the split increment count is
+checked again once the model is built (:func:`perifrac.run.prepare`).
 """
 
 from __future__ import annotations
@@ -32,6 +38,9 @@ STATIC_BYTES_PER_ENTRY = 450
 MAX_WORK = 1e13
 #: the largest model accepted at all (bond entries), whatever the memory
 MAX_ENTRIES = 2e9
+#: estimates are clamped here before becoming ints, so that no size overflows (1e300 m at
+#: dx = 1e-300 m is refused by MAX_ENTRIES, not by an OverflowError)
+CLAMP = 1e18
 
 
 @dataclass(frozen=True)
@@ -68,17 +77,112 @@ def estimate(case: Case) -> Estimate:
     out = case.output
     frames = (out.vtk_frames + 2) if out.vtk else 0
     fields = 3 + 1 + 2 * (d * (d + 1) // 2) + 1  # displacement, damage, strain, stress, von Mises
-    output = int(frames * n * (3 * 4 + fields * 8)) + 10 * 2**20
-    work = 0.0
-    if case.solver.type == "explicit" and case.solver.steps is not None:
-        work = float(case.solver.steps) * entries
+    output = (frames * n * (3 * 4 + fields * 8) if frames else 0.0) + 10 * 2**20
+    work = sum(p.updates for p in work_parts(case, entries))
     return Estimate(
-        int(min(n, 1e18)),
-        int(min(entries, 1e18)),
-        int(min(memory, 1e18)),
-        int(min(output, 1e18)),
+        int(min(n, CLAMP)),
+        int(min(entries, CLAMP)),
+        int(min(memory, CLAMP)),
+        int(min(output, CLAMP)),
         work,
     )
+
+
+@dataclass(frozen=True)
+class Work:
+    """One part of a run's work: the key that asks for it, its value, the bond-entry updates
+    and how they were counted (for the error line)."""
+
+    key: str
+    value: object
+    updates: float
+    how: str
+
+
+def work_parts(
+    case: Case, entries: float, dt: float | None = None, increments: int | None = None
+) -> list[Work]:
+    """The bond-entry updates a run of ``case`` asks for, part by part.
+
+    Parameters
+    ----------
+    entries
+        Bond entries of the model (an estimate before it is built).
+    dt
+        The time step, s; the parts that need it (an explicit or post-failure duration) are
+        left out while it is None.
+    increments
+        The step-loading increments after splitting for Eq. (17) (``damped``); None: the
+        requested ``solver.increments``.
+    """
+    spec = case.solver
+    parts = []
+    if spec.type == "explicit":
+        if spec.steps is not None:
+            parts.append(
+                Work("solver.steps", spec.steps, spec.steps * entries, f"{spec.steps} steps")
+            )
+        elif dt is not None:
+            steps = spec.duration / dt
+            how = f"{steps:.3g} steps at dt = {dt:.3g} s"
+            parts.append(Work("solver.duration", spec.duration, steps * entries, how))
+        return parts
+    # every relaxed increment takes at least one check of check_interval steps; a static
+    # increment at least one solve, whose assembly touches every entry once
+    per = 1 if spec.type == "static" else spec.check_interval
+    unit = "solve" if spec.type == "static" else f"{per} steps"
+    if spec.load_control is None:
+        n = spec.increments if increments is None else increments
+        how = f"{n} increments of at least {unit}"
+        parts.append(Work("solver.increments", spec.increments, n * per * entries, how))
+    else:
+        lc = spec.load_control
+        # the coarse grid up to max, then fine increments up to max after the first damage
+        n = math.ceil(lc.max / lc.coarse) + math.ceil(lc.max / lc.fine)
+        how = f"up to {n} search increments of at least {unit}"
+        parts.append(Work("solver.load_control.fine", lc.fine, n * per * entries, how))
+    if spec.post_failure is not None and dt is not None:
+        steps = spec.post_failure.duration / dt
+        how = f"{steps:.3g} post-failure steps at dt = {dt:.3g} s"
+        parts.append(
+            Work("solver.post_failure.duration", spec.post_failure.duration, steps * entries, how)
+        )
+    return parts
+
+
+def max_work() -> float:
+    """The work bound: ``PERIFRAC_MAX_WORK`` if set (a positive finite number), else
+    :data:`MAX_WORK`."""
+    raw = os.environ.get("PERIFRAC_MAX_WORK")
+    if raw is None:
+        return MAX_WORK
+    try:
+        value = float(raw)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0.0):
+        raise CaseError(
+            "PERIFRAC_MAX_WORK",
+            raw,
+            "must be a positive finite number of bond-entry updates, e.g. 1e13",
+        )
+    return value
+
+
+def check_work(parts: list[Work], *, force: bool = False) -> float:
+    """Refuse, naming the largest part's key, work beyond :func:`max_work` (unless
+    ``force``); returns the total."""
+    limit = max_work()
+    total = sum(p.updates for p in parts)
+    if total > limit and not force:
+        big = max(parts, key=lambda p: p.updates)
+        raise CaseError(
+            big.key,
+            big.value,
+            f"{big.how}: about {total:.3g} bond-entry updates, over the bound {limit:.3g} "
+            "(use --force to run it anyway)",
+        )
+    return total
 
 
 def available_memory() -> int:
@@ -104,15 +208,17 @@ def check_size(case: Case) -> Estimate:
         raise CaseError(
             "discretization.dx",
             case.discretization.dx,
-            f"gives about {est.bond_entries:.3g} bond entries; at most {MAX_ENTRIES:.3g}",
+            f"gives {'over' if est.bond_entries >= CLAMP else 'about'} "
+            f"{est.bond_entries:.3g} bond entries; at most {MAX_ENTRIES:.3g}",
         )
     return est
 
 
 def check_resources(case: Case, out_dir: Path | None = None, *, force: bool = False) -> Estimate:
     """Refuse, with a CaseError, a case that will not fit in memory or on disk, or whose
-    explicit run exceeds the work bound (``--force`` lifts the memory and work checks)."""
+    run exceeds the work bound (``--force`` lifts the memory and work checks)."""
     est = check_size(case)
+    check_work(work_parts(case, est.bond_entries), force=force)
     if not force:
         avail = available_memory()
         if est.memory_bytes > avail:
@@ -121,14 +227,6 @@ def check_resources(case: Case, out_dir: Path | None = None, *, force: bool = Fa
                 case.discretization.dx,
                 f"needs about {_gib(est.memory_bytes)} of memory, {_gib(avail)} "
                 "available (use --force to try anyway)",
-            )
-        limit = float(os.environ.get("PERIFRAC_MAX_WORK", MAX_WORK))
-        if est.work > limit:
-            raise CaseError(
-                "solver.steps",
-                case.solver.steps,
-                f"{est.work:.3g} bond-entry updates exceed the bound {limit:.3g} "
-                "(use --force to run it anyway)",
             )
     if out_dir is not None:
         probe = Path(out_dir).resolve()

@@ -7,7 +7,6 @@ run directory is created, so bad input writes nothing.
 from __future__ import annotations
 
 import math
-import os
 import resource
 import shutil
 import sys
@@ -28,7 +27,7 @@ from perifrac.model import Model, build_model
 from perifrac.output import checkpoint, plots, writers
 from perifrac.parallel.comm import world
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
-from perifrac.resources import MAX_WORK, check_resources
+from perifrac.resources import check_resources, check_work, work_parts
 from perifrac.schema import Case
 from perifrac.solvers import QUASI_STATIC, solve_explicit
 from perifrac.solvers.damped import increment_count
@@ -345,8 +344,6 @@ def prepare(
         model = build_model(case)
     dt = resolve_dt(model, case.solver.dt, case.solver.safety)
     _check_duration(case, model, dt, force)
-    if case.solver.type == "damped" and case.solver.load_control is None:
-        increment_count(model, dt, case.solver.increments, case.solver.increment_check)
     if case.solver.type == "damped" and case.solver.load_control is not None:
         from perifrac.solvers.damped import increment_bound
 
@@ -382,25 +379,34 @@ def prepare(
     return model, dt
 
 
+#: the smallest time step accepted, as a fraction of the stable one: central differences
+#: are second order, so at 1e-3 of the stable step the time error is already 1e-6 of the
+#: stable step's; below 1e-6 a smaller step changes only the work (and dt**2 of Eq. 17 can
+#: underflow to 0)
+MIN_DT_FRACTION = 1e-6
+
+
 def _check_duration(case: Case, model: Model, dt: float, force: bool) -> None:
-    """Explicit steps asked for by a duration (the dt is known only now) against the work
-    bound of :mod:`perifrac.resources`."""
+    """The time step against :data:`MIN_DT_FRACTION` of the stable one, the damped step
+    loading's increment count (Eq. 17), and the whole run's work, now that dt and the bond
+    entries are known, against the bound of :mod:`perifrac.resources`."""
     spec = case.solver
-    asks = []
-    if spec.type == "explicit" and spec.duration is not None:
-        asks.append(("solver.duration", spec.duration))
-    if spec.type != "explicit" and spec.post_failure is not None:
-        asks.append(("solver.post_failure.duration", spec.post_failure.duration))
-    limit = float(os.environ.get("PERIFRAC_MAX_WORK", MAX_WORK))
-    for key, duration in asks:
-        work = duration / dt * model.entries_global
-        if work > limit and not force:
-            raise CaseError(
-                key,
-                duration,
-                f"{work:.3g} bond-entry updates at dt = {dt:.3g} s "
-                f"exceed the bound {limit:.3g} (use --force to run it anyway)",
-            )
+    stable = model.stable_dt()
+    if not dt >= MIN_DT_FRACTION * stable:
+        key, value = (
+            ("solver.dt", spec.dt) if spec.dt is not None else ("solver.safety", spec.safety)
+        )
+        raise CaseError(
+            key,
+            value,
+            f"gives dt = {dt:.3g} s, below {MIN_DT_FRACTION:g} of the stable time step "
+            f"{stable:.4g} s: a smaller step changes nothing but the work",
+        )
+    increments = None
+    if spec.type == "damped" and spec.load_control is None:
+        increments = increment_count(model, dt, spec.increments, spec.increment_check)
+    parts = work_parts(case, float(model.entries_global), dt=dt, increments=increments)
+    check_work(parts, force=force)
 
 
 def solve(model: Model, state: State, recorder: Recorder) -> str:

@@ -1,7 +1,12 @@
 """The case description: every key a case file may hold, validated by pydantic.
 
 The YAML keys and the Python keywords are the same: ``Case(**yaml.safe_load(f))`` is the model
-a case file describes. ``docs/case-files.md`` documents every key.
+a case file describes, and ``Case(**case.model_dump())`` and
+``Case.model_validate_json(case.model_dump_json())`` give the case back. ``docs/case-files.md``
+documents every key.
+
+Numbers and switches are strict: a float key takes a float or an int (``dx: 1``), never a
+bool or a string (``dx: true``, ``steps: '2000'``); an int key takes only an int.
 """
 
 from __future__ import annotations
@@ -9,13 +14,13 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, field_validator, model_validator
 
 from perifrac.bonds.volumes import PARTIAL_VOLUME_RULES
 from perifrac.material.surface import SURFACE_CORRECTIONS
 
-PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False, strict=True)]
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False, strict=True)]
 Side = Literal["left", "right", "bottom", "top", "back", "front"]
 Vector = list[FiniteFloat]
 
@@ -47,7 +52,9 @@ class Geometry(Strict):
 
 class Discretization(Strict):
     dx: PositiveFloat
-    horizon_factor: Annotated[float, Field(ge=1.0, le=10.0, allow_inf_nan=False)] = 3.0
+    horizon_factor: Annotated[float, Field(ge=1.0, le=10.0, allow_inf_nan=False, strict=True)] = (
+        3.0
+    )
 
 
 class CriticalStretch(Strict):
@@ -111,7 +118,7 @@ class SetSpec(Strict):
 
     box: Box | None = None
     boundary: Side | None = None
-    layers: Annotated[int, Field(ge=1, le=1000)] = 1
+    layers: Annotated[int, Field(ge=1, le=1000, strict=True)] = 1
     near: Near | None = None
     fictitious: Side | None = None
 
@@ -176,13 +183,14 @@ class Probe(Strict):
 
 class LoadFactor(Strict):
     """lambda(t) for explicit dynamics: a constant ``value``, or a ramp min(rate t, max)
-    given by ``rate`` (1/s) or by ``duration`` (s, reaching 1 then holding)."""
+    given by ``rate`` (1/s) or by ``duration`` (s, reaching 1 then holding); ``max`` left out
+    (None) caps nothing."""
 
     type: Literal["constant", "ramp"] = "constant"
     value: FiniteFloat = 1.0
     rate: PositiveFloat | None = None
     duration: PositiveFloat | None = None
-    max: PositiveFloat = math.inf
+    max: PositiveFloat | None = None
 
     @model_validator(mode="after")
     def _ramp_rate(self):
@@ -194,20 +202,21 @@ class LoadFactor(Strict):
         """(lam0, rate in 1/s, lam_max) of lambda(t) = min(lam0 + rate t, lam_max)."""
         if self.type == "constant":
             return self.value, 0.0, math.inf
+        top = math.inf if self.max is None else self.max
         if self.duration is not None:
-            return 0.0, 1.0 / self.duration, min(1.0, self.max)
-        return 0.0, self.rate, self.max
+            return 0.0, 1.0 / self.duration, min(1.0, top)
+        return 0.0, self.rate, top
 
 
 class TimeStep(Strict):
     dt: PositiveFloat | None = None
-    safety: Annotated[float, Field(gt=0.0, le=1.0)] = 0.8
+    safety: Annotated[float, Field(gt=0.0, le=1.0, strict=True)] = 0.8
 
 
 class ExplicitSolver(TimeStep):
     type: Literal["explicit"]
     duration: PositiveFloat | None = None
-    steps: Annotated[int, Field(ge=1)] | None = None
+    steps: Annotated[int, Field(ge=1, strict=True)] | None = None
     load_factor: LoadFactor = LoadFactor()
 
     @model_validator(mode="after")
@@ -238,7 +247,7 @@ class LoadControl(Strict):
     max: PositiveFloat
     reference: PositiveFloat | None = None
     unit: str | None = None
-    max_new_broken: Annotated[int, Field(ge=1)] | None = None
+    max_new_broken: Annotated[int, Field(ge=1, strict=True)] | None = None
 
     @model_validator(mode="after")
     def _order(self):
@@ -264,7 +273,7 @@ class QuasiStatic(TimeStep):
     """What every quasi-static solver shares: the Eq. (19) tolerance and the loading."""
 
     beta: PositiveFloat = 5.0e-7  # paper section 4, Eq. (19)
-    increments: Annotated[int, Field(ge=1, le=100000)] = 1
+    increments: Annotated[int, Field(ge=1, le=100000, strict=True)] = 1
     load_control: LoadControl | None = None
     post_failure: PostFailure | None = None
 
@@ -281,16 +290,20 @@ class DampedSolver(QuasiStatic):
     type: Literal["damped"]
     damping: PositiveFloat = 1.0e6  # paper section 4: C = 1e6 kg/(m^3 s)
     increment_check: Literal["split", "refuse"] = "split"
-    check_interval: Annotated[int, Field(ge=1, le=MAX_CHECK_INTERVAL)] = 200
-    max_steps_per_increment: Annotated[int, Field(ge=1, le=MAX_STEP_BUDGET)] = 2_000_000
+    check_interval: Annotated[int, Field(ge=1, le=MAX_CHECK_INTERVAL, strict=True)] = 200
+    max_steps_per_increment: Annotated[int, Field(ge=1, le=MAX_STEP_BUDGET, strict=True)] = (
+        2_000_000
+    )
 
 
 class AdrSolver(QuasiStatic):
     """Adaptive dynamic relaxation (Kilic and Madenci 2010)."""
 
     type: Literal["adr"]
-    check_interval: Annotated[int, Field(ge=1, le=MAX_CHECK_INTERVAL)] = 100
-    max_steps_per_increment: Annotated[int, Field(ge=1, le=MAX_STEP_BUDGET)] = 2_000_000
+    check_interval: Annotated[int, Field(ge=1, le=MAX_CHECK_INTERVAL, strict=True)] = 100
+    max_steps_per_increment: Annotated[int, Field(ge=1, le=MAX_STEP_BUDGET, strict=True)] = (
+        2_000_000
+    )
 
 
 class StaticSolver(QuasiStatic):
@@ -299,8 +312,8 @@ class StaticSolver(QuasiStatic):
 
     type: Literal["static"]
     linear_solver: Literal["auto", "pardiso", "cholmod", "splu", "amg-cg"] = "auto"
-    max_iterations: Annotated[int, Field(ge=1, le=10_000)] = 50
-    max_breaking_solves: Annotated[int, Field(ge=1, le=1_000_000)] = 200
+    max_iterations: Annotated[int, Field(ge=1, le=10_000, strict=True)] = 50
+    max_breaking_solves: Annotated[int, Field(ge=1, le=1_000_000, strict=True)] = 200
 
 
 Solver = Annotated[
@@ -309,17 +322,17 @@ Solver = Annotated[
 
 
 class Output(Strict):
-    history_every: Annotated[int, Field(ge=1)] | None = None
-    vtk: bool = True
-    vtk_frames: Annotated[int, Field(ge=1, le=10000)] = 10
-    plots: bool = True
+    history_every: Annotated[int, Field(ge=1, strict=True)] | None = None
+    vtk: StrictBool = True
+    vtk_frames: Annotated[int, Field(ge=1, le=10000, strict=True)] = 10
+    plots: StrictBool = True
 
 
 class RunOptions(Strict):
     """How a run looks after itself. ``checkpoint_every``: a number of steps (an integer), or
     wall-clock seconds written as a string ending in ``s`` (``"120s"``)."""
 
-    checkpoint_every: Annotated[int, Field(ge=1)] | str | None = None
+    checkpoint_every: Annotated[int, Field(ge=1, strict=True)] | str | None = None
 
     @field_validator("checkpoint_every")
     @classmethod
