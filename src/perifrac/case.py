@@ -1,11 +1,11 @@
 """Case files: YAML in, a validated :class:`~perifrac.schema.Case` out.
 
 YAML is read with the safe loader only, from a regular file of at most :data:`MAX_BYTES`.
-The composed tree is checked before anything is built from it: at most :data:`MAX_DEPTH`
-levels, :data:`MAX_NODES` nodes once aliases are expanded, each key once per mapping, and
-integers that fit in 64 bits. ``--set key.path=value`` overrides any key by its dotted path
-(list items by index, ``probes.0.point`` or ``probes[0].point``); the value is read as YAML
-(a scalar, or a flow sequence or mapping). Every failure becomes a one-line
+The document is checked before anything is built from it: at most :data:`MAX_DEPTH` levels,
+:data:`MAX_NODES` nodes once aliases are expanded, each key once per mapping, and integers of
+at most :data:`MAX_INT_CHARS` characters. ``--set key.path=value`` overrides any key by its
+dotted path (list items by index, ``probes.0.point`` or ``probes[0].point``); the value is
+read as YAML (a scalar, or a flow sequence or mapping). Every failure becomes a one-line
 :class:`CaseError`; a valid but implausible case gives :class:`~perifrac.errors.CaseWarning`
 warnings (:func:`plausibility`).
 """
@@ -25,6 +25,7 @@ from typing import Any
 
 import yaml
 from pydantic import BaseModel, ValidationError
+from yaml.events import AliasEvent, CollectionEndEvent, CollectionStartEvent, ScalarEvent
 from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
 from perifrac.errors import MISSING, CaseError, CaseWarning
@@ -33,14 +34,16 @@ from perifrac.schema import Case
 #: discriminator tags pydantic puts into error locations of tagged unions
 _UNION_TAGS = {"explicit", "damped", "adr", "static", "displacement", "force", "traction"}
 
-#: the largest case file read, bytes: the examples are under 4 kB, and the pure-Python
-#: YAML reader takes seconds per 10 MB
+#: the largest case file read, bytes: the examples are under 4 kB; measured here, libyaml
+#: reads a 300 kB file in 0.02 s (10 MB in about 0.6 s), PyYAML's pure-Python fallback in
+#: 0.85 s (10 MB in about 30 s)
 MAX_BYTES = 10 * 2**20
 #: the deepest nesting read: the deepest key of a case is 5 levels down
 #: (``sets.NAME.box.lower[0]``); 32 leaves room for flow-style values
 MAX_DEPTH = 32
-#: the most YAML nodes a case may hold once aliases are expanded: the largest case perifrac
-#: writes itself (verify's symmetric root, 200 boxed sets at dx = 1 mm) holds about 6000
+#: the most YAML nodes a case may hold once aliases are expanded: the examples hold about
+#: 100; the largest case perifrac builds itself (verify's symmetric root, 200 boxed sets and
+#: forces at dx = 1 mm) about 4300, counted with :class:`_Tree`
 MAX_NODES = 200_000
 #: the most characters of an integer: 2**63 has 19 digits; a longer one is refused before
 #: Python converts it (which fails above 4300 digits and is slow well before)
@@ -50,32 +53,38 @@ _INT_TAG = "tag:yaml.org,2002:int"
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 
 
-class _CaseLoader(yaml.SafeLoader):
-    """The safe loader, also reading ``1e6`` and ``2.2e-5`` as floats (YAML 1.2 style);
-    PyYAML's YAML 1.1 rules would read them as strings. Composing stops at
-    :data:`MAX_DEPTH` levels and :data:`MAX_NODES` nodes (aliases counted later)."""
+class _CaseLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """The safe loader (libyaml's parser where PyYAML has it: megabytes in a fraction of a
+    second), also reading ``1e6`` and ``2.2e-5`` as floats (YAML 1.2 style); PyYAML's
+    YAML 1.1 rules would read them as strings."""
 
-    def __init__(self, stream, key: str):
-        super().__init__(stream)
-        self.key = key
-        self.depth = 0
-        self.composed = 0
 
-    def compose_node(self, parent, index):
-        self.depth += 1
-        self.composed += 1
-        if self.depth > MAX_DEPTH or self.composed > MAX_NODES:
-            mark = self.peek_event().start_mark
-            what = (
-                f"nests deeper than {MAX_DEPTH} levels"
-                if self.depth > MAX_DEPTH
-                else f"holds more than {MAX_NODES} values"
-            )
-            raise CaseError(self.key, f"line {mark.line + 1}", f"{what}; a case needs far less")
-        try:
-            return super().compose_node(parent, index)
-        finally:
-            self.depth -= 1
+def _check_events(text: str, key: str) -> None:
+    """Refuse nesting beyond :data:`MAX_DEPTH` and more than :data:`MAX_NODES` nodes from the
+    event stream, before a node tree (whose composer recurses) is built."""
+    loader = _CaseLoader(text)
+    depth = nodes = 0
+    try:
+        while loader.check_event():
+            event = loader.get_event()
+            if isinstance(event, CollectionStartEvent):
+                depth += 1
+            elif isinstance(event, CollectionEndEvent):
+                depth -= 1
+                continue
+            elif not isinstance(event, ScalarEvent | AliasEvent):
+                continue
+            nodes += 1
+            if depth > MAX_DEPTH or nodes > MAX_NODES:
+                what = (
+                    f"nests deeper than {MAX_DEPTH} levels"
+                    if depth > MAX_DEPTH
+                    else f"holds more than {MAX_NODES} values"
+                )
+                line = f"line {event.start_mark.line + 1}"
+                raise CaseError(key, line, f"{what}; a case needs far less")
+    finally:
+        loader.dispose()
 
 
 _CaseLoader.add_implicit_resolver(
@@ -147,7 +156,8 @@ class _Tree:
 def _load(text: str, key: str = "case"):
     """The YAML document in ``text``, after the checks of :class:`_Tree`; ``key`` names the
     text in errors (``case`` or a ``--set`` key)."""
-    loader = _CaseLoader(text, key)
+    _check_events(text, key)
+    loader = _CaseLoader(text)
     try:
         node = loader.get_single_node()
         if node is None:

@@ -78,7 +78,9 @@ def test_overwrite_guard(tmp_path, capsys):
     keep = out / "notes.txt"
     keep.write_text("mine")
     rc, err = _run(capsys, "run", case, "--out", out, "--quiet")
-    assert rc == EXIT_BAD_INPUT and err[0].startswith("perifrac: error: --out")
+    # the case itself passed every check: its warnings (the plate has no load) come first
+    assert rc == EXIT_BAD_INPUT and err[-1].startswith("perifrac: error: --out")
+    assert all(line.startswith("perifrac: warning: ") for line in err[:-1])
     assert _run(capsys, "run", case, "--out", out, "--quiet", "--overwrite")[0] == 0
     assert keep.read_text() == "mine"  # only perifrac's own outputs are replaced
     assert (out / "summary.json").exists()
