@@ -171,7 +171,6 @@ def _main(argv: list[str] | None) -> int:
         parser.print_help()
         return EXIT_BAD_INPUT
 
-    from perifrac.case import load_case
     from perifrac.errors import CaseError, DivergenceError, Interrupted, OutputError
     from perifrac.output.rundir import check_out
     from perifrac.parallel.comm import world
@@ -202,12 +201,18 @@ def _main(argv: list[str] | None) -> int:
             _install_handlers()
             result = resume_run(out, quiet=args.quiet)
         else:
-            case = load_case(args.case, args.overrides)
+            case, doubts = _load_case(args.case, args.overrides)
             out = Path(args.out) if getattr(args, "out", None) else Path("runs") / case.name
             if args.command == "run":  # an explicit --out needs its parent directory
                 check_out(out, parents=args.out is None)
             force = getattr(args, "force", False)
             prepared = prepare(case, out if args.command == "run" else None, force=force)
+            # warnings only for a case that passed every check; a run's come once its
+            # directory is claimed, so that a refusal stays one line
+            warn = [f"perifrac: warning: {line}" for line in doubts] if lead else []
+            if args.command != "run":
+                for line in warn:
+                    print(line, file=sys.stderr)
             if args.command == "validate":
                 model = prepared[0]
                 bonds = model.entries_global // 2
@@ -225,6 +230,7 @@ def _main(argv: list[str] | None) -> int:
                 prepared=prepared,
                 overwrite=args.overwrite,
                 force=args.force,
+                warnings=warn,
             )
     except CaseError as exc:
         return _failed(comm, f"perifrac: error: {exc}", EXIT_BAD_INPUT)
@@ -274,6 +280,22 @@ def _failed(comm, message: str, code: int) -> int:
     )
     comm.abort(code)
     return code  # not reached under MPI
+
+
+def _load_case(path: str, overrides: list[str]):
+    """The case and the lines of its CaseWarnings (other warnings are passed on)."""
+    import warnings
+
+    from perifrac.case import load_case
+    from perifrac.errors import CaseWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", CaseWarning)
+        case = load_case(path, overrides)
+    for w in caught:
+        if not issubclass(w.category, CaseWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return case, [str(w.message) for w in caught if issubclass(w.category, CaseWarning)]
 
 
 def _verify(args) -> int:

@@ -283,6 +283,8 @@ def test_disk_full_mid_run_is_one_line_and_keeps_what_was_written(tmp_path, caps
 
     monkeypatch.setattr(meshio, "write", full_disk)
     rc, err = _run(capsys, "run", case, "--out", out, "--quiet")
+    # the plate has no load: its plausibility warning comes first, once the run has started
+    err = [line for line in err if not line.startswith("perifrac: warning: ")]
     assert rc == EXIT_RUN_FAILED and len(err) == 1, err
     assert err[0].startswith(PREFIX) and "No space left on device" in err[0]
     assert "vtk/frame_00001.vtu" in err[0]
@@ -304,7 +306,9 @@ def test_info_into_a_closed_pipe_is_quiet(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(sys, "stdout", pipe)
     rc = main(["info", str(case)])
     assert rc == EXIT_BROKEN_PIPE
-    assert capsys.readouterr().err == ""
+    # no traceback and no error line; the plate's plausibility warning (no load) may stand
+    err = capsys.readouterr().err.splitlines()
+    assert all(line.startswith("perifrac: warning: ") for line in err), err
     pipe.close()
 
 
