@@ -328,7 +328,16 @@ def _print_info(case, model, dt, lead: bool = True) -> None:
     print(f"horizon        {model.horizon:.6g} m (m = {case.discretization.horizon_factor:g})")
     print(f"stable dt      {stable:.6g} s; this run: {dt:.6g} s")
     print(f"c0             {model.c0:.6g}")
-    print(f"s0             {model.s0:.6g}")
+    from perifrac.material.toughness import calibrated_factor
+
+    factor = calibrated_factor(case)
+    if factor is None:
+        print(f"s0             {model.s0:.6g}")
+    else:
+        print(
+            f"s0             {model.s0:.6g} (calibrated: Eq. 13/14's {model.s0 * factor:.6g} / "
+            f"toughness factor {factor:.4g})"
+        )
     print(f"threads        {numba.get_num_threads()}")
 
 
@@ -350,6 +359,11 @@ def _print_summary(s: dict, out: Path) -> None:
         print(
             f"  {c['probe']} {c['component']} = {c['ours']:.5g} m; {c['reference_source']}: "
             f"{c['reference']:.5g} m ({100 * c['rel_error']:+.2f} %)"
+        )
+    if s.get("toughness_factor") is not None:
+        print(
+            f"  s0 {s['critical_stretch']:.5g}: calibrated, the paper's Eq. 13/14 over the "
+            f"toughness factor {s['toughness_factor']:.4g} (K-field problem)"
         )
     cl = s.get("critical_load")
     if cl:

@@ -337,21 +337,31 @@ def _s0(case: Case, kernel, horizon: float) -> float:
     src = m.critical_stretch.source
     if src == "none":
         return math.inf
+    if src == "calibrated":
+        from perifrac.material.toughness import calibrated_factor
+
+        factor = calibrated_factor(case)
+        src = "paper"
+    else:
+        factor = 1.0
     if src == "paper" and case.dim == 3:
         raise CaseError(
             "material.critical_stretch.source",
             src,
             "'paper' (Eq. 13/14) is 2D only; use 'energy', 'strength' or 'value'",
         )
-    return critical_stretch(
-        src,
-        kernel=kernel,
-        dimension=case.dimension,
-        youngs_modulus=m.youngs_modulus,
-        horizon=horizon,
-        fracture_energy=m.fracture_energy,
-        tensile_strength=m.tensile_strength,
-        value=m.critical_stretch.value,
+    return (
+        critical_stretch(
+            src,
+            kernel=kernel,
+            dimension=case.dimension,
+            youngs_modulus=m.youngs_modulus,
+            horizon=horizon,
+            fracture_energy=m.fracture_energy,
+            tensile_strength=m.tensile_strength,
+            value=m.critical_stretch.value,
+        )
+        / factor
     )
 
 

@@ -22,6 +22,7 @@ from perifrac.errors import MISSING, CaseError, DivergenceError, Interrupted, Ou
 from perifrac.kernels.fields import damage_field, strain_field, stress_field, von_mises
 from perifrac.kernels.forces import strain_energy_density
 from perifrac.loading import critical_load_search, load_reference, post_failure, step_loading
+from perifrac.material.toughness import calibrated_factor
 from perifrac.model import Model, build_model
 from perifrac.output import checkpoint, curves, plots, writers
 from perifrac.output.rundir import RunDir, check_out
@@ -954,6 +955,7 @@ def summarize(
         "partial_volume": case.material.partial_volume,
         "c0": model.c0,
         "critical_stretch": model.s0,
+        "toughness_factor": calibrated_factor(case),
         "solver": case.solver.type,
         "dt": state.dt,
         "status": status,

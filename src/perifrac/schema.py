@@ -59,7 +59,9 @@ class Discretization(Strict):
 
 
 class CriticalStretch(Strict):
-    source: Literal["paper", "energy", "strength", "value", "none"] = "energy"
+    # calibrated: the paper's s0 divided by the toughness factor of the K-field problem
+    # (perifrac.material.toughness), so that the crack tip breaks at sqrt(E' G0)
+    source: Literal["paper", "energy", "strength", "value", "calibrated", "none"] = "energy"
     value: PositiveFloat | None = None
 
     @model_validator(mode="after")
@@ -97,7 +99,7 @@ class Material(Strict):
     @model_validator(mode="after")
     def _inputs_for_source(self):
         src = self.critical_stretch.source
-        if src in ("paper", "energy") and self.fracture_energy is None:
+        if src in ("paper", "energy", "calibrated") and self.fracture_energy is None:
             raise ValueError(f"critical_stretch.source {src!r} needs material.fracture_energy")
         if src == "strength" and self.tensile_strength is None:
             raise ValueError("critical_stretch.source 'strength' needs material.tensile_strength")

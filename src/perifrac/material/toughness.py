@@ -284,6 +284,38 @@ def toughness_factor(
     return float(entries[key]["factor"])
 
 
+def calibrated_factor(case) -> float | None:
+    """The factor that ``critical_stretch.source: calibrated`` divides the paper's s0 by;
+    None for any other source.
+
+    Raises
+    ------
+    CaseError
+        Where the table has no factor for the case's dimension, kernel, m and rules.
+    """
+    from perifrac.errors import CaseError
+
+    m = case.material
+    if m.critical_stretch.source != "calibrated":
+        return None
+    key = "material.critical_stretch.source"
+    if m.calibration != "continuum" or m.surface_correction != "none":
+        raise CaseError(
+            key,
+            "calibrated",
+            "the toughness table holds the plain model: needs calibration: continuum and "
+            "surface_correction: none",
+        )
+    try:
+        return toughness_factor(
+            case.dimension, m.kernel, case.discretization.horizon_factor, m.partial_volume
+        )
+    except KeyError as exc:
+        raise CaseError(
+            key, "calibrated", f"{exc.args[0]} (python -m perifrac.material.toughness adds one)"
+        ) from None
+
+
 def _entry(result: KFieldResult) -> dict:
     p = result.problem
     return {

@@ -79,3 +79,54 @@ def test_dividing_s0_by_the_factor_puts_the_failure_at_k_ref():
     plain = solve(KFieldProblem(dx=0.004, **SMALL))
     calibrated = solve(KFieldProblem(dx=0.004, stretch_divisor=plain.critical, **SMALL))
     assert calibrated.critical == pytest.approx(1.0, abs=SMALL["fine"])
+
+
+def _calibrated(**material):
+    from tests.conftest import plate_case
+
+    data = plate_case()
+    data["material"].update(material, critical_stretch={"source": "calibrated"})
+    return data
+
+
+def test_calibrated_s0_is_the_papers_over_the_tabulated_factor(build):
+    from perifrac.material.toughness import load_table
+
+    entry = load_table()["plane_stress/quartic/m=3/paper-current/I"]
+    plain = _calibrated()
+    plain["material"]["critical_stretch"] = {"source": "paper"}  # the same plate, Eq. 14
+    assert build(_calibrated()).s0 * entry["factor"] == pytest.approx(build(plain).s0, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    "material, why",
+    [
+        ({"calibration": "lattice"}, "plain model"),
+        ({"surface_correction": "energy"}, "plain model"),
+        ({"kernel": "constant", "partial_volume": "none"}, "no toughness factor"),
+    ],
+)
+def test_calibrated_without_a_table_entry_is_one_line(build, material, why):
+    from perifrac.errors import CaseError
+
+    with pytest.raises(CaseError, match=why) as exc:
+        build(_calibrated(**material))
+    assert exc.value.key == "material.critical_stretch.source"
+
+
+def test_info_and_summary_name_the_factor(tmp_path, capsys):
+    import json
+
+    import yaml
+
+    from perifrac.cli import main
+    from perifrac.material.toughness import load_table
+
+    factor = load_table()["plane_stress/quartic/m=3/paper-current/I"]["factor"]
+    case = tmp_path / "plate.yaml"
+    case.write_text(yaml.safe_dump(_calibrated()))
+    assert main(["info", str(case)]) == 0
+    assert f"toughness factor {factor:.4g}" in capsys.readouterr().out
+    assert main(["run", str(case), "--out", str(tmp_path / "run"), "--quiet"]) == 0
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["toughness_factor"] == factor
