@@ -385,3 +385,21 @@ def test_statements_of_the_paper_are_words_not_numbers(report):
 
 def _text(report) -> str:
     return (report[0] / "REPORT.md").read_text()
+
+
+def test_predictive_fracture_records(report):
+    """The calibrated s0 beside the paper's at dx = 4 mm (fast mode: the coarsest spacing of
+    the fracture issue's validation), each against its own LEFM reference."""
+    _, _, rec = report
+    for case, quantity in (
+        ("mode1_plate", "critical stress, s0 {}, this plate's W"),
+        ("senb", "critical load, s0 {}"),
+    ):
+        plain = rec[(case, quantity.format("paper"))]
+        calibrated = rec[(case, quantity.format("calibrated"))]
+        assert plain["reference"] == calibrated["reference"] and plain["dx"] == 0.004
+        # the paper's model breaks late (the plate: +20 % at 4 mm, measured); the calibrated
+        # s0 is the paper's over a factor above 1 (quartic, m = 3), so it breaks earlier
+        assert plain["rel_error"] > 0.1
+        assert calibrated["ours"] < plain["ours"]
+        assert "toughness factor" in calibrated["note"]

@@ -69,3 +69,32 @@ def mode2_kink_angle() -> float:
     K_I = 0, i.e. -70.53 deg.
     """
     return -math.degrees(2.0 * math.atan(1.0 / math.sqrt(2.0)))
+
+
+def senb_geometry_factor(relative_depth: float) -> float:
+    """f(a / W) of a single-edge-notched beam in three-point bending with span S = 4 W, in
+    K_I = P S / (B W^(3/2)) f(a / W) (ASTM E399, Annex A3; Srawley 1976, quoted to 0.5 % for
+    0 <= a / W <= 1). At a / W = 0.5 it gives 2.66.
+    """
+    x = relative_depth
+    return (
+        3.0
+        * math.sqrt(x)
+        * (1.99 - x * (1.0 - x) * (2.15 - 3.93 * x + 2.7 * x * x))
+        / (2.0 * (1.0 + 2.0 * x) * (1.0 - x) ** 1.5)
+    )
+
+
+def senb_critical_load(
+    youngs_modulus: float,
+    fracture_energy: float,
+    width: float,
+    span: float,
+    crack_length: float,
+    thickness: float = 1.0,
+) -> float:
+    """Load P at which the SENB's K_I reaches sqrt(E G0) (plane stress), N:
+    P = sqrt(E G0) B W^(3/2) / (S f(a / W)), with f of :func:`senb_geometry_factor`."""
+    toughness = math.sqrt(youngs_modulus * fracture_energy)
+    f = senb_geometry_factor(crack_length / width)
+    return toughness * thickness * width**1.5 / (span * f)

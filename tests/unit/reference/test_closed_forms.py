@@ -20,3 +20,20 @@ def test_values_quoted_in_the_spec():
     assert mode1_critical_stress(22e9, 110.0, 0.2) == pytest.approx(0.6911e6, rel=1e-3)
     # Eq. (31), pure mode II: -70.53 deg
     assert mode2_kink_angle() == pytest.approx(-70.53, abs=0.01)
+
+
+def test_senb_factor_matches_the_astm_table():
+    from perifrac.reference.closed_forms import senb_geometry_factor
+
+    # ASTM E399, Table A3.1 (S / W = 4): f(a / W) = 2.29, 2.66, 3.14 at 0.45, 0.50, 0.55
+    for depth, table in ((0.45, 2.29), (0.50, 2.66), (0.55, 3.14)):
+        assert senb_geometry_factor(depth) == pytest.approx(table, abs=0.005)
+
+
+def test_senb_critical_load_is_k_over_its_factor():
+    from perifrac.reference.closed_forms import senb_critical_load, senb_geometry_factor
+
+    # the example: W = 0.1 m, S = 0.4 m, a = 0.05 m; K_Ic = sqrt(22e9 * 110) (section 4)
+    p = senb_critical_load(22.0e9, 110.0, 0.1, 0.4, 0.05)
+    k = p * 0.4 / 0.1**1.5 * senb_geometry_factor(0.5)  # K_I = P S / (B W^1.5) f
+    assert k == pytest.approx((22.0e9 * 110.0) ** 0.5, rel=1e-12)
