@@ -203,8 +203,8 @@ def _main(argv: list[str] | None) -> int:
         else:
             case, doubts = _load_case(args.case, args.overrides)
             out = Path(args.out) if getattr(args, "out", None) else Path("runs") / case.name
-            if args.command == "run":  # an explicit --out needs its parent directory
-                check_out(out, parents=args.out is None)
+            if args.command == "run":  # missing parents are made, as `make run`'s runs/
+                check_out(out, parents=True)
             force = getattr(args, "force", False)
             prepared = prepare(case, out if args.command == "run" else None, force=force)
             # warnings only for a case that passed every check; a run's come once its

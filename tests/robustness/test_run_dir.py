@@ -243,7 +243,6 @@ OUT_FAILURES = {
     "dev-null": (lambda t: Path(os.devnull), None),
     # NAME_MAX is 255 bytes on Linux and macOS file systems
     "name-too-long": (lambda t: t / ("x" * 300), None),
-    "missing-parent": (lambda t: t / "nope" / "run", None),
     # root passes every permission check: the kernel's answers, given by a patched os.mkdir
     "permission-denied": (lambda t: t / "run", errno.EACCES),
     "read-only": (lambda t: t / "run", errno.EROFS),
@@ -264,6 +263,15 @@ def test_out_that_cannot_be_a_run_directory(tmp_path, capsys, monkeypatch, what)
         assert os.strerror(code) in line
     assert _tree(tmp_path) == before
     assert not (tmp_path / "runs").exists()
+
+
+def test_out_with_missing_parents_is_made(tmp_path, capsys):
+    # `make run` passes --out runs/cantilever_elastic on a fresh clone, with no runs/ yet
+    case = _case(tmp_path)
+    out = tmp_path / "runs" / "deeper" / "run"
+    rc, err = _run(capsys, "run", case, "--out", out, "--quiet")
+    assert rc == 0, err
+    assert (out / "summary.json").is_file()
 
 
 def test_disk_full_mid_run_is_one_line_and_keeps_what_was_written(tmp_path, capsys, monkeypatch):
