@@ -24,6 +24,7 @@ CASES: dict[str, list[Callable[[Context], list[Record]]]] = {
         lambda ctx: plates.run(ctx, "mode1_plate"),
         plates.horizon_study,
         fracture.mode1_plate,
+        fracture.fixed_horizon,
     ],
     "mode2_plate": [lambda ctx: plates.run(ctx, "mode2_plate")],
     "dynamic_branching": [branching.run],

@@ -9,12 +9,22 @@ bending (ASTM E399's K formula). Fast mode: dx = 4 mm; full: 4 and 2 mm.
 
 from __future__ import annotations
 
+import numpy as np
+
+from perifrac.errors import CaseError
+from perifrac.material.toughness import calibrated_factor
 from perifrac.reference.closed_forms import senb_critical_load
 from perifrac.verify.context import Context
+from perifrac.verify.figures import curves
 from perifrac.verify.records import Record
 from perifrac.verify.studies import plates
 
 SOURCES = ("paper", "calibrated")
+#: delta-m convergence of the mode I plate (Bobaru et al.: m grows at a fixed horizon). The
+#: fracture issue's delta = 6 mm at m = 4 needs dx = 1.5 mm, which does not divide the 400 mm
+#: plate; delta = 8 mm gives m = 3, 4, 5 at dx = 2.67, 2, 1.6 mm (150, 200, 250 cells).
+#: Fast: delta = 40 mm at m = 3, 4 (dx = 13.3, 10 mm), to exercise it
+FIXED_HORIZON = {"fast": (40.0e-3, (3, 4)), "full": (8.0e-3, (3, 4, 5))}
 #: the grid spacings of the validation (the fracture issue: 4 and 2 mm; fast: the coarsest)
 SPACINGS = {"fast": (4.0e-3,), "full": (4.0e-3, 2.0e-3)}
 
@@ -97,4 +107,58 @@ def senb(ctx: Context) -> list[Record]:
                     note=_note(res),
                 )
             )
+    return records
+
+
+def fixed_horizon(ctx: Context) -> list[Record]:
+    """The mode I plate's critical stress against m at one horizon, plain and calibrated s0
+    (a figure). The calibrated s0 needs a tabulated factor for each m; an m without one is
+    recorded with no value and says so."""
+    name = "mode1_plate"
+    delta, factors = FIXED_HORIZON["fast" if ctx.fast else "full"]
+    records = []
+    series = {source: [] for source in SOURCES}
+    for m in factors:
+        dx = delta / m
+        for source in SOURCES:
+            changes = {
+                "discretization.dx": dx,
+                "discretization.horizon_factor": m,
+                "material.critical_stretch.source": source,
+                "solver.post_failure": None,
+            }
+            tag = f", delta = {delta * 1e3:g} mm, m = {m}, s0 {source}"
+            try:
+                case = ctx.case(name, changes)
+                calibrated_factor(case)  # refuses an m the table lacks
+            except CaseError as exc:  # no toughness factor for this m
+                records.append(
+                    Record(case=name, quantity="critical stress" + tag, ours=None, paper=None,
+                           reference=None, reference_source=None, dx=dx, solver="static",
+                           wall_time_s=0.0, unit="Pa", note=exc.allowed)
+                )  # fmt: skip
+                series[source].append(np.nan)
+                continue
+            res, wall = ctx.run(case, f"{name}_delta{delta * 1e3:g}mm_m{m}_s0_{source}")
+            sigma, w, _ = plates.plate_lefm(case, ctx.fast)
+            value = res.summary["critical_load"]["value"]
+            records.append(
+                Record(case=name, quantity="critical stress" + tag, ours=value, paper=None,
+                       reference=sigma, reference_source=f"LEFM, W = {w:.3f} of this plate by FEM",
+                       dx=dx, solver=case.solver.type, wall_time_s=wall, unit="Pa",
+                       note=_note(res))
+            )  # fmt: skip
+            series[source].append(np.nan if value is None else value / 1e6)
+    ms = np.array(factors, dtype=float)
+    curves(
+        ctx.figures / "fixed_horizon_mode1_plate.png",
+        [
+            ("PD, the paper's s0", ms, np.array(series["paper"]), "o-"),
+            ("PD, calibrated s0", ms, np.array(series["calibrated"]), "s--"),
+            (f"LEFM, this plate's W = {w:.3f}", ms, np.full_like(ms, sigma / 1e6), "k:"),
+        ],
+        "horizon factor m = delta / dx",
+        "critical remote stress (MPa)",
+        f"Mode I plate at a fixed horizon delta = {delta * 1e3:g} mm",
+    )
     return records
