@@ -45,7 +45,7 @@ def run_verify(
 
     ``reuse`` reads back the completed runs of an earlier verify in ``out`` (same case files)
     instead of running them again. ``dx`` replaces the grid spacing of every study but the
-    grid study (whose spacings are the study).
+    grid study and the fixed-horizon study (whose spacings are the study).
     """
     names = list(cases) if cases else list(CASES)
     for k, name in enumerate(names):

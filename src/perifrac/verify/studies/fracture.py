@@ -128,8 +128,8 @@ def fixed_horizon(ctx: Context) -> list[Record]:
                 "solver.post_failure": None,
             }
             tag = f", delta = {delta * 1e3:g} mm, m = {m}, s0 {source}"
+            case = ctx.case(name, changes)
             try:
-                case = ctx.case(name, changes)
                 calibrated_factor(case)  # refuses an m the table lacks
             except CaseError as exc:  # no toughness factor for this m
                 records.append(
