@@ -363,14 +363,14 @@ class Recorder:
             self.write_frame(state, dmg)
         self.stream()
 
-    def stream(self, force: bool = False) -> None:
+    def stream(self) -> None:
         """Bring ``history.csv`` and ``series.pvd`` up to date on disk while the run goes on,
         at most every :data:`STREAM_EVERY` seconds (rank 0; each an atomic rewrite), so a
         running job can be watched."""
         if self.run_dir is None or self.model.comm.rank != 0:
             return
         now = time.monotonic()
-        if not force and now - self._streamed < STREAM_EVERY:
+        if now - self._streamed < STREAM_EVERY:
             return
         self._streamed = now
         if self.rows:
@@ -479,8 +479,9 @@ def prepare(
         model = build_local_model(case, comm)
     else:
         model = build_model(case)
-    dt = resolve_dt(model, case.solver.dt, case.solver.safety)
-    _check_duration(case, model, dt, force)
+    stable = model.stable_dt()  # a reduction over every bond (and rank): once
+    dt = resolve_dt(model, case.solver.dt, case.solver.safety, stable)
+    _check_duration(case, model, dt, stable, force)
     if case.solver.type == "damped" and case.solver.load_control is not None:
         from perifrac.solvers.damped import increment_bound
 
@@ -525,12 +526,11 @@ def prepare(
 MIN_DT_FRACTION = 1e-6
 
 
-def _check_duration(case: Case, model: Model, dt: float, force: bool) -> None:
-    """The time step against :data:`MIN_DT_FRACTION` of the stable one, the damped step
+def _check_duration(case: Case, model: Model, dt: float, stable: float, force: bool) -> None:
+    """The time step against :data:`MIN_DT_FRACTION` of the stable one ``stable``, the damped step
     loading's increment count (Eq. 17), and the whole run's work, now that dt and the bond
     entries are known, against the bound of :mod:`perifrac.resources`."""
     spec = case.solver
-    stable = model.stable_dt()
     if not dt >= MIN_DT_FRACTION * stable:
         key, value = (
             ("solver.dt", spec.dt) if spec.dt is not None else ("solver.safety", spec.safety)
@@ -755,8 +755,6 @@ def resume_run(run_dir: Path | str, *, quiet: bool = True) -> RunResult:
 
 #: the loops a checkpoint may hold positions of (the solvers' ``recorder.loop`` keys)
 LOOPS = ("explicit", "loading", "apply", "equilibrate", "search", "post_failure")
-#: the most characters of a refused checkpoint value an error line shows
-SHOWN = 80
 #: what a VTK frame written by :meth:`Recorder.write_frame` is called
 _FRAME = "vtk/frame_{:05d}.{}"
 
@@ -814,12 +812,8 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
     comm = model.comm
 
     def need(key: str, ok: bool, allowed: str) -> None:
-        if not ok:
-            value = meta.get(key, MISSING)
-            shown = repr(value)  # a long value (the history rows) is cut, to keep one line
-            if len(shown) > SHOWN:
-                value = shown[: SHOWN - 3] + "..."
-            raise CaseError(f"checkpoint.meta.{key}", value, allowed)
+        if not ok:  # CaseError cuts a long value (the history rows) to keep one line
+            raise CaseError(f"checkpoint.meta.{key}", meta.get(key, MISSING), allowed)
 
     need(
         "perifrac_version",

@@ -86,9 +86,9 @@ class State:
         )
 
 
-def resolve_dt(model: Model, dt: float | None, safety: float) -> float:
-    """The time step: ``safety * dt_stable``, or ``dt`` checked against the stable bound."""
-    stable = model.stable_dt()
+def resolve_dt(model: Model, dt: float | None, safety: float, stable: float) -> float:
+    """The time step: ``safety * stable``, or ``dt`` checked against the stable bound
+    ``stable`` (:meth:`Model.stable_dt`, s)."""
     if dt is None:
         return safety * stable
     if dt > stable:
