@@ -247,6 +247,11 @@ TABLE = Path(__file__).with_name("toughness_table.json")
 #: a search resolution of 0.005 K_ref after the first damage
 TABLE_SETUP = {"radius_horizons": 40.0, "dx": 0.004, "coarse": 0.05, "fine": 0.005}
 
+TABLE_DESCRIPTION = (
+    "K_PD / sqrt(E' G0) of the K-field problem (perifrac.material.toughness); regenerate with "
+    "python -m perifrac.material.toughness"
+)
+
 
 def table_key(
     dimension: str, kernel: str, horizon_factor: float, partial_volume: str, mode: str = "I"
@@ -335,36 +340,64 @@ def _entry(result: KFieldResult) -> dict:
     }
 
 
+def _same_run(a: dict, b: dict) -> bool:
+    keys = ("dimension", "kernel", "horizon_factor", "partial_volume", "mode")
+    keys += ("radius_horizons", "dx")
+    return all(a[k] == b[k] for k in keys)
+
+
+def merge(table: dict, entry: dict) -> dict:
+    """``table`` with ``entry`` added, replacing the run of the same settings. An entry at the
+    table's own R and dx goes to ``entries`` (the factors cases use); any other R or dx is an
+    independence check and goes to ``checks``."""
+    setup = table["setup"]
+    own = entry["radius_horizons"] == setup["radius_horizons"] and entry["dx"] == setup["dx"]
+    group = "entries" if own else "checks"
+    kept = [e for e in table.get(group, []) if not _same_run(e, entry)]
+    return {**table, group: [*kept, entry]}
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Regenerate the table: ``python -m perifrac.material.toughness [--out FILE]``."""
+    """Add runs to the table: ``python -m perifrac.material.toughness [--out FILE] ...``.
+
+    Each finished run is merged into ``--out`` at once (replacing the run of the same
+    settings), so a long sweep that is stopped keeps the runs it finished.
+    """
     import argparse
 
     parser = argparse.ArgumentParser(prog="python -m perifrac.material.toughness")
     parser.add_argument("--out", default=str(TABLE), help="table file (default: the shipped)")
     parser.add_argument("--kernels", nargs="+", default=["quartic", "constant"])
     parser.add_argument("--m", nargs="+", type=float, default=[3.0, 4.0, 5.0])
+    parser.add_argument("--modes", nargs="+", default=["I"], choices=["I", "II"])
     parser.add_argument("--dimension", default="plane_stress")
     parser.add_argument("--partial-volume", default="paper-current")
+    parser.add_argument(
+        "--radius", type=float, default=TABLE_SETUP["radius_horizons"], help="R / delta"
+    )
+    parser.add_argument("--dx", type=float, default=TABLE_SETUP["dx"], help="spacing, m")
     args = parser.parse_args(argv)
-    entries = []
+    out = Path(args.out)
+    setup = {**TABLE_SETUP, "radius_horizons": args.radius, "dx": args.dx}
     for kernel in args.kernels:
         for m in args.m:
-            problem = KFieldProblem(
-                kernel=kernel,
-                horizon_factor=m,
-                dimension=args.dimension,
-                partial_volume=args.partial_volume,
-                **TABLE_SETUP,
-            )
-            result = solve(problem)
-            entries.append(_entry(result))
-            print(json.dumps(entries[-1]), flush=True)
-    table = {
-        "description": "K_PD / sqrt(E' G0) of the K-field problem (perifrac.material.toughness)",
-        "setup": TABLE_SETUP,
-        "entries": entries,
-    }
-    Path(args.out).write_text(json.dumps(table, indent=1) + "\n")
+            for mode in args.modes:
+                problem = KFieldProblem(
+                    kernel=kernel,
+                    horizon_factor=m,
+                    dimension=args.dimension,
+                    partial_volume=args.partial_volume,
+                    mode=mode,
+                    **setup,
+                )
+                entry = _entry(solve(problem))
+                print(json.dumps(entry), flush=True)
+                table = (
+                    json.loads(out.read_text())
+                    if out.exists()
+                    else {"description": TABLE_DESCRIPTION, "setup": TABLE_SETUP}
+                )
+                out.write_text(json.dumps(merge(table, entry), indent=1) + "\n")
     return 0
 
 
