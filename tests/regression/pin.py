@@ -42,15 +42,24 @@ CASES: dict[str, tuple[str, list[str]]] = {
     ),
     "mode1_plate-static": (
         "mode1_plate",
-        ["discretization.dx=0.01", "solver.post_failure.duration=2.0e-5",
-         "solver.post_failure.snapshots=[1.0e-5, 2.0e-5]"],
+        [
+            "discretization.dx=0.01",
+            "solver.post_failure.duration=2.0e-5",
+            "solver.post_failure.snapshots=[1.0e-5, 2.0e-5]",
+        ],
     ),
     "mode2_plate-static": (
         "mode2_plate",
-        ["discretization.dx=0.01", "solver.post_failure.duration=2.0e-5",
-         "solver.post_failure.snapshots=[1.0e-5, 2.0e-5]"],
+        [
+            "discretization.dx=0.01",
+            "solver.post_failure.duration=2.0e-5",
+            "solver.post_failure.snapshots=[1.0e-5, 2.0e-5]",
+        ],
     ),
-    "mode1_plate-adr": ("mode1_plate", ["discretization.dx=0.02", f"solver={{type: adr, {_SEARCH}}}"]),
+    "mode1_plate-adr": (
+        "mode1_plate",
+        ["discretization.dx=0.02", f"solver={{type: adr, {_SEARCH}}}"],
+    ),
     "mode1_plate-damped": (
         "mode1_plate",
         ["discretization.dx=0.02", f"solver={{type: damped, damping: 1.0e6, {_SEARCH}}}"],
