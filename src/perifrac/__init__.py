@@ -13,15 +13,15 @@ before starting Python on a busy or shared machine, where spinning OpenMP thread
 models down many times over.
 """
 
-__version__ = "0.1.0"
-
-from perifrac.case import load_case, override  # noqa: E402
-from perifrac.errors import CaseError, DivergenceError  # noqa: E402
-from perifrac.model import Model, build_model  # noqa: E402
-from perifrac.run import RunResult, resume_run, run_case  # noqa: E402
-from perifrac.schema import Case  # noqa: E402
+from perifrac.case import load_case, override
+from perifrac.errors import CaseError, DivergenceError
+from perifrac.model import Model, build_model
+from perifrac.run import RunResult, resume_run, run_case
+from perifrac.schema import Case
+from perifrac.version import __version__
 
 __all__ = [
+    "__version__",
     "Case",
     "CaseError",
     "DivergenceError",

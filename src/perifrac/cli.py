@@ -163,7 +163,7 @@ def _main(argv: list[str] | None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     if args.version:
-        from perifrac import __version__
+        from perifrac.version import __version__
 
         print(f"perifrac {__version__}")
         return 0

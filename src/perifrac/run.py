@@ -17,7 +17,6 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from perifrac import __version__
 from perifrac.errors import MISSING, CaseError, DivergenceError, Interrupted, OutputError
 from perifrac.kernels.fields import damage_field, strain_field, stress_field, von_mises
 from perifrac.kernels.forces import strain_energy_density
@@ -40,6 +39,7 @@ from perifrac.solvers.state import (
     initial_state,
     resolve_dt,
 )
+from perifrac.version import __version__
 
 COMPONENTS = "xyz"
 

@@ -173,3 +173,12 @@ def test_static_solver_without_pypardiso_or_pyamg(monkeypatch):
     # another factorisation of the same matrices: the same displacements to round-off
     scale = np.abs(with_extras.state.u).max()
     np.testing.assert_allclose(bare.state.u, with_extras.state.u, rtol=0, atol=1e-9 * scale)
+
+
+def test_version_is_pyproject_s():
+    import tomllib
+
+    from perifrac.version import __version__
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert __version__ == project["version"]

@@ -1,37 +1,19 @@
-"""The toughness factor of the discrete model: K_PD / sqrt(E' G0) on a K-field problem.
+"""The toughness factor of the discrete model, K_PD / sqrt(E' G0), and its shipped table.
 
 The paper's model (any kernel, m and partial-volume rule, s0 from Eq. 13 / 14) breaks at a
 stress intensity above the LEFM toughness K_Ic = sqrt(E' G0), by a factor that does not depend
-on dx: the problem below is self-similar in dx at fixed m (s0 ~ delta^-1/2, K ~ s0 delta^1/2),
-so the overshoot is a property of the discrete model, measured once and divided out.
-
-The calibration problem: a square of half-width R centred on the crack tip, with a straight
-pre-crack from its left side to the centre along y = 0 (between two lattice rows). Its outer
-rows carry the tractions of Williams' isotropic K-field (the leading term; mode I or II),
-scaled by the load factor: load control, as in the specimens, so that a crack that starts to
-run keeps running (under prescribed K-field displacements it grows stably instead, and the
-search finds no failing load). The critical load factor that the quasi-static critical-load
-search (:func:`perifrac.loading.critical_load_search`) finds with the implicit static solver is
-K_PD / K_ref, with K_ref = sqrt(E' G0). Williams' field: Anderson, Fracture Mechanics (3rd
-ed.), Tables 2.1 and 2.2.
+on dx (the K-field problem is self-similar in dx at fixed m), so the overshoot is a property of
+the discrete model, measured once and divided out: ``critical_stretch.source: calibrated``
+takes the paper's s0 divided by the factor. The factors are measured on the K-field problem of
+:mod:`perifrac.calibration.kfield`, which writes ``toughness_table.json``.
 """
 
 from __future__ import annotations
 
 import json
-import math
-from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import numpy as np
-
 from perifrac.material.constants import POISSON
-
-#: the paper's material, section 4: E = 22 GPa, G0 = 110 J/m^2 (any E and G0 give the same
-#: factor: the problem is linear in the load until a bond breaks, and s0 ~ sqrt(G0 / E))
-YOUNGS = 22.0e9
-FRACTURE_ENERGY = 110.0
-DENSITY = 2400.0  # kg/m^3, paper section 4 (the static solver does not use it)
 
 
 def effective_modulus(dimension: str, youngs_modulus: float) -> float:
@@ -42,204 +24,7 @@ def effective_modulus(dimension: str, youngs_modulus: float) -> float:
     return youngs_modulus / (1.0 - nu * nu)
 
 
-def williams_displacement(
-    points: np.ndarray, mode: str, k: float, youngs_modulus: float, dimension: str
-) -> np.ndarray:
-    """The leading-term crack-tip displacement field, tip at the origin, crack along -x.
-
-    Parameters
-    ----------
-    points
-        Positions, shape (n, 2), m.
-    mode
-        ``"I"`` or ``"II"``.
-    k
-        Stress intensity factor, Pa m^1/2.
-
-    Returns
-    -------
-    Displacements, shape (n, 2), m (Anderson, Table 2.2, with theta in (-pi, pi)).
-    """
-    nu = POISSON[dimension]
-    mu = youngs_modulus / (2.0 * (1.0 + nu))
-    kappa = (3.0 - nu) / (1.0 + nu) if dimension == "plane_stress" else 3.0 - 4.0 * nu
-    r = np.hypot(points[:, 0], points[:, 1])
-    theta = np.arctan2(points[:, 1], points[:, 0])
-    amp = k / (2.0 * mu) * np.sqrt(r / (2.0 * math.pi))
-    c, s = np.cos(0.5 * theta), np.sin(0.5 * theta)
-    if mode == "I":
-        ux = amp * c * (kappa - 1.0 + 2.0 * s * s)
-        uy = amp * s * (kappa + 1.0 - 2.0 * c * c)
-    elif mode == "II":
-        ux = amp * s * (kappa + 1.0 + 2.0 * c * c)
-        uy = -amp * c * (kappa - 1.0 - 2.0 * s * s)
-    else:
-        raise ValueError(f"mode must be 'I' or 'II', got {mode!r}")
-    return np.column_stack([ux, uy])
-
-
-def williams_stress(points: np.ndarray, mode: str, k: float) -> np.ndarray:
-    """The leading-term crack-tip stress field, tip at the origin, crack along -x.
-
-    Returns
-    -------
-    sigma_xx, sigma_yy, sigma_xy, shape (n, 3), Pa (Anderson, Table 2.1 and 2.2).
-    """
-    r = np.hypot(points[:, 0], points[:, 1])
-    theta = np.arctan2(points[:, 1], points[:, 0])
-    amp = k / np.sqrt(2.0 * math.pi * r)
-    c, s = np.cos(0.5 * theta), np.sin(0.5 * theta)
-    c3, s3 = np.cos(1.5 * theta), np.sin(1.5 * theta)
-    if mode == "I":
-        return amp[:, None] * np.column_stack([c * (1 - s * s3), c * (1 + s * s3), c * s * c3])
-    if mode == "II":
-        return amp[:, None] * np.column_stack([-s * (2 + c * c3), s * c * c3, c * (1 - s * s3)])
-    raise ValueError(f"mode must be 'I' or 'II', got {mode!r}")
-
-
-def balanced(forces: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """``forces`` (n, 2) less their net force and moment about the centroid: the sampled
-    tractions of an equilibrium field balance only to O(dx / R)."""
-    from perifrac.solvers.static import rigid_modes
-
-    modes = rigid_modes(points)  # (2 n, 3): x, y, rotation
-    f = forces.ravel()
-    coeff = np.linalg.lstsq(modes, f, rcond=None)[0]
-    return (f - modes @ coeff).reshape(forces.shape)
-
-
-@dataclass(frozen=True)
-class KFieldProblem:
-    """One calibration run's set-up.
-
-    Attributes
-    ----------
-    radius_horizons
-        R / delta: the distance from the tip to the inner edge of the boundary band.
-    fine
-        Load-factor resolution of the search after the first damage (K / K_ref).
-    """
-
-    kernel: str = "quartic"
-    horizon_factor: float = 3.0
-    dimension: str = "plane_stress"
-    partial_volume: str = "paper-current"
-    source: str = "paper"
-    mode: str = "I"
-    radius_horizons: float = 40.0
-    dx: float = 0.002
-    coarse: float = 0.05
-    fine: float = 0.002
-    max_load: float = 3.0
-    stretch_divisor: float = 1.0
-
-    def case(self) -> dict:
-        """The case mapping (the K-field goes on afterwards, see :func:`build`)."""
-        # half-width R, a whole number of dx so that x = 0 and y = 0 fall between lattice
-        # rows and columns
-        half = math.ceil(self.radius_horizons * self.horizon_factor) * self.dx
-        stretch = {"source": self.source}
-        return {
-            "name": f"kfield_{self.mode}_{self.kernel}_m{self.horizon_factor:g}",
-            "dimension": self.dimension,
-            "geometry": {
-                "origin": [-half, -half],
-                "size": [2.0 * half, 2.0 * half],
-                "cracks": [{"points": [[-half, 0.0], [0.0, 0.0]]}],
-            },
-            "discretization": {"dx": self.dx, "horizon_factor": self.horizon_factor},
-            "material": {
-                "youngs_modulus": YOUNGS,
-                "density": DENSITY,
-                "fracture_energy": FRACTURE_ENERGY,
-                "kernel": self.kernel,
-                "partial_volume": self.partial_volume,
-                "critical_stretch": stretch,
-            },
-            "solver": {
-                "type": "static",
-                "load_control": {
-                    "coarse": self.coarse,
-                    "fine": self.fine,
-                    "max": self.max_load,
-                },
-            },
-            "output": {"vtk": False, "plots": False},
-        }
-
-
-@dataclass
-class KFieldResult:
-    """The critical stress intensity of one run, as multiples of K_ref = sqrt(E' G0)."""
-
-    problem: KFieldProblem
-    critical: float | None
-    last_stable: float | None
-    first_damage: float | None
-    particles: int
-    s0: float
-    wall_s: float
-
-    def as_dict(self) -> dict:
-        out = asdict(self)
-        out["problem"] = asdict(self.problem)
-        return out
-
-
-def build(problem: KFieldProblem):
-    """The prepared model and dt, loaded on its outer rows by the tractions of the K-field at
-    K = K_ref per unit load factor (balanced, :func:`balanced`)."""
-    from perifrac.case import from_mapping
-    from perifrac.geometry.regions import select_boundary
-    from perifrac.run import prepare
-
-    case = from_mapping(problem.case())
-    model, dt = prepare(case)
-    if problem.stretch_divisor != 1.0:
-        model.s0 /= problem.stretch_divisor
-    k_ref = math.sqrt(effective_modulus(problem.dimension, YOUNGS) * FRACTURE_ENERGY)
-    lat = model.lattice
-    sigma = williams_stress(lat.points, problem.mode, k_ref)
-    xx, yy, xy = sigma.T
-    force = np.zeros_like(lat.points)  # per particle, N / m^3 times volume later
-    for side, normal in (
-        ("left", (-1, 0)),
-        ("right", (1, 0)),
-        ("bottom", (0, -1)),
-        ("top", (0, 1)),
-    ):
-        rows = select_boundary(lat, side, 1)
-        nx, ny = normal
-        # traction t = sigma . n on the side's outer row, as the traction condition spreads
-        # it: a body force t / dx on a row one dx deep
-        force[rows, 0] += (xx[rows] * nx + xy[rows] * ny) / lat.dx
-        force[rows, 1] += (xy[rows] * nx + yy[rows] * ny) / lat.dx
-    model.conditions.b_load[:] = balanced(force, lat.points)
-    return case, model, dt
-
-
-def solve(problem: KFieldProblem) -> KFieldResult:
-    """Run the critical-load search of one K-field problem."""
-    import time
-
-    from perifrac.run import run_case
-
-    t0 = time.perf_counter()
-    case, model, dt = build(problem)
-    result = run_case(case, None, prepared=(model, dt))
-    cl = result.summary["critical_load"]
-    return KFieldResult(
-        problem,
-        cl["value"],
-        cl["last_stable"],
-        cl["first_damage"],
-        model.n,
-        model.s0,
-        time.perf_counter() - t0,
-    )
-
-
-#: the shipped table of toughness factors, written by ``python -m perifrac.material.toughness``
+#: the shipped table of toughness factors, written by ``python -m perifrac.calibration.kfield``
 TABLE = Path(__file__).with_name("toughness_table.json")
 
 #: the set-up behind the shipped factors: R = 40 delta (the issue's minimum; 80 delta moves the
@@ -248,8 +33,8 @@ TABLE = Path(__file__).with_name("toughness_table.json")
 TABLE_SETUP = {"radius_horizons": 40.0, "dx": 0.004, "coarse": 0.05, "fine": 0.005}
 
 TABLE_DESCRIPTION = (
-    "K_PD / sqrt(E' G0) of the K-field problem (perifrac.material.toughness); regenerate with "
-    "python -m perifrac.material.toughness"
+    "K_PD / sqrt(E' G0) of the K-field problem (perifrac.calibration.kfield); regenerate with "
+    "python -m perifrac.calibration.kfield"
 )
 
 
@@ -317,89 +102,5 @@ def calibrated_factor(case) -> float | None:
         )
     except KeyError as exc:
         raise CaseError(
-            key, "calibrated", f"{exc.args[0]} (python -m perifrac.material.toughness adds one)"
+            key, "calibrated", f"{exc.args[0]} (python -m perifrac.calibration.kfield adds one)"
         ) from None
-
-
-def _entry(result: KFieldResult) -> dict:
-    p = result.problem
-    return {
-        "dimension": p.dimension,
-        "kernel": p.kernel,
-        "horizon_factor": p.horizon_factor,
-        "partial_volume": p.partial_volume,
-        "mode": p.mode,
-        "factor": result.critical,
-        "first_damage": result.first_damage,
-        "last_stable": result.last_stable,
-        "radius_horizons": p.radius_horizons,
-        "dx": p.dx,
-        "fine": p.fine,
-        "particles": result.particles,
-        "wall_s": round(result.wall_s, 1),
-    }
-
-
-def _same_run(a: dict, b: dict) -> bool:
-    keys = ("dimension", "kernel", "horizon_factor", "partial_volume", "mode")
-    keys += ("radius_horizons", "dx")
-    return all(a[k] == b[k] for k in keys)
-
-
-def merge(table: dict, entry: dict) -> dict:
-    """``table`` with ``entry`` added, replacing the run of the same settings. An entry at the
-    table's own R and dx goes to ``entries`` (the factors cases use); any other R or dx is an
-    independence check and goes to ``checks``."""
-    setup = table["setup"]
-    own = entry["radius_horizons"] == setup["radius_horizons"] and entry["dx"] == setup["dx"]
-    group = "entries" if own else "checks"
-    kept = [e for e in table.get(group, []) if not _same_run(e, entry)]
-    return {**table, group: [*kept, entry]}
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Add runs to the table: ``python -m perifrac.material.toughness [--out FILE] ...``.
-
-    Each finished run is merged into ``--out`` at once (replacing the run of the same
-    settings), so a long sweep that is stopped keeps the runs it finished.
-    """
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="python -m perifrac.material.toughness")
-    parser.add_argument("--out", default=str(TABLE), help="table file (default: the shipped)")
-    parser.add_argument("--kernels", nargs="+", default=["quartic", "constant"])
-    parser.add_argument("--m", nargs="+", type=float, default=[3.0, 4.0, 5.0])
-    parser.add_argument("--modes", nargs="+", default=["I"], choices=["I", "II"])
-    parser.add_argument("--dimension", default="plane_stress")
-    parser.add_argument("--partial-volume", default="paper-current")
-    parser.add_argument(
-        "--radius", type=float, default=TABLE_SETUP["radius_horizons"], help="R / delta"
-    )
-    parser.add_argument("--dx", type=float, default=TABLE_SETUP["dx"], help="spacing, m")
-    args = parser.parse_args(argv)
-    out = Path(args.out)
-    setup = {**TABLE_SETUP, "radius_horizons": args.radius, "dx": args.dx}
-    for kernel in args.kernels:
-        for m in args.m:
-            for mode in args.modes:
-                problem = KFieldProblem(
-                    kernel=kernel,
-                    horizon_factor=m,
-                    dimension=args.dimension,
-                    partial_volume=args.partial_volume,
-                    mode=mode,
-                    **setup,
-                )
-                entry = _entry(solve(problem))
-                print(json.dumps(entry), flush=True)
-                table = (
-                    json.loads(out.read_text())
-                    if out.exists()
-                    else {"description": TABLE_DESCRIPTION, "setup": TABLE_SETUP}
-                )
-                out.write_text(json.dumps(merge(table, entry), indent=1) + "\n")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -434,7 +434,7 @@ class RunDir:
     def _write_manifest(self) -> None:
         if not self.lead:
             return
-        from perifrac import __version__
+        from perifrac.version import __version__
 
         data = {
             "format": MANIFEST_FORMAT,

@@ -1,7 +1,7 @@
 """Predictive fracture: the calibrated critical stretch on specimens it was not calibrated on.
 
 ``critical_stretch.source: calibrated`` divides the paper's s0 by the toughness factor of the
-K-field problem (:mod:`perifrac.material.toughness`). These studies run the paper's plain s0
+K-field problem (:mod:`perifrac.calibration.kfield`). These studies run the paper's plain s0
 and the calibrated one side by side on two specimens, each against its own LEFM reference:
 the mode I plate (W of this plate by FEM) and a single-edge-notched beam in three-point
 bending (ASTM E399's K formula). Fast mode: dx = 4 mm; full: 4 and 2 mm.

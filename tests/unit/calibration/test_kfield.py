@@ -1,18 +1,19 @@
-"""The K-field calibration problem of the toughness factor (perifrac.material.toughness)."""
+"""The K-field calibration problem of the toughness factor (perifrac.calibration.kfield) and
+its shipped table (perifrac.material.toughness)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from perifrac.material.constants import POISSON
-from perifrac.material.toughness import (
+from perifrac.calibration.kfield import (
     KFieldProblem,
     balanced,
     solve,
     williams_displacement,
     williams_stress,
 )
+from perifrac.material.constants import POISSON
 
 E = 22.0e9  # the paper's E, section 4
 
@@ -130,3 +131,24 @@ def test_info_and_summary_name_the_factor(tmp_path, capsys):
     assert main(["run", str(case), "--out", str(tmp_path / "run"), "--quiet"]) == 0
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["toughness_factor"] == factor
+
+
+def test_merge_replaces_the_same_run_and_keeps_checks_apart():
+    from perifrac.calibration.kfield import merge
+
+    table = {"setup": {"radius_horizons": 40.0, "dx": 0.004}, "entries": [], "checks": []}
+    run = {
+        "dimension": "plane_stress",
+        "kernel": "quartic",
+        "horizon_factor": 3.0,
+        "partial_volume": "paper-current",
+        "mode": "I",
+        "radius_horizons": 40.0,
+        "dx": 0.004,
+        "factor": 1.3,
+    }
+    table = merge(table, run)
+    table = merge(table, {**run, "factor": 1.31})  # a rerun replaces the first
+    table = merge(table, {**run, "radius_horizons": 80.0, "factor": 1.32})
+    assert [e["factor"] for e in table["entries"]] == [1.31]
+    assert [e["factor"] for e in table["checks"]] == [1.32]
