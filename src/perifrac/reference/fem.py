@@ -143,6 +143,15 @@ def slab(
     return _solution(basis, u, fixed)
 
 
+def _spd_solve(a, b, **_):
+    """A x = b for a symmetric positive definite condensed stiffness, by the static solver's
+    sparse Cholesky (:mod:`perifrac.solvers.linear`, PARDISO where installed): SuperLU,
+    scikit-fem's default, takes minutes at the 200 cells the plate's W needs."""
+    from perifrac.solvers.linear import choose, factor
+
+    return factor(choose("auto", a.shape[0]), a.tocsr()).solve(b)
+
+
 @lru_cache(maxsize=4)
 def edge_crack_energy_release(
     width: float,
@@ -195,6 +204,6 @@ def edge_crack_energy_release(
             lambda x: np.isclose(x[1], 0.0) & (x[0] > a), boundaries_only=True
         )
         held = np.unique(np.concatenate([basis.get_dofs(ligament).all("u^2"), slide]))
-        return float(load @ solve(*condense(stiffness, load, D=held)))
+        return float(load @ solve(*condense(stiffness, load, D=held), solver=_spd_solve))
 
     return (work(crack + h) - work(crack - h)) / (2.0 * h * thickness)

@@ -88,3 +88,43 @@ def test_edge_crack_off_the_grid_is_refused():
 
     with pytest.raises(ValueError, match="whole number"):
         edge_crack_energy_release(0.4, 0.4, 0.2005, E, cells_across=25)
+
+
+def test_spd_solve_is_the_direct_solve():
+    # the edge-crack reference solves by the static solver's Cholesky; on a small condensed
+    # stiffness it gives SuperLU's answer to round-off
+    import scipy.sparse.linalg as spla
+
+    from perifrac.reference import fem
+
+    mesh, basis, stiffness = fem._plate(0.4, 0.2, E, 1.0 / 3.0, 1.0, 8)
+    held = basis.get_dofs(mesh.facets_satisfying(lambda x: np.isclose(x[0], 0.0))).all()
+    free = np.setdiff1d(np.arange(basis.N), held)
+    a = stiffness[free][:, free].tocsr()
+    b = np.random.default_rng(0).normal(size=free.size)
+    assert np.allclose(fem._spd_solve(a, b), spla.spsolve(a.tocsc(), b), rtol=1e-9, atol=0)
+
+
+def test_plate_w_is_refined_until_it_moves_less_than_the_tolerance(monkeypatch):
+    from perifrac.case import load_case
+    from perifrac.reference.fem import edge_crack_energy_release
+    from perifrac.verify.studies import plates
+
+    case = load_case("examples/mode1_plate.yaml")
+    width, height = case.geometry.size
+
+    def w(cells):
+        g = edge_crack_energy_release(width, height, plates.TIP[0], E, cells_across=cells)
+        return np.sqrt(E * g / (np.pi * plates.TIP[0]))
+
+    # a coarse start and a loose tolerance keep it fast; the rule is the verify's (0.1 %)
+    monkeypatch.setitem(plates.FEM_CELLS, "full", 10)
+    monkeypatch.setattr(plates, "FEM_W_TOL", 0.004)
+    lefm = plates.plate_lefm(case, fast=False)
+    assert lefm.w == w(lefm.cells)
+    assert lefm.change == pytest.approx(abs(w(lefm.cells) / w(lefm.cells // 2) - 1.0))
+    assert lefm.change < 0.004
+    # it stopped at the first mesh that met the tolerance
+    if lefm.cells > 20:
+        assert abs(w(lefm.cells // 2) / w(lefm.cells // 4) - 1.0) >= 0.004
+    assert plates.plate_lefm(case, fast=True).change is None

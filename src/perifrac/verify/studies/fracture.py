@@ -54,15 +54,16 @@ def mode1_plate(ctx: Context) -> list[Record]:
             }
             case = ctx.case("mode1_plate", changes)
             res, wall = ctx.run(case, f"mode1_plate_s0_{source}_{dx * 1e3:g}mm")
-            sigma, w, cells = plates.plate_lefm(case, ctx.fast)
+            lefm = plates.plate_lefm(case, ctx.fast)
             records.append(
                 Record(
                     case="mode1_plate",
                     quantity=f"critical stress, s0 {source}, this plate's W",
                     ours=res.summary["critical_load"]["value"],
                     paper=None,
-                    reference=sigma,
-                    reference_source=f"LEFM, W = {w:.3f} of this plate by FEM P2 ({cells} cells)",
+                    reference=lefm.sigma,
+                    reference_source=f"LEFM, W = {lefm.w:.3f} of this plate by FEM P2 "
+                    f"({plates.fem_note(lefm)})",
                     dx=dx,
                     solver=case.solver.type,
                     wall_time_s=wall,
@@ -140,11 +141,12 @@ def fixed_horizon(ctx: Context) -> list[Record]:
                 series[source].append(np.nan)
                 continue
             res, wall = ctx.run(case, f"{name}_delta{delta * 1e3:g}mm_m{m}_s0_{source}")
-            sigma, w, _ = plates.plate_lefm(case, ctx.fast)
+            lefm = plates.plate_lefm(case, ctx.fast)
             value = res.summary["critical_load"]["value"]
             records.append(
                 Record(case=name, quantity="critical stress" + tag, ours=value, paper=None,
-                       reference=sigma, reference_source=f"LEFM, W = {w:.3f} of this plate by FEM",
+                       reference=lefm.sigma,
+                       reference_source=f"LEFM, W = {lefm.w:.3f} of this plate by FEM",
                        dx=dx, solver=case.solver.type, wall_time_s=wall, unit="Pa",
                        note=_note(res))
             )  # fmt: skip
@@ -155,7 +157,7 @@ def fixed_horizon(ctx: Context) -> list[Record]:
         [
             ("PD, the paper's s0", ms, np.array(series["paper"]), "o-"),
             ("PD, calibrated s0", ms, np.array(series["calibrated"]), "s--"),
-            (f"LEFM, this plate's W = {w:.3f}", ms, np.full_like(ms, sigma / 1e6), "k:"),
+            (f"LEFM, this plate's W = {lefm.w:.3f}", ms, np.full_like(ms, lefm.sigma / 1e6), "k:"),
         ],
         "horizon factor m = delta / dx",
         "critical remote stress (MPa)",

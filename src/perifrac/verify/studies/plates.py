@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -39,9 +40,14 @@ RING_MIN = 20.0e-3
 #: tip shallower than Eq. 31 and steepens (REPORT.md); a ring inside the tip's horizon, or one
 #: the crack has not reached, gives no direction
 PROFILE_RINGS = ((6.0e-3, 12.0e-3), (20.0e-3, 30.0e-3), (30.0e-3, 50.0e-3), (50.0e-3, 80.0e-3))
-#: FEM cells across the half height for the plate's own LEFM factor: at 25 / 50 / 100 cells
-#: W = 2.990 / 2.997 / 3.003 (measured), so 100 is within about 0.3 % of converged (22 s)
-FEM_CELLS = {"fast": 25, "full": 100}
+#: FEM cells across the half height for the plate's own LEFM factor. Fast: 25 cells. Full: from
+#: 50, doubled until W moves by less than FEM_W_TOL (measured, P2 elements: W = 2.9974 /
+#: 3.0026 / 3.0056 at 50 / 100 / 200 cells, moves of 0.175 % and 0.098 %, so 200 cells)
+FEM_CELLS = {"fast": 25, "full": 50}
+#: the issue's convergence rule for W: refine until it moves by less than 0.1 %
+FEM_W_TOL = 1.0e-3
+#: the finest mesh the refinement may reach (400 cells: 1.3 M unknowns)
+FEM_MAX_CELLS = 400
 
 
 #: the mode I plate's horizon-factor study: m at one dx, so that the m = 3 excess over Eq. 30
@@ -54,22 +60,49 @@ HORIZON_STUDY = {"fast": (10.0e-3, (3, 4)), "full": (4.0e-3, (3, 4, 5, 6, 8))}
 _energy_release = functools.lru_cache(maxsize=None)(fem.edge_crack_energy_release)
 
 
-def plate_lefm(case, fast: bool) -> tuple[float, float, int]:
+class PlateLefm(NamedTuple):
+    """The plate's own LEFM critical stress, with its FEM geometry factor."""
+
+    sigma: float  # Pa
+    w: float
+    cells: int  # FEM cells across the half height
+    change: float | None  # relative move of W from half as many cells (full mode)
+
+
+def fem_note(lefm: PlateLefm) -> str:
+    """The mesh behind a PlateLefm, for a record's note."""
+    moved = "" if lefm.change is None else f" (W moved {100 * lefm.change:.2f} % from half)"
+    return f"{lefm.cells} cells per half height{moved}"
+
+
+def plate_lefm(case, fast: bool) -> PlateLefm:
     """Eq. (30)'s critical stress with the geometry factor W of this plate from FEM instead of
-    the long-strip 2.84: (sigma_cr in Pa, W, FEM cells across the half height).
+    the long-strip 2.84.
 
     G = g sigma^2 from :func:`perifrac.reference.fem.edge_crack_energy_release`, so
-    sigma_cr = sqrt(G0 / g) and W = sqrt(E g / (pi a)) (plane stress, K = sqrt(E G)).
+    sigma_cr = sqrt(G0 / g) and W = sqrt(E g / (pi a)) (plane stress, K = sqrt(E G)). In full
+    mode the mesh is doubled from ``FEM_CELLS["full"]`` until W moves by less than
+    ``FEM_W_TOL``.
     """
     mat = case.material
     width, height = case.geometry.size
+
+    def factor(cells: int) -> tuple[float, float]:
+        g = _energy_release(
+            width, height, TIP[0], mat.youngs_modulus, thickness=case.geometry.thickness,
+            cells_across=cells,
+        )  # fmt: skip
+        return g, math.sqrt(mat.youngs_modulus * g / (math.pi * TIP[0]))
+
     cells = FEM_CELLS["fast" if fast else "full"]
-    g = _energy_release(
-        width, height, TIP[0], mat.youngs_modulus, thickness=case.geometry.thickness,
-        cells_across=cells,
-    )  # fmt: skip
-    w = math.sqrt(mat.youngs_modulus * g / (math.pi * TIP[0]))
-    return math.sqrt(mat.fracture_energy / g), w, cells
+    g, w = factor(cells)
+    change = None
+    while not fast and cells < FEM_MAX_CELLS:
+        g, w_fine = factor(2 * cells)
+        cells, change, w = 2 * cells, abs(w_fine / w - 1.0), w_fine
+        if change < FEM_W_TOL:
+            break
+    return PlateLefm(math.sqrt(mat.fracture_energy / g), w, cells, change)
 
 
 def run(ctx: Context, name: str) -> list[Record]:
@@ -93,11 +126,11 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
         sigma = mode1_critical_stress(mat.youngs_modulus, mat.fracture_energy, TIP[0])
         ref = {"reference": sigma, "reference_source": "Eq. 30: LEFM, W = 2.84"}
         angle_ref = {"reference": 0.0, "reference_source": "Eq. 31 with K_II = 0"}
-        plate_sigma, plate_w, cells = plate_lefm(case, ctx.fast)
+        lefm = plate_lefm(case, ctx.fast)
         plate_ref = {
-            "reference": plate_sigma,
-            "reference_source": f"LEFM, W = {plate_w:.3f} of this plate by FEM P2",
-            "note": f"energy release rate of the square plate, {cells} cells per half height",
+            "reference": lefm.sigma,
+            "reference_source": f"LEFM, W = {lefm.w:.3f} of this plate by FEM P2",
+            "note": f"energy release rate of the square plate, {fem_note(lefm)}",
         }
     else:
         ref = {"reference": None, "reference_source": None}
@@ -137,7 +170,7 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
     if name == "mode1_plate":
         records += lattice.moduli(name, case) + lattice.fracture_energy(name, case)
         if m == 3:
-            records.append(geometry_factor(plate_w, cells, case.geometry.size[0], common))
+            records.append(geometry_factor(lefm, case.geometry.size[0], common))
     if m != 3:
         return records  # the figure shows the paper's plain model
     t_fail = frames[1][0] if len(frames) > 1 else frames[0][0]
@@ -156,19 +189,19 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
     return records
 
 
-def geometry_factor(w: float, cells: int, width: float, common: dict) -> Record:
-    """The plate's W by FEM (``w``, ``cells`` per half height) beside the paper's 2.84 and
+def geometry_factor(lefm: PlateLefm, width: float, common: dict) -> Record:
+    """The plate's W by FEM (``lefm``, :func:`plate_lefm`) beside the paper's 2.84 and
     Tada's long strip of the same a / b (``width`` b, m); ``common`` holds the other fields of
     the Record."""
     relative_depth = TIP[0] / width
     return Record(
         quantity="geometry factor W of this plate",
-        ours=w,
+        ours=lefm.w,
         paper=2.84,  # paper Eq. (29)-(30)
         reference=edge_crack_factor(relative_depth),
         reference_source=f"Tada, Paris and Irwin: a long strip, a / b = {relative_depth:g}",
         unit="1",
-        note=f"FEM P2 energy release rate of the square plate, {cells} cells per half height",
+        note=f"FEM P2 energy release rate of the square plate, {fem_note(lefm)}",
         **common,
     )
 
@@ -231,7 +264,7 @@ def horizon_study(ctx: Context) -> list[Record]:
         first.append(np.nan if cl["first_damage"] is None else cl["first_damage"] / 1e6)
         critical.append(np.nan if cl["value"] is None else cl["value"] / 1e6)
     ms = np.array(factors, dtype=float)
-    plate_sigma, plate_w, _ = plate_lefm(case, ctx.fast)
+    lefm = plate_lefm(case, ctx.fast)
     curves(
         ctx.figures / "horizon_study_mode1_plate.png",
         [
@@ -239,9 +272,9 @@ def horizon_study(ctx: Context) -> list[Record]:
             ("PD first-damage stress", ms, np.array(first), "s--"),
             ("Eq. 30 (W = 2.84)", ms, np.full_like(ms, sigma / 1e6), "k-"),
             (
-                f"LEFM, this plate's W = {plate_w:.3f}",
+                f"LEFM, this plate's W = {lefm.w:.3f}",
                 ms,
-                np.full_like(ms, plate_sigma / 1e6),
+                np.full_like(ms, lefm.sigma / 1e6),
                 "k:",
             ),  # fmt: skip
         ],
