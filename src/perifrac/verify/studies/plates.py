@@ -42,7 +42,8 @@ RING_MIN = 20.0e-3
 PROFILE_RINGS = ((6.0e-3, 12.0e-3), (20.0e-3, 30.0e-3), (30.0e-3, 50.0e-3), (50.0e-3, 80.0e-3))
 #: FEM cells across the half height for the plate's own LEFM factor. Fast: 25 cells. Full: from
 #: 50, doubled until W moves by less than FEM_W_TOL (measured, P2 elements: W = 2.9974 /
-#: 3.0026 / 3.0056 at 50 / 100 / 200 cells, moves of 0.175 % and 0.098 %, so 200 cells)
+#: 3.0026 / 3.0056 / 3.0071 at 50 / 100 / 200 / 400 cells, moves of 0.175 / 0.098 / 0.052 %,
+#: so 200 cells)
 FEM_CELLS = {"fast": 25, "full": 50}
 #: the issue's convergence rule for W: refine until it moves by less than 0.1 %
 FEM_W_TOL = 1.0e-3
