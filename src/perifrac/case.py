@@ -31,8 +31,48 @@ from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 from perifrac.errors import MISSING, CaseError, CaseWarning
 from perifrac.schema import Case
 
-#: discriminator tags pydantic puts into error locations of tagged unions
-_UNION_TAGS = {"explicit", "damped", "adr", "static", "displacement", "force", "traction"}
+
+def _union_tags(annotation: Any, discriminator: str | None = None) -> set[str]:
+    """The tags of the tagged unions in a field's type (``X | Y`` under a discriminator
+    ``Field``, or inside a ``list``): each member's ``Literal`` values of the discriminator."""
+    origin = typing.get_origin(annotation)
+    args = typing.get_args(annotation)
+    if origin is typing.Annotated:
+        found = (getattr(m, "discriminator", None) for m in args[1:])
+        return _union_tags(args[0], next((d for d in found if d), discriminator))
+    if discriminator is not None and origin in (typing.Union, types.UnionType):
+        return {
+            tag
+            for member in args
+            for tag in typing.get_args(member.model_fields[discriminator].annotation)
+        }
+    return set().union(*(_union_tags(a) for a in args))
+
+
+def _tagged_fields(model: type[BaseModel]) -> dict[str, frozenset[str]]:
+    """Field name -> the discriminator tags pydantic puts into error locations after it
+    (after the list index for a list), for every tagged union in ``model`` and the models it
+    holds; read from the schema, so a new solver or condition needs no entry here."""
+    out: dict[str, frozenset[str]] = {}
+    for name, field in model.model_fields.items():
+        tags = _union_tags(field.annotation, field.discriminator)
+        if tags:
+            out[name] = frozenset(tags)
+        for sub in _models_in(field.annotation):
+            out.update(_tagged_fields(sub))
+    return out
+
+
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    """The pydantic models a type names, directly or inside unions, lists and dicts."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for a in typing.get_args(annotation) for m in _models_in(a)]
+
+
+#: discriminator tags pydantic puts into error locations of tagged unions, by the field
+#: holding the union (``solver``, ``boundary_conditions``)
+_TAGGED = _tagged_fields(Case)
 
 #: the largest case file read, bytes: the examples are under 4 kB; measured here, libyaml
 #: reads a 300 kB file in 0.02 s (10 MB in about 0.6 s), PyYAML's pure-Python fallback in
@@ -266,11 +306,12 @@ def override(data: dict, assignment: str) -> dict:
 
 def _is_tag(loc: tuple, i: int) -> bool:
     """Whether loc[i] is the tag pydantic inserts for a tagged union (solver, conditions)."""
-    if loc[i] not in _UNION_TAGS or i == 0:
+    if i == 0:
         return False
-    if loc[i - 1] == "solver":
-        return True
-    return isinstance(loc[i - 1], int) and i >= 2 and loc[i - 2] == "boundary_conditions"
+    above = loc[i - 1]
+    if isinstance(above, int):  # an item of a list of tagged unions
+        above = loc[i - 2] if i >= 2 else None
+    return loc[i] in _TAGGED.get(above, ())
 
 
 def _location(loc: tuple, data: Any) -> str:

@@ -21,13 +21,16 @@ from __future__ import annotations
 
 import math
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from perifrac.kernels.fields import damage_field
-from perifrac.model import Model
 from perifrac.solvers.pace import Pace, paced_advance
 from perifrac.solvers.state import Outcome, State, check_finite, count_broken
+
+if TYPE_CHECKING:
+    from perifrac.model import Model
 
 #: fraction of the mid-section's bonds that may break at one load before it counts as runaway
 RUNAWAY_SECTION_FRACTION = 0.5

@@ -22,6 +22,8 @@ from pathlib import Path
 from perifrac.errors import CaseError
 from perifrac.material.calibration import lattice_offsets
 from perifrac.schema import Case
+from perifrac.solvers.interface import Work
+from perifrac.solvers.registry import solver_class
 
 #: measured: the interpreter with numpy, scipy, numba and perifrac loaded, 155 MB peak RSS
 BASE_BYTES = 160 * 2**20
@@ -31,9 +33,6 @@ BASE_BYTES = 160 * 2**20
 BYTES_PER_ENTRY = 90
 #: displacement buffers, forces, loads, output fields, per particle and dimension (margin)
 BYTES_PER_PARTICLE_DIM = 100
-#: static solver: matrix, condensed copy and Cholesky factor: measured 2958 MB peak for the same
-#: cantilever, (2958 - 631) MB / 5.57M = 418 B per entry beyond the explicit run; 450 with margin
-STATIC_BYTES_PER_ENTRY = 450
 #: the largest explicit run accepted without --force: bond-entry updates (a day at 1e8/s)
 MAX_WORK = 1e13
 #: the largest model accepted at all (bond entries), whatever the memory
@@ -72,8 +71,7 @@ def estimate(case: Case) -> Estimate:
     n = cells
     entries = n * family
     memory = BASE_BYTES + BYTES_PER_ENTRY * entries + BYTES_PER_PARTICLE_DIM * d * n
-    if case.solver.type == "static":
-        memory += STATIC_BYTES_PER_ENTRY * entries
+    memory += solver_class(case.solver).bytes_per_entry * entries  # the solver's own
     out = case.output
     frames = (out.vtk_frames + 2) if out.vtk else 0
     fields = 3 + 1 + 2 * (d * (d + 1) // 2) + 1  # displacement, damage, strain, stress, von Mises
@@ -86,17 +84,6 @@ def estimate(case: Case) -> Estimate:
         int(min(output, CLAMP)),
         work,
     )
-
-
-@dataclass(frozen=True)
-class Work:
-    """One part of a run's work: the key that asks for it, its value, the bond-entry updates
-    and how they were counted (for the error line)."""
-
-    key: str
-    value: object
-    updates: float
-    how: str
 
 
 def work_parts(
@@ -112,42 +99,12 @@ def work_parts(
         The time step, s; the parts that need it (an explicit or post-failure duration) are
         left out while it is None.
     increments
-        The step-loading increments after splitting for Eq. (17) (``damped``); None: the
-        requested ``solver.increments``.
+        The step-loading increments once split as the solver needs (``damped``: Eq. 17);
+        None: the requested ``solver.increments``.
+
+    Each solver counts its own parts (:meth:`perifrac.solvers.interface.Solver.work`).
     """
-    spec = case.solver
-    parts = []
-    if spec.type == "explicit":
-        if spec.steps is not None:
-            parts.append(
-                Work("solver.steps", spec.steps, spec.steps * entries, f"{spec.steps} steps")
-            )
-        elif dt is not None:
-            steps = spec.duration / dt
-            how = f"{steps:.3g} steps at dt = {dt:.3g} s"
-            parts.append(Work("solver.duration", spec.duration, steps * entries, how))
-        return parts
-    # every relaxed increment takes at least one check of check_interval steps; a static
-    # increment at least one solve, whose assembly touches every entry once
-    per = 1 if spec.type == "static" else spec.check_interval
-    unit = "solve" if spec.type == "static" else f"{per} steps"
-    if spec.load_control is None:
-        n = spec.increments if increments is None else increments
-        how = f"{n} increments of at least {unit}"
-        parts.append(Work("solver.increments", spec.increments, n * per * entries, how))
-    else:
-        lc = spec.load_control
-        # the coarse grid up to max, then fine increments up to max after the first damage
-        n = math.ceil(lc.max / lc.coarse) + math.ceil(lc.max / lc.fine)
-        how = f"up to {n} search increments of at least {unit}"
-        parts.append(Work("solver.load_control.fine", lc.fine, n * per * entries, how))
-    if spec.post_failure is not None and dt is not None:
-        steps = spec.post_failure.duration / dt
-        how = f"{steps:.3g} post-failure steps at dt = {dt:.3g} s"
-        parts.append(
-            Work("solver.post_failure.duration", spec.post_failure.duration, steps * entries, how)
-        )
-    return parts
+    return solver_class(case.solver).work(case.solver, entries, dt, increments)
 
 
 def max_work() -> float:

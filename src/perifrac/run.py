@@ -20,7 +20,7 @@ import yaml
 from perifrac.errors import MISSING, CaseError, DivergenceError, Interrupted, OutputError
 from perifrac.kernels.fields import damage_field, strain_field, stress_field, von_mises
 from perifrac.kernels.forces import strain_energy_density
-from perifrac.loading import critical_load_search, load_reference, post_failure, step_loading
+from perifrac.loading import load_reference
 from perifrac.material.toughness import calibrated_factor
 from perifrac.model import Model, build_model
 from perifrac.output import checkpoint, curves, plots, writers
@@ -30,8 +30,7 @@ from perifrac.process import peak_rss_mb
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
 from perifrac.resources import check_resources, check_work, work_parts
 from perifrac.schema import Case
-from perifrac.solvers import QUASI_STATIC, solve_explicit
-from perifrac.solvers.damped import increment_count
+from perifrac.solvers.registry import solver_class
 from perifrac.solvers.state import (
     State,
     count_broken,
@@ -142,7 +141,7 @@ class Recorder:
             delay=2.0,
             file=sys.stderr,
             dynamic_ncols=True,
-            unit="step" if self.model.case.solver.type == "explicit" else "load",
+            unit=solver_class(self.model.case.solver).progress_unit,
         )
 
     def progress(self, done: int) -> None:
@@ -466,14 +465,9 @@ def prepare(
     """
     check_resources(case, None if out_dir is None else Path(out_dir), force=force)
     comm = world()
+    kind = solver_class(case.solver)
+    kind.check_ranks(case.solver, comm.size)
     if comm.size > 1:
-        if case.solver.type == "static":
-            raise CaseError(
-                "solver.type",
-                "static",
-                f"the implicit static solver runs on one process, not on {comm.size} MPI "
-                "ranks: run it without mpiexec, or use damped or adr",
-            )
         from perifrac.parallel.partition import build_local_model
 
         model = build_local_model(case, comm)
@@ -482,25 +476,7 @@ def prepare(
     stable = model.stable_dt()  # a reduction over every bond (and rank): once
     dt = resolve_dt(model, case.solver.dt, case.solver.safety, stable)
     _check_duration(case, model, dt, stable, force)
-    if case.solver.type == "damped" and case.solver.load_control is not None:
-        from perifrac.solvers.damped import increment_bound
-
-        bound = increment_bound(model, dt)
-        if case.solver.increment_check == "refuse" and case.solver.load_control.coarse >= bound:
-            raise CaseError(
-                "solver.load_control.coarse",
-                case.solver.load_control.coarse,
-                f"violates the increment bound of Eq. (17): must be below {bound:.4g}",
-            )
-    if case.solver.type == "static":
-        from perifrac.solvers import linear
-        from perifrac.solvers.static import check_supports
-
-        check_supports(model)
-        try:
-            linear.choose(case.solver.linear_solver, model.n * model.dim)
-        except ValueError as exc:
-            raise CaseError("solver.linear_solver", case.solver.linear_solver, str(exc)) from None
+    kind.check(model, dt)
     for k, cmp in enumerate(case.compare):
         if cmp.probe not in model.probes:
             raise CaseError(
@@ -541,40 +517,18 @@ def _check_duration(case: Case, model: Model, dt: float, stable: float, force: b
             f"gives dt = {dt:.3g} s, below {MIN_DT_FRACTION:g} of the stable time step "
             f"{stable:.4g} s: a smaller step changes nothing but the work",
         )
-    increments = None
-    if spec.type == "damped" and spec.load_control is None:
-        increments = increment_count(model, dt, spec.increments, spec.increment_check)
+    increments = solver_class(spec).increments(model, dt)
     parts = work_parts(case, float(model.entries_global), dt=dt, increments=increments)
     check_work(parts, force=force)
 
 
 def solve(model: Model, state: State, recorder: Recorder) -> str:
-    """Dispatch to the case's solver and loading procedure; returns the run status."""
-    spec = model.case.solver
-    if spec.type == "explicit":
-        return solve_explicit(model, state, recorder)
-    relaxer = QUASI_STATIC[spec.type](model, state)
-    recorder.arrays.update(relaxer.checkpoint_arrays())
-    relaxer.restore_arrays(recorder.resumed_arrays(relaxer.checkpoint_arrays()))
-    state.extra.setdefault("solver_info", {})
-    if spec.load_control is not None:
-        status = critical_load_search(model, state, recorder, relaxer)
-        post_failure(model, state, recorder)
-    else:
-        increments = spec.increments
-        if spec.type == "damped":
-            increments = increment_count(model, state.dt, spec.increments, spec.increment_check)
-        state.extra["increments"] = increments
-        status = step_loading(model, state, recorder, relaxer, increments)
-    if spec.type == "static":
-        state.extra["solver_info"] = {
-            "linear_solver": relaxer.method,
-            "factorisations": relaxer.factorisations,
-            "pcg_iterations": relaxer.pcg_iterations,
-            "pinned_dofs": int(relaxer.pins.size),
-            "pin_reaction": relaxer.pin_reaction,
-        }
-    return status
+    """Build the case's solver (:mod:`perifrac.solvers.registry`), put back its arrays when
+    resuming, and run it; returns the run status."""
+    solver = solver_class(model.case.solver)(model, state)
+    recorder.arrays.update(solver.checkpoint_arrays())
+    solver.restore_arrays(recorder.resumed_arrays(solver.checkpoint_arrays()))
+    return solver.solve(state, recorder)
 
 
 def _claim_run_dir(
@@ -669,11 +623,7 @@ def _run_in(
         text = yaml.safe_dump(case.model_dump(exclude_defaults=True), sort_keys=False)
         writers.write_atomic(run.path("case.yaml"), text)
     recorder = Recorder(model, run, quiet)
-    lam0 = 0.0
-    if case.solver.type == "explicit":
-        start, _, top = case.solver.load_factor.coefficients()
-        lam0 = min(start, top)
-    state = initial_state(model, dt, lam0)
+    state = initial_state(model, dt, solver_class(case.solver).initial_load_factor(case.solver))
     if resume is not None:
         recorder.restore(resume, state)
     error = None
@@ -768,34 +718,10 @@ def _is_real(v) -> bool:
 
 
 def step_bound(model: Model, dt: float) -> int:
-    """The most steps (``state.step``) a run of the case can take: the explicit solver's
-    steps; for the quasi-static ones, the load increments times their sub-increments
-    (Eq. 17's bound) times the steps one sub-increment may take, plus the post-failure
-    dynamics. Larger steps in a checkpoint cannot come from this case."""
-    from perifrac.solvers.damped import increment_bound
-
-    spec = model.case.solver
-    if spec.type == "explicit":
-        return spec.steps if spec.steps is not None else math.ceil(spec.duration / dt - 1e-9)
-    post = 0 if spec.post_failure is None else math.ceil(spec.post_failure.duration / dt)
-    if spec.type == "static":
-        per_part = (spec.max_iterations + 1) * (spec.max_breaking_solves + 1)
-        bound = math.inf
-    else:
-        per_part = spec.max_steps_per_increment + spec.check_interval
-        # the smaller of the force and displacement bounds: no solver splits finer
-        bound = increment_bound(model, dt)
-    lc = spec.load_control
-    if lc is None:
-        loads = spec.increments
-        if spec.type == "damped":
-            loads = increment_count(model, dt, spec.increments, spec.increment_check)
-        widest = 1.0 / loads
-    else:  # each fine unit once, each coarse increment and one taken back
-        loads = math.ceil(lc.max / lc.fine) + math.ceil(lc.max / lc.coarse) + 1
-        widest = lc.coarse + lc.fine
-    parts = 1 if not math.isfinite(bound) else math.floor(widest / bound) + 1
-    return loads * parts * per_part + post
+    """The most steps (``state.step``) a run of the case can take (the solver's
+    :meth:`~perifrac.solvers.interface.Solver.step_bound`). Larger steps in a checkpoint
+    cannot come from this case."""
+    return solver_class(model.case.solver).step_bound(model, dt)
 
 
 def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_file: Path) -> None:

@@ -3,21 +3,42 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from perifrac.kernels.adr import adr_steps, gershgorin_density
-from perifrac.model import Model
+from perifrac.schema import AdrSolver
+from perifrac.solvers.damped import increment_bound
+from perifrac.solvers.quasi_static import QuasiStaticSolver
 from perifrac.solvers.state import Outcome, State, judge_relaxation
 
+if TYPE_CHECKING:
+    from perifrac.model import Model
 
-class AdaptiveRelaxation:
+
+class AdaptiveRelaxation(QuasiStaticSolver):
     """ADR with a Gershgorin fictitious density and the Rayleigh-quotient damping of
     :mod:`perifrac.kernels.adr`, restarted from rest at each new load."""
 
+    tag = "adr"
+    schema = AdrSolver
+
+    @classmethod
+    def steps_per_part(cls, spec: AdrSolver) -> int:
+        return spec.max_steps_per_increment + spec.check_interval
+
+    @classmethod
+    def part_bound(cls, model: Model, dt: float) -> float:
+        # the smaller of Eq. (17)'s force and displacement bounds: no solver splits finer
+        return increment_bound(model, dt)
+
+    @classmethod
+    def work_unit(cls, spec: AdrSolver) -> tuple[int, str]:
+        return spec.check_interval, f"{spec.check_interval} steps"
+
     def __init__(self, model: Model, state: State):
-        self.model = model
-        self.spec = model.case.solver
+        super().__init__(model, state)
         n, d = model.n, model.dim
         b = model.bonds
         self.lam_diag = np.empty((n, d))
@@ -40,10 +61,10 @@ class AdaptiveRelaxation:
         umax = self.model.comm.max(umax)
         return self.model.s0 * self.model.lattice.dx / umax if umax > 0.0 else math.inf
 
-    def checkpoint_arrays(self) -> dict:
+    def checkpoint_arrays(self) -> dict[str, np.ndarray]:
         return {"adr_v": self.v, "adr_f_prev": self.f_prev}
 
-    def restore_arrays(self, arrays: dict) -> None:
+    def restore_arrays(self, arrays: dict[str, np.ndarray]) -> None:
         if "adr_v" in arrays:
             self.v[:] = arrays["adr_v"]
             self.f_prev[:] = arrays["adr_f_prev"]

@@ -4,12 +4,17 @@ non-equilibrium criterion (Eq. 18, 19); increments obey the bound of Eq. (17).""
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from perifrac.errors import CaseError
-from perifrac.model import Model
+from perifrac.schema import DampedSolver
+from perifrac.solvers.quasi_static import QuasiStaticSolver
 from perifrac.solvers.state import Outcome, State, advance, judge_relaxation
+
+if TYPE_CHECKING:
+    from perifrac.model import Model
 
 
 def increment_bound(model: Model, dt: float) -> float:
@@ -51,22 +56,51 @@ def increment_count(model: Model, dt: float, requested: int, rule: str) -> int:
     return need
 
 
-class DampedRelaxation:
+class DampedRelaxation(QuasiStaticSolver):
     """Relax a load with local damping C (Eq. 25), checking Eq. (19) every
-    ``check_interval`` steps."""
+    ``check_interval`` steps; the state's u, u^{n-1} and bond states are all Eq. (25)
+    needs, so a checkpoint holds no arrays of its own."""
 
-    def __init__(self, model: Model, state: State):
-        self.model = model
-        self.spec = model.case.solver
+    tag = "damped"
+    schema = DampedSolver
+
+    @classmethod
+    def check(cls, model: Model, dt: float) -> None:
+        """A critical-load search's coarse increment against Eq. (17), with
+        ``increment_check: refuse`` (a search does not split its increments)."""
+        spec = model.case.solver
+        if spec.load_control is None or spec.increment_check != "refuse":
+            return
+        bound = increment_bound(model, dt)
+        if spec.load_control.coarse >= bound:
+            raise CaseError(
+                "solver.load_control.coarse",
+                spec.load_control.coarse,
+                f"violates the increment bound of Eq. (17): must be below {bound:.4g}",
+            )
+
+    @classmethod
+    def increments(cls, model: Model, dt: float) -> int | None:
+        """``solver.increments``, split for Eq. (17) (:func:`increment_count`)."""
+        spec = model.case.solver
+        if spec.load_control is not None:
+            return None
+        return increment_count(model, dt, spec.increments, spec.increment_check)
+
+    @classmethod
+    def steps_per_part(cls, spec: DampedSolver) -> int:
+        return spec.max_steps_per_increment + spec.check_interval
+
+    @classmethod
+    def part_bound(cls, model: Model, dt: float) -> float:
+        return increment_bound(model, dt)
+
+    @classmethod
+    def work_unit(cls, spec: DampedSolver) -> tuple[int, str]:
+        return spec.check_interval, f"{spec.check_interval} steps"
 
     def increment_bound(self, state: State) -> float:
         return increment_bound(self.model, state.dt)
-
-    def checkpoint_arrays(self) -> dict:
-        return {}  # the state's u, u^{n-1} and bond states are all Eq. (25) needs
-
-    def restore_arrays(self, arrays: dict) -> None:
-        pass
 
     def equilibrate(self, state: State, lam: float, recorder, cap: int | None) -> Outcome:
         """Relax at load factor ``lam`` until Eq. (19) holds with no bond breaking."""

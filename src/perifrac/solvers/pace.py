@@ -11,10 +11,13 @@ where the solver puts them.
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 from perifrac.errors import DivergenceError
-from perifrac.model import Model
 from perifrac.solvers.state import State, advance, check_finite
+
+if TYPE_CHECKING:
+    from perifrac.model import Model
 
 #: wall time of one stepping call, s: a SIGINT is honoured within about this (issue 19 item
 #: 16 asks for "about a second")

@@ -5,12 +5,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from perifrac.errors import CaseError, DivergenceError
 from perifrac.kernels.forces import central_difference_steps, internal_force
-from perifrac.model import Model
+
+if TYPE_CHECKING:
+    from perifrac.model import Model
 
 #: displacements larger than this multiple of the body's diagonal count as a blow-up
 BLOWUP_FACTOR = 1.0

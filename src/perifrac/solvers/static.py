@@ -29,6 +29,7 @@ reported as ``solver_info.pin_reaction``.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
@@ -36,10 +37,19 @@ import scipy.sparse as sp
 from perifrac.errors import CaseError
 from perifrac.kernels.forces import break_bonds
 from perifrac.kernels.stiffness import stiffness_coo
-from perifrac.model import Model
+from perifrac.schema import StaticSolver
 from perifrac.solvers import linear
+from perifrac.solvers.quasi_static import QuasiStaticSolver
 from perifrac.solvers.state import Outcome, State, evaluate_force
 
+if TYPE_CHECKING:
+    from perifrac.model import Model
+
+#: memory beyond the model's: matrix, condensed copy and Cholesky factor: measured 2958 MB
+#: peak for the static dx = 1 mm cantilever, against 631 MB for the explicit one (5.57M
+#: entries, :data:`perifrac.resources.BYTES_PER_ENTRY`): (2958 - 631) MB / 5.57M = 418 B per
+#: entry; 450 with margin
+BYTES_PER_ENTRY = 450
 #: PCG iterations with a stale factorisation beyond which that solve stops and the matrix is
 #: factored anew
 REFACTOR_AFTER = 40
@@ -185,12 +195,50 @@ def rigid_pins(points: np.ndarray, fixed: np.ndarray) -> np.ndarray:
     return np.asarray(pins, dtype=np.int64)
 
 
-class StaticSolve:
-    """The implicit static solver; see the module docstring."""
+class StaticSolve(QuasiStaticSolver):
+    """The implicit static solver; see the module docstring. Its factorisations are rebuilt
+    on resume, so a checkpoint holds no arrays of its own."""
+
+    tag = "static"
+    schema = StaticSolver
+    bytes_per_entry = BYTES_PER_ENTRY
+
+    @classmethod
+    def check_ranks(cls, spec: StaticSolver, ranks: int) -> None:
+        if ranks > 1:
+            raise CaseError(
+                "solver.type",
+                "static",
+                f"the implicit static solver runs on one process, not on {ranks} MPI "
+                "ranks: run it without mpiexec, or use damped or adr",
+            )
+
+    @classmethod
+    def check(cls, model: Model, dt: float) -> None:
+        """Loads the rigid-body pins would carry (:func:`check_supports`), and a linear
+        solver that is not installed."""
+        spec = model.case.solver
+        check_supports(model)
+        try:
+            linear.choose(spec.linear_solver, model.n * model.dim)
+        except ValueError as exc:
+            raise CaseError("solver.linear_solver", spec.linear_solver, str(exc)) from None
+
+    @classmethod
+    def steps_per_part(cls, spec: StaticSolver) -> int:
+        return (spec.max_iterations + 1) * (spec.max_breaking_solves + 1)
+
+    @classmethod
+    def part_bound(cls, model: Model, dt: float) -> float:
+        return math.inf  # see increment_bound
+
+    @classmethod
+    def work_unit(cls, spec: StaticSolver) -> tuple[int, str]:
+        # one solve, whose assembly touches every entry once
+        return 1, "solve"
 
     def __init__(self, model: Model, state: State):
-        self.model = model
-        self.spec = model.case.solver
+        super().__init__(model, state)
         n, d = model.n, model.dim
         fixed = model.conditions.fixed.astype(bool)
         self.pins = rigid_pins(model.lattice.points, fixed)
@@ -213,11 +261,16 @@ class StaticSolve:
     def increment_bound(self, state: State) -> float:
         return math.inf
 
-    def checkpoint_arrays(self) -> dict:
-        return {}  # factorisations are rebuilt on resume
-
-    def restore_arrays(self, arrays: dict) -> None:
-        pass
+    def solve(self, state: State, recorder) -> str:
+        status = super().solve(state, recorder)
+        state.extra["solver_info"] = {
+            "linear_solver": self.method,
+            "factorisations": self.factorisations,
+            "pcg_iterations": self.pcg_iterations,
+            "pinned_dofs": int(self.pins.size),
+            "pin_reaction": self.pin_reaction,
+        }
+        return status
 
     # -- linear algebra ----------------------------------------------------------------------
     def _assemble(self, bond_state: np.ndarray) -> sp.csr_matrix:

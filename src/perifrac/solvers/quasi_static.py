@@ -1,0 +1,133 @@
+"""What the three quasi-static solvers share: the loading procedures that drive them, their
+step bound and their work estimate (the :class:`~perifrac.solvers.interface.Solver` part).
+
+A subclass adds ``equilibrate(state, lam, recorder, cap) -> Outcome`` and
+``increment_bound(state)``, the contract of :mod:`perifrac.loading`, and the class methods
+:meth:`QuasiStaticSolver.steps_per_part` and :meth:`QuasiStaticSolver.part_bound`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, ClassVar
+
+from perifrac.loading import critical_load_search, post_failure, step_loading
+from perifrac.solvers.interface import Work
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from perifrac.model import Model
+    from perifrac.schema import QuasiStatic
+    from perifrac.solvers.state import State
+
+
+class QuasiStaticSolver:
+    """The loading of ``solver.increments`` (Eq. 16) or the critical-load search of
+    ``solver.load_control``, then its post-failure dynamics, over the subclass's
+    ``equilibrate``."""
+
+    progress_unit: ClassVar[str] = "load"
+    bytes_per_entry: ClassVar[int] = 0
+
+    def __init__(self, model: Model, state: State):
+        self.model = model
+        self.spec = model.case.solver
+
+    def checkpoint_arrays(self) -> dict[str, np.ndarray]:
+        return {}  # the state's u, u^{n-1} and bond states are all it needs
+
+    def restore_arrays(self, arrays: dict[str, np.ndarray]) -> None:
+        pass
+
+    def solve(self, state: State, recorder) -> str:
+        model = self.model
+        state.extra.setdefault("solver_info", {})
+        if self.spec.load_control is not None:
+            status = critical_load_search(model, state, recorder, self)
+            post_failure(model, state, recorder)
+            return status
+        increments = self.increments(model, state.dt)
+        state.extra["increments"] = increments
+        return step_loading(model, state, recorder, self, increments)
+
+    # -- before the run ----------------------------------------------------------------------
+    @classmethod
+    def check_ranks(cls, spec: QuasiStatic, ranks: int) -> None:
+        pass  # every rank count
+
+    @classmethod
+    def check(cls, model: Model, dt: float) -> None:
+        pass
+
+    @classmethod
+    def initial_load_factor(cls, spec: QuasiStatic) -> float:
+        return 0.0  # the loading starts from the unloaded body
+
+    @classmethod
+    def increments(cls, model: Model, dt: float) -> int | None:
+        spec = model.case.solver
+        return spec.increments if spec.load_control is None else None
+
+    @classmethod
+    def steps_per_part(cls, spec: QuasiStatic) -> int:
+        """The most steps (``state.step``) one ``equilibrate`` call may take."""
+        raise NotImplementedError
+
+    @classmethod
+    def part_bound(cls, model: Model, dt: float) -> float:
+        """The smallest load-factor increment any ``equilibrate`` of the case may be split
+        into (inf: none is split)."""
+        raise NotImplementedError
+
+    @classmethod
+    def work_unit(cls, spec: QuasiStatic) -> tuple[int, str]:
+        """The least work of one increment, in bond-entry updates per entry, and its name."""
+        raise NotImplementedError
+
+    @classmethod
+    def step_bound(cls, model: Model, dt: float) -> int:
+        """The load increments times their sub-increments (Eq. 17's bound) times the steps one
+        sub-increment may take, plus the post-failure dynamics."""
+        spec = model.case.solver
+        post = 0 if spec.post_failure is None else math.ceil(spec.post_failure.duration / dt)
+        per_part = cls.steps_per_part(spec)
+        bound = cls.part_bound(model, dt)
+        lc = spec.load_control
+        if lc is None:
+            loads = cls.increments(model, dt)
+            widest = 1.0 / loads
+        else:  # each fine unit once, each coarse increment and one taken back
+            loads = math.ceil(lc.max / lc.fine) + math.ceil(lc.max / lc.coarse) + 1
+            widest = lc.coarse + lc.fine
+        parts = 1 if not math.isfinite(bound) else math.floor(widest / bound) + 1
+        return loads * parts * per_part + post
+
+    @classmethod
+    def work(
+        cls, spec: QuasiStatic, entries: float, dt: float | None, increments: int | None
+    ) -> list[Work]:
+        per, unit = cls.work_unit(spec)  # every increment takes at least that much
+        parts = []
+        if spec.load_control is None:
+            n = spec.increments if increments is None else increments
+            how = f"{n} increments of at least {unit}"
+            parts.append(Work("solver.increments", spec.increments, n * per * entries, how))
+        else:
+            lc = spec.load_control
+            # the coarse grid up to max, then fine increments up to max after the first damage
+            n = math.ceil(lc.max / lc.coarse) + math.ceil(lc.max / lc.fine)
+            how = f"up to {n} search increments of at least {unit}"
+            parts.append(Work("solver.load_control.fine", lc.fine, n * per * entries, how))
+        if spec.post_failure is not None and dt is not None:
+            steps = spec.post_failure.duration / dt
+            how = f"{steps:.3g} post-failure steps at dt = {dt:.3g} s"
+            parts.append(
+                Work(
+                    "solver.post_failure.duration",
+                    spec.post_failure.duration,
+                    steps * entries,
+                    how,
+                )
+            )
+        return parts
