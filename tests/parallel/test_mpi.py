@@ -268,7 +268,7 @@ def test_a_failure_on_one_rank_stops_every_rank_and_is_printed_once(tmp_path, er
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
     argv = ["run", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o"), "--quiet"]
     code = (
-        "import perifrac.run as run; from perifrac.cli import main\n"
+        "import perifrac.run.driver as run; from perifrac.cli import main\n"
         "from perifrac.errors import CaseError\n"
         "from perifrac.parallel.comm import world\n"
         "real = run.solve\n"

@@ -1,14 +1,14 @@
 """A running job can be watched: history.csv and series.pvd on disk as it goes, and a line
 per load of a critical-load search."""
 
-import perifrac.run as run_module
+import perifrac.run.history as history_module
 from perifrac.case import from_mapping
 from perifrac.run import Recorder, run_case
 from tests.robustness.conftest import SEARCH, notched_bar
 
 
 def test_history_and_series_are_on_disk_while_the_run_goes(tmp_path, monkeypatch):
-    monkeypatch.setattr(run_module, "STREAM_EVERY", 0.0)  # every sample, not every 2 s
+    monkeypatch.setattr(history_module, "STREAM_EVERY", 0.0)  # every sample, not every 2 s
     seen = []
     real = Recorder.safe_point
 

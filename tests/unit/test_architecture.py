@@ -140,8 +140,8 @@ def _within_known(cycle: list[str]) -> bool:
 
 def test_the_checks_see_the_package():
     graph = import_graph()
-    assert "perifrac.run" in graph
-    assert "perifrac.model" in graph["perifrac.run"]
+    assert "perifrac.run.driver" in graph
+    assert "perifrac.model" in graph["perifrac.run.driver"]
 
 
 def test_cycles_are_found():

@@ -1,0 +1,107 @@
+"""A run's VTK frames (``vtk/frame_*.vtu``, a ``.pvtu`` and a piece per rank in parallel)
+and its damage snapshots."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from perifrac.kernels.fields import strain_field, stress_field, von_mises
+from perifrac.output import plots, writers
+from perifrac.run.observables import COMPONENTS, whole_body
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from perifrac.model import Model
+    from perifrac.output.rundir import RunDir
+    from perifrac.solvers.state import State
+
+#: what a VTK frame is called, by its number and suffix (``vtu``, ``pvtu``)
+FRAME = "vtk/frame_{:05d}.{}"
+
+
+class FrameWriter:
+    """Writes the frames of a run into its directory (none without one, or with
+    ``output.vtk`` off), and keeps their list for ``series.pvd``: (time, file) pairs."""
+
+    def __init__(self, model: Model, run_dir: RunDir | None):
+        self.model = model
+        self.run_dir = run_dir
+        self.frames: list[tuple[float, str]] = []
+        if run_dir is not None and model.case.output.vtk:
+            run_dir.subdir("vtk")
+            # the frames the case asks for, the first and a last one named in the manifest at
+            # once, not one rewrite of it per frame (more, as snapshots, are named as they come)
+            planned = model.case.output.vtk_frames + 2
+            run_dir.register(*(f for k in range(planned) for f in self._frame_files(k)))
+
+    def fields(self, state: State, dmg: np.ndarray) -> dict[str, np.ndarray]:
+        """Point data of a frame for the owned particles, each shape (n_owned, ...)."""
+        m = self.model
+        eps = strain_field(
+            m.lattice.points, state.u, m.bonds.indptr, m.bonds.indices, m.vfac, state.bond_state
+        )
+        mat = m.case.material
+        sig = stress_field(eps, mat.youngs_modulus, m.poisson, m.case.dimension)
+        data = {"displacement": state.u, "damage": dmg}
+        for a in range(m.dim):
+            for b in range(a, m.dim):
+                key = COMPONENTS[a] + COMPONENTS[b]
+                data[f"strain_{key}"] = eps[:, a, b]
+                data[f"stress_{key}"] = sig[:, a, b]
+        data["stress_von_mises"] = von_mises(sig, m.poisson, m.case.dimension)
+        if m.part is None:
+            return data
+        own = m.n_owned
+        data = {k: v[:own] for k, v in data.items()}
+        data["global_id"] = m.global_ids[:own]
+        return data
+
+    def _frame_files(self, k: int) -> list[str]:
+        """The files of frame ``k``: its ``.vtu``, or its ``.pvtu`` and every rank's piece."""
+        stem = f"vtk/frame_{k:05d}"
+        if self.model.part is None:
+            return [f"{stem}.vtu"]
+        size = self.model.comm.size
+        return [f"{stem}.pvtu"] + [f"{stem}_{r:04d}.vtu" for r in range(size)]
+
+    def write(self, state: State, dmg: np.ndarray) -> bool:
+        """The next frame, of ``state`` with damage ``dmg``; whether one was written."""
+        if self.run_dir is None or not self.model.case.output.vtk:
+            return False
+        m = self.model
+        data = self.fields(state, dmg)
+        run = self.run_dir
+        files = self._frame_files(len(self.frames))
+        if m.part is None:
+            name = files[0]
+            writers.write_vtu(run.path(name), m.lattice.points, data)
+        else:  # a piece per rank, tied together by a .pvtu from rank 0
+            comm = m.comm
+            name, pieces = files[0], [Path(f).name for f in files[1:]]
+            # rank 0 keeps the manifest: it names every rank's piece before any is written
+            run.register(*files)
+            comm.barrier()
+            piece = run.path(files[1 + comm.rank])
+            writers.write_vtu(piece, m.lattice.points[: m.n_owned], data)
+            if comm.rank == 0:
+                writers.write_pvtu(run.path(name), pieces, data)
+        self.frames.append((state.time, name))
+        return True
+
+    def plot_damage(self, dmg: np.ndarray, since: float) -> None:
+        """A damage map at ``since`` seconds after the failing load, where the case asks for
+        plots (gathered on rank 0)."""
+        case = self.model.case
+        if self.run_dir is None or not case.output.plots:
+            return
+        name = f"damage_after_{since * 1e3:.3f}ms.png"
+        pts, dmg = whole_body(self.model, self.model.lattice.points, dmg)
+        if pts is not None:
+            plots.plot_damage(
+                self.run_dir.path(name),
+                pts,
+                dmg,
+                f"{case.name}: damage {since * 1e3:.3f} ms after failure",
+            )

@@ -1,0 +1,107 @@
+"""A run's history: one row of readings per sample (``history.csv``), kept on disk while the
+run goes on."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from perifrac.kernels.forces import strain_energy_density
+from perifrac.loading import load_reference
+from perifrac.output import writers
+from perifrac.run.observables import COMPONENTS, probes, reactions, total_load
+from perifrac.solvers.state import count_broken
+
+if TYPE_CHECKING:
+    from perifrac.model import Model
+    from perifrac.output.rundir import RunDir
+    from perifrac.solvers.state import State
+
+#: shortest wall time between two rewrites of history.csv and series.pvd during a run, s
+STREAM_EVERY = 2.0
+
+
+def history_columns(rows: list[dict]) -> dict[str, np.ndarray]:
+    """History rows as columns, named by the first row as in ``history.csv``; a value a row
+    lacks is NaN."""
+    if not rows:
+        return {}
+    return {key: np.asarray([row.get(key, math.nan) for row in rows]) for key in rows[0]}
+
+
+class History:
+    """The rows of ``history.csv``: step, time, loads, residual, broken bonds, damage,
+    energies, the probes' displacements and the supports' reactions."""
+
+    def __init__(self, model: Model):
+        self.model = model
+        self.rows: list[dict] = []
+        self.last_tick = 0  # the step of the last row ``output.history_every`` asked for
+        self.load_ref, self.load_unit = load_reference(model)
+        self._streamed = -math.inf
+
+    def due(self, state: State) -> bool:
+        """Whether ``output.history_every`` asks for a row at this step (and if so, it is
+        counted as taken)."""
+        every = self.model.case.output.history_every
+        if every and state.step - self.last_tick >= every:
+            self.last_tick = state.step
+            return True
+        return False
+
+    def add(self, state: State, dmg: np.ndarray) -> None:
+        """A row for ``state``, whose damage field is ``dmg`` (collective)."""
+        m = self.model
+        row = {
+            "step": state.step,
+            "time": state.time,
+            "load_factor": state.load_factor,
+            "load": state.load_factor * self.load_ref,
+        }
+        load = state.load_factor * total_load(m)
+        for a in range(m.dim):
+            row[f"applied_load_{COMPONENTS[a]}"] = float(load[a])
+        row["residual"] = state.extra.get("residual", math.nan)
+        row["broken_bonds"] = count_broken(m, state)
+        row["max_damage"] = m.comm.max(float(dmg.max()) if dmg.size else 0.0)
+        w = np.empty(m.n)
+        strain_energy_density(
+            m.lattice.points,
+            state.u,
+            m.bonds.indptr,
+            m.bonds.indices,
+            m.bonds.lengths,
+            m.cv,
+            m.vfac,
+            m.current_rule,
+            state.bond_state,
+            w,
+        )
+        row["strain_energy"] = m.comm.sum(float(w.sum() * m.volume))
+        v = state.velocity[: m.n_owned]
+        row["kinetic_energy"] = m.comm.sum(float(0.5 * m.density * m.volume * np.sum(v * v)))
+        for name, comps in probes(m, state.u).items():
+            for comp, val in comps.items():
+                row[f"{name}_{comp}"] = val
+        for name, r in reactions(m, state).items():
+            for a in range(m.dim):
+                row[f"reaction_{name}_{COMPONENTS[a]}"] = float(r[a])
+        self.rows.append(row)
+
+    def stream(self, run_dir: RunDir | None, frames: list[tuple[float, str]]) -> None:
+        """Bring ``history.csv`` and ``series.pvd`` (of ``frames``) up to date on disk while
+        the run goes on, at most every :data:`STREAM_EVERY` seconds (rank 0; each an atomic
+        rewrite), so a running job can be watched."""
+        if run_dir is None or self.model.comm.rank != 0:
+            return
+        now = time.monotonic()
+        if now - self._streamed < STREAM_EVERY:
+            return
+        self._streamed = now
+        if self.rows:
+            writers.write_history(run_dir.path("history.csv"), self.rows)
+        if frames:
+            writers.write_pvd(run_dir.path("series.pvd"), frames)

@@ -1,0 +1,59 @@
+"""Whole-body readings of a model that may be split over MPI ranks: the total load, probe
+means, support reactions, and the owned rows gathered on rank 0."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from perifrac.solvers.state import evaluate_force
+
+if TYPE_CHECKING:
+    from perifrac.model import Model
+    from perifrac.solvers.state import State
+
+COMPONENTS = "xyz"
+
+
+def total_load(model: Model) -> np.ndarray:
+    """Sum of the scaled external forces over the whole body at lambda = 1, shape (d,), N."""
+    return model.comm.sum(model.conditions.total_load(model.volume))
+
+
+def whole_body(model: Model, *arrays: np.ndarray) -> list:
+    """The owned rows of each array from every rank, in global order, on rank 0; None
+    elsewhere. A serial run returns the arrays as they are."""
+    if model.part is None:
+        return list(arrays)
+    return [model.part.gather_owned(a) for a in arrays]
+
+
+def probes(model: Model, u: np.ndarray) -> dict[str, dict[str, float]]:
+    """Mean displacement of each probe's particles, m."""
+    part = model.part
+    if part is not None:
+        comm = part.comm
+        return {
+            name: {
+                f"u{COMPONENTS[a]}": comm.sum(float(u[idx, a].sum())) / part.probe_counts[name]
+                for a in range(u.shape[1])
+            }
+            for name, idx in model.probes.items()
+        }
+    return {
+        name: {f"u{COMPONENTS[a]}": float(u[idx, a].mean()) for a in range(u.shape[1])}
+        for name, idx in model.probes.items()
+    }
+
+
+def reactions(model: Model, state: State) -> dict[str, np.ndarray]:
+    """Force the supports exert on the body, per constrained set, shape (d,), N."""
+    m = model
+    f = evaluate_force(m, state.u, state.bond_state)
+    c = m.conditions
+    b = state.load_factor * c.b_load + c.b_const
+    out = {}
+    for name, dof in m.conditions.supports.items():
+        out[name] = -m.comm.sum(np.where(dof, f + b, 0.0).sum(axis=0)) * m.volume
+    return out

@@ -1,0 +1,83 @@
+"""Preparing a run: every input check (case, resources, model build, time step, the solver's
+own checks) before anything is written."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from perifrac.errors import CaseError
+from perifrac.model import Model, build_model
+from perifrac.parallel.comm import world
+from perifrac.resources import check_resources, check_work, work_parts
+from perifrac.schema import Case
+from perifrac.solvers.registry import solver_class
+from perifrac.solvers.state import resolve_dt
+
+
+def prepare(
+    case: Case, out_dir: Path | str | None = None, *, force: bool = False
+) -> tuple[Model, float]:
+    """Build and validate everything a run needs; raises CaseError on bad input.
+
+    Memory, disk and work are estimated from the case first (:mod:`perifrac.resources`), so a
+    case that would not fit is refused before anything is allocated.
+    """
+    check_resources(case, None if out_dir is None else Path(out_dir), force=force)
+    comm = world()
+    kind = solver_class(case.solver)
+    kind.check_ranks(case.solver, comm.size)
+    if comm.size > 1:
+        from perifrac.parallel.partition import build_local_model
+
+        model = build_local_model(case, comm)
+    else:
+        model = build_model(case)
+    stable = model.stable_dt()  # a reduction over every bond (and rank): once
+    dt = resolve_dt(model, case.solver.dt, case.solver.safety, stable)
+    _check_duration(case, model, dt, stable, force)
+    kind.check(model, dt)
+    for k, cmp in enumerate(case.compare):
+        if cmp.probe not in model.probes:
+            raise CaseError(
+                f"compare[{k}].probe", cmp.probe, f"must name a probe: {sorted(model.probes)}"
+            )
+        if cmp.component != "uy" or case.dim != 2:
+            raise CaseError(
+                f"compare[{k}].component", cmp.component, "timoshenko_cantilever compares uy in 2D"
+            )
+        # over every rank: the tip force may sit on another rank's particles
+        pulled = np.any(model.conditions.b_load[:, 1]) or np.any(model.conditions.b_const[:, 1])
+        if not model.comm.any(pulled):
+            raise CaseError(
+                f"compare[{k}].closed_form", cmp.closed_form, "needs a force in y on the beam"
+            )
+    return model, dt
+
+
+#: the smallest time step accepted, as a fraction of the stable one: central differences
+#: are second order, so at 1e-3 of the stable step the time error is already 1e-6 of the
+#: stable step's; below 1e-6 a smaller step changes only the work (and dt**2 of Eq. 17 can
+#: underflow to 0)
+MIN_DT_FRACTION = 1e-6
+
+
+def _check_duration(case: Case, model: Model, dt: float, stable: float, force: bool) -> None:
+    """The time step against :data:`MIN_DT_FRACTION` of the stable one ``stable``, the damped step
+    loading's increment count (Eq. 17), and the whole run's work, now that dt and the bond
+    entries are known, against the bound of :mod:`perifrac.resources`."""
+    spec = case.solver
+    if not dt >= MIN_DT_FRACTION * stable:
+        key, value = (
+            ("solver.dt", spec.dt) if spec.dt is not None else ("solver.safety", spec.safety)
+        )
+        raise CaseError(
+            key,
+            value,
+            f"gives dt = {dt:.3g} s, below {MIN_DT_FRACTION:g} of the stable time step "
+            f"{stable:.4g} s: a smaller step changes nothing but the work",
+        )
+    increments = solver_class(spec).increments(model, dt)
+    parts = work_parts(case, float(model.entries_global), dt=dt, increments=increments)
+    check_work(parts, force=force)

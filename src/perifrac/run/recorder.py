@@ -1,0 +1,163 @@
+"""The recorder a solver runs with: one object that hands each call to the part that does
+the job (:mod:`~perifrac.run.progress`, :mod:`~perifrac.run.history`,
+:mod:`~perifrac.run.checkpointer`, :mod:`~perifrac.run.frames`)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from perifrac.errors import Interrupted
+from perifrac.kernels.fields import damage_field
+from perifrac.run.checkpointer import Checkpointer
+from perifrac.run.frames import FrameWriter
+from perifrac.run.history import History
+from perifrac.run.observables import probes, reactions
+from perifrac.run.progress import Progress
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from perifrac.model import Model
+    from perifrac.output import checkpoint
+    from perifrac.output.rundir import RunDir
+    from perifrac.solvers.state import State
+
+
+class Recorder:
+    """Collects history rows, VTK frames and checkpoints while a solver runs, and shows its
+    progress.
+
+    Attributes
+    ----------
+    last_good
+        A copy of the last state the solver marked good (``keep_good``), the one a diverged
+        run's outputs show.
+    """
+
+    def __init__(self, model: Model, run_dir: RunDir | None, quiet: bool):
+        self.model = model
+        self.run_dir = run_dir
+        self.out_dir = None if run_dir is None else run_dir.root
+        self.last_good: State | None = None
+        self.history = History(model)
+        self.bar = Progress(model, quiet)
+        self.checkpointer = Checkpointer(model, run_dir)
+        self.frame_writer = FrameWriter(model, run_dir)
+
+    # -- what the parts keep -----------------------------------------------------------------
+    @property
+    def rows(self) -> list[dict]:
+        """The history rows so far."""
+        return self.history.rows
+
+    @property
+    def frames(self) -> list[tuple[float, str]]:
+        """The frames written so far: (time, file) pairs."""
+        return self.frame_writer.frames
+
+    @property
+    def loop(self) -> dict:
+        """Loop positions the solvers publish for checkpoints."""
+        return self.checkpointer.loop
+
+    @property
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Solver arrays a checkpoint must hold."""
+        return self.checkpointer.arrays
+
+    @property
+    def resume_arrays(self) -> dict[str, np.ndarray]:
+        """The checkpoint's arrays when resuming, else {}."""
+        return self.checkpointer.resume_arrays
+
+    # -- progress ---------------------------------------------------------------------------
+    def start(self, total: int) -> None:
+        self.bar.start(total)
+
+    def progress(self, done: int) -> None:
+        self.bar.update(done)
+
+    def close(self) -> None:
+        self.bar.close()
+
+    def note(self, text: str) -> None:
+        """One progress line on stderr (rank 0, unless quiet), above the bar if one shows."""
+        self.bar.note(text)
+
+    # -- samples ----------------------------------------------------------------------------
+    def keep_good(self, state: State) -> None:
+        if self.last_good is None:
+            self.last_good = state.copy()
+        else:
+            self.last_good.restore(state)
+
+    def tick(self, state: State) -> None:
+        """Called by quasi-static solvers at each check: a history row every
+        ``output.history_every`` steps, when the case asks for them."""
+        if self.history.due(state):
+            self.sample(state)
+
+    def sample(self, state: State, frame: bool = False) -> None:
+        """A history row of ``state`` and, with ``frame``, a VTK frame."""
+        m = self.model
+        dmg = damage_field(m.bonds.indptr, state.bond_state, m.vfac)
+        self.history.add(state, dmg)
+        if frame:
+            self.write_frame(state, dmg)
+        self.stream()
+
+    def snapshot(self, state: State, since: float) -> None:
+        """A VTK frame and a damage map at ``since`` seconds after the failing load."""
+        dmg = damage_field(self.model.bonds.indptr, state.bond_state, self.model.vfac)
+        self.sample(state)
+        self.write_frame(state, dmg)
+        self.frame_writer.plot_damage(dmg, since)
+
+    def probes(self, u: np.ndarray) -> dict[str, dict[str, float]]:
+        """Mean displacement of each probe's particles, m."""
+        return probes(self.model, u)
+
+    def reactions(self, state: State) -> dict[str, np.ndarray]:
+        """Force the supports exert on the body, per constrained set, shape (d,), N."""
+        return reactions(self.model, state)
+
+    def write_frame(self, state: State, dmg: np.ndarray) -> None:
+        if self.frame_writer.write(state, dmg):
+            self.stream()
+
+    def stream(self) -> None:
+        """Bring ``history.csv`` and ``series.pvd`` up to date on disk while the run goes on
+        (:meth:`perifrac.run.history.History.stream`)."""
+        self.history.stream(self.run_dir, self.frames)
+
+    # -- checkpoints ------------------------------------------------------------------------
+    def take(self, name: str) -> dict | None:
+        """The resume position of loop ``name``, once (None when not resuming)."""
+        return self.checkpointer.take(name)
+
+    def safe_point(self, state: State) -> None:
+        """Called by the solvers where their loops can be resumed: writes a checkpoint when one
+        is due or when the run was interrupted, and stops an interrupted run."""
+        write, stop = self.checkpointer.decide(state)
+        if write:
+            self.write_checkpoint(state)
+        if stop:
+            raise Interrupted(state.step)
+
+    def write_checkpoint(self, state: State) -> None:
+        """This rank's checkpoint (:meth:`perifrac.run.checkpointer.Checkpointer.write`), with
+        the history rows and frames so far."""
+        record = {"rows": self.rows, "frames": self.frames, "last_tick": self.history.last_tick}
+        self.checkpointer.write(state, record)
+
+    def restore(self, ck: checkpoint.Checkpoint, state: State) -> None:
+        """Put a checkpoint's state back: arrays, counters, history rows, frames, loops."""
+        meta = self.checkpointer.restore(ck, state)
+        self.history.rows = meta["rows"]
+        self.frame_writer.frames = [tuple(f) for f in meta["frames"]]
+        self.history.last_tick = meta["last_tick"]
+
+    def resumed_arrays(self, expected: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """The checkpoint's solver arrays for ``expected`` (see
+        :meth:`perifrac.run.checkpointer.Checkpointer.resumed_arrays`)."""
+        return self.checkpointer.resumed_arrays(expected)

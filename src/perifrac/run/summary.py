@@ -1,0 +1,177 @@
+"""What a run leaves behind: ``summary.json``, the closed-form comparisons, and the files
+written at its end (history, series, plots)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perifrac.loading import load_reference
+from perifrac.material.toughness import calibrated_factor
+from perifrac.model import Model
+from perifrac.output import curves, plots, writers
+from perifrac.output.rundir import RunDir
+from perifrac.process import peak_rss_mb
+from perifrac.reference.closed_forms import timoshenko_tip_deflection
+from perifrac.run.observables import COMPONENTS, total_load
+from perifrac.run.recorder import Recorder
+from perifrac.solvers.state import State, count_broken
+from perifrac.version import __version__
+
+
+def compare_rows(model: Model, state: State, probes: dict) -> list[dict]:
+    """Probe readings beside the closed forms the case asks for, at the final load."""
+    rows = []
+    case = model.case
+    for cmp in case.compare:
+        # timoshenko_cantilever: beam along x, clamped at the left, loaded in y at the tip
+        applied = model.conditions.applied_force(state.load_factor, model.volume)
+        force = float(model.comm.sum(applied)[1])
+        ref = timoshenko_tip_deflection(
+            force,
+            case.geometry.size[0],
+            case.geometry.size[1],
+            case.material.youngs_modulus,
+            model.poisson,
+            case.geometry.thickness,
+        )
+        ours = probes[cmp.probe][cmp.component]
+        rows.append(
+            {
+                "probe": cmp.probe,
+                "component": cmp.component,
+                "ours": ours,
+                "reference": ref,
+                "reference_source": "Timoshenko, paper Eq. (26)",
+                "rel_error": (ours - ref) / ref if ref else None,
+            }
+        )
+    return rows
+
+
+def summarize(
+    model: Model,
+    state: State,
+    dmg: np.ndarray,
+    status: str,
+    wall: float,
+    recorder: Recorder,
+    error: Exception | None,
+) -> dict:
+    case = model.case
+    own = model.n_owned
+    probes = recorder.probes(state.u)
+    rss = peak_rss_mb()  # None on Windows
+    s = {
+        "perifrac_version": __version__,
+        "case": case.name,
+        "dimension": case.dimension,
+        "n_particles": model.n_global,
+        "n_bonds": model.entries_global // 2,
+        "dx": model.lattice.dx,
+        "horizon": model.horizon,
+        "kernel": case.material.kernel,
+        "partial_volume": case.material.partial_volume,
+        "c0": model.c0,
+        "critical_stretch": model.s0,
+        "toughness_factor": calibrated_factor(case),
+        "solver": case.solver.type,
+        "dt": state.dt,
+        "status": status,
+        "wall_time_s": wall,
+        "steps": state.step,
+        "time": state.time,
+        "load_factor": state.load_factor,
+        "peak_rss_mb": rss,
+        "probes": probes,
+        "max_abs_displacement": {
+            f"u{COMPONENTS[a]}": model.comm.max(float(np.abs(state.u[:own, a]).max()))
+            for a in range(model.dim)
+        },
+        "broken_bonds": count_broken(model, state),
+        "max_damage": model.comm.max(float(dmg.max()) if dmg.size else 0.0),
+        "residual": state.extra.get("residual"),
+        "critical_load": state.extra.get("critical_load"),
+        "compare": compare_rows(model, state, probes),
+    }
+    for key in ("increments", "solver_info", "post_failure", "stop_reason"):
+        if key in state.extra:
+            s[key] = state.extra[key]
+    if model.part is not None:
+        halo = model.part.halo
+        s["parallel"] = {
+            "ranks": model.comm.size,
+            "owned_particles": model.comm.concat([own]),
+            "ghost_particles": model.comm.concat([halo.ghost_rows]),
+            "messages_per_exchange": model.comm.concat([halo.messages]),
+        }
+    if error is not None:
+        s["error"] = str(error)
+    return s
+
+
+def write_outputs(
+    run: RunDir,
+    model: Model,
+    state: State,
+    summary: dict,
+    recorder: Recorder,
+    points: np.ndarray | None,
+    u: np.ndarray | None,
+    dmg: np.ndarray | None,
+    curve: dict,
+) -> None:
+    """history.csv, series.pvd, summary.json and, where ``points`` is given, the plots of the
+    whole body (``points``, ``u``, ``dmg``: shapes (n, d), (n, d), (n,)); ``curve`` is
+    :func:`curve_inputs`. Each file is named in ``run``'s manifest before it is written."""
+    if recorder.rows:
+        writers.write_history(run.path("history.csv"), recorder.rows)
+    if recorder.frames:
+        writers.write_pvd(run.path("series.pvd"), recorder.frames)
+    if points is not None:
+        title = model.case.name
+        dmg_title = f"{title}: damage, step {state.step}"
+        plots.plot_damage(run.path("damage.png"), points, dmg, dmg_title)
+        plots.plot_displacement(run.path("displacement.png"), points, u, title)
+        skipped = _plot_history(run, model, recorder.rows, curve)
+        if skipped is not None:
+            summary["load_curve"] = f"not plotted: {skipped}"
+    writers.write_summary(run.path("summary.json"), summary)
+
+
+def curve_inputs(model: Model) -> dict:
+    """What :func:`perifrac.output.curves.load_displacement` needs of the conditions, summed
+    over every rank (collective): the net and summed-magnitude scaled loads at lambda = 1,
+    shape (d,), N, and per displacement-driven set its largest prescribed displacement at
+    lambda = 1 per component, shape (d,), m."""
+    c = model.conditions
+    comm = model.comm
+    drives = {}
+    for name, dof in c.supports.items():
+        u = np.where(dof, c.u_fix_load, 0.0)
+        top = comm.max(u.max(axis=0) if u.size else np.zeros(model.dim))
+        low = comm.min(u.min(axis=0) if u.size else np.zeros(model.dim))
+        drives[name] = np.where(top >= -low, top, low)
+    return {
+        "load": total_load(model),
+        "magnitudes": comm.sum(np.abs(c.b_load).sum(axis=0) * model.volume),
+        "drives": drives,
+    }
+
+
+def _plot_history(run: RunDir, model: Model, rows: list[dict], inputs: dict) -> str | None:
+    """``load_curve.png`` where the case names a load-displacement pair
+    (:mod:`perifrac.output.curves`); returns the reason when it names none."""
+    _, unit = load_reference(model)
+    curve = curves.load_displacement(
+        rows, inputs["load"], inputs["magnitudes"], list(model.probes), inputs["drives"], unit
+    )
+    if isinstance(curve, str):
+        return curve
+    plots.plot_load_curve(
+        run.path("load_curve.png"),
+        curve.load,
+        curve.displacement,
+        curve.displacement_label,
+        curve.load_label,
+    )
+    return None
