@@ -2,7 +2,7 @@
 
 One module per job:
 
-- :mod:`~perifrac.run.prepare`: every input check before anything is written;
+- :mod:`~perifrac.run.preparation`: :func:`prepare`, every input check before anything is written;
 - :mod:`~perifrac.run.driver`: :func:`run_case` and :func:`resume_run`, the solve driver;
 - :mod:`~perifrac.run.recorder`: what a solver records through, handing each job to
   :mod:`~perifrac.run.progress`, :mod:`~perifrac.run.history`,
@@ -16,7 +16,7 @@ from perifrac.run.checkpointer import INTERRUPT
 from perifrac.run.checks import LOOPS, check_checkpoint, step_bound
 from perifrac.run.driver import RUN_OUTPUTS, RunResult, resume_run, run_case, solve
 from perifrac.run.history import history_columns
-from perifrac.run.prepare import MIN_DT_FRACTION, prepare
+from perifrac.run.preparation import MIN_DT_FRACTION, prepare
 from perifrac.run.recorder import Recorder
 from perifrac.run.summary import summarize
 

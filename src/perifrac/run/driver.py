@@ -1,6 +1,6 @@
 """The run driver: model + solver -> one run directory of outputs.
 
-All input checks (:func:`perifrac.run.prepare.prepare`) finish before the run directory is
+All input checks (:func:`perifrac.run.preparation.prepare`) finish before the run directory is
 created, so bad input writes nothing.
 """
 
@@ -24,7 +24,7 @@ from perifrac.parallel.comm import world
 from perifrac.run.checks import check_checkpoint
 from perifrac.run.history import history_columns
 from perifrac.run.observables import whole_body
-from perifrac.run.prepare import prepare
+from perifrac.run.preparation import prepare
 from perifrac.run.recorder import Recorder
 from perifrac.run.summary import curve_inputs, summarize, write_outputs
 from perifrac.schema import Case
