@@ -8,12 +8,23 @@ freedom takes u = lambda * u_fix_load + u_fix_const.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from perifrac.errors import CaseError
 from perifrac.geometry.lattice import Lattice
 from perifrac.geometry.regions import select_boundary
+
+
+class ConditionArrays(NamedTuple):
+    """The arrays of :class:`Conditions` the stepping kernels take, shape (n, d) each."""
+
+    b_load: np.ndarray
+    b_const: np.ndarray
+    fixed: np.ndarray
+    u_fix_load: np.ndarray
+    u_fix_const: np.ndarray
 
 
 @dataclass
@@ -41,6 +52,12 @@ class Conditions:
     b_const: np.ndarray
     velocity: np.ndarray
     supports: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def arrays(self) -> ConditionArrays:
+        """The loads and constraints as the kernels' bundle (the same arrays, not copies)."""
+        return ConditionArrays(
+            self.b_load, self.b_const, self.fixed, self.u_fix_load, self.u_fix_const
+        )
 
     def total_load(self, volume: float) -> np.ndarray:
         """Sum of the scaled external forces at lambda = 1, shape (d,), N."""

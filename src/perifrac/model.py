@@ -8,12 +8,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numba
 import numpy as np
 
+from perifrac.bonds.arrays import INTACT, UNBREAKABLE, BondArrays
 from perifrac.bonds.search import BondFamily, find_bonds
-from perifrac.bonds.volumes import RULE_CODE, reference_factors
+from perifrac.bonds.volumes import reference_factors
 from perifrac.conditions import Conditions, build_conditions
 from perifrac.errors import CaseError
 from perifrac.geometry.cracks import Crack
@@ -24,9 +26,10 @@ from perifrac.geometry.regions import (
     select_box,
     select_sphere,
 )
-from perifrac.kernels.forces import INTACT, SCRATCH_PER_ENTRY, UNBREAKABLE, stiffness_sum
+from perifrac.material.bond_based import BondBased
 from perifrac.material.calibration import lattice_calibration
-from perifrac.material.constants import POISSON, critical_stretch, micromodulus_constant
+from perifrac.material.constants import critical_stretch, micromodulus_constant
+from perifrac.material.interface import Material
 from perifrac.material.kernels import get_kernel
 from perifrac.material.surface import (
     bond_directions,
@@ -53,10 +56,8 @@ class Model:
         Particle volume V, m^3 (dx^2 t in 2D).
     horizon
         delta, m.
-    c0
-        Micro-modulus constant per unit volume of the model (2D: divided by the thickness).
-    s0
-        Critical stretch (inf when bonds never break).
+    material
+        The material law (:class:`~perifrac.material.interface.Material`).
     cv
         c(|xi|) V for each bond entry, with the reference partial volume folded in for the
         ``paper-reference`` and ``none`` rules, shape (nb,), N/m^4.
@@ -77,8 +78,7 @@ class Model:
     bonds: BondFamily
     volume: float
     horizon: float
-    c0: float
-    s0: float
+    material: Material
     cv: np.ndarray
     vfac: np.ndarray
     state0: np.ndarray
@@ -128,34 +128,45 @@ class Model:
         return self.case.material.density
 
     @property
+    def c0(self) -> float:
+        """Micro-modulus constant per unit volume of the model (2D: divided by the thickness)."""
+        return self.material.c0
+
+    @property
+    def s0(self) -> float:
+        """Critical stretch (inf when bonds never break)."""
+        return self.material.critical_stretch
+
+    @property
     def current_rule(self) -> bool:
-        return RULE_CODE[self.case.material.partial_volume] == RULE_CODE["paper-current"]
+        return self.material.current_rule
 
     @property
     def poisson(self) -> float:
-        return POISSON[self.case.dimension]
+        return self.material.poisson
+
+    @cached_property
+    def bond_arrays(self) -> BondArrays:
+        """The bonds and their constants as the kernels' bundle (the same arrays)."""
+        b = self.bonds
+        return BondArrays(b.indptr, b.indices, b.lengths, self.cv, self.vfac)
 
     def stable_dt(self) -> float:
         """Silling-Askari bound min_i sqrt(2 rho / sum_j V_ij c_j / |xi_j|), s (SPEC section 2)."""
         acc = np.empty(self.n)
-        stiffness_sum(
-            self.bonds.indptr, self.bonds.lengths, self.cv, self.vfac, self.current_rule, acc
-        )
+        self.material.stability_sum(self.bond_arrays, acc)
         return math.sqrt(2.0 * self.density / self.comm.max(float(acc.max())))
 
     def workspace(self) -> np.ndarray:
-        """Scratch rows for the force kernels: one per Numba thread, 4 floats per bond entry
-        of the particle with the most bonds, shape (NUMBA_NUM_THREADS, 4 max_degree).
+        """Scratch rows for the force kernels: one per Numba thread, the material's floats per
+        bond entry (4 for the bond-based model) of the particle with the most bonds, shape
+        (NUMBA_NUM_THREADS, 4 max_degree).
 
         A new array per call (a few kB), so no two solvers ever share one.
         """
         degree = int(np.diff(self.bonds.indptr).max()) if self.n else 0
-        return np.empty((numba.config.NUMBA_NUM_THREADS, SCRATCH_PER_ENTRY * max(degree, 1)))
-
-    def kernel_args(self) -> tuple:
-        """The bond arrays and scalars the force kernels take, in their order."""
-        b = self.bonds
-        return (b.indptr, b.indices, b.lengths, self.cv)
+        per = self.material.scratch_per_entry
+        return np.empty((numba.config.NUMBA_NUM_THREADS, per * max(degree, 1)))
 
 
 @dataclass
@@ -171,9 +182,7 @@ class Body:
     cracks: tuple[Crack, ...]
     horizon: float
     volume: float
-    c0: float
-    s0: float
-    kernel: object
+    material: BondBased
     sets: dict[str, np.ndarray]
     conditions: Conditions
     probes: dict[str, np.ndarray]
@@ -183,7 +192,7 @@ def build_model(case: Case) -> Model:
     """Discretise and validate a case; raises :class:`CaseError` on bad input."""
     body = build_body(case)
     bonds = find_bonds(body.lattice.points, body.horizon, body.cracks)
-    cv, vfac = bond_constants(case, body, bonds.lengths)
+    cv, vfac = body.material.bond_constants(bonds.lengths)
     if case.material.surface_correction == "energy":
         cv *= surface_factors(case, body, body.lattice.points, bonds)
     state0 = initial_bond_states(case, body.sets, bonds.rows(), bonds.indices)
@@ -193,8 +202,7 @@ def build_model(case: Case) -> Model:
         bonds,
         body.volume,
         body.horizon,
-        body.c0,
-        body.s0,
+        body.material,
         cv,
         vfac,
         state0,
@@ -263,24 +271,18 @@ def build_body(case: Case) -> Body:
         lattice, sets, case.boundary_conditions, case.initial_conditions, volume
     )
     probes = _probes(case, lattice)
-    return Body(lattice, cracks, horizon, volume, c0, s0, kernel, sets, conditions, probes)
-
-
-def bond_constants(case: Case, body: Body, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(cv, vfac) of bonds of reference lengths ``lengths`` (shape (nb,), m); see :class:`Model`.
-
-    Elementwise in the bond, so a bond gets the same bits whichever rank builds it.
-    """
-    m = case.material
-    dx = body.lattice.dx
-    # every bond lies within delta up to round-off (HORIZON_TOLERANCE): clip, so |xi| = 3 dx
-    # computed a hair above delta keeps its micro-modulus
-    shape = body.kernel(np.minimum(lengths / body.horizon, 1.0))
-    vfac = reference_factors(lengths, body.horizon, dx, m.partial_volume)
-    cv = body.c0 * shape * body.volume
-    if m.partial_volume != "paper-current":
-        cv *= vfac  # fixed at set-up; paper-current applies Eq. (21) every step
-    return cv, vfac.astype(np.float32)
+    material = BondBased(
+        kernel=kernel,
+        dimension=case.dimension,
+        youngs_modulus=m.youngs_modulus,
+        c0=c0,
+        s0=s0,
+        horizon=horizon,
+        dx=dx,
+        volume=volume,
+        partial_volume=m.partial_volume,
+    )
+    return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes)
 
 
 def surface_factors(
@@ -298,10 +300,11 @@ def surface_factors(
     vfac = reference_factors(bonds.lengths, body.horizon, body.lattice.dx, pv)
     rows = bonds.rows()
     unit = bond_directions(points, rows, bonds.indices, bonds.lengths)
+    kernel = body.material.kernel
     energy = particle_energy(
-        rows, unit, bonds.lengths, vfac, body.horizon, body.kernel, points.shape[0]
+        rows, unit, bonds.lengths, vfac, body.horizon, kernel, points.shape[0]
     )
-    bulk = bulk_energy(body.kernel, points.shape[1], case.discretization.horizon_factor, rule)
+    bulk = bulk_energy(kernel, points.shape[1], case.discretization.horizon_factor, rule)
     g = particle_factors(energy, bulk)  # (n, d), C-contiguous as the halo needs
     if exchange is not None:
         exchange(g)

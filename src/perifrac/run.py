@@ -19,7 +19,6 @@ import yaml
 
 from perifrac.errors import MISSING, CaseError, DivergenceError, Interrupted, OutputError
 from perifrac.kernels.fields import damage_field, strain_field, stress_field, von_mises
-from perifrac.kernels.forces import strain_energy_density
 from perifrac.loading import critical_load_search, load_reference, post_failure, step_loading
 from perifrac.material.toughness import calibrated_factor
 from perifrac.model import Model, build_model
@@ -337,17 +336,8 @@ class Recorder:
         row["broken_bonds"] = count_broken(m, state)
         row["max_damage"] = m.comm.max(float(dmg.max()) if dmg.size else 0.0)
         w = np.empty(m.n)
-        strain_energy_density(
-            m.lattice.points,
-            state.u,
-            m.bonds.indptr,
-            m.bonds.indices,
-            m.bonds.lengths,
-            m.cv,
-            m.vfac,
-            m.current_rule,
-            state.bond_state,
-            w,
+        m.material.strain_energy_density(
+            m.lattice.points, state.u, m.bond_arrays, state.bond_state, w
         )
         row["strain_energy"] = m.comm.sum(float(w.sum() * m.volume))
         v = state.velocity[: m.n_owned]

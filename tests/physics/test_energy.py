@@ -4,7 +4,7 @@ steps of a free vibrating plate)."""
 import numpy as np
 import pytest
 
-from perifrac.kernels.forces import strain_energy_density
+from perifrac.material.bond_based import strain_energy_density
 from perifrac.solvers.state import advance, initial_state
 from tests.conftest import plate_case
 

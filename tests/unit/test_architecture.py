@@ -16,18 +16,10 @@ SRC = Path(__file__).resolve().parents[2] / "src"
 PACKAGE = "perifrac"
 
 #: what the architecture issue has still to fix: functions over the limit, with their counts
-KNOWN_OVER = {
-    "perifrac.kernels.adr:_adr_forces": 25,
-    "perifrac.kernels.adr:adr_steps": 29,
-    "perifrac.kernels.forces:_particle_force_d": 16,
-    "perifrac.kernels.forces:_particle_force": 16,
-    "perifrac.kernels.forces:_step": 27,
-    "perifrac.kernels.forces:central_difference_steps": 30,
-    "perifrac.kernels.forces:break_bonds": 13,
-}
+KNOWN_OVER: dict[str, int] = {}
 
 #: ... and the import cycles, as sets of modules that may still import each other
-KNOWN_CYCLES: list[set[str]] = [{"perifrac.parallel.stepping", "perifrac.solvers.state"}]
+KNOWN_CYCLES: list[set[str]] = []
 
 #: the most parameters a function may take, ``self`` and ``cls`` not counted (issue 15's rule:
 #: a kernel that needs more takes a named bundle of arrays)

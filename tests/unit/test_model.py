@@ -6,9 +6,9 @@ import numba
 import numpy as np
 import pytest
 
+from perifrac.bonds.arrays import UNBREAKABLE
 from perifrac.case import from_mapping
 from perifrac.errors import CaseError
-from perifrac.kernels.forces import UNBREAKABLE
 from perifrac.run import run_case
 from tests.conftest import plate_case, two_threads
 

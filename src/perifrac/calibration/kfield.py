@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -194,7 +194,7 @@ def build(problem: KFieldProblem):
     case = from_mapping(problem.case())
     model, dt = prepare(case)
     if problem.stretch_divisor != 1.0:
-        model.s0 /= problem.stretch_divisor
+        model.material = replace(model.material, s0=model.s0 / problem.stretch_divisor)
     k_ref = math.sqrt(effective_modulus(problem.dimension, YOUNGS) * FRACTURE_ENERGY)
     lat = model.lattice
     sigma = williams_stress(lat.points, problem.mode, k_ref)

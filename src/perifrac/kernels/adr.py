@@ -9,68 +9,66 @@ with F = L u + b and the damping c^n = 2 sqrt(u^T K1 u / u^T u) from the local d
 stiffness K1_ii = -(F_i^n - F_i^{n-1}) / (Lambda_ii v_i^{n-1/2}). The two sums run over the
 whole body exactly (:mod:`perifrac.kernels.sums`), so c^n depends neither on the thread
 count nor on how many MPI ranks share the body.
+
+A step is two kernels with the reduction between them: :func:`adr_forces` (F and this
+process's exact partial sums) and :func:`adr_update` (c^n from the sums, then v and u). The
+serial loop :func:`adr_steps` calls them back to back; a rank of a parallel run
+(:class:`perifrac.solvers.adr.AdaptiveRelaxation`) exchanges its ghosts before the first and
+adds the partial sums over the ranks between the two.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
-from perifrac.kernels.forces import _particle_force
 from perifrac.kernels.sums import ACC_LIMBS, acc_add, acc_normalise, acc_value
+from perifrac.material.interface import particle_force
+
+
+class RelaxArrays(NamedTuple):
+    """ADR's own arrays.
+
+    Attributes
+    ----------
+    lam_diag
+        Fictitious density Lambda per degree of freedom, shape (n, d).
+    v, f_prev
+        Fictitious velocity and the previous out-of-balance force, shape (n, d).
+    num, den
+        Per particle the terms u K1 u and u u of the damping's Rayleigh quotient, shape (n,).
+    """
+
+    lam_diag: np.ndarray
+    v: np.ndarray
+    f_prev: np.ndarray
+    num: np.ndarray
+    den: np.ndarray
 
 
 @nb.njit(parallel=True, cache=True)
-def _adr_forces(
-    x,
-    u,
-    indptr,
-    indices,
-    length,
-    cv,
-    state,
-    s0,
-    horizon,
-    half_dx,
-    current_rule,
-    b_load,
-    b_const,
-    lam,
-    fixed,
-    lam_diag,
-    v,
-    f_prev,
-    force,
-    num,
-    den,
-    resid2,
-    ext2,
-    nbroke,
-    scratch,
-):
+def _forces(x, u, bonds, state, params, cond, lam, relax, out, scratch):
     n, d = x.shape
     xf = x.reshape(-1)
     uf = u.reshape(-1)
+    b_load = cond.b_load
+    b_const = cond.b_const
+    fixed = cond.fixed
+    lam_diag = relax.lam_diag
+    v = relax.v
+    f_prev = relax.f_prev
+    num = relax.num
+    den = relax.den
+    force = out.force
+    resid2 = out.resid2
+    ext2 = out.ext2
+    nbroke = out.nbroke
     for i in nb.prange(n):
-        f0, f1, f2, broke = _particle_force(
-            i,
-            xf,
-            uf,
-            indptr,
-            indices,
-            length,
-            cv,
-            state,
-            s0,
-            horizon,
-            half_dx,
-            current_rule,
-            d,
-            True,
-            scratch,
-            nb.get_thread_id(),
+        f0, f1, f2, broke = particle_force(
+            params, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
         )
         nbroke[i] = broke
         force[i, 0] = f0
@@ -100,8 +98,14 @@ def _adr_forces(
 
 
 @nb.njit(parallel=True, cache=True)
-def _adr_update(u, v, force, f_prev, lam_diag, fixed, u_fix_load, u_fix_const, lam, c, first):
+def _update(u, relax, force, cond, lam, c, first):
     n, d = u.shape
+    lam_diag = relax.lam_diag
+    v = relax.v
+    f_prev = relax.f_prev
+    fixed = cond.fixed
+    u_fix_load = cond.u_fix_load
+    u_fix_const = cond.u_fix_const
     for i in nb.prange(n):
         for a in range(d):
             if fixed[i, a]:
@@ -129,13 +133,6 @@ def accumulate(num, den, n, acc):
 
 
 @nb.njit(cache=True)
-def damping_sums(num, den, n, acc):
-    """(sum num, sum den) over rows 0 .. n - 1, exactly: the same bits for any split."""
-    accumulate(num, den, n, acc)
-    return acc_value(acc[0], acc[2]), acc_value(acc[1], acc[2])
-
-
-@nb.njit(cache=True)
 def damping_coefficient(snum, sden):
     """c = 2 sqrt(u^T K1 u / u^T u), kept below 2 so that (2 - c) > 0; 0 when undefined."""
     if snum > 0.0 and sden > 0.0:
@@ -144,117 +141,64 @@ def damping_coefficient(snum, sden):
 
 
 @nb.njit(cache=True)
-def adr_steps(
-    nsteps,
-    first,
-    u_fix_load,
-    u_fix_const,
-    x,
-    u,
-    indptr,
-    indices,
-    length,
-    cv,
-    state,
-    s0,
-    horizon,
-    half_dx,
-    current_rule,
-    b_load,
-    b_const,
-    lam,
-    fixed,
-    lam_diag,
-    v,
-    f_prev,
-    force,
-    num,
-    den,
-    resid2,
-    ext2,
-    nbroke,
-    scratch,
-):
-    """Advance ``nsteps`` ADR steps in place; returns bond entries broken.
-
-    After ``nsteps``, ``first`` and the prescribed displacements, the arguments are those of
-    ``_adr_forces`` in its order (:meth:`perifrac.solvers.adr.AdaptiveRelaxation.force_args`
-    builds them for the serial loop and for a rank's).
+def adr_forces(x, u, bonds, state, params, cond, lam, relax, out, scratch, n_owned, acc):
+    """The first half of an ADR step: F = L u + b, and this process's partial sums.
 
     Parameters
     ----------
-    first
-        True for the very first step from rest: v^{1/2} = F^0 / (2 Lambda).
-    v, f_prev
-        Fictitious velocity and the previous out-of-balance force, shape (n, d).
-    lam_diag
-        Fictitious density Lambda per degree of freedom, shape (n, d).
-    force
-        On return, F = L u + b of the last step on free degrees of freedom, shape (n, d).
-    num, den, resid2, ext2, nbroke
-        Per-particle workspaces, shape (n,).
-    scratch
-        Workspace of :meth:`perifrac.model.Model.workspace`.
+    bonds, params
+        The model's :class:`~perifrac.bonds.arrays.BondArrays` and its material's parameters.
+    cond
+        The :class:`~perifrac.conditions.ConditionArrays`.
+    lam
+        The load factor.
+    relax
+        The :class:`RelaxArrays`.
+    out
+        :class:`~perifrac.kernels.forces.StepOutputs`: on return ``out.force`` holds F on free
+        degrees of freedom (L u on fixed ones).
+    n_owned
+        Rows 0 .. n_owned - 1 are this process's; the sums run over them.
+    acc
+        Exact accumulators, shape (3, ACC_LIMBS), int64: on return rows 0 and 1 hold the
+        normalised sums of u K1 u and u u, and acc[2, 0] the bond entries broken.
+    """
+    _forces(x, u, bonds, state, params, cond, lam, relax, out, scratch)
+    accumulate(relax.num, relax.den, n_owned, acc)
+    acc[2] = 0
+    broke = 0
+    for i in range(n_owned):
+        broke += out.nbroke[i]
+    acc[2, 0] = broke
+
+
+@nb.njit(cache=True)
+def adr_update(u, relax, force, cond, lam, acc, work, first):
+    """The second half of an ADR step: c^n from the sums in ``acc`` (those of
+    :func:`adr_forces`, added over the ranks in a parallel run), then v and u in place.
+
+    ``work`` is a workspace, shape (ACC_LIMBS,), int64; ``first`` is True for the very first
+    step from rest, v^{1/2} = F^0 / (2 Lambda). Returns acc[2, 0], the bond entries broken.
+    """
+    acc_normalise(acc[0])  # a sum over the ranks is not normalised (serial: a no-op)
+    acc_normalise(acc[1])
+    c = damping_coefficient(acc_value(acc[0], work), acc_value(acc[1], work))
+    _update(u, relax, force, cond, lam, c, first)
+    return acc[2, 0]
+
+
+@nb.njit(cache=True)
+def adr_steps(nsteps, first, x, u, bonds, state, params, cond, lam, relax, out, scratch):
+    """Advance ``nsteps`` ADR steps in place; returns bond entries broken.
+
+    The arguments after ``first`` are those of :func:`adr_forces`; see it for their meaning.
+    ``first`` is True for the very first step from rest.
     """
     total = 0
     acc = np.zeros((3, ACC_LIMBS), dtype=np.int64)  # once per call, not per step
+    work = np.empty(ACC_LIMBS, dtype=np.int64)
+    n = u.shape[0]
     for k in range(nsteps):
-        _adr_forces(
-            x,
-            u,
-            indptr,
-            indices,
-            length,
-            cv,
-            state,
-            s0,
-            horizon,
-            half_dx,
-            current_rule,
-            b_load,
-            b_const,
-            lam,
-            fixed,
-            lam_diag,
-            v,
-            f_prev,
-            force,
-            num,
-            den,
-            resid2,
-            ext2,
-            nbroke,
-            scratch,
-        )
-        for i in range(num.size):
-            total += nbroke[i]
-        snum, sden = damping_sums(num, den, num.size, acc)
-        c = damping_coefficient(snum, sden)
-        _adr_update(
-            u, v, force, f_prev, lam_diag, fixed, u_fix_load, u_fix_const, lam, c, first and k == 0
-        )
+        adr_forces(x, u, bonds, state, params, cond, lam, relax, out, scratch, n, acc)
+        total += adr_update(u, relax, out.force, cond, lam, acc, work, first and k == 0)
     return total
-
-
-@nb.njit(parallel=True, cache=True)
-def gershgorin_density(x, indptr, indices, length, cv, out):
-    """Lambda_ia = (1/4) sum over the row (i, a) of |K|, fictitious step 1 (Kilic-Madenci).
-
-    Bond stiffness k = c V / |xi| on the block e e^T, which enters the diagonal block of i and
-    the off-diagonal block (i, j): the row sum is at most 2 sum_j k |e_a| (|e_x| + |e_y| ...).
-    """
-    n, d = x.shape
-    for i in nb.prange(n):
-        for a in range(d):
-            out[i, a] = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            stiff = cv[k] / length[k]
-            l1 = 0.0
-            for b in range(d):
-                l1 += abs(x[j, b] - x[i, b]) / length[k]
-            for a in range(d):
-                out[i, a] += 0.25 * 2.0 * stiff * abs(x[j, a] - x[i, a]) / length[k] * l1
-        for a in range(d):
-            if out[i, a] == 0.0:
-                out[i, a] = 1.0  # an isolated particle: any positive mass

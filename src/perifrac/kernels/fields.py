@@ -1,8 +1,8 @@
 """Per-particle field estimates for output: damage, strain and stress.
 
 Strain comes from the nonlocal deformation gradient (:func:`deformation_gradient`), as
-eps = (F + F^T) / 2 - I, and stress from isotropic Hooke's law with the Poisson's ratio that
-the bond-based model implies.
+eps = (F + F^T) / 2 - I, and stress from isotropic Hooke's law with the material's Poisson's
+ratio (:attr:`perifrac.material.interface.Material.poisson`).
 """
 
 from __future__ import annotations

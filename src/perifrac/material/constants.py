@@ -1,7 +1,8 @@
 """Micro-modulus constant c0 and critical stretch s0, per dimension (SPEC section 1).
 
 c0 matches the PD strain energy density of a uniform isotropic stretch s to the classical one
-(the bond-based model fixes Poisson's ratio, see :data:`POISSON`):
+(the bond-based model fixes Poisson's ratio,
+:data:`perifrac.material.bond_based.POISSON`):
 
 - 2D: W_pd = (1/4) int_0^delta c(xi) s^2 xi (2 pi xi) dxi, per unit thickness;
 - 3D: W_pd = (1/4) int_0^delta c(xi) s^2 xi (4 pi xi^2) dxi;
@@ -18,10 +19,9 @@ import math
 
 from scipy.integrate import quad
 
+from perifrac.material.bond_based import POISSON
 from perifrac.material.kernels import Kernel
 
-#: Poisson's ratio implied by bond-based PD, per dimension (SPEC section 1).
-POISSON = {"plane_stress": 1.0 / 3.0, "plane_strain": 0.25, "3d": 0.25}
 DIMENSIONS = tuple(POISSON)
 
 

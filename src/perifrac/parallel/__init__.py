@@ -6,5 +6,5 @@
 - :mod:`~perifrac.parallel.partition`: a rank's piece of the body, its own particles and the
   ghosts within a horizon of them, as a :class:`~perifrac.model.Model`;
 - :mod:`~perifrac.parallel.halo`: the ghost displacement exchange, non-blocking messages;
-- :mod:`~perifrac.parallel.stepping`: the stepping loops of a rank, one exchange per step.
+  the solvers' step loops call it before every step of a rank.
 """

@@ -24,7 +24,6 @@ from perifrac.errors import CaseError
 from perifrac.geometry.lattice import Lattice
 from perifrac.model import (
     Model,
-    bond_constants,
     build_body,
     initial_bond_states,
     surface_factors,
@@ -125,7 +124,7 @@ def build_local_model(case: Case, comm) -> Model:
     local_bonds = BondFamily(
         indptr=indptr, indices=local[cols].astype(np.int32), lengths=bonds.lengths
     )
-    cv, vfac = bond_constants(case, body, bonds.lengths)
+    cv, vfac = body.material.bond_constants(bonds.lengths)
     state0 = initial_bond_states(case, body.sets, gids_rows, cols)
     points = np.ascontiguousarray(lat.points[gids])
     if case.material.surface_correction == "energy":
@@ -159,8 +158,7 @@ def build_local_model(case: Case, comm) -> Model:
         local_bonds,
         body.volume,
         body.horizon,
-        body.c0,
-        body.s0,
+        body.material,
         cv,
         vfac,
         state0,

@@ -6,9 +6,10 @@ import math
 
 import numpy as np
 
-from perifrac.kernels.adr import adr_steps, gershgorin_density
+from perifrac.kernels.adr import RelaxArrays, adr_forces, adr_steps, adr_update
+from perifrac.kernels.sums import ACC_LIMBS
 from perifrac.model import Model
-from perifrac.solvers.state import Outcome, State, judge_relaxation
+from perifrac.solvers.state import Outcome, State, judge_relaxation, outputs
 
 
 class AdaptiveRelaxation:
@@ -19,11 +20,8 @@ class AdaptiveRelaxation:
         self.model = model
         self.spec = model.case.solver
         n, d = model.n, model.dim
-        b = model.bonds
         self.lam_diag = np.empty((n, d))
-        gershgorin_density(
-            model.lattice.points, b.indptr, b.indices, b.lengths, model.cv, self.lam_diag
-        )
+        model.material.gershgorin_density(model.lattice.points, model.bond_arrays, self.lam_diag)
         self.v = np.zeros((n, d))
         self.f_prev = np.zeros((n, d))
         self.num = np.zeros(n)
@@ -70,27 +68,42 @@ class AdaptiveRelaxation:
             recorder.loop["equilibrate"] = {"start": start, "broken": broken, "first": first}
             recorder.safe_point(state)
 
-    def force_args(self, state: State, lam: float) -> tuple:
-        """The arguments of ``perifrac.kernels.adr._adr_forces`` at load factor ``lam``, in
-        its order; ``adr_steps`` takes the same after its first four."""
-        model = self.model
-        c = model.conditions
-        b = model.bonds
-        lat = model.lattice
-        return (
-            lat.points, state.u, b.indptr, b.indices, b.lengths, model.cv, state.bond_state,
-            model.s0, model.horizon, 0.5 * lat.dx, model.current_rule, c.b_load, c.b_const,
-            lam, c.fixed, self.lam_diag, self.v, self.f_prev, state.force, self.num, self.den,
-            state.resid2, state.ext2, state.nbroke, model.workspace(),
-        )  # fmt: skip
-
     def _steps(self, state: State, first: bool, lam: float) -> int:
-        """``solver.check_interval`` ADR steps; bond entries broken in the whole body."""
+        """``solver.check_interval`` ADR steps; bond entries broken in the whole body.
+
+        A serial run hands the loop to one Numba call. A rank of a parallel run calls the two
+        halves of the same step (:mod:`perifrac.kernels.adr`) once per step, its halo
+        exchange before them and the sum of the exact partial sums over the ranks between
+        them: the same bits as the serial run's.
+        """
         model = self.model
         nsteps = self.spec.check_interval
-        if model.part is not None:
-            from perifrac.parallel.stepping import adr
-
-            return adr(self, state, nsteps, first, lam)
-        c = model.conditions
-        return adr_steps(nsteps, first, c.u_fix_load, c.u_fix_const, *self.force_args(state, lam))
+        relax = RelaxArrays(self.lam_diag, self.v, self.f_prev, self.num, self.den)
+        args = (
+            model.lattice.points,
+            state.u,
+            model.bond_arrays,
+            state.bond_state,
+            model.material.params,
+            model.conditions.arrays(),
+            lam,
+            relax,
+            outputs(state),
+            model.workspace(),
+        )
+        if model.part is None:
+            return adr_steps(nsteps, first, *args)
+        exchange = model.part.halo.exchange
+        acc = np.zeros((3, ACC_LIMBS), dtype=np.int64)
+        work = np.empty(ACC_LIMBS, dtype=np.int64)
+        cond = args[5]
+        total = 0
+        for k in range(nsteps):
+            exchange(state.u)
+            adr_forces(*args, model.n_owned, acc)
+            model.comm.sum_limbs(acc)
+            total += int(
+                adr_update(state.u, relax, state.force, cond, lam, acc, work, first and k == 0)
+            )
+        exchange(state.u)
+        return total

@@ -9,7 +9,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from perifrac.errors import CaseError, DivergenceError
-from perifrac.kernels.forces import central_difference_steps, internal_force
+from perifrac.kernels.forces import (
+    Schedule,
+    StepOutputs,
+    central_difference_steps,
+    internal_force,
+)
 from perifrac.model import Model
 
 #: displacements larger than this multiple of the body's diagonal count as a blow-up
@@ -140,55 +145,54 @@ def advance(
     lam_max: float,
 ) -> int:
     """Run ``nsteps`` central-difference steps in place; returns bond entries broken (in the
-    whole body, on every rank of a parallel run)."""
-    if model.part is not None:
-        from perifrac.parallel.stepping import central_difference
+    whole body, on every rank of a parallel run).
 
-        broke = central_difference(model, state, nsteps, damping, lam0, lam_rate, lam_max)
-        broke = model.comm.sum(broke)
+    A serial run hands the whole loop to one Numba call. A rank of a parallel run must
+    refresh its ghosts before every step, so it makes one call per step, after its
+    partition's halo exchange; ghost rows have no bonds, so the kernel gives them no force,
+    and after the last step the ghosts are refreshed once more, so that outputs and reactions
+    see current values.
+    """
+    schedule = Schedule(model.density, state.dt, damping, lam0, lam_rate, lam_max)
+    work = model.workspace()
+    if model.part is None:
+        broke = kernel_steps(model, state, nsteps, state.step, schedule, work)
     else:
-        broke = kernel_steps(
-            model, state, nsteps, state.step, damping, lam0, lam_rate, lam_max, model.workspace()
-        )
+        exchange = model.part.halo.exchange
+        broke = 0
+        for k in range(nsteps):
+            exchange(state.u)
+            broke += kernel_steps(model, state, 1, state.step + k, schedule, work)
+        exchange(state.u)
+        broke = model.comm.sum(broke)
     state.step += nsteps
     state.load_factor = min(lam0 + lam_rate * state.step * state.dt, lam_max)
     state.broken_entries += broke
     return broke
 
 
-def kernel_steps(model, state, nsteps, step0, damping, lam0, lam_rate, lam_max, scratch) -> int:
+def outputs(state: State) -> StepOutputs:
+    """The state's arrays that the stepping kernels write, as their bundle."""
+    return StepOutputs(state.force, state.resid2, state.ext2, state.nbroke)
+
+
+def kernel_steps(
+    model: Model, state: State, nsteps: int, step0: int, schedule: Schedule, scratch
+) -> int:
     """``nsteps`` steps from step ``step0`` in one Numba call, ``state.u`` and ``state.u_prev``
-    left in their roles; ``state.step`` is not advanced. A serial run hands it its whole loop,
-    a rank one step at a time (:mod:`perifrac.parallel.stepping`)."""
-    c = model.conditions
-    lat = model.lattice
+    left in their roles; ``state.step`` is not advanced."""
     broke = central_difference_steps(
         nsteps,
         step0,
-        lat.points,
+        model.lattice.points,
         state.u,
         state.u_prev,
-        *model.kernel_args(),
+        model.bond_arrays,
         state.bond_state,
-        model.s0,
-        model.horizon,
-        0.5 * lat.dx,
-        model.current_rule,
-        model.density,
-        state.dt,
-        damping,
-        c.b_load,
-        c.b_const,
-        lam0,
-        lam_rate,
-        lam_max,
-        c.fixed,
-        c.u_fix_load,
-        c.u_fix_const,
-        state.force,
-        state.resid2,
-        state.ext2,
-        state.nbroke,
+        model.material.params,
+        model.conditions.arrays(),
+        schedule,
+        outputs(state),
         scratch,
     )
     if nsteps % 2:
@@ -233,11 +237,9 @@ def evaluate_force(model: Model, u: np.ndarray, bond_state: np.ndarray) -> np.nd
     internal_force(
         model.lattice.points,
         u,
-        *model.kernel_args(),
+        model.bond_arrays,
         bond_state,
-        model.horizon,
-        0.5 * model.lattice.dx,
-        model.current_rule,
+        model.material.params,
         out,
         model.workspace(),
     )

@@ -35,7 +35,6 @@ import scipy.sparse as sp
 
 from perifrac.errors import CaseError
 from perifrac.kernels.forces import break_bonds
-from perifrac.kernels.stiffness import stiffness_coo
 from perifrac.model import Model
 from perifrac.solvers import linear
 from perifrac.solvers.state import Outcome, State, evaluate_force
@@ -57,16 +56,8 @@ FORCING = 0.1
 
 def stiffness_matrix(model: Model, bond_state: np.ndarray) -> sp.csr_matrix:
     """A = -dL/du on all n d degrees of freedom, intact bonds only, CSR, N/m^5."""
-    b = model.bonds
-    rows, cols, vals = stiffness_coo(
-        model.lattice.points,
-        b.indptr,
-        b.indices,
-        b.lengths,
-        model.cv,
-        model.vfac,
-        model.current_rule,
-        bond_state,
+    rows, cols, vals = model.material.stiffness_coo(
+        model.lattice.points, model.bond_arrays, bond_state
     )
     ndof = model.n * model.dim
     return sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
@@ -299,7 +290,6 @@ class StaticSolve:
         c = m.conditions
         spec = self.spec
         lat = m.lattice
-        b = m.bonds
         fixed = c.fixed.astype(bool)
         state.u[fixed] = (lam * c.u_fix_load + c.u_fix_const)[fixed]
         state.load_factor = lam
@@ -335,15 +325,9 @@ class StaticSolve:
             entries = break_bonds(
                 lat.points,
                 state.u,
-                b.indptr,
-                b.indices,
-                b.lengths,
-                m.cv,
+                m.bond_arrays,
                 state.bond_state,
-                m.s0,
-                m.horizon,
-                0.5 * lat.dx,
-                m.current_rule,
+                m.material.params,
                 self._nbroke,
                 m.workspace(),
             )

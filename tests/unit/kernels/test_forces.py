@@ -8,8 +8,9 @@ import numba
 import numpy as np
 import pytest
 
+from perifrac.bonds.arrays import BROKEN, INTACT
 from perifrac.bonds.volumes import reference_factors
-from perifrac.kernels.forces import BROKEN, INTACT, break_bonds
+from perifrac.kernels.forces import break_bonds
 from perifrac.solvers.state import advance, evaluate_force, initial_state
 from tests.conftest import plate_case
 
@@ -74,15 +75,9 @@ def test_breaking_matches_numpy_and_both_ends_agree(build, dimension):
     broke = break_bonds(
         model.lattice.points,
         u,
-        b.indptr,
-        b.indices,
-        b.lengths,
-        model.cv,
+        model.bond_arrays,
         state,
-        model.s0,
-        model.horizon,
-        0.5 * model.lattice.dx,
-        model.current_rule,
+        model.material.params,
         np.zeros(model.n, dtype=np.int64),
         model.workspace(),
     )

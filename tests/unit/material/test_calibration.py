@@ -92,7 +92,7 @@ def test_lattice_calibration_matches_the_energy_of_a_uniform_strain(build):
     hence E_x = C11 - C12^2 / C11; the factor is E / E_x."""
     import numpy as np
 
-    from perifrac.kernels.forces import strain_energy_density
+    from perifrac.material.bond_based import strain_energy_density
     from perifrac.solvers.state import initial_state
     from tests.conftest import plate_case
 

@@ -1,0 +1,411 @@
+"""The paper's bond-based model (Eq. 3, 4, 6, 21): the first :mod:`material interface
+<perifrac.material.interface>` implementation.
+
+The pairwise force f = c(|xi|) s V_ij y / |y| acts along the deformed bond y = xi + eta with
+the stretch s = (|y| - |xi|) / |xi| (paper Eq. 3, 4); a bond breaks for good once s >= s0
+(Eq. 6). Its Poisson's ratio is fixed by the dimension (:data:`POISSON`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+from numba import types
+from numba.extending import overload
+
+from perifrac.bonds.arrays import BROKEN, INTACT, BondArrays
+from perifrac.bonds.volumes import RULE_CODE, reference_factors, volume_factor
+from perifrac.material.interface import particle_force
+from perifrac.material.kernels import Kernel
+
+#: Poisson's ratio implied by bond-based PD, per dimension (SPEC section 1).
+POISSON = {"plane_stress": 1.0 / 3.0, "plane_strain": 0.25, "3d": 0.25}
+
+#: scratch floats per bond entry: the force terms coef * y (3) and the breaking flag
+SCRATCH_PER_ENTRY = 4
+
+
+class BondParams(NamedTuple):
+    """The bond-based model's scalars in the force kernels; its type selects the bond law.
+
+    Attributes
+    ----------
+    s0
+        Critical stretch (inf when bonds never break).
+    horizon
+        delta, m.
+    half_dx
+        Half the lattice spacing, m (Eq. 21's r).
+    current_rule
+        Whether Eq. (21) is evaluated on the current bond length every step.
+    """
+
+    s0: float
+    horizon: float
+    half_dx: float
+    current_rule: bool
+
+
+@nb.njit(inline="always", cache=True)
+def _bond(x, u, i, j, d):
+    """Deformed bond vector y = xi + eta and the term 2 xi.eta + eta.eta (= l^2 - |xi|^2)."""
+    xi0 = x[j, 0] - x[i, 0]
+    xi1 = x[j, 1] - x[i, 1]
+    et0 = u[j, 0] - u[i, 0]
+    et1 = u[j, 1] - u[i, 1]
+    xi2 = 0.0
+    et2 = 0.0
+    if d == 3:
+        xi2 = x[j, 2] - x[i, 2]
+        et2 = u[j, 2] - u[i, 2]
+    y0 = xi0 + et0
+    y1 = xi1 + et1
+    y2 = xi2 + et2
+    dl2 = (2.0 * xi0 + et0) * et0 + (2.0 * xi1 + et1) * et1 + (2.0 * xi2 + et2) * et2
+    return y0, y1, y2, dl2
+
+
+@nb.njit(inline="always", cache=True)
+def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+    """:func:`~perifrac.material.interface.particle_force` for a dimension d that is a
+    constant once inlined.
+
+    The loop over the entries is branch-free, with unsigned indices (Numba then skips the
+    negative-index wrap-around), no tuple-valued helper and no bool argument (Numba's alias
+    analysis would take either for an alias and drop the parallel loop's no-alias
+    attributes; ``allow_break`` is an int for that reason): so LLVM vectorises it, x_j and
+    u_j gathered. The bundles' fields are read into locals first.
+    Its terms go to this thread's scratch row and are summed afterwards in entry order, so
+    the force is the one of a plain serial loop, bit for bit, whatever the vector width.
+    """
+    indptr = bonds.indptr
+    indices = bonds.indices
+    length = bonds.length
+    cv = bonds.cv
+    s0 = params.s0
+    horizon = params.horizon
+    half_dx = params.half_dx
+    current_rule = params.current_rule
+    may_break = allow_break != 0
+    ud = np.uint64(d)
+    one = np.uint64(1)
+    two = np.uint64(2)
+    w = np.uint64(SCRATCH_PER_ENTRY)
+    p = ud * np.uint64(i)
+    k0 = np.uint64(indptr[i])
+    k1 = np.uint64(indptr[i + 1])
+    t = np.uint64(t)
+    broke = 0
+    for k in range(k0, k1):
+        st = state[k]
+        q = ud * np.uint64(indices[k])
+        xi0 = xf[q] - xf[p]
+        xi1 = xf[q + one] - xf[p + one]
+        et0 = uf[q] - uf[p]
+        et1 = uf[q + one] - uf[p + one]
+        y0 = xi0 + et0
+        y1 = xi1 + et1
+        y2 = 0.0
+        # dl2 = 2 xi.eta + eta.eta = l^2 - |xi|^2; in 2D no zero third terms are added
+        dl2 = (2.0 * xi0 + et0) * et0 + (2.0 * xi1 + et1) * et1
+        if d == 3:
+            xi2 = xf[q + two] - xf[p + two]
+            et2 = uf[q + two] - uf[p + two]
+            y2 = xi2 + et2
+            dl2 += (2.0 * xi2 + et2) * et2
+            ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+        else:
+            ell = math.sqrt(y0 * y0 + y1 * y1)
+        lref = length[k]
+        # s = (l - |xi|) / |xi| = dl2 / den, without cancellation, paper Eq. (4)
+        den = lref * (ell + lref)
+        brk = may_break & (st == INTACT) & (dl2 >= s0 * den)  # s >= s0, den > 0
+        broke += brk
+        coef = cv[k] * dl2 / (den * ell)
+        if current_rule:
+            coef *= volume_factor(ell, horizon, half_dx)
+        coef = 0.0 if (st == BROKEN) | brk else coef
+        m = w * (k - k0)
+        scratch[t, m] = coef * y0
+        scratch[t, m + one] = coef * y1
+        scratch[t, m + two] = coef * y2
+        scratch[t, m + np.uint64(3)] = 1.0 if brk else 0.0
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    for k in range(k0, k1):
+        m = w * (k - k0)
+        f0 += scratch[t, m]
+        f1 += scratch[t, m + one]
+        if d == 3:
+            f2 += scratch[t, m + two]
+    if broke:  # the store into state stays out of the vectorised loop
+        for k in range(k0, k1):
+            if scratch[t, w * (k - k0) + np.uint64(3)] != 0.0:
+                state[k] = BROKEN  # paper Eq. (6): broken for good
+    return f0, f1, f2, broke
+
+
+@nb.njit(inline="always", cache=True)
+def _particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+    """The bond-based :func:`~perifrac.material.interface.particle_force`, d made a
+    constant for each branch."""
+    if d == 2:
+        f0, f1, f2, broke = _particle_force_d(
+            params, bonds, state, i, xf, uf, 2, allow_break, scratch, t
+        )
+    else:
+        f0, f1, f2, broke = _particle_force_d(
+            params, bonds, state, i, xf, uf, 3, allow_break, scratch, t
+        )
+    return f0, f1, f2, broke
+
+
+@overload(particle_force, inline="always")
+def _overload_particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+    """The bond law for :class:`BondParams`; other parameter types are left to others."""
+    if isinstance(params, types.BaseNamedTuple) and params.instance_class is BondParams:
+
+        def impl(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+            return _particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t)
+
+        return impl
+    return None
+
+
+@nb.njit(inline="always", cache=True)
+def _cv_ref(cv, vfac, current_rule, k):
+    """c V_ij of entry k at the reference configuration."""
+    return cv[k] * vfac[k] if current_rule else cv[k]
+
+
+@nb.njit(parallel=True, cache=True)
+def stiffness_sum(indptr, length, cv, vfac, current_rule, out):
+    """sum_j V_ij c_j / |xi_j| per particle (N/m^4), the Silling-Askari stability sum."""
+    n = indptr.size - 1
+    for i in nb.prange(n):
+        acc = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            acc += _cv_ref(cv, vfac, current_rule, k) / length[k]
+        out[i] = acc
+
+
+@nb.njit(parallel=True, cache=True)
+def strain_energy_density(x, u, indptr, indices, length, cv, vfac, current_rule, state, out):
+    """W_i = sum_j (1/4) c s^2 |xi| V_ij (J/m^3) on intact bonds, shape (n,).
+
+    Uses the reference partial volumes, the potential of the ``paper-reference`` and ``none``
+    rules; under ``paper-current`` the bond force has no exact potential.
+    """
+    n, d = x.shape
+    for i in nb.prange(n):
+        acc = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            if state[k] == BROKEN:
+                continue
+            y0, y1, y2, dl2 = _bond(x, u, i, indices[k], d)
+            ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+            s = dl2 / (length[k] * (ell + length[k]))
+            acc += 0.25 * _cv_ref(cv, vfac, current_rule, k) * s * s * length[k]
+        out[i] = acc
+
+
+@nb.njit(parallel=True, cache=True)
+def gershgorin_density(x, indptr, indices, length, cv, out):
+    """Lambda_ia = (1/4) sum over the row (i, a) of |K|, fictitious step 1 (Kilic-Madenci).
+
+    Bond stiffness k = c V / |xi| on the block e e^T, which enters the diagonal block of i and
+    the off-diagonal block (i, j): the row sum is at most 2 sum_j k |e_a| (|e_x| + |e_y| ...).
+    """
+    n, d = x.shape
+    for i in nb.prange(n):
+        for a in range(d):
+            out[i, a] = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            stiff = cv[k] / length[k]
+            l1 = 0.0
+            for b in range(d):
+                l1 += abs(x[j, b] - x[i, b]) / length[k]
+            for a in range(d):
+                out[i, a] += 0.25 * 2.0 * stiff * abs(x[j, a] - x[i, a]) / length[k] * l1
+        for a in range(d):
+            if out[i, a] == 0.0:
+                out[i, a] = 1.0  # an isolated particle: any positive mass
+
+
+@nb.njit(parallel=True, cache=True)
+def _row_counts(indptr, state, out):
+    n = indptr.size - 1
+    for i in nb.prange(n):
+        c = 0
+        for k in range(indptr[i], indptr[i + 1]):
+            if state[k] != BROKEN:
+                c += 1
+        out[i] = c
+
+
+@nb.njit(parallel=True, cache=True)
+def _fill(x, indptr, indices, length, cv, vfac, current_rule, state, offsets, rows, cols, vals):
+    n, d = x.shape
+    dd = d * d
+    for i in nb.prange(n):
+        pos = offsets[i]
+        diag = np.zeros((d, d))
+        q = pos + dd  # the diagonal block goes first
+        for k in range(indptr[i], indptr[i + 1]):
+            if state[k] == BROKEN:
+                continue
+            j = indices[k]
+            stiff = _cv_ref(cv, vfac, current_rule, k) / length[k]
+            for a in range(d):
+                ea = (x[j, a] - x[i, a]) / length[k]
+                for b in range(d):
+                    eb = (x[j, b] - x[i, b]) / length[k]
+                    val = stiff * ea * eb
+                    diag[a, b] += val
+                    rows[q] = i * d + a
+                    cols[q] = j * d + b
+                    vals[q] = -val
+                    q += 1
+        for a in range(d):
+            for b in range(d):
+                rows[pos] = i * d + a
+                cols[pos] = i * d + b
+                vals[pos] = diag[a, b]
+                pos += 1
+
+
+def stiffness_coo(
+    x: np.ndarray,
+    indptr: np.ndarray,
+    indices: np.ndarray,
+    length: np.ndarray,
+    cv: np.ndarray,
+    vfac: np.ndarray,
+    current_rule: bool,
+    state: np.ndarray,
+):
+    """(rows, cols, vals) of A = -dL/du at the reference configuration, intact bonds only.
+
+    Linearising the bond force (paper Eq. 3) about the reference configuration, bond i-j adds
+    k e e^T (k = c V_ij / |xi|, e = xi / |xi|) to the block (i, j) and -k e e^T to the block
+    (i, i) of L = dF/du. A = -L is symmetric positive semi-definite: per particle one
+    diagonal block summed over its intact bonds, and one block per intact bond entry, so
+    there are no duplicate triplets.
+
+    ``cv``, ``vfac`` and ``current_rule`` are the model's: the bond stiffness uses the
+    reference partial volumes (``cv * vfac`` under ``paper-current``).
+
+    Returns
+    -------
+    tuple of np.ndarray
+        int32 row and column indices and float64 values, each shape (nnz,), N/m^5 (force
+        density per displacement).
+    """
+    n, d = x.shape
+    counts = np.empty(n, dtype=np.int64)
+    _row_counts(indptr, state, counts)
+    per = (counts + 1) * d * d
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(per, out=offsets[1:])
+    nnz = int(offsets[-1])
+    rows = np.empty(nnz, dtype=np.int32)
+    cols = np.empty(nnz, dtype=np.int32)
+    vals = np.empty(nnz, dtype=np.float64)
+    _fill(x, indptr, indices, length, cv, vfac, current_rule, state, offsets, rows, cols, vals)
+    return rows, cols, vals
+
+
+@dataclass(frozen=True)
+class BondBased:
+    """The paper's bond-based material (:class:`~perifrac.material.interface.Material`).
+
+    Parameters
+    ----------
+    kernel
+        The micro-modulus shape g.
+    dimension
+        ``plane_stress``, ``plane_strain`` or ``3d``.
+    youngs_modulus
+        E, Pa.
+    c0
+        Micro-modulus constant per unit volume of the model (2D: divided by the thickness).
+    s0
+        Critical stretch (inf when bonds never break).
+    horizon
+        delta, m.
+    dx
+        Lattice spacing, m.
+    volume
+        Particle volume V, m^3.
+    partial_volume
+        The Eq. (21) rule: ``paper-current``, ``paper-reference`` or ``none``.
+    """
+
+    kernel: Kernel
+    dimension: str
+    youngs_modulus: float
+    c0: float
+    s0: float
+    horizon: float
+    dx: float
+    volume: float
+    partial_volume: str
+
+    scratch_per_entry = SCRATCH_PER_ENTRY
+
+    @property
+    def current_rule(self) -> bool:
+        return RULE_CODE[self.partial_volume] == RULE_CODE["paper-current"]
+
+    @property
+    def params(self) -> BondParams:
+        return BondParams(self.s0, self.horizon, 0.5 * self.dx, self.current_rule)
+
+    @property
+    def critical_stretch(self) -> float:
+        return self.s0
+
+    @property
+    def poisson(self) -> float:
+        return POISSON[self.dimension]
+
+    def bond_constants(self, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(cv, vfac) of bonds of reference lengths ``lengths`` (shape (nb,), m): c(|xi|) V,
+        times V_ij / V where the rule fixes it at set-up, and V_ij / V as float32.
+
+        Elementwise in the bond, so a bond gets the same bits whichever rank builds it.
+        """
+        # every bond lies within delta up to round-off (HORIZON_TOLERANCE): clip, so |xi| = 3 dx
+        # computed a hair above delta keeps its micro-modulus
+        shape = self.kernel(np.minimum(lengths / self.horizon, 1.0))
+        vfac = reference_factors(lengths, self.horizon, self.dx, self.partial_volume)
+        cv = self.c0 * shape * self.volume
+        if self.partial_volume != "paper-current":
+            cv *= vfac  # fixed at set-up; paper-current applies Eq. (21) every step
+        return cv, vfac.astype(np.float32)
+
+    def stability_sum(self, bonds: BondArrays, out: np.ndarray) -> None:
+        stiffness_sum(bonds.indptr, bonds.length, bonds.cv, bonds.vfac, self.current_rule, out)
+
+    def gershgorin_density(self, x: np.ndarray, bonds: BondArrays, out: np.ndarray) -> None:
+        gershgorin_density(x, bonds.indptr, bonds.indices, bonds.length, bonds.cv, out)
+
+    def stiffness_coo(self, x: np.ndarray, bonds: BondArrays, state: np.ndarray) -> tuple:
+        b = bonds
+        return stiffness_coo(
+            x, b.indptr, b.indices, b.length, b.cv, b.vfac, self.current_rule, state
+        )
+
+    def strain_energy_density(
+        self, x: np.ndarray, u: np.ndarray, bonds: BondArrays, state: np.ndarray, out: np.ndarray
+    ) -> None:
+        b = bonds
+        strain_energy_density(
+            x, u, b.indptr, b.indices, b.length, b.cv, b.vfac, self.current_rule, state, out
+        )

@@ -1,0 +1,105 @@
+"""What a material supplies to the solvers (issue 15's material interface).
+
+A material is a Python object (:class:`Material`) plus one Numba-level function, the force
+on a particle with breaking. The integrators (:mod:`perifrac.kernels.forces`,
+:mod:`perifrac.kernels.adr`) call the generic :func:`particle_force`; each material registers
+its implementation with ``numba.extending.overload`` for the type of its own parameter
+NamedTuple (``Material.params``), so the integrators import no material, Numba picks the law
+from the argument's type at compile time, and the compiled integrators stay in the on-disk
+cache (a factory closing over a material's njit function would be compiled anew in every
+process). The bond-based model of the paper (:mod:`perifrac.material.bond_based`) is the
+first implementation.
+
+Numba keys a cached function on its own source file only: after editing a material's force,
+delete ``src/perifrac/kernels/__pycache__`` so that the integrators compile it anew.
+
+Everything else a solver needs from a material runs in Python, on the model's
+:class:`~perifrac.bonds.arrays.BondArrays`: the stability sum for the time step, the
+Gershgorin density of ADR, the tangent stiffness triplets of the static solver and the
+strain energy density of the outputs.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple, Protocol
+
+import numpy as np
+
+from perifrac.bonds.arrays import BondArrays
+
+
+def particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+    """Internal force density on particle i (N/m^3) and the bond entries it broke.
+
+    A stub for Numba: a material overloads it for the type of its ``params``; in Python it
+    only raises.
+
+    Parameters
+    ----------
+    params
+        The material's parameter NamedTuple (:attr:`Material.params`).
+    bonds
+        The model's :class:`~perifrac.bonds.arrays.BondArrays`.
+    state
+        Bond states, shape (nb,), uint8; entries that break here turn to 0 (with
+        ``allow_break``).
+    i
+        The particle.
+    xf, uf
+        Positions and displacements, flattened to shape (n d,), m.
+    d
+        The dimension, 2 or 3.
+    allow_break
+        1 where bonds may break, 0 where not: an int, since Numba's parfor alias analysis
+        takes a bool passed to an inlined function for an array alias and would drop the
+        parallel loop's no-alias attributes (and with them LLVM's vectorisation).
+    scratch, t
+        Workspace of :meth:`perifrac.model.Model.workspace` and the calling thread's row.
+
+    Returns
+    -------
+    tuple
+        (f0, f1, f2, broke): the force density's components (f2 = 0 in 2D) and the number of
+        bond entries broken.
+    """
+    raise NotImplementedError("particle_force runs in Numba kernels only, via an overload")
+
+
+class Material(Protocol):
+    """What a material supplies: its kernel parameters, per-bond constants, elastic constants
+    and the bond sums the solvers need. Arrays are the model's (n particles, nb bond entries,
+    d dimensions)."""
+
+    #: the scalars the force kernels take; its type selects the :func:`particle_force` overload
+    params: NamedTuple
+    #: workspace floats per bond entry of the force (:meth:`perifrac.model.Model.workspace`)
+    scratch_per_entry: int
+
+    @property
+    def critical_stretch(self) -> float:
+        """s0 (inf where bonds never break)."""
+
+    @property
+    def youngs_modulus(self) -> float:
+        """E, Pa."""
+
+    @property
+    def poisson(self) -> float:
+        """Poisson's ratio of the model."""
+
+    def bond_constants(self, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(cv, vfac) of the bonds of reference lengths ``lengths`` (nb,) (see BondArrays)."""
+
+    def stability_sum(self, bonds: BondArrays, out: np.ndarray) -> None:
+        """Per particle the stiffness sum of the Silling-Askari bound, shape (n,), N/m^4."""
+
+    def gershgorin_density(self, x: np.ndarray, bonds: BondArrays, out: np.ndarray) -> None:
+        """ADR's fictitious density per degree of freedom, shape (n, d)."""
+
+    def stiffness_coo(self, x: np.ndarray, bonds: BondArrays, state: np.ndarray) -> tuple:
+        """(rows, cols, vals) of the tangent stiffness A = -dL/du, intact bonds only."""
+
+    def strain_energy_density(
+        self, x: np.ndarray, u: np.ndarray, bonds: BondArrays, state: np.ndarray, out: np.ndarray
+    ) -> None:
+        """W per particle at displacement u (n, d), shape (n,), J/m^3."""
