@@ -129,7 +129,8 @@ class Model:
 
     @property
     def c0(self) -> float:
-        """Micro-modulus constant per unit volume of the model (2D: divided by the thickness)."""
+        """The bond-based micro-modulus constant per unit volume (2D: divided by the
+        thickness)."""
         return self.material.c0
 
     @property
@@ -139,6 +140,7 @@ class Model:
 
     @property
     def current_rule(self) -> bool:
+        """Whether the bond-based model applies Eq. (21) on the current length."""
         return self.material.current_rule
 
     @property
@@ -160,7 +162,7 @@ class Model:
     def workspace(self) -> np.ndarray:
         """Scratch rows for the force kernels: one per Numba thread, the material's floats per
         bond entry (4 for the bond-based model) of the particle with the most bonds, shape
-        (NUMBA_NUM_THREADS, 4 max_degree).
+        (NUMBA_NUM_THREADS, scratch_per_entry max_degree).
 
         A new array per call (a few kB), so no two solvers ever share one.
         """
