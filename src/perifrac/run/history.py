@@ -9,7 +9,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from perifrac.kernels.forces import strain_energy_density
 from perifrac.loading import load_reference
 from perifrac.output import writers
 from perifrac.run.observables import COMPONENTS, probes, reactions, total_load
@@ -68,17 +67,8 @@ class History:
         row["broken_bonds"] = count_broken(m, state)
         row["max_damage"] = m.comm.max(float(dmg.max()) if dmg.size else 0.0)
         w = np.empty(m.n)
-        strain_energy_density(
-            m.lattice.points,
-            state.u,
-            m.bonds.indptr,
-            m.bonds.indices,
-            m.bonds.lengths,
-            m.cv,
-            m.vfac,
-            m.current_rule,
-            state.bond_state,
-            w,
+        m.material.strain_energy_density(
+            m.lattice.points, state.u, m.bond_arrays, state.bond_state, w
         )
         row["strain_energy"] = m.comm.sum(float(w.sum() * m.volume))
         v = state.velocity[: m.n_owned]
