@@ -111,6 +111,8 @@ def test_cantilever_failure(report):
     # Eq. 27 is the strength of the top fibre; with delta = 30 mm on H = 200 mm the PD beam
     # fails 15 % early (measured 9.1 kN against 10.67 kN). Bound: within 20 %
     assert abs(crit["rel_error"]) < 0.20
+    # it keeps s0 from the strength, and the record says why (issue 14, item 3)
+    assert "strength-governed" in crit["note"]
     # damage starts at the top of the clamp: within one horizon (30 mm) of (0, H)
     x = rec[("cantilever_failure", "first damage, x of its centroid")]["ours"]
     y = rec[("cantilever_failure", "first damage, y of its centroid")]["ours"]

@@ -26,6 +26,11 @@ PAPER_GRID = "the deflection does not change with dx"
 #: FEM mesh cells across the 0.2 m height: -2.33408e-5 at 20, -2.33437e-5 m at 80 cells
 #: (tests/unit/reference/test_fem.py), so 80 is converged to 1e-4
 FEM_CELLS = {"fast": 20, "full": 80}
+#: the cantilever's failure record says why it keeps s0 from the strength
+STRENGTH_NOTE = (
+    "strength-governed (no crack, Eq. 27): s0 from the strength ft / E; the toughness factor "
+    "of critical_stretch.source: calibrated is for cracks and does not apply"
+)
 #: the issue's "larger m" beside the paper's plain model at m = 3: the quartic lattice at m = 5
 #: has E_x = 1.010 E, G = 0.979 G and nu = 0.325 (m = 3: 1.037, 0.894, 0.295; calibration.py)
 LARGER_M = 5
@@ -332,6 +337,7 @@ def failure(ctx: Context) -> list[Record]:
             reference=eq27,
             reference_source="Eq. 27: ft H^2 / (6 L)",
             unit="N",
+            note=STRENGTH_NOTE,
             **common,
         ),
         Record(
