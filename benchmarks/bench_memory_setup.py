@@ -18,18 +18,18 @@ import json, resource, sys, math
 import numpy as np
 from perifrac.bench import _case
 from perifrac.case import from_mapping
-from perifrac.model import build_model
+from perifrac.build import build_model
 from perifrac.solvers.state import advance, initial_state
 dim = int(sys.argv[1])
 model = build_model(from_mapping(_case(dim, False)))
 state = initial_state(model, 1e-8)
 advance(model, state, 10, 0.0, 1.0, 0.0, math.inf)
 b = model.bonds
-arrays = {"indices": b.indices, "lengths": b.lengths, "cv": model.cv, "vfac": model.vfac,
+arrays = {"indices": b.indices, "lengths": b.lengths, "cv": b.cv, "vfac": b.vfac,
           "state": state.bond_state}
 per_entry = {k: v.nbytes / b.n_entries for k, v in arrays.items()}
 streamed = sum(per_entry[k] for k in ("indices", "lengths", "cv", "state"))
-print(json.dumps({"benchmark": "memory", "dimension": model.case.dimension,
+print(json.dumps({"benchmark": "memory", "dimension": model.material.dimension,
                   "n_particles": model.n, "bond_entries": b.n_entries,
                   "bytes_per_entry_stored": sum(per_entry.values()),
                   "bytes_per_entry_streamed_per_step": streamed,
@@ -55,7 +55,7 @@ print(json.dumps({"lattice_s": t1 - t0, "neighbour_search_s": t2 - t1,
 SETUP_WHOLE = r"""
 import json, time
 from perifrac.case import from_mapping
-from perifrac.model import build_model
+from perifrac.build import build_model
 data = {"geometry": {"size": [1.0, 1.0]}, "discretization": {"dx": 1e-3},
         "material": {"youngs_modulus": 22e9, "density": 2400.0,
                      "critical_stretch": {"source": "none"}},

@@ -42,8 +42,8 @@ NET_BANDWIDTH = 10e9
 
 def worker(steps: int, quick: bool) -> None:
     from perifrac.bench import DT, _case
+    from perifrac.build import build_model
     from perifrac.case import from_mapping
-    from perifrac.model import build_model
     from perifrac.parallel.comm import world
     from perifrac.solvers.state import advance, initial_state
 
@@ -67,8 +67,8 @@ def worker(steps: int, quick: bool) -> None:
     comm.barrier()
     wall = time.perf_counter() - t0
     halo = {"ghosts": 0, "messages": 0, "bytes": 0, "exchange_s": 0.0}
-    if model.part is not None:
-        h = model.part.halo
+    if model.distributed:
+        h = model.partition.halo
         comm.barrier()
         t1 = time.perf_counter()
         for _ in range(EXCHANGE_REPEATS):

@@ -52,7 +52,7 @@ def plate_case(dimension: str = "plane_stress", **overrides) -> dict:
 @pytest.fixture
 def build():
     """Build a Model from a raw mapping."""
-    from perifrac.model import build_model
+    from perifrac.build import build_model
 
     return lambda data: build_model(from_mapping(data))
 

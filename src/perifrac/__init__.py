@@ -13,9 +13,10 @@ before starting Python on a busy or shared machine, where spinning OpenMP thread
 models down many times over.
 """
 
+from perifrac.build import build_model
 from perifrac.case import load_case, override
 from perifrac.errors import CaseError, DivergenceError
-from perifrac.model import Model, build_model
+from perifrac.model import Model
 from perifrac.run import RunResult, resume_run, run_case
 from perifrac.schema import Case
 from perifrac.version import __version__

@@ -51,8 +51,8 @@ def measure(dim: int, threads: int, steps: int, quick: bool) -> dict:
     """One perifrac measurement."""
     import numba
 
+    from perifrac.build import build_model
     from perifrac.case import from_mapping
-    from perifrac.model import build_model
     from perifrac.solvers.state import advance, initial_state
 
     model = build_model(from_mapping(_case(dim, quick)))
@@ -73,7 +73,7 @@ def measure(dim: int, threads: int, steps: int, quick: bool) -> dict:
     return {
         "benchmark": "explicit_step",
         "code": "perifrac",
-        "dimension": model.case.dimension,
+        "dimension": model.material.dimension,
         "threads": threads,
         "n_particles": model.n,
         "bond_entries": entries,

@@ -43,6 +43,8 @@ class Conditions:
         Initial velocity, shape (n, d), m/s.
     supports
         Per constrained set name, its mask of constrained degrees of freedom, shape (n, d).
+    reference
+        The load that lambda = 1 stands for, and its unit (:func:`load_reference`).
     """
 
     fixed: np.ndarray
@@ -52,6 +54,7 @@ class Conditions:
     b_const: np.ndarray
     velocity: np.ndarray
     supports: dict[str, np.ndarray] = field(default_factory=dict)
+    reference: tuple[float, str] = (1.0, "1")
 
     def arrays(self) -> ConditionArrays:
         """The loads and constraints as the kernels' bundle (the same arrays, not copies)."""
@@ -120,7 +123,31 @@ def build_conditions(
     for k, ic in enumerate(initial_conditions):
         mask = _set(sets, ic.set, f"initial_conditions[{k}].set")
         cond.velocity[mask] = _vector(ic.velocity, d, f"initial_conditions[{k}].velocity")
+    cond.reference = load_reference(boundary_conditions)
     return cond
+
+
+def load_reference(boundary_conditions: list) -> tuple[float, str]:
+    """The load that lambda = 1 stands for in the specs ``boundary_conditions``, and its unit.
+
+    Tractions: the largest traction magnitude (Pa); forces: the largest total force (N);
+    prescribed displacements: the largest one (m); otherwise 1.
+    """
+    scaled = [bc for bc in boundary_conditions if bc.scale == "load_factor"]
+    tractions = [float(np.linalg.norm(bc.traction)) for bc in scaled if bc.type == "traction"]
+    forces = [float(np.linalg.norm(bc.total)) for bc in scaled if bc.type == "force"]
+    disps = [
+        max(abs(v) for v in (bc.ux, bc.uy, bc.uz) if v is not None)
+        for bc in scaled
+        if bc.type == "displacement"
+    ]
+    if tractions:
+        return max(tractions), "Pa"
+    if forces:
+        return max(forces), "N"
+    if disps and max(disps) > 0:
+        return max(disps), "m"
+    return 1.0, "1"
 
 
 def _set(sets: dict[str, np.ndarray], name: str, key: str) -> np.ndarray:

@@ -37,29 +37,13 @@ RUNAWAY_SECTION_FRACTION = 0.5
 
 
 def load_reference(model: Model) -> tuple[float, str]:
-    """The load that lambda = 1 stands for, and its unit.
-
-    Tractions: the largest traction magnitude (Pa); forces: the largest total force (N);
-    prescribed displacements: the largest one (m). ``load_control.reference`` and ``unit``
-    override it.
+    """The load that lambda = 1 stands for, and its unit: the conditions' (the largest
+    traction in Pa, total force in N or prescribed displacement in m,
+    :func:`perifrac.conditions.load_reference`), where ``load_control.reference`` and
+    ``unit`` do not override it.
     """
-    case = model.case
-    lc = getattr(case.solver, "load_control", None)
-    scaled = [bc for bc in case.boundary_conditions if bc.scale == "load_factor"]
-    value, unit = 1.0, "1"
-    tractions = [float(np.linalg.norm(bc.traction)) for bc in scaled if bc.type == "traction"]
-    forces = [float(np.linalg.norm(bc.total)) for bc in scaled if bc.type == "force"]
-    disps = [
-        max(abs(v) for v in (bc.ux, bc.uy, bc.uz) if v is not None)
-        for bc in scaled
-        if bc.type == "displacement"
-    ]
-    if tractions:
-        value, unit = max(tractions), "Pa"
-    elif forces:
-        value, unit = max(forces), "N"
-    elif disps and max(disps) > 0:
-        value, unit = max(disps), "m"
+    value, unit = model.conditions.reference
+    lc = getattr(model.settings.solver, "load_control", None)
     if lc is not None and lc.reference is not None:
         value = lc.reference
     if lc is not None and lc.unit is not None:
@@ -111,7 +95,7 @@ def step_loading(model: Model, state: State, recorder, relaxer, increments: int)
     m0 = resume["m"] if resume else 1
     recorder.start(increments)
     recorder.progress(m0 - 1)
-    stride = max(1, increments // model.case.output.vtk_frames)
+    stride = max(1, increments // model.settings.output.vtk_frames)
     for m in range(m0, increments + 1):
         recorder.loop["loading"] = {"m": m}
         out = _apply(relaxer, state, (m - 1) / increments, m / increments, recorder, None)
@@ -156,7 +140,7 @@ def _keep(saved: State, recorder) -> dict:
 def _damaged_region(model: Model, state: State) -> dict:
     """Where the damage is: centroid and bounding box (m) of the particles with a broken bond."""
     comm = model.comm
-    dmg = damage_field(model.bonds.indptr, state.bond_state, model.vfac)[: model.n_owned]
+    dmg = damage_field(model.bonds.indptr, state.bond_state, model.bonds.vfac)[: model.n_owned]
     pts = model.lattice.points[: model.n_owned][dmg > 0]
     count = comm.sum(int(pts.shape[0]))
     d = model.dim
@@ -171,7 +155,7 @@ def _damaged_region(model: Model, state: State) -> dict:
 
 def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
     """The paper's load-probing procedure; fills ``state.extra['critical_load']``."""
-    lc = model.case.solver.load_control
+    lc = model.settings.solver.load_control
     ref, unit = load_reference(model)
     cap = lc.max_new_broken or max(1, int(RUNAWAY_SECTION_FRACTION * section_bonds(model)))
     resume = recorder.take("search")
@@ -287,7 +271,7 @@ POST_FAILURE_CHUNK = 1000
 
 def post_failure(model: Model, state: State, recorder) -> None:
     """Explicit dynamics (C = 0) from the failing state at the failing load, with snapshots."""
-    spec = model.case.solver.post_failure
+    spec = model.settings.solver.post_failure
     lam = state.extra.get("failed_load_factor")
     if spec is None or lam is None:
         return

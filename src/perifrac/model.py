@@ -1,132 +1,178 @@
-"""A body ready to solve: particles, bonds, material constants and conditions, validated.
+"""A body ready to solve, built from its parts: particles, bonds, material, conditions, and
+the run's settings as plain data. No case file's object is inside: a user may build a
+:class:`Model` in Python from parts, and :func:`perifrac.build.build_model` builds one from a
+case (the case -> model layer, where every check of the case file happens).
 
-:func:`build_model` is the flow geometry -> bonds -> material -> conditions. Every check that
-can fail on user input happens here, before any solver runs or any file is written.
+A serial model holds the whole body; a rank of a parallel run holds its own particles and
+their ghosts in a :class:`~perifrac.parallel.partition.LocalModel`, which extends this class
+and overrides its parallel hooks (``comm``, ``n_owned``, ``exchange`` ...): the solvers call
+them and are the same code serially and on a rank.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TYPE_CHECKING, ClassVar
 
 import numba
 import numpy as np
 
-from perifrac.bonds.arrays import INTACT, UNBREAKABLE, BondArrays
-from perifrac.bonds.search import BondFamily, find_bonds
-from perifrac.bonds.volumes import reference_factors
-from perifrac.conditions import Conditions, build_conditions
-from perifrac.errors import CaseError
-from perifrac.geometry.cracks import Crack
-from perifrac.geometry.lattice import Hole, Lattice, build_lattice
-from perifrac.geometry.regions import (
-    nearest_particles,
-    select_boundary,
-    select_box,
-    select_sphere,
-)
-from perifrac.material.bond_based import BondBased
-from perifrac.material.calibration import lattice_calibration
-from perifrac.material.constants import critical_stretch, micromodulus_constant
+from perifrac.bonds.arrays import BondArrays
+from perifrac.bonds.search import BondFamily
+from perifrac.conditions import Conditions
+from perifrac.geometry.lattice import Lattice
 from perifrac.material.interface import Material
-from perifrac.material.kernels import get_kernel
-from perifrac.material.surface import (
-    bond_directions,
-    bond_factors,
-    bulk_energy,
-    particle_energy,
-    particle_factors,
-)
-from perifrac.resources import check_size
-from perifrac.schema import Case
+from perifrac.parallel.comm import SERIAL
+from perifrac.schema import Output, RunOptions
+
+if TYPE_CHECKING:
+    from pydantic import BaseModel
 
 
-@dataclass
+@dataclass(frozen=True)
+class Bonds(BondFamily):
+    """The bond part: the neighbour search's CSR result with each entry's constants and its
+    initial state beside it.
+
+    Attributes
+    ----------
+    cv
+        The material's per-bond constant (:meth:`Material.bond_constants`; bond-based: c(|xi|)
+        V, with the reference partial volume folded in for the ``paper-reference`` and
+        ``none`` rules, and the surface correction), shape (nb,), N/m^4.
+    vfac
+        Reference partial-volume factors V_ij / V of Eq. (21), shape (nb,), float32 (they
+        weigh bonds in damage and the deformation gradient).
+    state0
+        Initial bond states (1 intact, 2 unbreakable), shape (nb,), uint8.
+    """
+
+    cv: np.ndarray
+    vfac: np.ndarray
+    state0: np.ndarray
+
+    @cached_property
+    def arrays(self) -> BondArrays:
+        """The bonds and their constants as the kernels' bundle (the same arrays)."""
+        return BondArrays(self.indptr, self.indices, self.lengths, self.cv, self.vfac)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Settings:
+    """What the solvers and outputs need of a run's settings, as plain data.
+
+    Attributes
+    ----------
+    solver
+        The solver's spec, a member of :data:`perifrac.schema.Solver` (its ``type`` picks the
+        class, :func:`perifrac.solvers.registry.solver_class`).
+    output
+        History, VTK frame and plot settings.
+    checkpoints
+        When checkpoints are written (a case file's ``run`` mapping).
+    name
+        The run's name, in titles and ``summary.json``.
+    case_hash
+        What ties a checkpoint to the case that wrote it
+        (:func:`perifrac.output.checkpoint.case_hash`; empty for a model built without one).
+    """
+
+    solver: BaseModel
+    output: Output = field(default_factory=Output)
+    checkpoints: RunOptions = field(default_factory=RunOptions)
+    name: str = "model"
+    case_hash: str = ""
+
+
+@dataclass(kw_only=True)
 class Model:
     """A discretised body.
 
     Attributes
     ----------
     lattice
-        Particles, shape (n, d) reference positions in m.
-    bonds
-        CSR bond family.
+        The particles: reference positions (n, d) m, dx, the box and its fictitious layers.
     volume
         Particle volume V, m^3 (dx^2 t in 2D).
     horizon
         delta, m.
+    density
+        Mass density rho, kg/m^3.
+    bonds
+        The bonds and their constants (:class:`Bonds`).
     material
         The material law (:class:`~perifrac.material.interface.Material`).
-    cv
-        c(|xi|) V for each bond entry, with the reference partial volume folded in for the
-        ``paper-reference`` and ``none`` rules, shape (nb,), N/m^4.
-    vfac
-        Reference partial-volume factors V_ij / V of Eq. (21), shape (nb,), float32 (they
-        weigh bonds in damage and the deformation gradient, and turn ``cv`` into its
-        reference value where the rule is ``paper-current``).
-    state0
-        Initial bond states (1 intact, 2 unbreakable), shape (nb,), uint8.
-    part
-        None for a serial run. On a rank of a parallel run, its
-        :class:`~perifrac.parallel.partition.Partition`: the particles are then the rank's
-        own ones followed by its ghosts, and only the own ones have bonds.
+    conditions
+        Loads and constraints (:class:`~perifrac.conditions.Conditions`).
+    settings
+        The run's settings (:class:`Settings`).
+    sets
+        Named particle masks, each shape (n,), bool.
+    probes
+        Per probe name, the particles its reading averages over.
     """
 
-    case: Case
+    #: whether rows beyond ``n_owned`` are ghosts that ``exchange`` refreshes (a rank of a
+    #: parallel run); the solvers then step one call per step, exchanging between calls
+    distributed: ClassVar[bool] = False
+
     lattice: Lattice
-    bonds: BondFamily
     volume: float
     horizon: float
+    density: float
+    bonds: Bonds
     material: Material
-    cv: np.ndarray
-    vfac: np.ndarray
-    state0: np.ndarray
     conditions: Conditions
-    sets: dict[str, np.ndarray]
-    probes: dict[str, np.ndarray]
-    part: object = None
+    settings: Settings
+    sets: dict[str, np.ndarray] = field(default_factory=dict)
+    probes: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def n(self) -> int:
-        """Particles held here (a rank's own ones and its ghosts)."""
+        """Particles held here (on a rank of a parallel run: its own ones and its ghosts)."""
         return self.lattice.n
-
-    @property
-    def comm(self):
-        """The communicator the reductions go through (a no-op one in a serial run)."""
-        from perifrac.parallel.comm import SERIAL
-
-        return SERIAL if self.part is None else self.part.comm
-
-    @property
-    def n_owned(self) -> int:
-        """Particles this process updates: rows 0 .. n_owned - 1 (all of them in serial)."""
-        return self.lattice.n if self.part is None else self.part.n_owned
-
-    @property
-    def global_ids(self) -> np.ndarray:
-        """Index in the whole body of each particle held here, shape (n,)."""
-        return np.arange(self.lattice.n) if self.part is None else self.part.global_ids
-
-    @property
-    def n_global(self) -> int:
-        """Particles in the whole body."""
-        return self.lattice.n if self.part is None else self.part.n_global
-
-    @property
-    def entries_global(self) -> int:
-        """Bond entries in the whole body (each bond counts twice)."""
-        return self.bonds.n_entries if self.part is None else self.part.entries_global
 
     @property
     def dim(self) -> int:
         return self.lattice.dim
 
+    # -- the parallel hooks: a serial model's; LocalModel overrides them ----------------------
     @property
-    def density(self) -> float:
-        return self.case.material.density
+    def comm(self):
+        """The communicator the reductions go through (a no-op one here)."""
+        return SERIAL
 
+    @property
+    def n_owned(self) -> int:
+        """Particles this process updates: rows 0 .. n_owned - 1 (all of them here)."""
+        return self.lattice.n
+
+    @property
+    def global_ids(self) -> np.ndarray:
+        """Index in the whole body of each particle held here, shape (n,)."""
+        return np.arange(self.lattice.n)
+
+    @property
+    def n_global(self) -> int:
+        """Particles in the whole body."""
+        return self.lattice.n
+
+    @property
+    def entries_global(self) -> int:
+        """Bond entries in the whole body (each bond counts twice)."""
+        return self.bonds.n_entries
+
+    def exchange(self, values: np.ndarray) -> None:
+        """Refresh the ghost rows of ``values`` (n, d) from their owners (none here)."""
+
+    def gather_owned(self, values: np.ndarray) -> np.ndarray | None:
+        """The owned rows of ``values`` (n, ...) of the whole body, in global order, on rank 0
+        (None elsewhere): ``values`` itself here."""
+        return values
+
+    # -- the material's scalars ---------------------------------------------------------------
     @property
     def c0(self) -> float:
         """The bond-based micro-modulus constant per unit volume (2D: divided by the
@@ -147,16 +193,10 @@ class Model:
     def poisson(self) -> float:
         return self.material.poisson
 
-    @cached_property
-    def bond_arrays(self) -> BondArrays:
-        """The bonds and their constants as the kernels' bundle (the same arrays)."""
-        b = self.bonds
-        return BondArrays(b.indptr, b.indices, b.lengths, self.cv, self.vfac)
-
     def stable_dt(self) -> float:
         """Silling-Askari bound min_i sqrt(2 rho / sum_j V_ij c_j / |xi_j|), s (SPEC section 2)."""
         acc = np.empty(self.n)
-        self.material.stability_sum(self.bond_arrays, acc)
+        self.material.stability_sum(self.bonds.arrays, acc)
         return math.sqrt(2.0 * self.density / self.comm.max(float(acc.max())))
 
     def workspace(self) -> np.ndarray:
@@ -169,288 +209,3 @@ class Model:
         degree = int(np.diff(self.bonds.indptr).max()) if self.n else 0
         per = self.material.scratch_per_entry
         return np.empty((numba.config.NUMBA_NUM_THREADS, per * max(degree, 1)))
-
-
-@dataclass
-class Body:
-    """Everything of a case that lives per particle, before any bond exists: the lattice,
-    the pre-cracks, the material scalars, the named sets, the conditions and the probes.
-
-    :func:`build_model` adds the bonds of every particle; a rank of a parallel run
-    (:mod:`perifrac.parallel.partition`) adds those of its own particles only.
-    """
-
-    lattice: Lattice
-    cracks: tuple[Crack, ...]
-    horizon: float
-    volume: float
-    material: BondBased
-    sets: dict[str, np.ndarray]
-    conditions: Conditions
-    probes: dict[str, np.ndarray]
-
-
-def build_model(case: Case) -> Model:
-    """Discretise and validate a case; raises :class:`CaseError` on bad input."""
-    body = build_body(case)
-    bonds = find_bonds(body.lattice.points, body.horizon, body.cracks)
-    cv, vfac = body.material.bond_constants(bonds.lengths)
-    if case.material.surface_correction == "energy":
-        cv *= surface_factors(case, body, body.lattice.points, bonds)
-    state0 = initial_bond_states(case, body.sets, bonds.rows(), bonds.indices)
-    return Model(
-        case,
-        body.lattice,
-        bonds,
-        body.volume,
-        body.horizon,
-        body.material,
-        cv,
-        vfac,
-        state0,
-        body.conditions,
-        body.sets,
-        body.probes,
-    )
-
-
-def build_body(case: Case) -> Body:
-    """The per-particle part of :func:`build_model`; raises :class:`CaseError` on bad input."""
-    check_size(case)  # before anything is allocated
-    d = case.dim
-    g = case.geometry
-    dx = case.discretization.dx
-    horizon = case.discretization.horizon_factor * dx
-    _check_len(g.size, d, "geometry.size")
-    origin = np.zeros(d) if g.origin is None else np.asarray(g.origin, dtype=float)
-    _check_len(origin, d, "geometry.origin")
-    size = np.asarray(g.size, dtype=float)
-    for k, side in enumerate(g.fictitious_layers):
-        if d == 2 and side in ("back", "front"):
-            raise CaseError(
-                f"geometry.fictitious_layers[{k}]", side, "back and front are 3D sides"
-            )
-    holes = []
-    for k, h in enumerate(g.holes):
-        _check_len(h.center, d, f"geometry.holes[{k}].center")
-        if d == 2 and h.axis is not None:
-            raise CaseError(f"geometry.holes[{k}].axis", h.axis, "axis is only for 3D cylinders")
-        holes.append(Hole(tuple(h.center), h.radius, h.axis))
-    try:
-        lattice = build_lattice(
-            origin,
-            size,
-            dx,
-            fictitious_sides=tuple(g.fictitious_layers),
-            fictitious_layers=math.ceil(case.discretization.horizon_factor - 1e-9),
-            holes=tuple(holes),
-        )
-    except ValueError as exc:
-        raise CaseError(
-            "discretization.dx", dx, f"every geometry.size must be a whole number of dx ({exc})"
-        ) from None
-    if lattice.n == 0:
-        raise CaseError("geometry.holes", len(g.holes), "the holes remove every particle")
-    cracks = _cracks(case, origin, size)
-
-    m = case.material
-    kernel = get_kernel(m.kernel)
-    thickness = g.thickness if d == 2 else 1.0
-    volume = dx**d * thickness
-    # 2D constants are per unit thickness (SPEC section 1)
-    c0 = micromodulus_constant(kernel, case.dimension, m.youngs_modulus, horizon) / thickness
-    s0 = _s0(case, kernel, horizon)
-    if m.calibration == "lattice":
-        factor = lattice_calibration(
-            kernel, case.dimension, case.discretization.horizon_factor, m.partial_volume
-        )
-        c0 *= factor
-        if m.critical_stretch.source in ("paper", "energy"):
-            s0 /= math.sqrt(factor)  # G0 is proportional to c0 s0^2: keep the fracture energy
-
-    sets = _sets(case, lattice)
-    conditions = build_conditions(
-        lattice, sets, case.boundary_conditions, case.initial_conditions, volume
-    )
-    probes = _probes(case, lattice)
-    material = BondBased(
-        kernel=kernel,
-        dimension=case.dimension,
-        youngs_modulus=m.youngs_modulus,
-        c0=c0,
-        s0=s0,
-        horizon=horizon,
-        dx=dx,
-        volume=volume,
-        partial_volume=m.partial_volume,
-    )
-    return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes)
-
-
-def surface_factors(
-    case: Case, body: Body, points: np.ndarray, bonds: BondFamily, exchange=None
-) -> np.ndarray:
-    """Energy-method surface correction G_ij of each bond entry, shape (nb,)
-    (:mod:`perifrac.material.surface`).
-
-    ``points`` (n, d) m are the rows of ``bonds``. On a rank of a parallel run only the owned
-    rows have bonds: ``exchange`` (the halo's) then fills the ghosts' factors from their owners
-    before the bonds take the mean of their two ends.
-    """
-    pv = case.material.partial_volume
-    rule = "none" if pv == "none" else "paper-reference"  # the two coincide at set-up
-    vfac = reference_factors(bonds.lengths, body.horizon, body.lattice.dx, pv)
-    rows = bonds.rows()
-    unit = bond_directions(points, rows, bonds.indices, bonds.lengths)
-    kernel = body.material.kernel
-    energy = particle_energy(
-        rows, unit, bonds.lengths, vfac, body.horizon, kernel, points.shape[0]
-    )
-    bulk = bulk_energy(kernel, points.shape[1], case.discretization.horizon_factor, rule)
-    g = particle_factors(energy, bulk)  # (n, d), C-contiguous as the halo needs
-    if exchange is not None:
-        exchange(g)
-    return bond_factors(rows, bonds.indices, unit, g)
-
-
-def initial_bond_states(
-    case: Case, sets: dict[str, np.ndarray], rows: np.ndarray, cols: np.ndarray
-) -> np.ndarray:
-    """Initial state of the bond entries rows[k] -> cols[k] (global particle indices, shape
-    (nb,)): unbreakable where either end is in a ``material.no_fail`` set, else intact."""
-    state0 = np.full(rows.size, INTACT, dtype=np.uint8)
-    no_fail = case.material.no_fail
-    if no_fail:
-        protect = np.zeros(next(iter(sets.values())).size, dtype=bool)
-        for k, name in enumerate(no_fail):
-            if name not in sets:
-                raise CaseError(f"material.no_fail[{k}]", name, f"must name a set: {sorted(sets)}")
-            protect |= sets[name]
-        state0[protect[rows] | protect[cols]] = UNBREAKABLE
-    return state0
-
-
-def _check_len(values, d: int, key: str) -> None:
-    if len(values) != d:
-        raise CaseError(
-            key, list(values), f"needs {d} components for dimension {'3d' if d == 3 else '2D'}"
-        )
-
-
-def _s0(case: Case, kernel, horizon: float) -> float:
-    m = case.material
-    src = m.critical_stretch.source
-    if src == "none":
-        return math.inf
-    if src == "calibrated":
-        from perifrac.material.toughness import calibrated_factor
-
-        factor = calibrated_factor(case)
-        src = "paper"
-    else:
-        factor = 1.0
-    if src == "paper" and case.dim == 3:
-        raise CaseError(
-            "material.critical_stretch.source",
-            src,
-            "'paper' (Eq. 13/14) is 2D only; use 'energy', 'strength' or 'value'",
-        )
-    return (
-        critical_stretch(
-            src,
-            kernel=kernel,
-            dimension=case.dimension,
-            youngs_modulus=m.youngs_modulus,
-            horizon=horizon,
-            fracture_energy=m.fracture_energy,
-            tensile_strength=m.tensile_strength,
-            value=m.critical_stretch.value,
-        )
-        / factor
-    )
-
-
-def _inside(point: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float) -> bool:
-    return bool(np.all(point >= lower - tol) and np.all(point <= upper + tol))
-
-
-def _cracks(case: Case, origin: np.ndarray, size: np.ndarray) -> tuple[Crack, ...]:
-    d = case.dim
-    tol = 1e-9 * float(size.max())  # round-off on points placed on the boundary
-    out = []
-    for k, c in enumerate(case.geometry.cracks):
-        key = f"geometry.cracks[{k}].points"
-        if len(c.points) != d:
-            raise CaseError(
-                key,
-                c.points,
-                f"needs {d} points ({'segment ends' if d == 2 else 'corners p0, p1, p2'})",
-            )
-        for p in c.points:
-            _check_len(p, d, key)
-            if not _inside(np.asarray(p), origin, origin + size, tol):
-                raise CaseError(key, c.points, "every point must lie in the body")
-        pts = np.asarray(c.points)
-        if d == 2 and np.allclose(pts[0], pts[1]):
-            raise CaseError(key, c.points, "the segment has zero length")
-        if d == 3 and np.linalg.norm(np.cross(pts[1] - pts[0], pts[2] - pts[0])) == 0.0:
-            raise CaseError(key, c.points, "the corners must span a plane")
-        out.append(Crack(tuple(tuple(p) for p in c.points)))
-    return tuple(out)
-
-
-def _sets(case: Case, lattice: Lattice) -> dict[str, np.ndarray]:
-    d = lattice.dim
-    sets = {"all": np.ones(lattice.n, dtype=bool)}
-    for name, spec in case.sets.items():
-        key = f"sets.{name}"
-        if name == "all":
-            raise CaseError(key, name, "'all' is built in")
-        if spec.box is not None:
-            _check_len(spec.box.lower, d, f"{key}.box.lower")
-            _check_len(spec.box.upper, d, f"{key}.box.upper")
-            mask = select_box(lattice, np.asarray(spec.box.lower), np.asarray(spec.box.upper))
-        elif spec.boundary is not None:
-            if d == 2 and spec.boundary in ("back", "front"):
-                raise CaseError(f"{key}.boundary", spec.boundary, "back and front are 3D sides")
-            mask = select_boundary(lattice, spec.boundary, spec.layers)
-        elif spec.near is not None:
-            _check_len(spec.near.point, d, f"{key}.near.point")
-            mask = select_sphere(lattice, np.asarray(spec.near.point), spec.near.radius)
-        else:
-            if spec.fictitious not in lattice.fictitious:
-                raise CaseError(
-                    f"{key}.fictitious",
-                    spec.fictitious,
-                    f"must be a side in geometry.fictitious_layers {sorted(lattice.fictitious)}",
-                )
-            mask = lattice.fictitious[spec.fictitious]
-        if not mask.any():
-            raise CaseError(
-                key, spec.model_dump(exclude_defaults=True), "the set selects no particle"
-            )
-        sets[name] = mask
-    return sets
-
-
-def _probes(case: Case, lattice: Lattice) -> dict[str, np.ndarray]:
-    out = {}
-    for k, p in enumerate(case.probes):
-        if p.name in out:
-            raise CaseError(f"probes[{k}].name", p.name, "probe names must be unique")
-        key = f"probes[{k}].point"
-        _check_len(p.point, lattice.dim, key)
-        point = np.asarray(p.point, dtype=float)
-        if not _inside(point, lattice.lower, lattice.upper, 1e-9 * lattice.dx):
-            raise CaseError(
-                key,
-                p.point,
-                f"must lie in the body {lattice.lower.tolist()} to {lattice.upper.tolist()}",
-            )
-        idx = nearest_particles(lattice, point)
-        if np.linalg.norm(lattice.points[idx[0]] - point) > lattice.dx:
-            raise CaseError(
-                key, p.point, "must lie in the body, within dx of a particle (not in a hole)"
-            )
-        out[p.name] = idx
-    return out

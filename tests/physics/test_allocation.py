@@ -14,7 +14,7 @@ SCRIPT = textwrap.dedent("""
     import numpy as np
     from numba.core.runtime import rtsys
     from perifrac.case import from_mapping
-    from perifrac.model import build_model
+    from perifrac.build import build_model
     from perifrac.solvers.state import advance, initial_state
     from tests.conftest import plate_case
 

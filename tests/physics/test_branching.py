@@ -13,7 +13,7 @@ EXAMPLE = "examples/dynamic_branching.yaml"
 def test_crack_starts_at_the_notch_and_stays_symmetric():
     r = run_example(EXAMPLE, ["discretization.dx=0.008", "output={vtk: false, plots: false}"])
     m = r.model
-    dmg = damage_field(m.bonds.indptr, r.state.bond_state, m.vfac)
+    dmg = damage_field(m.bonds.indptr, r.state.bond_state, m.bonds.vfac)
     x = m.lattice.points
     # the lattice, the notch and the loads are mirror-symmetric about y = 0.2 m
     here = np.lexsort((x[:, 1], x[:, 0]))

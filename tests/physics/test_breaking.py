@@ -59,7 +59,7 @@ def test_bonds_break_only_across_the_notched_section():
     horizon = 3 * DX
     # every broken bond straddles the section x = L/2 (its midpoint within a horizon of it)
     assert np.all(np.abs(mids[:, 0] - 0.5 * LENGTH) <= horizon)
-    dmg = damage_field(result.model.bonds.indptr, result.state.bond_state, result.model.vfac)
+    dmg = damage_field(result.model.bonds.indptr, result.state.bond_state, result.model.bonds.vfac)
     x = result.model.lattice.points
     # a broken bond's ends lie within 1.5 horizons of the section (midpoint within one)
     near = np.abs(x[:, 0] - 0.5 * LENGTH) <= 1.5 * horizon

@@ -34,7 +34,7 @@ def test_internal_forces_sum_to_zero(build, dimension, rule, surface):
     data["geometry"]["cracks"] = [{"points": crack}]
     model = build(data)
     u = _random_u(model, 0.05, 1)
-    f = evaluate_force(model, u, model.state0) * model.volume
+    f = evaluate_force(model, u, model.bonds.state0) * model.volume
     total = np.abs(f.sum(axis=0))
     scale = np.abs(f).sum(axis=0)
     assert np.all(total <= 1e-12 * scale)  # relative 1e-12, engine issue

@@ -17,7 +17,7 @@ def test_affine_field_is_force_free_inside(build, dimension, rule, kernel):
     grad = 1e-3 * rng.standard_normal((d, d))  # a general small affine map
     x = model.lattice.points
     u = x @ grad.T + 1e-4  # plus a rigid translation
-    f = np.linalg.norm(evaluate_force(model, u, model.state0), axis=1)
+    f = np.linalg.norm(evaluate_force(model, u, model.bonds.state0), axis=1)
     lo, hi = model.lattice.lower, model.lattice.upper
     inner = np.all((x > lo + model.horizon) & (x < hi - model.horizon), axis=1)
     assert inner.any() and (~inner).any()

@@ -40,8 +40,8 @@ def test_no_fail_set_marks_bonds(build):
     rows = model.bonds.rows()
     edge = model.sets["edge"]
     touching = edge[rows] | edge[model.bonds.indices]
-    assert np.all(model.state0[touching] == UNBREAKABLE)
-    assert np.all(model.state0[~touching] != UNBREAKABLE)
+    assert np.all(model.bonds.state0[touching] == UNBREAKABLE)
+    assert np.all(model.bonds.state0[~touching] != UNBREAKABLE)
 
 
 def test_paper_s0_refused_in_3d(build):

@@ -74,6 +74,8 @@ class Material(Protocol):
     params: NamedTuple
     #: workspace floats per bond entry of the force (:meth:`perifrac.model.Model.workspace`)
     scratch_per_entry: int
+    #: ``plane_stress``, ``plane_strain`` or ``3d``: the setting of its elastic constants
+    dimension: str
 
     @property
     def critical_stretch(self) -> float:

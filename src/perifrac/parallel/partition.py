@@ -1,6 +1,7 @@
-"""A rank's piece of the body: its own particles, then the ghosts within a horizon of them.
+"""A rank's piece of the body, :class:`LocalModel`: its own particles, then the ghosts within
+a horizon of them.
 
-Every rank builds the per-particle part of the case (:func:`~perifrac.model.build_body`:
+Every rank builds the per-particle part of the case (:func:`~perifrac.build.build_body`:
 lattice, sets, conditions, probes; O(n) and cheap), splits it by
 :func:`~perifrac.parallel.decomposition.rcb`, and builds the bonds of its own particles only
 (:func:`~perifrac.bonds.search.find_bonds_of`), in global neighbour order. An owned
@@ -10,24 +11,25 @@ and its update the same bits.
 Local numbering: owned particles 0 .. n_owned - 1 by global index, then the ghosts by owner
 rank and global index. Ghost rows have no bonds and are inert: no loads, no constraints, no
 sets, so sums over all rows held here count each particle of the body once, on its owner.
+
+A :class:`LocalModel` is a :class:`~perifrac.model.Model` of these rows whose parallel hooks
+(``comm``, ``n_owned``, ``global_ids``, ``exchange``, ``gather_owned`` ...) answer for the
+rank; the serial model knows nothing of partitions.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from perifrac.bonds.search import BondFamily, find_bonds_of
+from perifrac.build import build_body, initial_bond_states, settings, surface_factors
 from perifrac.conditions import Conditions
 from perifrac.errors import CaseError
 from perifrac.geometry.lattice import Lattice
-from perifrac.model import (
-    Model,
-    build_body,
-    initial_bond_states,
-    surface_factors,
-)
+from perifrac.model import Bonds, Model
 from perifrac.parallel.decomposition import bond_counts, rcb
 from perifrac.parallel.halo import Halo
 from perifrac.schema import Case
@@ -79,8 +81,51 @@ class Partition:
         return out
 
 
-def build_local_model(case: Case, comm) -> Model:
-    """This rank's :class:`~perifrac.model.Model` of ``case`` on the ranks of ``comm``."""
+@dataclass(kw_only=True)
+class LocalModel(Model):
+    """A rank's model: its owned particles (rows 0 .. n_owned - 1), then its ghosts, which
+    have no bonds; ``partition`` says what it knows of the rest of the body.
+
+    Attributes
+    ----------
+    partition
+        The rank's :class:`Partition`.
+    """
+
+    distributed: ClassVar[bool] = True
+
+    partition: Partition
+
+    @property
+    def comm(self):
+        return self.partition.comm
+
+    @property
+    def n_owned(self) -> int:
+        return self.partition.n_owned
+
+    @property
+    def global_ids(self) -> np.ndarray:
+        return self.partition.global_ids
+
+    @property
+    def n_global(self) -> int:
+        return self.partition.n_global
+
+    @property
+    def entries_global(self) -> int:
+        return self.partition.entries_global
+
+    def exchange(self, values: np.ndarray) -> None:
+        """Refresh the ghost rows of ``values`` (n, d) from their owners (collective)."""
+        self.partition.halo.exchange(values)
+
+    def gather_owned(self, values: np.ndarray) -> np.ndarray | None:
+        return self.partition.gather_owned(values)
+
+
+def build_local_model(case: Case, comm) -> LocalModel:
+    """This rank's :class:`LocalModel` of ``case`` on the ranks of ``comm``."""
     body = build_body(case)
     lat = body.lattice
     n = lat.n
@@ -152,20 +197,20 @@ def build_local_model(case: Case, comm) -> Model:
         entries_global=int(comm.sum(int(bonds.n_entries))),
     )
     assert n_local == lattice.n
-    return Model(
-        case,
-        lattice,
-        local_bonds,
-        body.volume,
-        body.horizon,
-        body.material,
-        cv,
-        vfac,
-        state0,
-        conditions,
-        sets,
-        probes,
-        part,
+    return LocalModel(
+        lattice=lattice,
+        volume=body.volume,
+        horizon=body.horizon,
+        density=case.material.density,
+        bonds=Bonds(
+            local_bonds.indptr, local_bonds.indices, local_bonds.lengths, cv, vfac, state0
+        ),
+        material=body.material,
+        conditions=conditions,
+        settings=settings(case),
+        sets=sets,
+        probes=probes,
+        partition=part,
     )
 
 
@@ -184,4 +229,5 @@ def _local_conditions(c: Conditions, gids: np.ndarray, is_owned: np.ndarray) -> 
         take(c.b_const),
         take(c.velocity),
         {k: take(v) for k, v in c.supports.items()},
+        c.reference,
     )

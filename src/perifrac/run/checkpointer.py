@@ -56,7 +56,8 @@ class Checkpointer:
         interrupted, and a run directory to write it in), and whether to stop; every rank
         takes the same decisions, or none would finish."""
         comm = self.model.comm
-        due = self.model.case.run.due(state.step - self._ck_step, time.monotonic() - self._ck_time)
+        every = self.model.settings.checkpoints
+        due = every.due(state.step - self._ck_step, time.monotonic() - self._ck_time)
         stop = comm.any(INTERRUPT.is_set())
         return self.out_dir is not None and comm.any(due or stop), stop
 
@@ -74,7 +75,7 @@ class Checkpointer:
         meta = writers.jsonable(
             {
                 "perifrac_version": __version__,
-                "case_hash": checkpoint.case_hash(m.case),
+                "case_hash": m.settings.case_hash,
                 "step": state.step,
                 "dt": state.dt,
                 "load_factor": state.load_factor,
@@ -143,6 +144,6 @@ class Checkpointer:
             raise CaseError(
                 f"checkpoint.{missing[0]}",
                 MISSING,
-                f"a {self.model.case.solver.type} run's checkpoint must hold it",
+                f"a {self.model.settings.solver.type} run's checkpoint must hold it",
             )
         return self.resume_arrays

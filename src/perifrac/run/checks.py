@@ -28,7 +28,7 @@ def step_bound(model: Model, dt: float) -> int:
     """The most steps (``state.step``) a run of the case can take (the solver's
     :meth:`~perifrac.solvers.interface.Solver.step_bound`). Larger steps in a checkpoint
     cannot come from this case."""
-    return solver_class(model.case.solver).step_bound(model, dt)
+    return solver_class(model.settings.solver).step_bound(model, dt)
 
 
 def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_file: Path) -> None:
@@ -41,7 +41,6 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
         Naming the first key of the checkpoint that does not fit.
     """
     meta = ck.meta
-    case = model.case
     comm = model.comm
 
     def need(key: str, ok: bool, allowed: str) -> None:
@@ -55,14 +54,14 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
     )
     need(
         "case_hash",
-        meta.get("case_hash") == checkpoint.case_hash(case),
+        meta.get("case_hash") == model.settings.case_hash,
         f"must be the hash of the case in {case_file}: {ck.path} is another case's",
     )
     need("ranks", meta.get("ranks") == comm.size, f"must be {comm.size}, the ranks resuming it")
     need("rank", meta.get("rank") == comm.rank, f"must be {comm.rank}, its file's rank")
     for key, want in (
         ("particles", model.n),
-        ("entries", int(model.state0.size)),
+        ("entries", int(model.bonds.state0.size)),
         ("particles_global", model.n_global),
         ("entries_global", model.entries_global),
     ):
@@ -103,7 +102,7 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
         "must be a list of history rows of numbers",
     )
     frames = meta.get("frames")
-    suffix = "vtu" if model.part is None else "pvtu"
+    suffix = "pvtu" if model.distributed else "vtu"
     need(
         "frames",
         isinstance(frames, list)
@@ -122,6 +121,6 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
     checkpoint.check_arrays(
         ck,
         floats=(model.n, model.dim),
-        bond_state0=model.state0,
+        bond_state0=model.bonds.state0,
         required=checkpoint.STATE + saved,
     )

@@ -74,13 +74,13 @@ class RunResult:
         """Damage of each particle in the final state, paper Eq. (5), shape (n,), in [0, 1]
         (in a parallel run: this rank's owned particles, rows 0 .. n_owned - 1)."""
         m = self.model
-        return damage_field(m.bonds.indptr, self.state.bond_state, m.vfac)[: m.n_owned]
+        return damage_field(m.bonds.indptr, self.state.bond_state, m.bonds.vfac)[: m.n_owned]
 
 
 def solve(model: Model, state: State, recorder: Recorder) -> str:
     """Build the case's solver (:mod:`perifrac.solvers.registry`), put back its arrays when
     resuming, and run it; returns the run status."""
-    solver = solver_class(model.case.solver)(model, state)
+    solver = solver_class(model.settings.solver)(model, state)
     recorder.arrays.update(solver.checkpoint_arrays())
     solver.restore_arrays(recorder.resumed_arrays(solver.checkpoint_arrays()))
     return solver.solve(state, recorder)
@@ -193,10 +193,10 @@ def _run_in(
         status = "interrupted"
     finally:
         recorder.close()
-    dmg = damage_field(model.bonds.indptr, state.bond_state, model.vfac)
+    dmg = damage_field(model.bonds.indptr, state.bond_state, model.bonds.vfac)
     if status != "interrupted" and (not recorder.frames or recorder.frames[-1][0] != state.time):
         recorder.write_frame(state, dmg)
-    summary = summarize(model, state, dmg, status, time.perf_counter() - t0, recorder, error)
+    summary = summarize(case, model, state, dmg, status, time.perf_counter() - t0, recorder, error)
     if out is not None:
         with_plots = status != "interrupted" and case.output.plots
         # plots need the whole body: a parallel run gathers it on rank 0, once, at the end

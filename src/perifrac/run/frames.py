@@ -29,29 +29,34 @@ class FrameWriter:
         self.model = model
         self.run_dir = run_dir
         self.frames: list[tuple[float, str]] = []
-        if run_dir is not None and model.case.output.vtk:
+        if run_dir is not None and model.settings.output.vtk:
             run_dir.subdir("vtk")
             # the frames the case asks for, the first and a last one named in the manifest at
             # once, not one rewrite of it per frame (more, as snapshots, are named as they come)
-            planned = model.case.output.vtk_frames + 2
+            planned = model.settings.output.vtk_frames + 2
             run_dir.register(*(f for k in range(planned) for f in self._frame_files(k)))
 
     def fields(self, state: State, dmg: np.ndarray) -> dict[str, np.ndarray]:
         """Point data of a frame for the owned particles, each shape (n_owned, ...)."""
         m = self.model
         eps = strain_field(
-            m.lattice.points, state.u, m.bonds.indptr, m.bonds.indices, m.vfac, state.bond_state
+            m.lattice.points,
+            state.u,
+            m.bonds.indptr,
+            m.bonds.indices,
+            m.bonds.vfac,
+            state.bond_state,
         )
-        mat = m.case.material
-        sig = stress_field(eps, mat.youngs_modulus, m.poisson, m.case.dimension)
+        mat = m.material
+        sig = stress_field(eps, mat.youngs_modulus, m.poisson, mat.dimension)
         data = {"displacement": state.u, "damage": dmg}
         for a in range(m.dim):
             for b in range(a, m.dim):
                 key = COMPONENTS[a] + COMPONENTS[b]
                 data[f"strain_{key}"] = eps[:, a, b]
                 data[f"stress_{key}"] = sig[:, a, b]
-        data["stress_von_mises"] = von_mises(sig, m.poisson, m.case.dimension)
-        if m.part is None:
+        data["stress_von_mises"] = von_mises(sig, m.poisson, mat.dimension)
+        if not m.distributed:
             return data
         own = m.n_owned
         data = {k: v[:own] for k, v in data.items()}
@@ -61,20 +66,20 @@ class FrameWriter:
     def _frame_files(self, k: int) -> list[str]:
         """The files of frame ``k``: its ``.vtu``, or its ``.pvtu`` and every rank's piece."""
         stem = f"vtk/frame_{k:05d}"
-        if self.model.part is None:
+        if not self.model.distributed:
             return [f"{stem}.vtu"]
         size = self.model.comm.size
         return [f"{stem}.pvtu"] + [f"{stem}_{r:04d}.vtu" for r in range(size)]
 
     def write(self, state: State, dmg: np.ndarray) -> bool:
         """The next frame, of ``state`` with damage ``dmg``; whether one was written."""
-        if self.run_dir is None or not self.model.case.output.vtk:
+        if self.run_dir is None or not self.model.settings.output.vtk:
             return False
         m = self.model
         data = self.fields(state, dmg)
         run = self.run_dir
         files = self._frame_files(len(self.frames))
-        if m.part is None:
+        if not m.distributed:
             name = files[0]
             writers.write_vtu(run.path(name), m.lattice.points, data)
         else:  # a piece per rank, tied together by a .pvtu from rank 0
@@ -93,8 +98,8 @@ class FrameWriter:
     def plot_damage(self, dmg: np.ndarray, since: float) -> None:
         """A damage map at ``since`` seconds after the failing load, where the case asks for
         plots (gathered on rank 0)."""
-        case = self.model.case
-        if self.run_dir is None or not case.output.plots:
+        settings = self.model.settings
+        if self.run_dir is None or not settings.output.plots:
             return
         name = f"damage_after_{since * 1e3:.3f}ms.png"
         pts, dmg = whole_body(self.model, self.model.lattice.points, dmg)
@@ -103,5 +108,5 @@ class FrameWriter:
                 self.run_dir.path(name),
                 pts,
                 dmg,
-                f"{case.name}: damage {since * 1e3:.3f} ms after failure",
+                f"{settings.name}: damage {since * 1e3:.3f} ms after failure",
             )

@@ -45,7 +45,7 @@ class History:
     def due(self, state: State) -> bool:
         """Whether ``output.history_every`` asks for a row at this step (and if so, it is
         counted as taken)."""
-        every = self.model.case.output.history_every
+        every = self.model.settings.output.history_every
         if every and state.step - self.last_tick >= every:
             self.last_tick = state.step
             return True
@@ -68,7 +68,7 @@ class History:
         row["max_damage"] = m.comm.max(float(dmg.max()) if dmg.size else 0.0)
         w = np.empty(m.n)
         m.material.strain_energy_density(
-            m.lattice.points, state.u, m.bond_arrays, state.bond_state, w
+            m.lattice.points, state.u, m.bonds.arrays, state.bond_state, w
         )
         row["strain_energy"] = m.comm.sum(float(w.sum() * m.volume))
         v = state.velocity[: m.n_owned]

@@ -24,19 +24,17 @@ def total_load(model: Model) -> np.ndarray:
 def whole_body(model: Model, *arrays: np.ndarray) -> list:
     """The owned rows of each array from every rank, in global order, on rank 0; None
     elsewhere. A serial run returns the arrays as they are."""
-    if model.part is None:
-        return list(arrays)
-    return [model.part.gather_owned(a) for a in arrays]
+    return [model.gather_owned(a) for a in arrays]
 
 
 def probes(model: Model, u: np.ndarray) -> dict[str, dict[str, float]]:
     """Mean displacement of each probe's particles, m."""
-    part = model.part
-    if part is not None:
-        comm = part.comm
+    if model.distributed:
+        comm = model.comm
+        counts = model.partition.probe_counts
         return {
             name: {
-                f"u{COMPONENTS[a]}": comm.sum(float(u[idx, a].sum())) / part.probe_counts[name]
+                f"u{COMPONENTS[a]}": comm.sum(float(u[idx, a].sum())) / counts[name]
                 for a in range(u.shape[1])
             }
             for name, idx in model.probes.items()

@@ -7,8 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
+from perifrac.build import build_model
 from perifrac.errors import CaseError
-from perifrac.model import Model, build_model
+from perifrac.model import Model
 from perifrac.parallel.comm import world
 from perifrac.resources import check_resources, check_work, work_parts
 from perifrac.schema import Case

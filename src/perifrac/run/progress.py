@@ -30,7 +30,7 @@ class Progress:
             delay=2.0,
             file=sys.stderr,
             dynamic_ncols=True,
-            unit=solver_class(self.model.case.solver).progress_unit,
+            unit=solver_class(self.model.settings.solver).progress_unit,
         )
 
     def update(self, done: int) -> None:

@@ -14,14 +14,14 @@ from perifrac.process import peak_rss_mb
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
 from perifrac.run.observables import COMPONENTS, total_load
 from perifrac.run.recorder import Recorder
+from perifrac.schema import Case
 from perifrac.solvers.state import State, count_broken
 from perifrac.version import __version__
 
 
-def compare_rows(model: Model, state: State, probes: dict) -> list[dict]:
-    """Probe readings beside the closed forms the case asks for, at the final load."""
+def compare_rows(case: Case, model: Model, state: State, probes: dict) -> list[dict]:
+    """Probe readings beside the closed forms ``case`` asks for, at the final load."""
     rows = []
-    case = model.case
     for cmp in case.compare:
         # timoshenko_cantilever: beam along x, clamped at the left, loaded in y at the tip
         applied = model.conditions.applied_force(state.load_factor, model.volume)
@@ -49,6 +49,7 @@ def compare_rows(model: Model, state: State, probes: dict) -> list[dict]:
 
 
 def summarize(
+    case: Case,
     model: Model,
     state: State,
     dmg: np.ndarray,
@@ -57,7 +58,8 @@ def summarize(
     recorder: Recorder,
     error: Exception | None,
 ) -> dict:
-    case = model.case
+    """What ``summary.json`` holds: the run of ``case`` on ``model`` that ended in ``state``
+    (collective)."""
     own = model.n_owned
     probes = recorder.probes(state.u)
     rss = peak_rss_mb()  # None on Windows
@@ -91,13 +93,13 @@ def summarize(
         "max_damage": model.comm.max(float(dmg.max()) if dmg.size else 0.0),
         "residual": state.extra.get("residual"),
         "critical_load": state.extra.get("critical_load"),
-        "compare": compare_rows(model, state, probes),
+        "compare": compare_rows(case, model, state, probes),
     }
     for key in ("increments", "solver_info", "post_failure", "stop_reason"):
         if key in state.extra:
             s[key] = state.extra[key]
-    if model.part is not None:
-        halo = model.part.halo
+    if model.distributed:
+        halo = model.partition.halo
         s["parallel"] = {
             "ranks": model.comm.size,
             "owned_particles": model.comm.concat([own]),
@@ -128,7 +130,7 @@ def write_outputs(
     if recorder.frames:
         writers.write_pvd(run.path("series.pvd"), recorder.frames)
     if points is not None:
-        title = model.case.name
+        title = model.settings.name
         dmg_title = f"{title}: damage, step {state.step}"
         plots.plot_damage(run.path("damage.png"), points, dmg, dmg_title)
         plots.plot_displacement(run.path("displacement.png"), points, u, title)

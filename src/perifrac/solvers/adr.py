@@ -42,7 +42,7 @@ class AdaptiveRelaxation(QuasiStaticSolver):
         super().__init__(model, state)
         n, d = model.n, model.dim
         self.lam_diag = np.empty((n, d))
-        model.material.gershgorin_density(model.lattice.points, model.bond_arrays, self.lam_diag)
+        model.material.gershgorin_density(model.lattice.points, model.bonds.arrays, self.lam_diag)
         self.v = np.zeros((n, d))
         self.f_prev = np.zeros((n, d))
         self.num = np.zeros(n)
@@ -103,7 +103,7 @@ class AdaptiveRelaxation(QuasiStaticSolver):
         args = (
             model.lattice.points,
             state.u,
-            model.bond_arrays,
+            model.bonds.arrays,
             state.bond_state,
             model.material.params,
             model.conditions.arrays(),
@@ -112,9 +112,9 @@ class AdaptiveRelaxation(QuasiStaticSolver):
             outputs(state),
             model.workspace(),
         )
-        if model.part is None:
+        if not model.distributed:
             return adr_steps(nsteps, first, *args)
-        exchange = model.part.halo.exchange
+        exchange = model.exchange
         acc = np.zeros((3, ACC_LIMBS), dtype=np.int64)
         work = np.empty(ACC_LIMBS, dtype=np.int64)
         cond = args[5]

@@ -68,7 +68,7 @@ class DampedRelaxation(QuasiStaticSolver):
     def check(cls, model: Model, dt: float) -> None:
         """A critical-load search's coarse increment against Eq. (17), with
         ``increment_check: refuse`` (a search does not split its increments)."""
-        spec = model.case.solver
+        spec = model.settings.solver
         if spec.load_control is None or spec.increment_check != "refuse":
             return
         bound = increment_bound(model, dt)
@@ -82,7 +82,7 @@ class DampedRelaxation(QuasiStaticSolver):
     @classmethod
     def increments(cls, model: Model, dt: float) -> int | None:
         """``solver.increments``, split for Eq. (17) (:func:`increment_count`)."""
-        spec = model.case.solver
+        spec = model.settings.solver
         if spec.load_control is not None:
             return None
         return increment_count(model, dt, spec.increments, spec.increment_check)

@@ -33,7 +33,7 @@ class ExplicitDynamics:
 
     def __init__(self, model: Model, state: State):
         self.model = model
-        self.spec = model.case.solver
+        self.spec = model.settings.solver
 
     def checkpoint_arrays(self) -> dict[str, np.ndarray]:
         return {}
@@ -53,10 +53,10 @@ class ExplicitDynamics:
         spec = self.spec
         total = step_count(spec, state.dt)
         lam0, rate, lam_max = spec.load_factor.coefficients()
-        every = model.case.output.history_every or max(1, total // 200)
+        every = model.settings.output.history_every or max(1, total // 200)
         frames = {
-            round(total * k / model.case.output.vtk_frames)
-            for k in range(1, model.case.output.vtk_frames + 1)
+            round(total * k / model.settings.output.vtk_frames)
+            for k in range(1, model.settings.output.vtk_frames + 1)
         }
         if recorder.take("explicit") is None:  # a fresh run, not a resumed one
             state.load_factor = min(lam0, lam_max)
@@ -109,7 +109,7 @@ class ExplicitDynamics:
 
     @classmethod
     def step_bound(cls, model: Model, dt: float) -> int:
-        return step_count(model.case.solver, dt)
+        return step_count(model.settings.solver, dt)
 
     @classmethod
     def work(

@@ -32,7 +32,7 @@ class QuasiStaticSolver:
 
     def __init__(self, model: Model, state: State):
         self.model = model
-        self.spec = model.case.solver
+        self.spec = model.settings.solver
 
     def checkpoint_arrays(self) -> dict[str, np.ndarray]:
         return {}  # the state's u, u^{n-1} and bond states are all it needs
@@ -66,7 +66,7 @@ class QuasiStaticSolver:
 
     @classmethod
     def increments(cls, model: Model, dt: float) -> int | None:
-        spec = model.case.solver
+        spec = model.settings.solver
         return spec.increments if spec.load_control is None else None
 
     @classmethod
@@ -89,7 +89,7 @@ class QuasiStaticSolver:
     def step_bound(cls, model: Model, dt: float) -> int:
         """The load increments times their sub-increments (Eq. 17's bound) times the steps one
         sub-increment may take, plus the post-failure dynamics."""
-        spec = model.case.solver
+        spec = model.settings.solver
         post = 0 if spec.post_failure is None else math.ceil(spec.post_failure.duration / dt)
         per_part = cls.steps_per_part(spec)
         bound = cls.part_bound(model, dt)

@@ -123,12 +123,11 @@ def initial_state(model: Model, dt: float, load_factor: float = 0.0) -> State:
     accel = (load_factor * c.b_load + c.b_const) / model.density
     u_prev = u - dt * c.velocity + 0.5 * dt * dt * accel
     u_prev[~free] = u[~free]
-    if model.part is not None:
-        model.part.halo.exchange(u)  # ghosts take their owners' prescribed values
+    model.exchange(u)  # on a rank, ghosts take their owners' prescribed values
     return State(
         u,
         u_prev,
-        model.state0.copy(),
+        model.bonds.state0.copy(),
         force,
         np.zeros(n),
         np.zeros(n),
@@ -158,15 +157,14 @@ def advance(
     """
     schedule = Schedule(model.density, state.dt, damping, lam0, lam_rate, lam_max)
     work = model.workspace()
-    if model.part is None:
+    if not model.distributed:
         broke = kernel_steps(model, state, nsteps, state.step, schedule, work)
     else:
-        exchange = model.part.halo.exchange
         broke = 0
         for k in range(nsteps):
-            exchange(state.u)
+            model.exchange(state.u)
             broke += kernel_steps(model, state, 1, state.step + k, schedule, work)
-        exchange(state.u)
+        model.exchange(state.u)
         broke = model.comm.sum(broke)
     state.step += nsteps
     state.load_factor = min(lam0 + lam_rate * state.step * state.dt, lam_max)
@@ -190,7 +188,7 @@ def kernel_steps(
         model.lattice.points,
         state.u,
         state.u_prev,
-        model.bond_arrays,
+        model.bonds.arrays,
         state.bond_state,
         model.material.params,
         model.conditions.arrays(),
@@ -240,7 +238,7 @@ def evaluate_force(model: Model, u: np.ndarray, bond_state: np.ndarray) -> np.nd
     internal_force(
         model.lattice.points,
         u,
-        model.bond_arrays,
+        model.bonds.arrays,
         bond_state,
         model.material.params,
         out,
@@ -285,7 +283,7 @@ def judge_relaxation(
     Converged: Eq. (19) holds and no bond broke in the chunk. Failed: more than ``cap`` bonds
     broke at this load, or ``solver.max_steps_per_increment`` steps are spent.
     """
-    spec = model.case.solver
+    spec = model.settings.solver
     check_finite(model, state)
     psi, ref = residual_norms(model, state)
     state.extra["residual"] = psi / ref if ref > 0 else 0.0

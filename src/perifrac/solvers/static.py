@@ -67,7 +67,7 @@ FORCING = 0.1
 def stiffness_matrix(model: Model, bond_state: np.ndarray) -> sp.csr_matrix:
     """A = -dL/du on all n d degrees of freedom, intact bonds only, CSR, N/m^5."""
     rows, cols, vals = model.material.stiffness_coo(
-        model.lattice.points, model.bond_arrays, bond_state
+        model.lattice.points, model.bonds.arrays, bond_state
     )
     ndof = model.n * model.dim
     return sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
@@ -208,7 +208,7 @@ class StaticSolve(QuasiStaticSolver):
     def check(cls, model: Model, dt: float) -> None:
         """Loads the rigid-body pins would carry (:func:`check_supports`), and a linear
         solver that is not installed."""
-        spec = model.case.solver
+        spec = model.settings.solver
         check_supports(model)
         try:
             linear.choose(spec.linear_solver, model.n * model.dim)
@@ -378,7 +378,7 @@ class StaticSolve(QuasiStaticSolver):
             entries = break_bonds(
                 lat.points,
                 state.u,
-                m.bond_arrays,
+                m.bonds.arrays,
                 state.bond_state,
                 m.material.params,
                 self._nbroke,

@@ -151,7 +151,7 @@ def load_state(path: Path, case: Case, model) -> State | None:
 def _completed(run_dir: Path, saved: Path, case: Case) -> tuple[RunResult, float] | None:
     """The run in ``run_dir`` if it completed the same ``case`` and its final state was saved
     to ``saved``, with its wall time (s)."""
-    from perifrac.model import build_model
+    from perifrac.build import build_model
 
     try:
         done = summary(run_dir)

@@ -16,7 +16,7 @@ def _energies(model) -> np.ndarray:
     rows = b.rows()
     pts = model.lattice.points
     unit = (pts[b.indices] - pts[rows]) / b.lengths[:, None]
-    cv = model.cv * (model.vfac if model.current_rule else 1.0)
+    cv = model.bonds.cv * (model.bonds.vfac if model.current_rule else 1.0)
     w = (cv * b.lengths)[:, None] * unit**4
     return np.stack([np.bincount(rows, w[:, a], minlength=model.n) for a in range(model.dim)], 1)
 
@@ -29,8 +29,10 @@ def _interior(model) -> np.ndarray:
 
 def _factor(plain, corrected) -> np.ndarray:
     """G_ij of each bond entry, 1 where the quartic kernel vanishes (|xi| = delta)."""
-    live = plain.cv > 0.0
-    return np.divide(corrected.cv, plain.cv, out=np.ones_like(plain.cv), where=live)
+    live = plain.bonds.cv > 0.0
+    return np.divide(
+        corrected.bonds.cv, plain.bonds.cv, out=np.ones_like(plain.bonds.cv), where=live
+    )
 
 
 def _pair(dimension, build, **overrides):
@@ -104,7 +106,7 @@ def test_a_pre_crack_face_is_a_surface(build):
     beside = (
         (np.abs(pts[rows, 0] - 0.03) < 0.002) & (pts[rows, 1] > 0.008) & (pts[rows, 1] < 0.012)
     )
-    assert factor[beside & (plain.cv > 0.0)].min() > 1.0
+    assert factor[beside & (plain.bonds.cv > 0.0)].min() > 1.0
 
 
 def test_unknown_surface_correction_is_refused(build):

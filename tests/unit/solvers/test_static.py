@@ -78,7 +78,7 @@ def test_a_loose_particle_does_not_stop_the_solve():
     # cut every bond of one interior particle, both entries of each: it is loose
     lone = int(np.argmin(np.linalg.norm(model.lattice.points - [0.02, 0.01], axis=1)))
     rows = model.bonds.rows()
-    model.state0[(rows == lone) | (model.bonds.indices == lone)] = 0
+    model.bonds.state0[(rows == lone) | (model.bonds.indices == lone)] = 0
     loose = run_case(case, prepared=(model, dt))
     assert loose.summary["status"] == "completed"
     assert loose.summary["residual"] <= 5e-7  # paper Eq. (19)
