@@ -32,7 +32,9 @@ SCRIPT = textwrap.dedent("""
 
 
 def test_step_loop_allocates_nothing():
-    env = dict(os.environ, NUMBA_NRT_STATS="1", PYTHONPATH=str(ROOT))
+    # this tree's perifrac (src) and its tests, not an installed copy
+    path = os.pathsep.join([str(ROOT / "src"), str(ROOT)])
+    env = dict(os.environ, NUMBA_NRT_STATS="1", PYTHONPATH=path)
     out = subprocess.run(
         [sys.executable, "-c", SCRIPT],
         env=env,

@@ -36,7 +36,7 @@ def _reference(model, u, state):
     y = (x[b.indices] - x[rows]) + (u[b.indices] - u[rows])
     ell = np.linalg.norm(y, axis=1)
     s = (ell - b.lengths) / b.lengths  # paper Eq. (4)
-    coef = model.cv * s / ell  # paper Eq. (3), c V_ij s y / l
+    coef = model.bonds.cv * s / ell  # paper Eq. (3), c V_ij s y / l
     if model.current_rule:  # paper Eq. (21) on the current length
         coef *= reference_factors(ell, model.horizon, model.lattice.dx, "paper-current")
     coef[state == BROKEN] = 0.0
@@ -56,7 +56,7 @@ def _displacement(model, seed=0):
 def test_force_matches_numpy(build, dimension, rule):
     model = _model(build, dimension, rule)
     u = _displacement(model)
-    state = model.state0.copy()
+    state = model.bonds.state0.copy()
     state[::5] = BROKEN  # some broken entries are skipped
     ref, _ = _reference(model, u, state)
     got = evaluate_force(model, u, state)
@@ -67,7 +67,7 @@ def test_force_matches_numpy(build, dimension, rule):
 def test_breaking_matches_numpy_and_both_ends_agree(build, dimension):
     model = _model(build, dimension, "paper-current")
     u = _displacement(model, seed=1)
-    state = model.state0.copy()
+    state = model.bonds.state0.copy()
     b = model.bonds
     _, s = _reference(model, u, state)
     expect = (state == INTACT) & (s >= S0)
@@ -75,7 +75,7 @@ def test_breaking_matches_numpy_and_both_ends_agree(build, dimension):
     broke = break_bonds(
         model.lattice.points,
         u,
-        model.bond_arrays,
+        model.bonds.arrays,
         state,
         model.material.params,
         np.zeros(model.n, dtype=np.int64),

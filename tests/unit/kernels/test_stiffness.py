@@ -12,7 +12,7 @@ from tests.conftest import plate_case
 def test_stiffness_matches_force_kernel(build, dimension):
     data = plate_case(dimension, material__partial_volume="paper-reference")
     model = build(data)
-    state = model.state0.copy()
+    state = model.bonds.state0.copy()
     state[::7] = 0  # some broken bonds (both entries need not agree for this check)
     a = stiffness_matrix(model, state)
     rng = np.random.default_rng(3)
@@ -25,7 +25,7 @@ def test_stiffness_matches_force_kernel(build, dimension):
 
 def test_stiffness_symmetric_with_rigid_null_space(build):
     model = build(plate_case(material__partial_volume="paper-reference"))
-    a = stiffness_matrix(model, model.state0)
+    a = stiffness_matrix(model, model.bonds.state0)
     assert abs(a - a.T).max() <= 1e-12 * abs(a).max()
     x = model.lattice.points
     for mode in (
