@@ -329,6 +329,9 @@ class Output(Strict):
     vtk: StrictBool = True
     vtk_frames: Annotated[int, Field(ge=1, le=10000, strict=True)] = 10
     plots: StrictBool = True
+    #: magnification of the deformed view in ``displacement.png``: a positive number, or
+    #: "auto" (the largest displacement drawn at a tenth of the body's size)
+    deformation_scale: PositiveFloat | Literal["auto"] = "auto"
 
 
 class RunOptions(Strict):

@@ -1,117 +1,256 @@
-"""PNG plots of a run: damage map, displacement contours, load-probe curve (matplotlib).
+"""PNG plots of a run: damage map, deformed displacement view, load-probe curve (matplotlib).
 
-matplotlib is imported inside each function, with the non-interactive Agg backend.
+Every figure takes its look from :mod:`perifrac.output.style` and its geometry from a
+:class:`perifrac.output.overlay.Scene`. A 2D body is drawn whole; a 3D body on labelled
+mid-plane slices, and its damage also as a 3D scatter of the damaged particles. matplotlib is
+imported inside each function, with the non-interactive Agg backend.
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
 
-from perifrac.output.rundir import write_file
+from perifrac.output import overlay, style
+from perifrac.output.overlay import Scene, Slice
+
+#: the auto deformation scale draws the largest displacement at this fraction of the body's
+#: largest extent (a cantilever's tip then drops by a tenth of its length: the bending reads,
+#: the outline stays recognisable)
+AUTO_DEFORMATION = 0.1
+#: auto scales are rounded down to 1, 2 or 5 times a power of ten (a magnification a reader can
+#: quote)
+NICE = (1.0, 2.0, 5.0)
+#: a triangle of the reference lattice with an edge longer than this many dx bridges a hole or
+#: a notch's gap, and is not drawn (the lattice's diagonal is sqrt(2) dx in 2D)
+MAX_EDGE = 1.5
+#: damaged particles in the 3D scatter: damage above this (any broken bond shows)
+SCATTER_DAMAGE = 0.0
+COMPONENTS = "xyz"
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(plt, fig, path: Path) -> None:
-    """Write a figure as PNG, atomically and never through a symlink, and close it."""
-    try:
-        write_file(path, lambda f: fig.savefig(f, format="png", dpi=120))
-    finally:
-        plt.close(fig)
-
-
-def _plane(points: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """2D points as they are; 3D points on the layer nearest the mid-plane z."""
-    if points.shape[1] == 2:
-        return points, values
-    z = points[:, 2]
-    mid = z[np.argmin(np.abs(z - 0.5 * (z.min() + z.max())))]
-    keep = np.isclose(z, mid)
-    return points[keep, :2], values[keep]
+def deformation_factor(points: np.ndarray, u: np.ndarray, requested: float | str) -> float:
+    """The magnification of a deformed view: ``requested`` as given, or for ``"auto"`` the
+    largest 1-2-5 number that draws max |u| within :data:`AUTO_DEFORMATION` of the body's
+    largest extent (at least 1: a large displacement is drawn true to scale)."""
+    if requested != "auto":
+        return float(requested)
+    top = float(np.max(np.linalg.norm(u, axis=1))) if u.size else 0.0
+    extent = float(np.max(np.ptp(points, axis=0))) if points.size else 0.0
+    if top == 0.0 or extent == 0.0:
+        return 1.0
+    target = AUTO_DEFORMATION * extent / top
+    if target <= 1.0:
+        return 1.0
+    power = 10.0 ** np.floor(np.log10(target))
+    return float(max(n * power for n in NICE if n * power <= target))
 
 
-def _marker_size(fig, ax, points: np.ndarray) -> float:
-    """Marker area (pt^2) so that lattice particles about tile the axes."""
-    span = np.ptp(points[:, 0]) or 1.0
-    n_across = max(1, np.unique(np.round(points[:, 0], 12)).size)
-    width_pt = fig.get_size_inches()[0] * 72 * ax.get_position().width
-    return max(0.05, (width_pt / n_across) ** 2 * (1.0 if span else 1.0))
+def lattice_image(xy: np.ndarray, values: np.ndarray, dx: float) -> tuple[np.ndarray, tuple]:
+    """Values of lattice particles as an image, one pixel per particle: (rows, cols) with NaN
+    where no particle sits, and its extent (left, right, bottom, top) in m, for imshow.
+    ``xy`` (n, 2) m on a lattice of spacing ``dx``."""
+    lo = xy.min(axis=0)
+    ij = np.rint((xy - lo) / dx).astype(np.int64)
+    shape = ij.max(axis=0) + 1
+    image = np.full((shape[1], shape[0]), np.nan)
+    image[ij[:, 1], ij[:, 0]] = values
+    left, bottom = lo - 0.5 * dx
+    right, top = lo + (shape - 0.5) * dx
+    return image, (left, right, bottom, top)
 
 
-def plot_damage(path: Path, points: np.ndarray, damage: np.ndarray, title: str) -> None:
-    """Damage map (paper Eq. 5) on the reference configuration."""
-    plt = _pyplot()
-    p, v = _plane(points, damage)
-    aspect = np.ptp(p[:, 1]) / max(np.ptp(p[:, 0]), 1e-30)
-    fig, ax = plt.subplots(figsize=(8, max(2.0, min(8.0, 8 * aspect)) + 0.8))
-    sc = ax.scatter(
-        p[:, 0],
-        p[:, 1],
-        c=v,
-        s=_marker_size(fig, ax, p),
-        marker="s",
-        cmap="inferno_r",
-        vmin=0.0,
-        vmax=max(0.5, float(v.max())),
-        linewidths=0,
-    )
+def split_label(label: str) -> tuple[str, str]:
+    """A label ``"name (unit)"`` as (name, unit); without a unit in brackets, (label, "")."""
+    found = re.fullmatch(r"(.*?)\s*\(([^()]*)\)\s*", label)
+    return (found.group(1), found.group(2)) if found else (label, "")
+
+
+def scaled_axis(label: str, values: np.ndarray) -> tuple[float, str]:
+    """The factor for ``values`` and the axis label with a prefixed unit: ``"tip uy (m)"``
+    over micrometres -> (1e6, "tip uy (um)"). Units other than m, N, Pa, s, J are kept."""
+    name, unit = split_label(label)
+    if unit not in ("m", "N", "Pa", "s", "J"):
+        return 1.0, label
+    factor, prefixed = style.axis_unit(values, unit)
+    return factor, f"{name} ({prefixed})"
+
+
+def _views(scene: Scene) -> list[Slice | None]:
+    """The 2D body whole, or a 3D body's labelled slices."""
+    return [None] if scene.dim == 2 else overlay.slices(scene)
+
+
+def _length_unit(scene: Scene) -> tuple[float, str]:
+    return style.axis_unit(scene.upper - scene.lower, "m")
+
+
+def _frame(ax, sl: Slice | None, unit: str) -> None:
+    """Axis labels with units, equal aspect, the view's title."""
+    a, b = (0, 1) if sl is None else sl.shown
+    ax.set_xlabel(f"{COMPONENTS[a]} ({unit})", fontsize=style.TICK_SIZE + 1)
+    ax.set_ylabel(f"{COMPONENTS[b]} ({unit})", fontsize=style.TICK_SIZE + 1)
     ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(title)
-    fig.colorbar(sc, ax=ax, label="damage", shrink=0.8)
-    fig.tight_layout()
-    _save(plt, fig, path)
+    style.tidy(ax)
 
 
-def plot_displacement(path: Path, points: np.ndarray, u: np.ndarray, title: str) -> None:
-    """Filled contours of each displacement component (m)."""
-    plt = _pyplot()
-    d = min(u.shape[1], 2)
-    p, _ = _plane(points, u[:, 0])
-    aspect = np.ptp(p[:, 1]) / max(np.ptp(p[:, 0]), 1e-30)
-    fig, axes = plt.subplots(d, 1, figsize=(8, d * (max(1.8, min(6.0, 7 * aspect)) + 0.9)))
-    for a, ax in enumerate(np.atleast_1d(axes)):
-        p, v = _plane(points, u[:, a])
-        if np.ptp(v) > 0:
-            cs = ax.tricontourf(p[:, 0], p[:, 1], v, levels=20, cmap="viridis")
-            fig.colorbar(cs, ax=ax, label=f"u{'xyz'[a]} (m)", shrink=0.9)
+def _figure(panels: int, aspect: float, extra: float = 0.9):
+    """A figure of ``panels`` panels of height/width ``aspect`` on a grid sized to them, with
+    ``extra`` inches of height for the titles; its axes, flat, the unused ones hidden."""
+    plt = style.pyplot()
+    nrow, ncol = style.panel_grid(panels, aspect)
+    width, height = style.panel_size(aspect, ncol)
+    fig, axes = plt.subplots(
+        nrow,
+        ncol,
+        figsize=(width * ncol + 0.9, height * nrow + extra),
+        squeeze=False,
+        layout="constrained",
+    )
+    for ax in axes.flat[panels:]:
+        ax.set_visible(False)
+    return fig, list(axes.flat[:panels]), (nrow, ncol)
+
+
+def _aspect(scene: Scene, sl: Slice | None) -> float:
+    span = scene.upper - scene.lower
+    a, b = (0, 1) if sl is None else sl.shown
+    return float(span[b] / max(span[a], 1e-30))
+
+
+def plot_damage(path: Path, points: np.ndarray, damage: np.ndarray, scene: Scene, when: str):
+    """Damage map (paper Eq. 5) on the reference configuration, white where intact, with the
+    geometry, the crack path and the fixed and loaded particles; a 3D body on its mid-plane
+    slices and as a 3D scatter of the damaged particles. ``points`` (n, d) m, ``damage``
+    (n,); ``when`` names the time or load ("load 10.9 kN")."""
+    views = _views(scene)
+    scale, unit = _length_unit(scene)
+    cmap = style.damage_cmap()
+    n_panels = len(views) + (scene.dim == 3)
+    fig, axes, grid = _figure(n_panels, max(_aspect(scene, v) for v in views))
+    image = None
+    for ax, sl in zip(axes, views, strict=False):
+        keep = overlay.on_slice(points, sl, scene.dx)
+        img, extent = lattice_image(overlay.shown(points[keep], sl), damage[keep], scene.dx)
+        extent = tuple(e * scale for e in extent)
+        image = ax.imshow(img, origin="lower", extent=extent, cmap=cmap, vmin=0.0, vmax=1.0,
+                          interpolation="nearest")  # fmt: skip
+        overlay.crack_path(ax, img, extent)
+        overlay.draw(ax, scene, scale, sl, keep, points)
+        _frame(ax, sl, unit)
+        if sl is not None:
+            ax.set_title(sl.label(), fontsize=style.TITLE_SIZE)
+    if scene.dim == 3:
+        axes[-1].remove()
+        _damage_scatter(fig, (*grid, n_panels), points, damage, scene, (scale, unit), cmap)
+    handles, labels = axes[0].get_legend_handles_labels()
+    if labels:
+        fig.legend(
+            handles, labels, loc="outside lower left", fontsize=style.TICK_SIZE, frameon=False
+        )
+    fig.colorbar(image, ax=axes[: len(views)], label="damage", shrink=0.8)
+    fig.suptitle(
+        f"{scene.label()}: damage, {when}\ncrack path: damage >= {overlay.CRACK_DAMAGE:g}",
+        fontsize=style.SUPTITLE_SIZE,
+    )
+    style.save(fig, path)
+
+
+def _damage_scatter(fig, where, points, damage, scene, length, cmap):
+    """The last panel of a 3D damage figure, at ``where`` (rows, columns, index): the damaged
+    particles in 3D, in the body's box; ``length`` is (factor, unit) of the axes."""
+    scale, unit = length
+    ax = fig.add_subplot(*where, projection="3d")
+    hit = damage > SCATTER_DAMAGE
+    p = points[hit] * scale
+    ax.scatter(p[:, 0], p[:, 1], p[:, 2], c=damage[hit], cmap=cmap, vmin=0.0, vmax=1.0, s=2,
+               depthshade=False)  # fmt: skip
+    lo, hi = scene.lower * scale, scene.upper * scale
+    for a in range(3):  # the box's twelve edges: along axis a at the four corners of the others
+        b, c = (k for k in range(3) if k != a)
+        for vb in (lo[b], hi[b]):
+            for vc in (lo[c], hi[c]):
+                ends = np.empty((2, 3))
+                ends[:, a] = lo[a], hi[a]
+                ends[:, b], ends[:, c] = vb, vc
+                ax.plot(*ends.T, **overlay.LINE)
+    ax.set_xlabel(f"x ({unit})", fontsize=style.TICK_SIZE)
+    ax.set_ylabel(f"y ({unit})", fontsize=style.TICK_SIZE)
+    ax.set_zlabel(f"z ({unit})", fontsize=style.TICK_SIZE)
+    ax.tick_params(labelsize=style.TICK_SIZE - 1)
+    ax.set_title(f"damaged particles ({int(hit.sum())})", fontsize=style.TITLE_SIZE)
+
+
+def _triangulation(xy: np.ndarray, moved: np.ndarray, dx: float):
+    """The reference lattice's Delaunay triangles drawn at the ``moved`` positions, those that
+    bridge a hole or gap (an edge over :data:`MAX_EDGE` dx) masked. ``xy``, ``moved`` (n, 2)."""
+    from matplotlib.tri import Triangulation
+
+    ref = Triangulation(xy[:, 0], xy[:, 1])
+    t = ref.triangles
+    edges = np.stack([xy[t[:, k]] - xy[t[:, (k + 1) % 3]] for k in range(3)])
+    long = np.max(np.linalg.norm(edges, axis=2), axis=0) > MAX_EDGE * dx
+    return Triangulation(moved[:, 0], moved[:, 1], triangles=t, mask=long)
+
+
+def plot_displacement(
+    path: Path, points: np.ndarray, u: np.ndarray, scene: Scene, when: str, factor: float | str
+) -> float:
+    """Each displacement component on the deformed body, magnified ``factor`` times (``"auto"``:
+    :func:`deformation_factor`), over the reference outline; a 3D body on its mid-plane
+    normal to z. ``points``, ``u`` (n, d) m. Returns the magnification used."""
+    factor = deformation_factor(points, u, factor)
+    sl = None if scene.dim == 2 else overlay.slices(scene)[0]
+    keep = overlay.on_slice(points, sl, scene.dx)
+    xy, uv = overlay.shown(points[keep], sl), u[keep]
+    scale, unit = _length_unit(scene)
+    d = u.shape[1]
+    fig, axes, _ = _figure(d, _aspect(scene, sl) * 1.15)
+    tri = None
+    if xy.shape[0] >= 3 and np.ptp(xy[:, 0]) > 0 and np.ptp(xy[:, 1]) > 0:
+        tri = _triangulation(xy * scale, (xy + factor * overlay.shown(uv, sl)) * scale,
+                             scene.dx * scale)  # fmt: skip
+    for a, ax in enumerate(axes):
+        values = uv[:, a]
+        vscale, vunit = style.axis_unit(values, "m")
+        if tri is not None and np.ptp(values) > 0:
+            mesh = ax.tripcolor(tri, values * vscale, shading="gouraud", cmap=style.FIELD_CMAP)
+            fig.colorbar(mesh, ax=ax, label=f"u{COMPONENTS[a]} ({vunit})", shrink=0.9)
         else:
-            ax.scatter(p[:, 0], p[:, 1], s=1, c="0.5")
-        ax.set_aspect("equal")
-        ax.set_title(f"{title}: u{'xyz'[a]}")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-    fig.tight_layout()
-    _save(plt, fig, path)
+            moved = (xy + factor * overlay.shown(uv, sl)) * scale
+            ax.scatter(moved[:, 0], moved[:, 1], s=1, c="0.5", label="_particles")
+            same = f"u{COMPONENTS[a]} = {style.si(float(values.mean()), 'm')} everywhere"
+            ax.text(0.02, 0.95, same, transform=ax.transAxes, fontsize=style.TICK_SIZE, va="top")
+        overlay.draw(ax, scene, scale, sl, keep, points + factor * u)
+        _frame(ax, sl, unit)
+        ax.autoscale_view()
+        ax.set_title(f"u{COMPONENTS[a]}", fontsize=style.TITLE_SIZE)
+    where = "" if sl is None else f", {sl.label()}"
+    fig.suptitle(
+        f"{scene.label()}: displacement, {when}{where}\ndeformed shape x {style.number(factor)}"
+        " (black: undeformed outline)",
+        fontsize=style.SUPTITLE_SIZE,
+    )
+    style.save(fig, path)
+    return factor
 
 
 def plot_load_curve(
-    path: Path,
-    load: np.ndarray,
-    probe: np.ndarray,
-    probe_label: str,
-    load_label: str,
-    reference: tuple[np.ndarray, np.ndarray, str] | None = None,
-) -> None:
-    """Applied load against a probe displacement."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    ax.plot(probe, load, "o-", ms=3, label="perifrac")
-    if reference is not None:
-        ax.plot(reference[0], reference[1], "k--", label=reference[2])
-    ax.set_xlabel(probe_label)
-    ax.set_ylabel(load_label)
+    path: Path, load: np.ndarray, probe: np.ndarray, probe_label: str, load_label: str,
+    title: str,
+) -> None:  # fmt: skip
+    """Applied load against a probe displacement, each axis in a prefixed SI unit."""
+    plt = style.pyplot()
+    fx, xlabel = scaled_axis(probe_label, probe)
+    fy, ylabel = scaled_axis(load_label, load)
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    ax.plot(probe * fx, load * fy, "o-", ms=3, label="perifrac")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=style.TICK_SIZE + 1)
+    ax.set_title(title, fontsize=style.SUPTITLE_SIZE)
     fig.tight_layout()
-    _save(plt, fig, path)
+    style.save(fig, path)

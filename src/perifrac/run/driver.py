@@ -18,7 +18,7 @@ import yaml
 from perifrac.errors import CaseError, DivergenceError, Interrupted
 from perifrac.kernels.fields import damage_field
 from perifrac.model import Model
-from perifrac.output import checkpoint, writers
+from perifrac.output import checkpoint, overlay, writers
 from perifrac.output.rundir import RunDir, check_out
 from perifrac.parallel.comm import world
 from perifrac.run.checks import check_checkpoint
@@ -200,14 +200,14 @@ def _run_in(
     if out is not None:
         with_plots = status != "interrupted" and case.output.plots
         # plots need the whole body: a parallel run gathers it on rank 0, once, at the end
-        pts, u, dmg_all = (
-            whole_body(model, model.lattice.points, state.u, dmg)
+        pts, u, dmg_all, roles = (
+            whole_body(model, model.lattice.points, state.u, dmg, overlay.roles(model.conditions))
             if with_plots
-            else (None, None, None)
+            else (None, None, None, None)
         )
         inputs = curve_inputs(model)
         if comm.rank == 0:
-            write_outputs(run, model, state, summary, recorder, pts, u, dmg_all, inputs)
+            write_outputs(run, model, state, summary, recorder, pts, u, dmg_all, roles, inputs)
         comm.barrier()
     if error is not None:
         raise error

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from perifrac.kernels.fields import strain_field, stress_field, von_mises
-from perifrac.output import plots, writers
+from perifrac.output import overlay, plots, style, writers
 from perifrac.run.observables import COMPONENTS, whole_body
 
 if TYPE_CHECKING:
@@ -97,11 +97,14 @@ class FrameWriter:
         if self.run_dir is None or not case.output.plots:
             return
         name = f"damage_after_{since * 1e3:.3f}ms.png"
-        pts, dmg = whole_body(self.model, self.model.lattice.points, dmg)
+        pts, dmg, roles = whole_body(
+            self.model, self.model.lattice.points, dmg, overlay.roles(self.model.conditions)
+        )
         if pts is not None:
             plots.plot_damage(
                 self.run_dir.path(name),
                 pts,
                 dmg,
-                f"{case.name}: damage {since * 1e3:.3f} ms after failure",
+                overlay.scene(case, roles),
+                f"{style.si(since, 's')} after the failing load",
             )

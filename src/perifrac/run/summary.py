@@ -8,7 +8,7 @@ import numpy as np
 from perifrac.loading import load_reference
 from perifrac.material.toughness import calibrated_factor
 from perifrac.model import Model
-from perifrac.output import curves, plots, writers
+from perifrac.output import curves, overlay, plots, style, writers
 from perifrac.output.rundir import RunDir
 from perifrac.process import peak_rss_mb
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
@@ -118,24 +118,44 @@ def write_outputs(
     points: np.ndarray | None,
     u: np.ndarray | None,
     dmg: np.ndarray | None,
+    roles: np.ndarray | None,
     curve: dict,
 ) -> None:
     """history.csv, series.pvd, summary.json and, where ``points`` is given, the plots of the
-    whole body (``points``, ``u``, ``dmg``: shapes (n, d), (n, d), (n,)); ``curve`` is
-    :func:`curve_inputs`. Each file is named in ``run``'s manifest before it is written."""
+    whole body (``points``, ``u``, ``dmg``, ``roles``: shapes (n, d), (n, d), (n,), (n,), the
+    last :func:`perifrac.output.overlay.roles`); ``curve`` is :func:`curve_inputs`. Each file
+    is named in ``run``'s manifest before it is written."""
     if recorder.rows:
         writers.write_history(run.path("history.csv"), recorder.rows)
     if recorder.frames:
         writers.write_pvd(run.path("series.pvd"), recorder.frames)
     if points is not None:
-        title = model.case.name
-        dmg_title = f"{title}: damage, step {state.step}"
-        plots.plot_damage(run.path("damage.png"), points, dmg, dmg_title)
-        plots.plot_displacement(run.path("displacement.png"), points, u, title)
+        case = model.case
+        scene = overlay.scene(case, roles)
+        when = moment(model, state)
+        plots.plot_damage(run.path("damage.png"), points, dmg, scene, when)
+        plots.plot_displacement(
+            run.path("displacement.png"), points, u, scene, when, case.output.deformation_scale
+        )
         skipped = _plot_history(run, model, recorder.rows, curve)
         if skipped is not None:
             summary["load_curve"] = f"not plotted: {skipped}"
     writers.write_summary(run.path("summary.json"), summary)
+
+
+def moment(model: Model, state: State) -> str:
+    """When a plot shows the body, for its title: the time of an explicit run, and the load
+    (``load_reference`` times the load factor, in its unit). A quasi-static run's time is a
+    pseudo-time of its relaxation, not shown."""
+    reference, unit = load_reference(model)
+    load = state.load_factor * reference
+    dynamic = model.case.solver.type == "explicit"
+    parts = [f"t = {style.si(state.time, 's')}"] if dynamic else []
+    if unit == "1":
+        parts.append(f"load factor {style.number(state.load_factor)}")
+    else:
+        parts.append(f"load {style.si(load, unit)}")
+    return ", ".join(parts)
 
 
 def curve_inputs(model: Model) -> dict:
@@ -167,11 +187,13 @@ def _plot_history(run: RunDir, model: Model, rows: list[dict], inputs: dict) -> 
     )
     if isinstance(curve, str):
         return curve
+    scene = overlay.scene(model.case)
     plots.plot_load_curve(
         run.path("load_curve.png"),
         curve.load,
         curve.displacement,
         curve.displacement_label,
         curve.load_label,
+        f"{scene.label()}: load against displacement",
     )
     return None

@@ -1,0 +1,215 @@
+"""The geometry drawn over a field plot: the body's outline, holes, pre-cracks and notches as
+thin black lines, the fixed and loaded particles as light markers, and the crack path.
+
+A :class:`Scene` is read from the case (its ``geometry``, ``name`` and ``discretization``) and,
+for the markers, from the conditions' arrays; it holds no matplotlib object. In 3D, a field is
+shown on slices (:class:`Slice`): a plane normal to one axis at a named position, where a
+sphere is a circle, a cylinder along the normal a circle, and a pre-crack a segment.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from perifrac.output import style
+
+#: the damage at which a particle counts as cracked, for the crack-path line of a damage map:
+#: over a third of its bonds broken (the bonds across a straight crack at m = 3; the same
+#: threshold as perifrac.verify.crack_paths.DAMAGE_THRESHOLD)
+CRACK_DAMAGE = 0.35
+#: how the overlay looks: geometry lines (black, thin), the crack path, the set markers
+LINE = {"color": "black", "linewidth": 0.8}
+CRACK_PATH = {"colors": "tab:cyan", "linewidths": 0.9}
+MARKERS = {
+    "fixed": {"marker": "x", "color": "0.45", "s": 6, "linewidths": 0.4},
+    "loaded": {"marker": "+", "color": "tab:red", "s": 6, "linewidths": 0.4, "alpha": 0.6},
+}
+#: particles marked per set at most: a clamp of 10^5 particles marked one in a few
+MAX_MARKERS = 400
+AXES = "xyz"
+
+
+@dataclass
+class Slice:
+    """The plane ``AXES[normal] = position`` (m) of a 3D body; ``shown`` the two in-plane
+    axes, in drawing order."""
+
+    normal: int
+    position: float
+
+    @property
+    def shown(self) -> tuple[int, int]:
+        return tuple(a for a in range(3) if a != self.normal)
+
+    def label(self) -> str:
+        a, b = (AXES[k] for k in self.shown)
+        return f"{a}{b}-plane at {AXES[self.normal]} = {style.si(self.position, 'm')}"
+
+
+@dataclass
+class Scene:
+    """What is drawn beside a field.
+
+    Attributes
+    ----------
+    name
+        Case name.
+    dx, m
+        Grid spacing (m) and horizon factor.
+    lower, upper
+        The body's box, shape (d,), m.
+    holes
+        (centre (d,), radius, axis or None) per hole, m.
+    cracks
+        Pre-crack points per crack, shape (2, 2) in 2D, (3, 3) in 3D (p0, p1, p2), m.
+    roles
+        Per particle of the plotted body: 0 free, 1 fixed, 2 loaded, shape (n,); or None.
+    """
+
+    name: str
+    dx: float
+    m: float
+    lower: np.ndarray
+    upper: np.ndarray
+    holes: list = field(default_factory=list)
+    cracks: list = field(default_factory=list)
+    roles: np.ndarray | None = None
+
+    @property
+    def dim(self) -> int:
+        return self.lower.size
+
+    def label(self) -> str:
+        """Case name, dx and m, for a title."""
+        return style.run_label(self.name, self.dx, self.m)
+
+
+def scene(case, roles: np.ndarray | None = None) -> Scene:
+    """The Scene of a case; ``roles`` per particle as :func:`roles` gives them."""
+    g = case.geometry
+    size = np.asarray(g.size, dtype=float)
+    lower = np.zeros(size.size) if g.origin is None else np.asarray(g.origin, dtype=float)
+    return Scene(
+        name=case.name,
+        dx=case.discretization.dx,
+        m=case.discretization.horizon_factor,
+        lower=lower,
+        upper=lower + size,
+        holes=[(np.asarray(h.center, dtype=float), h.radius, h.axis) for h in g.holes],
+        cracks=[np.asarray(c.points, dtype=float) for c in g.cracks],
+        roles=roles,
+    )
+
+
+def roles(conditions) -> np.ndarray:
+    """Per particle of ``conditions``: 1 where a degree of freedom is held at zero, 2 where a
+    load acts (a body force, or a prescribed displacement that is not zero), else 0;
+    shape (n,), int8."""
+    c = conditions
+    out = np.zeros(c.fixed.shape[0], dtype=np.int8)
+    out[np.any(c.fixed != 0, axis=1)] = 1
+    driven = (
+        (c.b_load != 0.0) | (c.b_const != 0.0) | (c.u_fix_load != 0.0) | (c.u_fix_const != 0.0)
+    )
+    out[np.any(driven, axis=1)] = 2
+    return out
+
+
+def slices(scene: Scene) -> list[Slice]:
+    """The mid-planes of a 3D body normal to z and to y: the two views of a slab or bar."""
+    mid = 0.5 * (scene.lower + scene.upper)
+    return [Slice(2, float(mid[2])), Slice(1, float(mid[1]))]
+
+
+def on_slice(points: np.ndarray, sl: Slice | None, dx: float) -> np.ndarray:
+    """Mask of the particles in the layer nearest the slice's plane (all in 2D), shape (n,)."""
+    if sl is None:
+        return np.ones(points.shape[0], dtype=bool)
+    coord = points[:, sl.normal]
+    nearest = coord[np.argmin(np.abs(coord - sl.position))]
+    return np.abs(coord - nearest) < 0.25 * dx
+
+
+def shown(points: np.ndarray, sl: Slice | None) -> np.ndarray:
+    """The two drawn coordinates of ``points`` (n, d), shape (n, 2)."""
+    return points[:, :2] if sl is None else points[:, list(sl.shown)]
+
+
+def draw(ax, scene: Scene, scale: float, sl: Slice | None = None, mask=None, points=None):
+    """The outline, holes and pre-cracks of ``scene`` on ``ax``, coordinates times ``scale``
+    (m to the axis unit); with ``points`` (n, d) m and ``mask`` (n,), the fixed and loaded
+    particles among them as markers."""
+    from matplotlib.patches import Circle, Rectangle
+
+    axes = (0, 1) if sl is None else sl.shown
+    lo, hi = scene.lower[list(axes)] * scale, scene.upper[list(axes)] * scale
+    ax.add_patch(Rectangle(lo, *(hi - lo), fill=False, **LINE))
+    for centre, radius, axis in scene.holes:
+        c, r = _hole_section(centre, radius, axis, sl)
+        if r > 0.0:
+            ax.add_patch(Circle(c * scale, r * scale, fill=False, **LINE))
+    for crack in scene.cracks:
+        seg = crack if sl is None else _crack_section(crack, sl)
+        if seg is not None:
+            seg = seg[:, list(axes)] if seg.shape[1] == 3 else seg
+            ax.plot(seg[:, 0] * scale, seg[:, 1] * scale, **LINE)
+    if scene.roles is None or points is None:
+        return
+    for code, name in ((1, "fixed"), (2, "loaded")):
+        pick = scene.roles == code if mask is None else (scene.roles == code) & mask
+        idx = np.flatnonzero(pick)
+        if idx.size == 0:
+            continue
+        idx = idx[:: max(1, idx.size // MAX_MARKERS)]
+        xy = shown(points[idx], sl) * scale
+        ax.scatter(xy[:, 0], xy[:, 1], label=f"{name} particles", zorder=3, **MARKERS[name])
+
+
+def _hole_section(centre, radius, axis, sl):
+    """Centre (2,) and radius of a hole's circle on the drawing plane; radius 0 where the
+    plane misses it, or where a cylinder lies in the plane (not drawn)."""
+    if sl is None:
+        return centre[:2], radius
+    shown_axes = list(sl.shown)
+    if axis is not None and "xyz".index(axis) != sl.normal:
+        return centre[shown_axes], 0.0
+    if axis is not None:
+        return centre[shown_axes], radius
+    off = sl.position - centre[sl.normal]
+    return centre[shown_axes], float(np.sqrt(max(radius**2 - off**2, 0.0)))
+
+
+def _crack_section(crack: np.ndarray, sl: Slice) -> np.ndarray | None:
+    """Where a 3D pre-crack (p0, p1, p2: a parallelogram) meets the slice's plane: its two
+    end points, shape (2, 3), or None."""
+    p0, p1, p2 = crack
+    corners = [p0, p1, p1 + p2 - p0, p2]
+    hits = []
+    for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
+        da, db = a[sl.normal] - sl.position, b[sl.normal] - sl.position
+        if da == db == 0.0:  # an edge in the plane
+            hits += [a, b]
+        elif da * db <= 0.0 and da != db:
+            hits.append(a + (b - a) * da / (da - db))
+    if len(hits) < 2:
+        return None
+    hits = np.array(hits)
+    span = np.ptp(hits, axis=0)
+    order = np.argsort(hits[:, int(np.argmax(span))])
+    return hits[[order[0], order[-1]]]
+
+
+def crack_path(ax, image: np.ndarray, extent: tuple) -> bool:
+    """The crack path on a damage image: the line where damage reaches :data:`CRACK_DAMAGE`;
+    whether there was one to draw. ``image`` (rows, cols), ``extent`` as for imshow."""
+    values = np.nan_to_num(image, nan=0.0)
+    if values.max() < CRACK_DAMAGE:
+        return False
+    x0, x1, y0, y1 = extent
+    rows, cols = values.shape
+    xs = np.linspace(x0, x1, 2 * cols + 1)[1::2]
+    ys = np.linspace(y0, y1, 2 * rows + 1)[1::2]
+    ax.contour(xs, ys, values, levels=[CRACK_DAMAGE], **CRACK_PATH)
+    return True
