@@ -40,6 +40,9 @@ PREFIXES = {-9: "n", -6: "u", -3: "m", 0: "", 3: "k", 6: "M", 9: "G"}
 #: widest panel of a grid, and the most columns one figure gets (inches; a slide is ~13 in)
 PANEL_WIDTH = 4.2
 MAX_COLUMNS = 4
+#: what an empty cell of a panel grid costs, against log(shape / 3:2): half a factor e off the
+#: page's shape (a judgement: one blank cell beats a 5 x 1 column of square panels)
+EMPTY_COST = 0.5
 
 
 def pyplot():
@@ -93,14 +96,18 @@ def number(value: float, digits: int = DIGITS) -> str:
     return f"{float(f'{value:.{digits}g}'):g}"
 
 
-def si(value: float | None, unit: str, digits: int = DIGITS) -> str:
+def si(value: float | None, unit: str, digits: int = DIGITS, fixed: str | None = None) -> str:
     """``value`` with an engineering prefix on ``unit``: si(1.09e6, "Pa") -> "1.09 MPa",
     si(-2.376e-5, "m") -> "-23.8 um"; None or NaN -> "n/a". A unit of "1" (dimensionless)
-    or "" takes no prefix."""
+    or "" takes no prefix. ``fixed`` names the prefix instead, so that compared numbers
+    share one: si(0.76e6, "Pa", fixed="M") -> "0.76 MPa"."""
     if value is None or not np.isfinite(value):
         return "n/a"
     if unit in ("", "1"):
         return number(value, digits)
+    if fixed is not None:
+        power = {p: k for k, p in PREFIXES.items()}[fixed]
+        return f"{number(value * 10.0**-power, digits)} {fixed}{unit}"
     factor, p = prefix(value)
     return f"{number(value * factor, digits)} {p}{unit}"
 
@@ -124,16 +131,16 @@ def run_label(name: str, dx: float, m: float) -> str:
 
 def panel_grid(n: int, aspect: float) -> tuple[int, int]:
     """Rows and columns for ``n`` panels of height/width ``aspect``: no more than
-    :data:`MAX_COLUMNS` columns, the fewest empty cells, and of those the layout nearest a
-    3:2 landscape page (5 wide panels: 5 x 1, not 2 x 4 with three blank)."""
+    :data:`MAX_COLUMNS` columns, the layout nearest a 3:2 landscape page, each empty cell
+    counted as :data:`EMPTY_COST` of that distance (5 wide panels: 5 x 1; 5 square ones:
+    2 x 3; never 2 x 4 with three blank)."""
     best = None
     for ncol in range(1, min(n, MAX_COLUMNS) + 1):
         nrow = -(-n // ncol)
         empty = nrow * ncol - n
-        shape = abs(math.log((nrow * aspect) / ncol / (2.0 / 3.0)))
-        key = (empty, shape)
-        if best is None or key < best[0]:
-            best = (key, (nrow, ncol))
+        cost = EMPTY_COST * empty + abs(math.log((nrow * aspect) / ncol / (2.0 / 3.0)))
+        if best is None or cost < best[0]:
+            best = (cost, (nrow, ncol))
     return best[1]
 
 

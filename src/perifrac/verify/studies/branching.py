@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from perifrac.output import overlay, style
 from perifrac.verify import crack_paths
 from perifrac.verify.context import Context, read_frames, read_history
 from perifrac.verify.figures import damage_maps
@@ -74,8 +75,14 @@ def run(ctx: Context) -> list[Record]:
     damage_maps(
         ctx.figures / "fig15_dynamic_branching.png",
         pts,
-        [(f"t = {t * 1e3:.2f} ms ({t * rate / 1e6:.2f} MPa)", d) for t, d in picks],
-        f"Dynamic branching, dx = {dx * 1e3:g} mm, s0 = {res.model.s0:.3g}: first damage, "
-        "first branching, two later frames (paper Fig. 15: 1.08, 1.12, 1.24, 1.38 ms)",
+        [
+            (f"t = {style.si(t, 's')}, sigma = {style.si(t * rate, 'Pa', fixed='M')}", d)
+            for t, d in picks
+        ],
+        f"Dynamic branching, {style.run_label(case.name, dx, case.discretization.horizon_factor)}"
+        f", s0 = {style.number(res.model.s0)}: first damage, first branching, two later frames"
+        f"\n(paper Fig. 15: damage at {style.si(PAPER_FIRST_DAMAGE, 'Pa', fixed='M')}; "
+        "1.08, 1.12, 1.24, 1.38 ms)",
+        scene=overlay.scene(case),
     )
     return records

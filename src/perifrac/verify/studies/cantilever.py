@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from perifrac.output import overlay, style
 from perifrac.reference import fem
 from perifrac.reference.closed_forms import cantilever_failure_load, timoshenko_tip_deflection
 from perifrac.verify.context import Context, read_frames, read_history
@@ -16,6 +17,8 @@ from perifrac.verify.studies import lattice
 #: paper section 4.1: max uy and max ux of its PD at dx = 1 mm, F = 1 kN
 PAPER_TIP_UY = -2.376e-5
 PAPER_MAX_UX = 3.357e-6
+#: paper section 4.1: max uy of its FEM (ANSYS) at F = 1 kN
+PAPER_FEM_TIP_UY = -2.375e-5
 #: paper section 4.1, Fig. 11: holds 10.8 kN, damage and failure at 10.9 kN
 PAPER_LAST_STABLE = 10.8e3
 PAPER_FAILURE = 10.9e3
@@ -162,8 +165,13 @@ def elastic(ctx: Context) -> list[Record]:
                 ctx.figures / "fig08_cantilever.png",
                 pts,
                 {"ux (m)": (u[:, 0], u_fem[:, 0]), "uy (m)": (u[:, 1], u_fem[:, 1])},
-                f"Cantilever, F = 1 kN: PD (quartic, dx = {dx * 1e3:g} mm) above, FEM below "
-                "(paper Fig. 8)",
+                f"Cantilever, F = 1 kN, quartic kernel, {style.run_label(case.name, dx, m)}: "
+                "PD above, FEM below (paper Fig. 8)",
+                scene=overlay.scene(case),
+                paper={
+                    "ux (m)": f"max ux = {style.si(PAPER_MAX_UX, 'm')}",
+                    "uy (m)": f"max |uy| = {style.si(-PAPER_TIP_UY, 'm')}",
+                },
             )
     return records
 
@@ -222,7 +230,8 @@ def load_displacement(ctx: Context) -> list[Record]:
         fig9_series(pd, base, tip_fem),
         "tip load F (kN)",
         "tip deflection -uy (um)",
-        f"Load-displacement of the cantilever, dx = {dx * 1e3:g} mm (paper Fig. 9)",
+        f"Cantilever load-displacement, {style.run_label(base.name, dx, 3)} (paper Fig. 9)",
+        paper=[("paper's PD at F = 1 kN", 1.0, -PAPER_TIP_UY * 1e6)],
     )
     return records
 
@@ -257,7 +266,7 @@ def grid(ctx: Context) -> list[Record]:
     ref, source = _fem(base, force, ctx)
     tip_fem = float(ref.at(np.array([[1.0, 0.1]]))[0, 1])
     series = []
-    for corrected, style in ((False, "-"), (True, "--")):
+    for corrected, line in ((False, "-"), (True, "--")):
         for dx in GRID[_mode(ctx)]:
             overrides = {"discretization.dx": dx, **(CORRECTED if corrected else {})}
             case = ctx.case("cantilever_elastic", overrides)
@@ -268,7 +277,7 @@ def grid(ctx: Context) -> list[Record]:
             xs, inverse = np.unique(np.round(pts[keep, 0], 12), return_inverse=True)
             axis_uy = np.bincount(inverse, res.state.u[keep, 1]) / np.bincount(inverse)
             variant = variant_label("lattice", "energy", 3) if corrected else ""
-            series.append((f"PD, dx = {dx * 1e3:g} mm{variant}", xs, -axis_uy * 1e6, style))
+            series.append((f"PD, dx = {dx * 1e3:g} mm{variant}", xs, -axis_uy * 1e6, line))
             records.append(
                 Record(
                     case="cantilever_elastic",
@@ -293,9 +302,10 @@ def grid(ctx: Context) -> list[Record]:
         series,
         "x (m)",
         "deflection -uy on the axis (um)",
-        "Cantilever deflection along its axis, F = 1 kN (paper Fig. 10)",
+        "Cantilever deflection along its axis, F = 1 kN, m = 3 (paper Fig. 10)",
+        paper=[("paper's PD tip, dx = 1 mm", 1.0, -PAPER_TIP_UY * 1e6)],
     )
-    # the tip's error against FEM by dx, both variants, with the issue's 1 % band
+    # the tip's error against FEM by dx, both variants, with a 1 % band
     spacings = np.array(GRID[_mode(ctx)]) * 1e3
     errors = np.array([100.0 * r.rel_error for r in records]).reshape(2, -1)
     band = np.ones_like(spacings)
@@ -304,12 +314,19 @@ def grid(ctx: Context) -> list[Record]:
         [
             ("PD, the paper's plain model", spacings, errors[0], "o-"),
             ("PD" + variant_label("lattice", "energy", 3), spacings, errors[1], "s--"),
-            ("+-1 % (issue 4's target)", spacings, band, "k:"),
+            ("+-1 % band", spacings, band, "k:"),
             ("_lower band", spacings, -band, "k:"),
         ],
         "dx (mm)",
         "tip uy against FEM P2 (%)",
-        "Cantilever tip deflection error by grid spacing, m = 3 (paper Fig. 10)",
+        "Cantilever tip deflection error by grid spacing, F = 1 kN, m = 3 (paper Fig. 10)",
+        paper=[
+            (
+                "paper's PD against its FEM, dx = 1 mm",
+                1.0,
+                100.0 * (PAPER_TIP_UY / PAPER_FEM_TIP_UY - 1.0),
+            ),
+        ],  # fmt: skip
     )
     return records
 
@@ -377,17 +394,21 @@ def failure(ctx: Context) -> list[Record]:
     frames = read_frames(res.out_dir)
     pts = frames[0][1][:, :2]
     t_fail = frames[1][0] if len(frames) > 1 else frames[0][0]
+    failed = style.si(cl["value"], "N")
     maps = [
-        (f"F = {cl['value'] / 1e3 if cl['value'] else float('nan'):g} kN, "
-         f"t - t_fail = {(t - t_fail) * 1e6:.0f} us", data["damage"])
+        (f"{style.si(t - t_fail, 's')} after F = {failed}" if t > t_fail else f"F = {failed}",
+         data["damage"])
         for t, _, data in frames[1:]
     ]  # fmt: skip
     damage_maps(
         ctx.figures / "fig11_cantilever_failure.png",
         pts,
         maps or [("final", frames[-1][2]["damage"])],
-        f"Cantilever failure, dx = {dx * 1e3:g} mm: critical {cl['value']} N, last stable "
-        f"{cl['last_stable']} N (paper: 10.8 kN holds, 10.9 kN fails; Eq. 27: {eq27:.4g} N)",
+        f"Cantilever failure, {style.run_label(case.name, dx, case.discretization.horizon_factor)}"
+        f": holds {style.si(cl['last_stable'], 'N')}, fails at {failed}\n(paper Fig. 11: holds "
+        f"{style.si(PAPER_LAST_STABLE, 'N')}, fails at {style.si(PAPER_FAILURE, 'N')}, "
+        f"damage at 1, 30, 50 us after; Eq. 27: {style.si(eq27, 'N')})",
+        scene=overlay.scene(case),
     )
     return records
 

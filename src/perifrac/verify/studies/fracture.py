@@ -13,6 +13,7 @@ import numpy as np
 
 from perifrac.errors import CaseError
 from perifrac.material.toughness import calibrated_factor
+from perifrac.output import style
 from perifrac.reference.closed_forms import senb_critical_load
 from perifrac.verify.context import Context
 from perifrac.verify.figures import curves
@@ -161,6 +162,6 @@ def fixed_horizon(ctx: Context) -> list[Record]:
         ],
         "horizon factor m = delta / dx",
         "critical remote stress (MPa)",
-        f"Mode I plate at a fixed horizon delta = {delta * 1e3:g} mm",
+        f"Mode I plate at a fixed horizon delta = {style.si(delta, 'm')}",
     )
     return records

@@ -9,6 +9,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from perifrac.output import overlay, style
 from perifrac.reference import fem
 from perifrac.reference.closed_forms import (
     edge_crack_factor,
@@ -175,19 +176,28 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
     if m != 3:
         return records  # the figure shows the paper's plain model
     t_fail = frames[1][0] if len(frames) > 1 else frames[0][0]
-    failed = cl["value"] / 1e6 if cl["value"] else float("nan")
+    failed = mpa(cl["value"])
+    symbol = "sigma" if name == "mode1_plate" else "tau"
     maps = [
-        (f"{(t - t_fail) * 1e6:.0f} us after {failed:g} MPa", data["damage"])
+        (f"{style.si(t - t_fail, 's')} after {symbol} = {failed}" if t > t_fail
+         else f"{symbol} = {failed}", data["damage"])
         for t, _, data in frames[1:]
-    ]
+    ]  # fmt: skip
     damage_maps(
         ctx.figures / f"fig{paper['figure']}_{name}.png",
         pts,
         maps or [("final", damage)],
-        f"{name}, dx = {dx * 1e3:g} mm: first damage {cl['first_damage']} Pa, critical "
-        f"{cl['value']} Pa (paper Fig. {paper['figure']})",
+        f"{style.run_label(name, dx, m)}: first damage {mpa(cl['first_damage'])}, runs at "
+        f"{failed}\n(paper Fig. {paper['figure']}: first damage {mpa(paper['first'])}, runs at "
+        f"{mpa(paper['critical'])})",
+        scene=overlay.scene(case),
     )
     return records
+
+
+def mpa(stress: float | None) -> str:
+    """A stress in MPa, the paper's unit for the plates (section 4.2)."""
+    return style.si(stress, "Pa", fixed="M")
 
 
 def geometry_factor(lefm: PlateLefm, width: float, common: dict) -> Record:
@@ -281,6 +291,18 @@ def horizon_study(ctx: Context) -> list[Record]:
         ],
         "horizon factor m = delta / dx",
         "remote stress (MPa)",
-        f"Mode I plate against m at dx = {dx * 1e3:g} mm",
+        f"Mode I plate against m at dx = {style.si(dx, 'm')}",
+        paper=[
+            (
+                f"paper: runs at {mpa(PAPER[name]['critical'])}",
+                None,
+                PAPER[name]["critical"] / 1e6,
+            ),
+            (
+                f"paper: first damage {mpa(PAPER[name]['first'])}",
+                None,
+                PAPER[name]["first"] / 1e6,
+            ),
+        ],
     )
     return records

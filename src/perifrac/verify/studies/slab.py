@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from perifrac.output import overlay, style
 from perifrac.reference import fem
 from perifrac.verify.context import Context
 from perifrac.verify.figures import contour_pairs
@@ -112,7 +113,8 @@ def run(ctx: Context, name: str) -> list[Record]:
                 ctx.figures / FIGURE[name],
                 pts,
                 {"ux (m)": (u[:, 0], u_fem[:, 0]), "uy (m)": (u[:, 1], u_fem[:, 1])},
-                f"{name}: PD (dx = {dx * 1e3:g} mm, m = 3) above, FEM below (paper Fig. "
-                f"{FIGURE[name][4]})",
+                f"{style.run_label(name, dx, m)}, d = {style.si(d, 'm')}: PD above, FEM below "
+                f"(paper Fig. {FIGURE[name][4]}; paper: uy {PAPER_STATEMENT})",
+                scene=overlay.scene(case),
             )
     return records
