@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test verify bench bench-peers lint format clean
+.PHONY: run test verify gallery bench bench-peers lint format clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -22,6 +22,10 @@ test: $(STAMP)
 verify: $(STAMP)
 	$(BIN)/perifrac verify --out runs/verify
 	$(BIN)/python -m pytest -q -m slow
+
+# docs/figures.md: the figures of `make run` and `perifrac verify --fast`, regenerated
+gallery: $(STAMP)
+	$(BIN)/python docs/figures/make_gallery.py --regenerate
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_explicit.py
