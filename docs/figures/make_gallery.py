@@ -25,7 +25,7 @@ COLOURS = 256
 #: the run's figures, in order, with what each shows
 RUN = {
     "damage.png": "Damage on the reference configuration, white where intact, with the body's "
-    "outline and the fixed (x) and loaded (+) particles; the elastic beam has none.",
+    "outline and the fixed (x) and loaded (+) particles; the elastic beam has no damage.",
     "displacement.png": "ux and uy on the deformed beam, magnified as the title says "
     "(`output.deformation_scale`), over the undeformed outline.",
     "load_curve.png": "The tip load against the tip deflection, in kN and um.",

@@ -74,8 +74,10 @@ def contour_pairs(
             ax = axes[r, c]
             cs = ax.tricontourf(xy[:, 0], xy[:, 1], values * factor, levels=levels,
                                 cmap=style.FIELD_CMAP)  # fmt: skip
-            if scene is not None:
+            if scene is not None:  # the outline on the body's faces, beyond the particles
                 overlay.draw(ax, scene, length)
+                ax.set_xlim(scene.lower[0] * length, scene.upper[0] * length)
+                ax.set_ylim(scene.lower[1] * length, scene.upper[1] * length)
             ax.set_aspect("equal")
             ax.set_title(f"{_panel(c)} {name}, {source}", fontsize=style.TITLE_SIZE)
             ax.set_xlabel(f"x ({unit})", fontsize=style.TICK_SIZE)
