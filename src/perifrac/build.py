@@ -92,6 +92,7 @@ def settings(case: Case) -> Settings:
         checkpoints=case.run,
         name=case.name,
         case_hash=case_hash(case),
+        geometry=case.geometry,
     )
 
 

@@ -25,7 +25,7 @@ from perifrac.conditions import Conditions
 from perifrac.geometry.lattice import Lattice
 from perifrac.material.interface import Material
 from perifrac.parallel.comm import SERIAL
-from perifrac.schema import Output, RunOptions
+from perifrac.schema import Geometry, Output, RunOptions
 
 if TYPE_CHECKING:
     from pydantic import BaseModel
@@ -77,6 +77,10 @@ class Settings:
     case_hash
         What ties a checkpoint to the case that wrote it
         (:func:`perifrac.output.checkpoint.case_hash`; empty for a model built without one).
+    geometry
+        The case's geometry mapping (outline, holes, pre-cracks), which the figures draw
+        (:func:`perifrac.output.overlay.model_scene`); None for a model built without a case,
+        whose figures outline the lattice's box.
     """
 
     solver: BaseModel
@@ -84,6 +88,7 @@ class Settings:
     checkpoints: RunOptions = field(default_factory=RunOptions)
     name: str = "model"
     case_hash: str = ""
+    geometry: Geometry | None = None
 
 
 @dataclass(kw_only=True)

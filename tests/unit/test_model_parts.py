@@ -97,3 +97,16 @@ def test_a_model_from_parts_solves_as_the_same_model_from_a_case():
     assert np.array_equal(a.u, b.u)
     assert np.array_equal(a.u_prev, b.u_prev)
     assert np.array_equal(a.force, b.force)
+
+
+def test_figures_outline_a_model_from_parts_by_its_lattice():
+    from perifrac.output.overlay import model_scene
+
+    parts, case = plate_from_parts(), plate_from_case()
+    bare, drawn = model_scene(parts), model_scene(case)
+    # no case geometry: the lattice's box, no holes or pre-cracks
+    assert np.array_equal(bare.lower, parts.lattice.lower)
+    assert np.array_equal(bare.upper, parts.lattice.upper)
+    assert bare.holes == [] and bare.cracks == []
+    # from a case: the case's own outline, at the same dx and m
+    assert (drawn.dx, drawn.m) == (bare.dx, bare.m)

@@ -8,13 +8,14 @@ import numpy as np
 from perifrac.loading import load_reference
 from perifrac.material.toughness import calibrated_factor
 from perifrac.model import Model
-from perifrac.output import curves, plots, writers
+from perifrac.output import curves, overlay, plots, style, writers
 from perifrac.output.rundir import RunDir
 from perifrac.process import peak_rss_mb
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
 from perifrac.run.observables import COMPONENTS, total_load
 from perifrac.run.recorder import Recorder
 from perifrac.schema import Case
+from perifrac.solvers.registry import solver_class
 from perifrac.solvers.state import State, count_broken
 from perifrac.version import __version__
 
@@ -120,24 +121,50 @@ def write_outputs(
     points: np.ndarray | None,
     u: np.ndarray | None,
     dmg: np.ndarray | None,
+    roles: np.ndarray | None,
     curve: dict,
 ) -> None:
     """history.csv, series.pvd, summary.json and, where ``points`` is given, the plots of the
-    whole body (``points``, ``u``, ``dmg``: shapes (n, d), (n, d), (n,)); ``curve`` is
-    :func:`curve_inputs`. Each file is named in ``run``'s manifest before it is written."""
+    whole body (``points``, ``u``, ``dmg``, ``roles``: shapes (n, d), (n, d), (n,), (n,), the
+    last :func:`perifrac.output.overlay.roles`); ``curve`` is :func:`curve_inputs`. Each file
+    is named in ``run``'s manifest before it is written."""
     if recorder.rows:
         writers.write_history(run.path("history.csv"), recorder.rows)
     if recorder.frames:
         writers.write_pvd(run.path("series.pvd"), recorder.frames)
     if points is not None:
-        title = model.settings.name
-        dmg_title = f"{title}: damage, step {state.step}"
-        plots.plot_damage(run.path("damage.png"), points, dmg, dmg_title)
-        plots.plot_displacement(run.path("displacement.png"), points, u, title)
+        scene = overlay.model_scene(model, roles)
+        when = moment(model, state)
+        plots.plot_damage(run.path("damage.png"), points, dmg, scene, when)
+        plots.plot_displacement(
+            run.path("displacement.png"),
+            points,
+            u,
+            scene,
+            when,
+            model.settings.output.deformation_scale,
+        )
         skipped = _plot_history(run, model, recorder.rows, curve)
         if skipped is not None:
             summary["load_curve"] = f"not plotted: {skipped}"
     writers.write_summary(run.path("summary.json"), summary)
+
+
+def moment(model: Model, state: State) -> str:
+    """When a plot shows the body, for its title: the time of an explicit run, and the load
+    (``load_reference`` times the load factor, in its unit). A quasi-static run's time is a
+    pseudo-time of its relaxation, not shown."""
+    reference, unit = load_reference(model)
+    load = state.load_factor * reference
+    # a solver that counts steps runs in physical time (explicit dynamics); the quasi-static
+    # ones count loads, and their time is a pseudo-time of the relaxation
+    dynamic = solver_class(model.settings.solver).progress_unit == "step"
+    parts = [f"t = {style.si(state.time, 's')}"] if dynamic else []
+    if unit == "1":
+        parts.append(f"load factor {style.number(state.load_factor)}")
+    else:
+        parts.append(f"load {style.si(load, unit)}")
+    return ", ".join(parts)
 
 
 def curve_inputs(model: Model) -> dict:
@@ -169,11 +196,13 @@ def _plot_history(run: RunDir, model: Model, rows: list[dict], inputs: dict) -> 
     )
     if isinstance(curve, str):
         return curve
+    scene = overlay.model_scene(model)
     plots.plot_load_curve(
         run.path("load_curve.png"),
         curve.load,
         curve.displacement,
         curve.displacement_label,
         curve.load_label,
+        f"{scene.label()}: load against displacement",
     )
     return None
