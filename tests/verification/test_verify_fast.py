@@ -18,19 +18,35 @@ pytest.importorskip("skfem")
 from perifrac.cli import main  # noqa: E402
 from perifrac.material.calibration import continuum_moduli, discrete_moduli  # noqa: E402
 from perifrac.material.kernels import get_kernel  # noqa: E402
+from perifrac.output import style  # noqa: E402
 from perifrac.verify import CASES  # noqa: E402
 from perifrac.verify.context import Context  # noqa: E402
 from perifrac.verify.records import Record  # noqa: E402
 from perifrac.verify.report import write_report  # noqa: E402
+from tests.figure_checks import check_figures, recording  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("verify")
-    assert main(["verify", "--fast", "--out", str(out)]) == 0
+    with pytest.MonkeyPatch.context() as mp:
+        FIGURES.clear()
+        mp.setattr(style, "save", recording(FIGURES))
+        assert main(["verify", "--fast", "--out", str(out)]) == 0
     data = json.loads((out / "verify.json").read_text())
     records = {(r["case"], r["quantity"]): r for r in data["records"]}
     return out, data, records
+
+
+#: every figure the fast verify saved, as test_figures' recorder sees it, by file name
+FIGURES: dict = {}
+
+
+def test_every_figure_of_the_fast_verify_reads_well(report):
+    # issue 21: each file at a usable size, no raw float of more than 4 significant digits
+    # and no issue number in any text, and units on every axis that has a dimension
+    assert len(FIGURES) >= 12
+    check_figures(FIGURES)
 
 
 def test_writes_the_report_and_every_figure(report):

@@ -5,7 +5,6 @@ float of more than 4 significant digits or an issue number (issue 21)."""
 from __future__ import annotations
 
 import ast
-import re
 from pathlib import Path
 
 import numpy as np
@@ -17,22 +16,9 @@ from perifrac.output.plots import deformation_factor
 from perifrac.run import run_case
 from perifrac.verify import figures
 from tests.conftest import plate_case
+from tests.figure_checks import check, recording, significant_digits
 
 ROOT = Path(__file__).resolve().parents[3]
-#: a number as it may appear in a title: digits with an optional point and exponent
-NUMBER = re.compile(r"\d+(?:\.\d+)?(?:e[+-]?\d+)?")
-#: the sizes of a usable PNG (pixels): a slide's half width at least, a page at most
-MIN_WIDTH, MAX_SIDE = 500, 2000
-#: the docs' budget per PNG (issue 21: "keep each under 200 kB")
-MAX_BYTES = 200_000
-
-
-def significant_digits(token: str) -> int:
-    """Significant digits of a number token: "1090000.0" -> 8, "2000" -> 1, "0.0125" -> 3."""
-    mantissa = token.lower().split("e")[0]
-    if "." not in mantissa:
-        mantissa = mantissa.rstrip("0") or "0"
-    return len(mantissa.replace(".", "").lstrip("0")) or 1
 
 
 def test_significant_digits():
@@ -45,46 +31,9 @@ def test_significant_digits():
 
 @pytest.fixture
 def rendered(monkeypatch):
-    """Every figure saved through :func:`perifrac.output.style.save`: (path, texts, axes
-    labels) by file name, recorded as it is written."""
+    """Every figure saved through :func:`perifrac.output.style.save`, by file name."""
     seen = {}
-    save = style.save
-
-    def record(fig, path):
-        from matplotlib.text import Text
-
-        texts = [t.get_text() for t in fig.findobj(match=Text)]
-        labels = []
-        for ax in fig.axes:
-            if hasattr(ax, "_colorbar") or not ax.get_visible():
-                continue
-            names = [ax.get_xlabel(), ax.get_ylabel()]
-            if hasattr(ax, "get_zlabel"):
-                names.append(ax.get_zlabel())
-            labels.append(names)
-        seen[Path(path).name] = (Path(path), texts, labels)
-        save(fig, path)
-
-    monkeypatch.setattr(style, "save", record)
-    return seen
-
-
-def check(seen, field_figures, curve_figures=()):
-    for name in (*field_figures, *curve_figures):
-        assert name in seen, f"{name} not drawn"
-        path, texts, labels = seen[name]
-        assert path.is_file() and path.stat().st_size < MAX_BYTES, name
-        import matplotlib.image
-
-        height, width = matplotlib.image.imread(path).shape[:2]
-        assert MIN_WIDTH <= width <= MAX_SIDE and 200 <= height <= MAX_SIDE, (name, width, height)
-        for text in texts:
-            assert "issue" not in text.lower(), (name, text)
-            long = [t for t in NUMBER.findall(text) if significant_digits(t) > 4]
-            assert not long, (name, text)
-        for names in labels:
-            for label in names:
-                assert re.search(r"\(\w*(m|N|Pa|s|%)\)$", label), (name, label)
+    monkeypatch.setattr(style, "save", recording(seen))
     return seen
 
 
