@@ -27,7 +27,16 @@ import numpy as np
 
 from perifrac.kernels.fields import damage_field
 from perifrac.solvers.pace import Pace, paced_advance
-from perifrac.solvers.state import Outcome, State, check_finite, count_broken
+from perifrac.solvers.state import (
+    CentralState,
+    Outcome,
+    State,
+    check_finite,
+    count_broken,
+    kept_arrays,
+    kept_scalars,
+    put_kept,
+)
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -110,31 +119,21 @@ def step_loading(model: Model, state: State, recorder, relaxer, increments: int)
     return "completed"
 
 
+#: the prefix of the search's last stable state's arrays in a checkpoint
+SAVED = "saved_"
+
+
 def _saved_state(state: State, recorder, meta: dict) -> State:
     """The search's last stable state, rebuilt from a checkpoint."""
     saved = state.copy()
-    arr = recorder.resume_arrays
-    saved.u[:] = arr["saved_u"]
-    saved.u_prev[:] = arr["saved_u_prev"]
-    saved.bond_state[:] = arr["saved_bond_state"]
-    saved.step = meta["step"]
-    saved.load_factor = meta["load_factor"]
-    saved.broken_entries = meta["broken_entries"]
-    saved.extra = meta["extra"]
+    put_kept(saved, recorder.resume_arrays, meta, prefix=SAVED)
     return saved
 
 
 def _keep(saved: State, recorder) -> dict:
     """Register the last stable state with the checkpoints; returns its scalar part."""
-    recorder.arrays.update(
-        saved_u=saved.u, saved_u_prev=saved.u_prev, saved_bond_state=saved.bond_state
-    )
-    return {
-        "step": saved.step,
-        "load_factor": saved.load_factor,
-        "broken_entries": saved.broken_entries,
-        "extra": saved.extra,
-    }
+    recorder.arrays.update(kept_arrays(saved, prefix=SAVED))
+    return kept_scalars(saved)
 
 
 def _damaged_region(model: Model, state: State) -> dict:
@@ -260,7 +259,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
     }
     state.extra["failed_load_factor"] = failed
     recorder.loop["search"] = {"done": True}
-    for key in ("saved_u", "saved_u_prev", "saved_bond_state"):
+    for key in kept_arrays(saved, prefix=SAVED):
         recorder.arrays.pop(key, None)
     return "completed"
 
@@ -270,12 +269,29 @@ POST_FAILURE_CHUNK = 1000
 
 
 def post_failure(model: Model, state: State, recorder) -> None:
-    """Explicit dynamics (C = 0) from the failing state at the failing load, with snapshots."""
+    """Explicit dynamics (C = 0) from the failing state at the failing load, with snapshots.
+
+    The steps are central differences: a state without u^{n-1} (ADR, static: at rest after
+    each load) runs them as a :class:`CentralState` at rest over its arrays, put back into
+    ``state`` at the end (or on an interrupt)."""
     spec = model.settings.solver.post_failure
     lam = state.extra.get("failed_load_factor")
     if spec is None or lam is None:
         return
     resume = recorder.take("post_failure")
+    dyn = CentralState.at_rest(state)
+    if resume and dyn is not state:  # its u^{n-1} from the checkpoint
+        put_kept(dyn, recorder.resume_arrays)
+    try:
+        _post_failure(model, dyn, recorder, spec, lam, resume)
+    finally:
+        if dyn is not state:
+            state.restore(dyn)
+
+
+def _post_failure(model: Model, state: CentralState, recorder, spec, lam: float, resume) -> None:
+    """The steps of :func:`post_failure` (``spec`` its schema, ``resume`` its loop position
+    or None)."""
     start_step = resume["start_step"] if resume else state.step
     start_time = start_step * state.dt
     total = math.ceil(spec.duration / state.dt - 1e-9)

@@ -20,7 +20,6 @@ from perifrac.model import Bonds, Model, Settings
 from perifrac.run.recorder import Recorder
 from perifrac.schema import ExplicitSolver
 from perifrac.solvers.registry import solver_class
-from perifrac.solvers.state import initial_state
 from tests.conftest import PAPER_MATERIAL, plate_case
 
 DX = 0.002  # the plate of tests.conftest.plate_case
@@ -83,8 +82,9 @@ def plate_from_case() -> Model:
 
 def _solve(model: Model):
     dt = model.stable_dt() * 0.8  # any step below the stable one; the same for both
-    state = initial_state(model, dt)
-    solver_class(model.settings.solver)(model, state).solve(state, Recorder(model, None, True))
+    solver = solver_class(model.settings.solver)
+    state = solver.init(model, dt)
+    solver(model).solve(state, Recorder(model, None, True))
     return state
 
 

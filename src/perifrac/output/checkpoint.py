@@ -1,8 +1,11 @@
 """Checkpoints: the full state of a run in one ``.npz`` file, written atomically.
 
-Format (numpy ``.npz``, stored uncompressed, no pickle): the arrays ``u``, ``u_prev``,
-``bond_state`` and any solver arrays (``adr_v``, ``saved_u`` ...), plus ``meta``, a JSON string
-holding the step, load factor, bond-break count, the solver's loop position, the history rows
+Format (numpy ``.npz``, stored uncompressed, no pickle): the kept arrays of the solver's state
+dataclass (:func:`perifrac.solvers.state.kept_arrays`: ``u``, ``bond_state``, and ``u_prev``
+for central differences, ``adr_v`` and ``adr_f_prev`` for ADR), the critical-load search's
+last stable state (the same, prefixed ``saved_``) while it runs, plus ``meta``, a JSON string
+holding the state's kept scalars (step, load factor, bond-break count, ``extra``), the
+solver's loop position, the history rows
 and VTK frames written so far, the perifrac version, the rank count and rank, the particle and
 bond-entry counts, and :func:`case_hash` of the resolved case. The file is written to a fresh
 temporary file in the run directory (created exclusively, never through a symlink) and renamed
@@ -43,11 +46,6 @@ TMP_PREFIX, TMP_SUFFIX = ".checkpoint", ".tmp"
 #: bond states a checkpoint may hold: 0 broken, or the bond's initial state (1 intact,
 #: 2 unbreakable; :class:`perifrac.solvers.state.State`): a bond never heals
 BROKEN = 0
-#: the arrays of the state every checkpoint holds
-STATE = ("u", "u_prev", "bond_state")
-#: the critical-load search's last stable state (:func:`perifrac.loading._keep`), held while
-#: the search runs
-SAVED = ("saved_u", "saved_u_prev", "saved_bond_state")
 
 
 def name(rank: int = 0, size: int = 1) -> str:

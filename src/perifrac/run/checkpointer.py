@@ -1,4 +1,6 @@
-"""A run's checkpoints: the loop positions and arrays the solvers publish, the safe points
+"""A run's checkpoints: the solver's state dataclass (its kept fields,
+:func:`perifrac.solvers.state.kept_arrays` and :func:`~perifrac.solvers.state.kept_scalars`),
+the loop positions the solvers publish and the loading procedures' arrays; the safe points
 where a checkpoint is written when due or when the run is interrupted, and putting one
 back."""
 
@@ -8,8 +10,9 @@ import threading
 import time
 from typing import TYPE_CHECKING
 
-from perifrac.errors import MISSING, CaseError, OutputError
+from perifrac.errors import OutputError
 from perifrac.output import checkpoint, writers
+from perifrac.solvers.state import kept_arrays, kept_scalars, put_kept
 from perifrac.version import __version__
 
 if TYPE_CHECKING:
@@ -32,7 +35,8 @@ class Checkpointer:
         Loop positions the solvers publish for checkpoints, by loop name
         (:data:`perifrac.run.checks.LOOPS`).
     arrays
-        Solver arrays a checkpoint must hold, by name.
+        Arrays a checkpoint holds besides the state's, by name (the critical-load search's
+        last stable state, ``saved_u`` ...).
     resume, resume_arrays
         Loop positions and arrays to resume from (taken once each; {} when not resuming).
     """
@@ -62,25 +66,23 @@ class Checkpointer:
         return self.out_dir is not None and comm.any(due or stop), stop
 
     def write(self, state: State, record: dict) -> None:
-        """This rank's checkpoint: the state, the solver arrays, ``record`` (the history rows,
-        frames and last history tick) and what ties them to the run (the case's hash, the
-        version, ranks, counts), checked by :func:`perifrac.run.resume_run`.
+        """This rank's checkpoint: the state's kept fields (whatever the solver's state
+        dataclass), the loading's arrays, ``record`` (the history rows, frames and last history
+        tick) and what ties them to the run (the case's hash, the version, ranks, counts),
+        checked by :func:`perifrac.run.resume_run`.
 
         Raises :class:`OutputError` when it cannot be written (a full disk): then no rank's
         checkpoint is replaced, and no temporary file is left."""
         m = self.model
         comm = m.comm
-        arrays = {"u": state.u, "u_prev": state.u_prev, "bond_state": state.bond_state}
+        arrays = kept_arrays(state)
         arrays.update(self.arrays)
         meta = writers.jsonable(
             {
                 "perifrac_version": __version__,
                 "case_hash": m.settings.case_hash,
-                "step": state.step,
                 "dt": state.dt,
-                "load_factor": state.load_factor,
-                "broken_entries": state.broken_entries,
-                "extra": state.extra,
+                **kept_scalars(state),
                 "loop": self.loop,
                 **record,
                 "ranks": comm.size,
@@ -106,44 +108,14 @@ class Checkpointer:
         self._ck_time = time.monotonic()
 
     def restore(self, ck: checkpoint.Checkpoint, state: State) -> dict:
-        """Put a checkpoint's state and loops back; returns its meta data (the history rows,
-        frames and last tick are the other parts' to take)."""
+        """Put a checkpoint's state (the kept fields of ``state``'s dataclass, as
+        :func:`perifrac.run.checks.check_checkpoint` found them there) and loops back;
+        returns its meta data (the history rows, frames and last tick are the other parts' to
+        take)."""
         meta = ck.meta
-        state.u[:] = ck.arrays["u"]
-        state.u_prev[:] = ck.arrays["u_prev"]
-        state.bond_state[:] = ck.arrays["bond_state"]
-        state.step = meta["step"]
-        state.load_factor = meta["load_factor"]
-        state.broken_entries = meta["broken_entries"]
-        state.extra = meta["extra"]
+        put_kept(state, ck.arrays, meta)
         self._ck_step = state.step
         self.resume = dict(meta["loop"])
         self.resume_arrays = ck.arrays
         self._ck_time = time.monotonic()
         return meta
-
-    def resumed_arrays(self, expected: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """The checkpoint's solver arrays, once each of ``expected`` (the solver's own, by
-        name) is found there with its shape; {} when not resuming.
-
-        Raises
-        ------
-        CaseError
-            On every rank, when a rank's checkpoint lacks one.
-        """
-        if not self.resume_arrays:
-            return {}
-        missing = [
-            k
-            for k, a in expected.items()
-            if k not in self.resume_arrays or self.resume_arrays[k].shape != a.shape
-        ]
-        comm = self.model.comm
-        missing = comm.concat(missing)
-        if missing:
-            raise CaseError(
-                f"checkpoint.{missing[0]}",
-                MISSING,
-                f"a {self.model.settings.solver.type} run's checkpoint must hold it",
-            )
-        return self.resume_arrays

@@ -10,6 +10,7 @@ from perifrac.model import Model
 from perifrac.output import checkpoint
 from perifrac.run.frames import FRAME
 from perifrac.solvers.registry import solver_class
+from perifrac.solvers.state import CentralState, kept_arrays
 from perifrac.version import __version__
 
 #: the loops a checkpoint may hold positions of (the solvers' ``recorder.loop`` keys)
@@ -116,11 +117,24 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
         ),
         f"must list the frames written, [time, {FRAME.format(0, suffix)!r}] ...",
     )
-    search = loop.get("search")
-    saved = () if search is None or search.get("done") else checkpoint.SAVED
     checkpoint.check_arrays(
         ck,
         floats=(model.n, model.dim),
         bond_state0=model.bonds.state0,
-        required=checkpoint.STATE + saved,
+        required=required_arrays(model, dt, loop),
     )
+
+
+def required_arrays(model: Model, dt: float, loop: dict) -> tuple[str, ...]:
+    """The arrays a checkpoint at loop positions ``loop`` must hold: the kept arrays of the
+    solver's state dataclass (:meth:`~perifrac.solvers.interface.Solver.init`), of the
+    central-difference state once the post-failure dynamics runs, and while the critical-load
+    search runs its last stable state's, prefixed ``saved_``."""
+    state = solver_class(model.settings.solver).init(model, dt)
+    keys = list(kept_arrays(state))
+    if "post_failure" in loop:
+        keys = list(kept_arrays(CentralState.at_rest(state)))
+    search = loop.get("search")
+    if search is not None and not search.get("done"):
+        keys += list(kept_arrays(state, prefix="saved_"))
+    return tuple(keys)

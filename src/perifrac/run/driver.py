@@ -29,7 +29,7 @@ from perifrac.run.recorder import Recorder
 from perifrac.run.summary import curve_inputs, summarize, write_outputs
 from perifrac.schema import Case
 from perifrac.solvers.registry import solver_class
-from perifrac.solvers.state import State, initial_state
+from perifrac.solvers.state import State
 
 #: what a run writes in its directory (glob patterns of relative paths): a directory holding
 #: such a name but no manifest is refused, and so is a symlink at one (output/rundir.py);
@@ -78,12 +78,10 @@ class RunResult:
 
 
 def solve(model: Model, state: State, recorder: Recorder) -> str:
-    """Build the case's solver (:mod:`perifrac.solvers.registry`), put back its arrays when
-    resuming, and run it; returns the run status."""
-    solver = solver_class(model.settings.solver)(model, state)
-    recorder.arrays.update(solver.checkpoint_arrays())
-    solver.restore_arrays(recorder.resumed_arrays(solver.checkpoint_arrays()))
-    return solver.solve(state, recorder)
+    """Build the case's solver (:mod:`perifrac.solvers.registry`) and run it from ``state``
+    (its ``init`` state, put back from a checkpoint when resuming); returns the run
+    status."""
+    return solver_class(model.settings.solver)(model).solve(state, recorder)
 
 
 def _claim_run_dir(
@@ -178,7 +176,7 @@ def _run_in(
         text = yaml.safe_dump(case.model_dump(exclude_defaults=True), sort_keys=False)
         writers.write_atomic(run.path("case.yaml"), text)
     recorder = Recorder(model, run, quiet)
-    state = initial_state(model, dt, solver_class(case.solver).initial_load_factor(case.solver))
+    state = solver_class(case.solver).init(model, dt)
     if resume is not None:
         recorder.restore(resume, state)
     error = None

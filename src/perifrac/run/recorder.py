@@ -62,7 +62,7 @@ class Recorder:
 
     @property
     def arrays(self) -> dict[str, np.ndarray]:
-        """Solver arrays a checkpoint must hold."""
+        """Arrays a checkpoint holds besides the state's (the search's last stable state)."""
         return self.checkpointer.arrays
 
     @property
@@ -86,7 +86,8 @@ class Recorder:
 
     # -- samples ----------------------------------------------------------------------------
     def keep_good(self, state: State) -> None:
-        if self.last_good is None:
+        # the post-failure dynamics of ADR and static runs steps a state of another class
+        if self.last_good is None or type(self.last_good) is not type(state):
             self.last_good = state.copy()
         else:
             self.last_good.restore(state)
@@ -156,8 +157,3 @@ class Recorder:
         self.history.rows = meta["rows"]
         self.frame_writer.frames = [tuple(f) for f in meta["frames"]]
         self.history.last_tick = meta["last_tick"]
-
-    def resumed_arrays(self, expected: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """The checkpoint's solver arrays for ``expected`` (see
-        :meth:`perifrac.run.checkpointer.Checkpointer.resumed_arrays`)."""
-        return self.checkpointer.resumed_arrays(expected)

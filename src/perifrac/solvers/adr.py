@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -12,15 +13,40 @@ from perifrac.kernels.sums import ACC_LIMBS
 from perifrac.schema import AdrSolver
 from perifrac.solvers.damped import increment_bound
 from perifrac.solvers.quasi_static import QuasiStaticSolver
-from perifrac.solvers.state import Outcome, State, judge_relaxation, outputs
+from perifrac.solvers.state import (
+    Outcome,
+    State,
+    judge_relaxation,
+    kept,
+    outputs,
+    rest_fields,
+)
 
 if TYPE_CHECKING:
     from perifrac.model import Model
 
 
+@dataclass(kw_only=True)
+class AdrState(State):
+    """The state of ADR: besides the common fields, its fictitious velocity and the last
+    step's force, which the Rayleigh-quotient damping of the next step needs.
+
+    Attributes
+    ----------
+    v
+        Fictitious velocity, the last step's displacement increment, shape (n, d), m.
+    f_prev
+        The last step's out-of-balance force density L u + b, shape (n, d), N/m^3.
+    """
+
+    v: np.ndarray = kept("adr_v")
+    f_prev: np.ndarray = kept("adr_f_prev")
+
+
 class AdaptiveRelaxation(QuasiStaticSolver):
     """ADR with a Gershgorin fictitious density and the Rayleigh-quotient damping of
-    :mod:`perifrac.kernels.adr`, restarted from rest at each new load."""
+    :mod:`perifrac.kernels.adr`, restarted from rest at each new load; its state is an
+    :class:`AdrState`."""
 
     tag = "adr"
     schema = AdrSolver
@@ -38,14 +64,19 @@ class AdaptiveRelaxation(QuasiStaticSolver):
     def work_unit(cls, spec: AdrSolver) -> tuple[int, str]:
         return spec.check_interval, f"{spec.check_interval} steps"
 
-    def __init__(self, model: Model, state: State):
-        super().__init__(model, state)
+    @classmethod
+    def init(cls, model: Model, dt: float) -> AdrState:
+        """The undeformed body at rest, unloaded."""
+        shape = (model.n, model.dim)
+        fields = rest_fields(model, dt, cls.initial_load_factor(model.settings.solver))
+        return AdrState(**fields, v=np.zeros(shape), f_prev=np.zeros(shape))
+
+    def __init__(self, model: Model):
+        super().__init__(model)
         n, d = model.n, model.dim
         self.lam_diag = np.empty((n, d))
         model.material.gershgorin_density(model.lattice.points, model.bonds.arrays, self.lam_diag)
-        self.v = np.zeros((n, d))
-        self.f_prev = np.zeros((n, d))
-        self.num = np.zeros(n)
+        self.num = np.zeros(n)  # per-step workspace of the damping's Rayleigh quotient
         self.den = np.zeros(n)
 
     def increment_bound(self, state: State) -> float:
@@ -59,15 +90,7 @@ class AdaptiveRelaxation(QuasiStaticSolver):
         umax = self.model.comm.max(umax)
         return self.model.s0 * self.model.lattice.dx / umax if umax > 0.0 else math.inf
 
-    def checkpoint_arrays(self) -> dict[str, np.ndarray]:
-        return {"adr_v": self.v, "adr_f_prev": self.f_prev}
-
-    def restore_arrays(self, arrays: dict[str, np.ndarray]) -> None:
-        if "adr_v" in arrays:
-            self.v[:] = arrays["adr_v"]
-            self.f_prev[:] = arrays["adr_f_prev"]
-
-    def equilibrate(self, state: State, lam: float, recorder, cap: int | None) -> Outcome:
+    def equilibrate(self, state: AdrState, lam: float, recorder, cap: int | None) -> Outcome:
         """Relax at load factor ``lam`` until Eq. (19) holds with no bond breaking."""
         model = self.model
         spec = self.spec
@@ -81,7 +104,6 @@ class AdaptiveRelaxation(QuasiStaticSolver):
             entries = self._steps(state, first, lam)
             first = False
             state.step += spec.check_interval
-            state.u_prev[:] = state.u
             broken += entries // 2
             done = judge_relaxation(model, state, entries, broken, start, cap, recorder)
             if done is not None:
@@ -89,7 +111,7 @@ class AdaptiveRelaxation(QuasiStaticSolver):
             recorder.loop["equilibrate"] = {"start": start, "broken": broken, "first": first}
             recorder.safe_point(state)
 
-    def _steps(self, state: State, first: bool, lam: float) -> int:
+    def _steps(self, state: AdrState, first: bool, lam: float) -> int:
         """``solver.check_interval`` ADR steps; bond entries broken in the whole body.
 
         A serial run hands the loop to one Numba call. A rank of a parallel run calls the two
@@ -99,7 +121,7 @@ class AdaptiveRelaxation(QuasiStaticSolver):
         """
         model = self.model
         nsteps = self.spec.check_interval
-        relax = RelaxArrays(self.lam_diag, self.v, self.f_prev, self.num, self.den)
+        relax = RelaxArrays(self.lam_diag, state.v, state.f_prev, self.num, self.den)
         args = (
             model.lattice.points,
             state.u,

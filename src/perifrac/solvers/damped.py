@@ -11,7 +11,14 @@ import numpy as np
 from perifrac.errors import CaseError
 from perifrac.schema import DampedSolver
 from perifrac.solvers.quasi_static import QuasiStaticSolver
-from perifrac.solvers.state import Outcome, State, advance, judge_relaxation
+from perifrac.solvers.state import (
+    CentralState,
+    Outcome,
+    State,
+    advance,
+    initial_state,
+    judge_relaxation,
+)
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -58,11 +65,16 @@ def increment_count(model: Model, dt: float, requested: int, rule: str) -> int:
 
 class DampedRelaxation(QuasiStaticSolver):
     """Relax a load with local damping C (Eq. 25), checking Eq. (19) every
-    ``check_interval`` steps; the state's u, u^{n-1} and bond states are all Eq. (25)
-    needs, so a checkpoint holds no arrays of its own."""
+    ``check_interval`` steps; its state is a :class:`CentralState` (u, u^{n-1} and bond
+    states are all Eq. 25 needs)."""
 
     tag = "damped"
     schema = DampedSolver
+
+    @classmethod
+    def init(cls, model: Model, dt: float) -> CentralState:
+        """The undeformed body, unloaded, moving with the case's initial velocity."""
+        return initial_state(model, dt, cls.initial_load_factor(model.settings.solver))
 
     @classmethod
     def check(cls, model: Model, dt: float) -> None:
@@ -102,7 +114,7 @@ class DampedRelaxation(QuasiStaticSolver):
     def increment_bound(self, state: State) -> float:
         return increment_bound(self.model, state.dt)
 
-    def equilibrate(self, state: State, lam: float, recorder, cap: int | None) -> Outcome:
+    def equilibrate(self, state: CentralState, lam: float, recorder, cap: int | None) -> Outcome:
         """Relax at load factor ``lam`` until Eq. (19) holds with no bond breaking."""
         spec = self.spec
         model = self.model

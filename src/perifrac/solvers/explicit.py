@@ -8,11 +8,9 @@ from typing import TYPE_CHECKING
 from perifrac.schema import ExplicitSolver
 from perifrac.solvers.interface import Work
 from perifrac.solvers.pace import Pace, paced_advance
-from perifrac.solvers.state import State, check_finite
+from perifrac.solvers.state import CentralState, check_finite, initial_state
 
 if TYPE_CHECKING:
-    import numpy as np
-
     from perifrac.model import Model
 
 
@@ -23,25 +21,44 @@ def step_count(spec: ExplicitSolver, dt: float) -> int:
 
 class ExplicitDynamics:
     """The case's explicit solver: the load factor follows ``solver.load_factor`` in time.
-    The state's u, u^{n-1} and bond states are all Eq. (22) needs, so a checkpoint holds no
-    arrays of its own."""
+    Its state is a :class:`~perifrac.solvers.state.CentralState`: u, u^{n-1} and bond states
+    are all Eq. (22) needs."""
 
     tag = "explicit"
     schema = ExplicitSolver
     progress_unit = "step"
     bytes_per_entry = 0
 
-    def __init__(self, model: Model, state: State):
+    @classmethod
+    def init(cls, model: Model, dt: float) -> CentralState:
+        """The undeformed body at the initial load factor, moving with the case's initial
+        velocity."""
+        return initial_state(model, dt, cls.initial_load_factor(model.settings.solver))
+
+    def __init__(self, model: Model):
         self.model = model
         self.spec = model.settings.solver
+        self.pace = Pace(model)
 
-    def checkpoint_arrays(self) -> dict[str, np.ndarray]:
-        return {}
+    def advance(self, state: CentralState, nsteps: int, recorder) -> None:
+        """``nsteps`` central-difference steps (Eq. 22, 23) in place, the load factor
+        following ``solver.load_factor``, in calls of bounded wall time with safe points
+        between them (:func:`perifrac.solvers.pace.paced_advance`)."""
+        lam0, rate, lam_max = self.spec.load_factor.coefficients()
+        paced_advance(
+            self.model,
+            state,
+            recorder,
+            self.pace,
+            nsteps,
+            0.0,
+            lam0,
+            rate,
+            lam_max,
+            progress=True,
+        )
 
-    def restore_arrays(self, arrays: dict[str, np.ndarray]) -> None:
-        pass
-
-    def solve(self, state: State, recorder) -> str:
+    def solve(self, state: CentralState, recorder) -> str:
         """Run from ``state``; returns the final status.
 
         A history row is recorded every ``output.history_every`` steps and VTK frames at evenly
@@ -63,7 +80,6 @@ class ExplicitDynamics:
             recorder.sample(state, frame=True)
         recorder.start(total)
         recorder.progress(state.step)
-        pace = Pace(model)
         while state.step < total:
             nxt = min(total, (state.step // every + 1) * every)
             upcoming = [f for f in frames if state.step < f < nxt]
@@ -71,18 +87,7 @@ class ExplicitDynamics:
                 nxt = min(upcoming)
             recorder.keep_good(state)
             recorder.loop["explicit"] = {"step": state.step}  # the stretch's start: a marker
-            paced_advance(
-                model,
-                state,
-                recorder,
-                pace,
-                nxt - state.step,
-                0.0,
-                lam0,
-                rate,
-                lam_max,
-                progress=True,
-            )
+            self.advance(state, nxt - state.step, recorder)
             check_finite(model, state)
             recorder.sample(state, frame=state.step in frames)
             if state.step < total:

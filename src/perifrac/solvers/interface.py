@@ -1,13 +1,15 @@
-"""What every solver supplies: the :class:`Solver` protocol, and :class:`Work`, the unit of
-its cost estimate.
+"""What every solver supplies: the :class:`Solver` protocol, its two kinds
+:class:`TimeStepping` and :class:`Equilibrium`, and :class:`Work`, the unit of its cost
+estimate.
 
 A solver is a class registered under its ``solver.type`` (:mod:`perifrac.solvers.registry`).
 The run driver (:mod:`perifrac.run`) and the resource guards (:mod:`perifrac.resources`) know
 solvers only through this protocol: class attributes and class methods say what a case of the
-solver needs before anything is built, and an instance, built from ``(model, state)``, solves.
-The quasi-static solvers share their part in :class:`perifrac.solvers.quasi_static.QuasiStatic`
-and add ``equilibrate`` and ``increment_bound`` for the loading procedures of
-:mod:`perifrac.loading` (see ``docs/solvers.md``).
+solver needs before anything is built, ``init`` builds the solver's own state dataclass (a
+:class:`~perifrac.solvers.state.State`), which is all a checkpoint holds of it, and an
+instance, built from the model, solves. The quasi-static solvers share their part in
+:class:`perifrac.solvers.quasi_static.QuasiStaticSolver` and keep :class:`Equilibrium` for the
+loading procedures of :mod:`perifrac.loading` (see ``docs/solvers.md``).
 """
 
 from __future__ import annotations
@@ -16,11 +18,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
 if TYPE_CHECKING:
-    import numpy as np
     from pydantic import BaseModel
 
     from perifrac.model import Model
-    from perifrac.solvers.state import State
+    from perifrac.solvers.state import Outcome, State
 
 
 @dataclass(frozen=True)
@@ -54,27 +55,27 @@ class Solver(Protocol):
     progress_unit: ClassVar[str]
     bytes_per_entry: ClassVar[int]
 
-    def __init__(self, model: Model, state: State) -> None:
-        """Set up for ``model`` (its arrays, factorisations ...), from ``state``."""
+    @classmethod
+    def init(cls, model: Model, dt: float) -> State:
+        """The run's initial state, of the solver's own state dataclass (a subclass of
+        :class:`~perifrac.solvers.state.State`: central differences add u^{n-1}, ADR its
+        velocity and previous force), at time step ``dt`` (s) and the initial load factor.
+
+        A checkpoint holds exactly the state's kept fields (:func:`perifrac.solvers.state.kept`)
+        and the loop positions, so resuming puts them back into a fresh ``init`` state."""
+
+    def __init__(self, model: Model) -> None:
+        """Set up for ``model`` (its arrays, factorisations ...); nothing a checkpoint must
+        hold lives here."""
 
     def solve(self, state: State, recorder) -> str:
-        """Run the case's whole solve from ``state``, in place; returns the run status
-        (``completed``, ``failed`` ...).
+        """Run the case's whole solve from ``state`` (of :meth:`init`, or put back from a
+        checkpoint), in place; returns the run status (``completed``, ``failed`` ...).
 
         It records through ``recorder`` (:class:`perifrac.run.Recorder`): history rows and
         frames (``sample``), the loop positions a checkpoint resumes from (``loop`` and
         ``take``), and safe points where a checkpoint may be written or the run interrupted
         (``safe_point``)."""
-
-    def checkpoint_arrays(self) -> dict[str, np.ndarray]:
-        """The solver's own arrays a checkpoint must hold to resume it, by name (ADR's
-        velocity and previous force; {} for a solver whose state is all in ``State``). The
-        arrays are written as they are when a checkpoint is due, so the dict may be built
-        once."""
-
-    def restore_arrays(self, arrays: dict[str, np.ndarray]) -> None:
-        """Put back the arrays of :meth:`checkpoint_arrays` from a checkpoint (``arrays``
-        holds them by name, with their shapes checked; {} when not resuming)."""
 
     @classmethod
     def check_ranks(cls, spec: BaseModel, ranks: int) -> None:
@@ -104,3 +105,26 @@ class Solver(Protocol):
     ) -> list[Work]:
         """The bond-entry updates a run asks for, part by part (see
         :func:`perifrac.resources.work_parts` for the arguments)."""
+
+
+class TimeStepping(Solver, Protocol):
+    """An explicit solver: ``solve`` advances the state in time."""
+
+    def advance(self, state: State, nsteps: int, recorder) -> None:
+        """``nsteps`` time steps in place (``state.step`` grows by ``nsteps``), the load
+        factor following the case's schedule, with safe points between calls of bounded wall
+        time (never after the last step: the caller decides there)."""
+
+
+class Equilibrium(Solver, Protocol):
+    """A quasi-static solver: :mod:`perifrac.loading` drives ``equilibrate`` load by load."""
+
+    def equilibrate(self, state: State, lam: float, recorder, cap: int | None) -> Outcome:
+        """Bring ``state`` to equilibrium (paper Eq. 19) at load factor ``lam``, in place,
+        bonds breaking as they will; more than ``cap`` bonds broken counts as failure (None:
+        no cap). Publishes its loop position (``recorder.loop["equilibrate"]``) before each
+        safe point."""
+
+    def increment_bound(self, state: State) -> float:
+        """The largest load-factor increment one ``equilibrate`` may take (inf: any);
+        :mod:`perifrac.loading` splits larger ones."""

@@ -1,8 +1,9 @@
 """What the three quasi-static solvers share: the loading procedures that drive them, their
 step bound and their work estimate (the :class:`~perifrac.solvers.interface.Solver` part).
 
-A subclass adds ``equilibrate(state, lam, recorder, cap) -> Outcome`` and
-``increment_bound(state)``, the contract of :mod:`perifrac.loading`, and the class methods
+A subclass adds ``init(model, dt)``, ``equilibrate(state, lam, recorder, cap) -> Outcome``
+and ``increment_bound(state)`` (the :class:`~perifrac.solvers.interface.Equilibrium`
+protocol, which :mod:`perifrac.loading` drives), and the class methods
 :meth:`QuasiStaticSolver.steps_per_part` and :meth:`QuasiStaticSolver.part_bound`.
 """
 
@@ -15,8 +16,6 @@ from perifrac.loading import critical_load_search, post_failure, step_loading
 from perifrac.solvers.interface import Work
 
 if TYPE_CHECKING:
-    import numpy as np
-
     from perifrac.model import Model
     from perifrac.schema import QuasiStatic
     from perifrac.solvers.state import State
@@ -30,15 +29,9 @@ class QuasiStaticSolver:
     progress_unit: ClassVar[str] = "load"
     bytes_per_entry: ClassVar[int] = 0
 
-    def __init__(self, model: Model, state: State):
+    def __init__(self, model: Model):
         self.model = model
         self.spec = model.settings.solver
-
-    def checkpoint_arrays(self) -> dict[str, np.ndarray]:
-        return {}  # the state's u, u^{n-1} and bond states are all it needs
-
-    def restore_arrays(self, arrays: dict[str, np.ndarray]) -> None:
-        pass
 
     def solve(self, state: State, recorder) -> str:
         model = self.model

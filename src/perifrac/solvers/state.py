@@ -1,8 +1,17 @@
 """The evolving state of a run, and what every solver shares: the time step, the stepping
-kernel call and the divergence guard."""
+kernel call and the divergence guard.
+
+Each solver owns its state dataclass (its ``init`` builds it): :class:`State` holds what every
+solver has, :class:`CentralState` adds u^{n-1} for central differences (explicit and damped),
+:class:`~perifrac.solvers.adr.AdrState` and :class:`~perifrac.solvers.static.StaticState` add
+their own. A field that a checkpoint holds names its key there in its metadata
+(:func:`kept`); :func:`kept_arrays`, :func:`kept_scalars` and :func:`put_kept` read and write a
+state by those fields, for the one checkpointer of :mod:`perifrac.run.checkpointer`.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -22,16 +31,25 @@ if TYPE_CHECKING:
 
 #: displacements larger than this multiple of the body's diagonal count as a blow-up
 BLOWUP_FACTOR = 1.0
+#: the metadata key of a field that a checkpoint holds; its value is the field's name there
+CHECKPOINT = "checkpoint"
 
 
-@dataclass
+def kept(key: str, **kwargs) -> dataclasses.Field:
+    """A state field that a checkpoint holds under ``key`` (an array in the ``.npz``, a
+    scalar in its meta record)."""
+    return field(metadata={CHECKPOINT: key}, **kwargs)
+
+
+@dataclass(kw_only=True)
 class State:
-    """Displacements, bond states and the load factor at a step.
+    """What every solver's state holds: displacements, bond states, the load factor and the
+    counters.
 
     Attributes
     ----------
-    u, u_prev
-        u^n and u^{n-1}, shape (n, d), m.
+    u
+        u^n, shape (n, d), m.
     bond_state
         0 broken, 1 intact, 2 unbreakable, shape (nb,), uint8.
     force
@@ -42,20 +60,27 @@ class State:
         degrees of freedom at the last step, shape (n,).
     nbroke
         Kernel workspace: bond entries broken per particle in the last step, shape (n,).
+    dt
+        The time step, s.
+    step
+        The solver's iterations so far: time steps (explicit, damped, post-failure), ADR
+        steps, or linear solves (static).
+    load_factor, broken_entries, extra
+        The load factor, the bond entries broken so far, and what the solver reports
+        (``residual``, ``critical_load`` ...; JSON).
     """
 
-    u: np.ndarray
-    u_prev: np.ndarray
-    bond_state: np.ndarray
+    u: np.ndarray = kept("u")
+    bond_state: np.ndarray = kept("bond_state")
     force: np.ndarray
     resid2: np.ndarray
     ext2: np.ndarray
     nbroke: np.ndarray
     dt: float
-    step: int = 0
-    load_factor: float = 0.0
-    broken_entries: int = 0
-    extra: dict = field(default_factory=dict)
+    step: int = kept("step", default=0)
+    load_factor: float = kept("load_factor", default=0.0)
+    broken_entries: int = kept("broken_entries", default=0)
+    extra: dict = kept("extra", default_factory=dict)
 
     @property
     def time(self) -> float:
@@ -63,35 +88,88 @@ class State:
 
     @property
     def velocity(self) -> np.ndarray:
-        """Backward-difference velocity (u^n - u^{n-1}) / dt, shape (n, d), m/s."""
-        return (self.u - self.u_prev) / self.dt
+        """Velocity, shape (n, d), m/s: zero, a quasi-static state is at rest."""
+        return np.zeros_like(self.u)
 
     def restore(self, other: State) -> None:
-        """Copy another state's arrays and counters into this one."""
-        self.u[:] = other.u
-        self.u_prev[:] = other.u_prev
-        self.bond_state[:] = other.bond_state
+        """Copy the kept arrays that both states have, ``force``, the counters and ``extra``
+        of ``other`` into this one."""
+        put_kept(self, kept_arrays(other), kept_scalars(other))
         self.force[:] = other.force
-        self.step = other.step
-        self.load_factor = other.load_factor
-        self.broken_entries = other.broken_entries
         self.extra = dict(other.extra)
 
     def copy(self) -> State:
-        return State(
-            self.u.copy(),
-            self.u_prev.copy(),
-            self.bond_state.copy(),
-            self.force.copy(),
-            self.resid2.copy(),
-            self.ext2.copy(),
-            self.nbroke.copy(),
-            self.dt,
-            self.step,
-            self.load_factor,
-            self.broken_entries,
-            dict(self.extra),
+        """A deep copy (``extra`` one level deep)."""
+        return dataclasses.replace(
+            self,
+            **{
+                f.name: getattr(self, f.name).copy()
+                for f in dataclasses.fields(self)
+                if isinstance(getattr(self, f.name), np.ndarray)
+            },
+            extra=dict(self.extra),
         )
+
+
+@dataclass(kw_only=True)
+class CentralState(State):
+    """The state of central differences (paper Eq. 22, 25): u^{n-1} besides u^n.
+
+    Attributes
+    ----------
+    u_prev
+        u^{n-1}, shape (n, d), m.
+    """
+
+    u_prev: np.ndarray = kept("u_prev")
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """Backward-difference velocity (u^n - u^{n-1}) / dt, shape (n, d), m/s."""
+        return (self.u - self.u_prev) / self.dt
+
+    @classmethod
+    def at_rest(cls, state: State) -> CentralState:
+        """A central-difference state at rest (u^{n-1} = u^n) over the arrays of ``state``,
+        for the post-failure dynamics of a solver whose state has no u^{n-1}."""
+        if isinstance(state, CentralState):
+            return state
+        base = {f.name: getattr(state, f.name) for f in dataclasses.fields(State)}
+        return cls(**base, u_prev=state.u.copy())
+
+
+def _kept_fields(state: State, arrays: bool) -> dict[str, str]:
+    """Field name -> checkpoint key of the kept arrays (``arrays``) or kept scalars."""
+    return {
+        f.name: f.metadata[CHECKPOINT]
+        for f in dataclasses.fields(state)
+        if CHECKPOINT in f.metadata and isinstance(getattr(state, f.name), np.ndarray) == arrays
+    }
+
+
+def kept_arrays(state: State, prefix: str = "") -> dict[str, np.ndarray]:
+    """The arrays a checkpoint holds of ``state``, by their keys there (each ``prefix`` +
+    key), as they are (not copies)."""
+    return {prefix + k: getattr(state, name) for name, k in _kept_fields(state, True).items()}
+
+
+def kept_scalars(state: State) -> dict:
+    """The counters and ``extra`` a checkpoint holds of ``state``, by their keys there."""
+    return {k: getattr(state, name) for name, k in _kept_fields(state, False).items()}
+
+
+def put_kept(
+    state: State, arrays: dict[str, np.ndarray], scalars: dict | None = None, prefix: str = ""
+) -> None:
+    """Put back into ``state`` those of its kept arrays that ``arrays`` holds (each under
+    ``prefix`` + its key; copied into the state's own) and, unless ``scalars`` is None, its
+    kept scalars from ``scalars`` (a checkpoint's meta record, validated: each is there)."""
+    for name, k in _kept_fields(state, True).items():
+        if prefix + k in arrays:
+            getattr(state, name)[...] = arrays[prefix + k]
+    if scalars is not None:
+        for name, k in _kept_fields(state, False).items():
+            setattr(state, name, scalars[k])
 
 
 def resolve_dt(model: Model, dt: float | None, safety: float, stable: float) -> float:
@@ -108,38 +186,46 @@ def resolve_dt(model: Model, dt: float | None, safety: float, stable: float) -> 
     return dt
 
 
-def initial_state(model: Model, dt: float, load_factor: float = 0.0) -> State:
-    """Undeformed state at ``load_factor``, moving with the case's initial velocity.
+def rest_fields(model: Model, dt: float, load_factor: float = 0.0) -> dict:
+    """The fields of :class:`State` for the undeformed body at ``load_factor``: fixed degrees
+    of freedom at their prescribed value, the rest at zero."""
+    n, d = model.n, model.dim
+    c = model.conditions
+    free = c.fixed == 0
+    u = np.where(free, 0.0, load_factor * c.u_fix_load + c.u_fix_const)
+    model.exchange(u)  # on a rank, ghosts take their owners' prescribed values
+    return {
+        "u": u,
+        "bond_state": model.bonds.state0.copy(),
+        "force": np.zeros((n, d)),
+        "resid2": np.zeros(n),
+        "ext2": np.zeros(n),
+        "nbroke": np.zeros(n, dtype=np.int64),
+        "dt": dt,
+        "load_factor": load_factor,
+    }
+
+
+def initial_state(model: Model, dt: float, load_factor: float = 0.0) -> CentralState:
+    """Undeformed central-difference state at ``load_factor``, moving with the case's initial
+    velocity.
 
     Fixed degrees of freedom start at their prescribed value, and
     u^{-1} = u^0 - dt v0 + dt^2/2 a0 so that the first central-difference step starts at v0
     with the acceleration a0 = b(lambda_0) / rho of the undeformed body.
     """
-    n, d = model.n, model.dim
     c = model.conditions
     free = c.fixed == 0
-    u = np.where(free, 0.0, load_factor * c.u_fix_load + c.u_fix_const)
-    force = np.zeros((n, d))
+    u = np.where(free, 0.0, load_factor * c.u_fix_load + c.u_fix_const)  # before the exchange
     accel = (load_factor * c.b_load + c.b_const) / model.density
     u_prev = u - dt * c.velocity + 0.5 * dt * dt * accel
     u_prev[~free] = u[~free]
-    model.exchange(u)  # on a rank, ghosts take their owners' prescribed values
-    return State(
-        u,
-        u_prev,
-        model.bonds.state0.copy(),
-        force,
-        np.zeros(n),
-        np.zeros(n),
-        np.zeros(n, dtype=np.int64),
-        dt,
-        load_factor=load_factor,
-    )
+    return CentralState(**rest_fields(model, dt, load_factor), u_prev=u_prev)
 
 
 def advance(
     model: Model,
-    state: State,
+    state: CentralState,
     nsteps: int,
     damping: float,
     lam0: float,
@@ -178,7 +264,7 @@ def outputs(state: State) -> StepOutputs:
 
 
 def kernel_steps(
-    model: Model, state: State, nsteps: int, step0: int, schedule: Schedule, scratch
+    model: Model, state: CentralState, nsteps: int, step0: int, schedule: Schedule, scratch
 ) -> int:
     """``nsteps`` steps from step ``step0`` in one Numba call, ``state.u`` and ``state.u_prev``
     left in their roles; ``state.step`` is not advanced."""

@@ -29,6 +29,7 @@ reported as ``solver_info.pin_reaction``.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -39,7 +40,7 @@ from perifrac.kernels.forces import break_bonds
 from perifrac.schema import StaticSolver
 from perifrac.solvers import linear
 from perifrac.solvers.quasi_static import QuasiStaticSolver
-from perifrac.solvers.state import Outcome, State, evaluate_force
+from perifrac.solvers.state import Outcome, State, evaluate_force, rest_fields
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -186,9 +187,15 @@ def rigid_pins(points: np.ndarray, fixed: np.ndarray) -> np.ndarray:
     return np.asarray(pins, dtype=np.int64)
 
 
-class StaticSolve(QuasiStaticSolver):
-    """The implicit static solver; see the module docstring. Its factorisations are rebuilt
+@dataclass(kw_only=True)
+class StaticState(State):
+    """The state of the static solver: the common fields only, with no u^{n-1} (each load's
+    solution is at rest) and ``step`` counting linear solves. Its factorisations are rebuilt
     on resume, so a checkpoint holds no arrays of its own."""
+
+
+class StaticSolve(QuasiStaticSolver):
+    """The implicit static solver; see the module docstring."""
 
     tag = "static"
     schema = StaticSolver
@@ -228,8 +235,15 @@ class StaticSolve(QuasiStaticSolver):
         # one solve, whose assembly touches every entry once
         return 1, "solve"
 
-    def __init__(self, model: Model, state: State):
-        super().__init__(model, state)
+    @classmethod
+    def init(cls, model: Model, dt: float) -> StaticState:
+        """The undeformed body, unloaded (``dt`` is the post-failure dynamics' time step)."""
+        return StaticState(
+            **rest_fields(model, dt, cls.initial_load_factor(model.settings.solver))
+        )
+
+    def __init__(self, model: Model):
+        super().__init__(model)
         n, d = model.n, model.dim
         fixed = model.conditions.fixed.astype(bool)
         self.pins = rigid_pins(model.lattice.points, fixed)
@@ -337,7 +351,7 @@ class StaticSolve(QuasiStaticSolver):
         state.force[:] = f
         return r, psi, ref
 
-    def equilibrate(self, state: State, lam: float, recorder, cap: int | None) -> Outcome:
+    def equilibrate(self, state: StaticState, lam: float, recorder, cap: int | None) -> Outcome:
         """Solve at load factor ``lam``, breaking bonds until none breaks or it runs away."""
         m = self.model
         c = m.conditions
@@ -357,7 +371,6 @@ class StaticSolve(QuasiStaticSolver):
                 if ref == 0.0 or psi <= spec.beta * ref:  # paper Eq. (19)
                     break
                 if it == spec.max_iterations:
-                    state.u_prev[:] = state.u
                     return Outcome(
                         False, broken, solves, "Eq. (19) not met by the Newton-type iteration"
                     )
@@ -366,15 +379,13 @@ class StaticSolve(QuasiStaticSolver):
                 try:
                     du = self._solve(state, r[self.free], rtol)
                 except (RuntimeError, ArithmeticError) as exc:
-                    state.u_prev[:] = state.u
                     return Outcome(False, broken, solves, f"the linear solve failed ({exc})")
                 if not np.all(np.isfinite(du)):
-                    state.u_prev[:] = state.u
                     return Outcome(False, broken, solves, "the linear solve failed")
                 flat = state.u.reshape(-1)
                 flat[self.free] += du
                 solves += 1
-                state.step += 1
+                state.step += 1  # a StaticState counts linear solves
             entries = break_bonds(
                 lat.points,
                 state.u,
@@ -384,7 +395,6 @@ class StaticSolve(QuasiStaticSolver):
                 self._nbroke,
                 m.workspace(),
             )
-            state.u_prev[:] = state.u
             recorder.tick(state)
             if entries == 0:
                 return Outcome(True, broken, solves)

@@ -19,7 +19,7 @@ from perifrac.errors import CaseError
 from perifrac.output.writers import jsonable
 from perifrac.run import RunResult, run_case
 from perifrac.schema import Case
-from perifrac.solvers.state import State
+from perifrac.solvers.state import State, kept_arrays, kept_scalars, put_kept
 
 
 def _assign(data: dict, key: str, value) -> None:
@@ -93,10 +93,6 @@ class Context:
         return path
 
 
-#: the arrays of a State that ``save_state`` keeps (the others are a step's workspace)
-STATE_ARRAYS = ("u", "u_prev", "bond_state")
-
-
 def _case_key(case: Case) -> str:
     """A hash of the resolved case: a saved state is read back for this case only."""
     text = json.dumps(case.model_dump(), sort_keys=True, default=str)
@@ -104,17 +100,13 @@ def _case_key(case: Case) -> str:
 
 
 def save_state(path: Path, case: Case, state: State) -> None:
-    """Write ``state`` (its :data:`STATE_ARRAYS` and counters) and the case's hash to
-    ``path`` (.npz), through a new temporary file beside it."""
-    meta = {
-        "case": _case_key(case),
-        "step": state.step,
-        "dt": state.dt,
-        "load_factor": state.load_factor,
-        "broken_entries": state.broken_entries,
-        "extra": jsonable(state.extra, finite_only=False),
-    }
-    arrays = {k: getattr(state, k) for k in STATE_ARRAYS}
+    """Write ``state`` (the kept fields of its dataclass, as a checkpoint holds them:
+    :func:`perifrac.solvers.state.kept_arrays`) and the case's hash to ``path`` (.npz),
+    through a new temporary file beside it."""
+    meta = jsonable(
+        {"case": _case_key(case), "dt": state.dt, **kept_scalars(state)}, finite_only=False
+    )
+    arrays = kept_arrays(state)
     with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".tmp", delete=False) as fh:
         try:
             np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
@@ -127,24 +119,25 @@ def save_state(path: Path, case: Case, state: State) -> None:
 def load_state(path: Path, case: Case, model) -> State | None:
     """The state ``save_state`` wrote for ``case``, or None when the file is missing, is of
     another case, or does not fit ``model`` (shapes, dtypes)."""
-    from perifrac.solvers.state import initial_state
+    from perifrac.solvers.registry import solver_class
 
     try:
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
-            arrays = {k: data[k] for k in STATE_ARRAYS}
+            arrays = {k: data[k] for k in data.files if k != "meta"}
     except (OSError, ValueError, KeyError):
         return None
     if meta.get("case") != _case_key(case):
         return None
-    state = initial_state(model, meta["dt"])
-    for key, value in arrays.items():
-        target = getattr(state, key)
-        if value.shape != target.shape or value.dtype != target.dtype:
+    state = solver_class(case.solver).init(model, meta["dt"])
+    for key, target in kept_arrays(state).items():
+        value = arrays.get(key)
+        if value is None or value.shape != target.shape or value.dtype != target.dtype:
             return None
-        target[...] = value
-    state.step, state.load_factor = meta["step"], meta["load_factor"]
-    state.broken_entries, state.extra = meta["broken_entries"], meta["extra"]
+    try:
+        put_kept(state, arrays, meta)
+    except KeyError:
+        return None
     return state
 
 

@@ -129,7 +129,6 @@ def test_a_failed_cg_refactors_and_the_next_change_tries_cg_again(monkeypatch):
     at once: the STALE_ITERATIONS rule counts the last CG on the factor in use."""
     from perifrac.run import prepare
     from perifrac.solvers import static
-    from perifrac.solvers.state import initial_state
 
     data = plate_case()
     data["boundary_conditions"] = [
@@ -138,8 +137,8 @@ def test_a_failed_cg_refactors_and_the_next_change_tries_cg_again(monkeypatch):
     ]
     data["solver"] = {"type": "static", "linear_solver": "splu"}
     model, dt = prepare(from_mapping(data))
-    state = initial_state(model, dt)
-    solver = static.StaticSolve(model, state)
+    state = static.StaticSolve.init(model, dt)
+    solver = static.StaticSolve(model)
     rhs = np.ones(solver.free.size)
     solver._solve_system(state, rhs, 1e-10)
     assert solver.factorisations == 1
