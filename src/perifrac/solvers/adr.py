@@ -11,8 +11,7 @@ import numpy as np
 from perifrac.kernels.adr import RelaxArrays, adr_forces, adr_steps, adr_update
 from perifrac.kernels.sums import ACC_LIMBS
 from perifrac.schema import AdrSolver
-from perifrac.solvers.damped import increment_bound
-from perifrac.solvers.quasi_static import QuasiStaticSolver
+from perifrac.solvers.damped import Relaxation
 from perifrac.solvers.state import (
     Outcome,
     State,
@@ -43,26 +42,13 @@ class AdrState(State):
     f_prev: np.ndarray = kept("adr_f_prev")
 
 
-class AdaptiveRelaxation(QuasiStaticSolver):
+class AdaptiveRelaxation(Relaxation):
     """ADR with a Gershgorin fictitious density and the Rayleigh-quotient damping of
     :mod:`perifrac.kernels.adr`, restarted from rest at each new load; its state is an
     :class:`AdrState`."""
 
     tag = "adr"
     schema = AdrSolver
-
-    @classmethod
-    def steps_per_part(cls, spec: AdrSolver) -> int:
-        return spec.max_steps_per_increment + spec.check_interval
-
-    @classmethod
-    def part_bound(cls, model: Model, dt: float) -> float:
-        # the smaller of Eq. (17)'s force and displacement bounds: no solver splits finer
-        return increment_bound(model, dt)
-
-    @classmethod
-    def work_unit(cls, spec: AdrSolver) -> tuple[int, str]:
-        return spec.check_interval, f"{spec.check_interval} steps"
 
     @classmethod
     def init(cls, model: Model, dt: float) -> AdrState:

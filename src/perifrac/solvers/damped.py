@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from perifrac.errors import CaseError
-from perifrac.schema import DampedSolver
+from perifrac.schema import AdrSolver, DampedSolver
 from perifrac.solvers.quasi_static import QuasiStaticSolver
 from perifrac.solvers.state import (
     CentralState,
@@ -63,7 +63,26 @@ def increment_count(model: Model, dt: float, requested: int, rule: str) -> int:
     return need
 
 
-class DampedRelaxation(QuasiStaticSolver):
+class Relaxation(QuasiStaticSolver):
+    """What the two relaxation solvers (damped, ADR) share: steps checked every
+    ``check_interval``, at most ``max_steps_per_increment`` per load, and the increment bound
+    of Eq. (17)."""
+
+    @classmethod
+    def steps_per_part(cls, spec: DampedSolver | AdrSolver) -> int:
+        return spec.max_steps_per_increment + spec.check_interval
+
+    @classmethod
+    def part_bound(cls, model: Model, dt: float) -> float:
+        # the smaller of Eq. (17)'s force and displacement bounds: no solver splits finer
+        return increment_bound(model, dt)
+
+    @classmethod
+    def work_unit(cls, spec: DampedSolver | AdrSolver) -> tuple[int, str]:
+        return spec.check_interval, f"{spec.check_interval} steps"
+
+
+class DampedRelaxation(Relaxation):
     """Relax a load with local damping C (Eq. 25), checking Eq. (19) every
     ``check_interval`` steps; its state is a :class:`CentralState` (u, u^{n-1} and bond
     states are all Eq. 25 needs)."""
@@ -98,18 +117,6 @@ class DampedRelaxation(QuasiStaticSolver):
         if spec.load_control is not None:
             return None
         return increment_count(model, dt, spec.increments, spec.increment_check)
-
-    @classmethod
-    def steps_per_part(cls, spec: DampedSolver) -> int:
-        return spec.max_steps_per_increment + spec.check_interval
-
-    @classmethod
-    def part_bound(cls, model: Model, dt: float) -> float:
-        return increment_bound(model, dt)
-
-    @classmethod
-    def work_unit(cls, spec: DampedSolver) -> tuple[int, str]:
-        return spec.check_interval, f"{spec.check_interval} steps"
 
     def increment_bound(self, state: State) -> float:
         return increment_bound(self.model, state.dt)
