@@ -215,13 +215,16 @@ def test_branching(report):
 
 
 def test_rerun_of_one_case_keeps_the_others(report):
+    # the cheapest case is rerun (a second of the fast verify's two minutes); which one does
+    # not matter to what is checked
     out, data, _ = report
-    before = [r for r in data["records"] if r["case"] != "mode1_plate"]
-    assert main(["verify", "--fast", "mode1_plate", "--out", str(out)]) == 0
+    rerun = "slab_compression"
+    before = [r for r in data["records"] if r["case"] != rerun]
+    assert main(["verify", "--fast", rerun, "--out", str(out)]) == 0
     after = json.loads((out / "verify.json").read_text())
     assert after["cases"] == list(CASES)
-    assert [r for r in after["records"] if r["case"] != "mode1_plate"] == before
-    assert any(r["case"] == "mode1_plate" for r in after["records"])
+    assert [r for r in after["records"] if r["case"] != rerun] == before
+    assert any(r["case"] == rerun for r in after["records"])
 
 
 def test_reuse_reads_back_the_same_results(report):
