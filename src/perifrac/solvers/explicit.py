@@ -6,7 +6,7 @@ import math
 from typing import TYPE_CHECKING
 
 from perifrac.schema import ExplicitSolver
-from perifrac.solvers.interface import Work
+from perifrac.solvers.interface import SolverBase, Work
 from perifrac.solvers.pace import Pace, paced_advance
 from perifrac.solvers.state import CentralState, check_finite, initial_state
 
@@ -19,7 +19,7 @@ def step_count(spec: ExplicitSolver, dt: float) -> int:
     return spec.steps if spec.steps is not None else math.ceil(spec.duration / dt - 1e-9)
 
 
-class ExplicitDynamics:
+class ExplicitDynamics(SolverBase):
     """The case's explicit solver: the load factor follows ``solver.load_factor`` in time.
     Its state is a :class:`~perifrac.solvers.state.CentralState`: u, u^{n-1} and bond states
     are all Eq. (22) needs."""
@@ -95,14 +95,6 @@ class ExplicitDynamics:
         return "completed"
 
     # -- before the run ----------------------------------------------------------------------
-    @classmethod
-    def check_ranks(cls, spec: ExplicitSolver, ranks: int) -> None:
-        pass  # every rank count
-
-    @classmethod
-    def check(cls, model: Model, dt: float) -> None:
-        pass
-
     @classmethod
     def initial_load_factor(cls, spec: ExplicitSolver) -> float:
         start, _, top = spec.load_factor.coefficients()

@@ -128,3 +128,16 @@ class Equilibrium(Solver, Protocol):
     def increment_bound(self, state: State) -> float:
         """The largest load-factor increment one ``equilibrate`` may take (inf: any);
         :mod:`perifrac.loading` splits larger ones."""
+
+
+class SolverBase:
+    """The defaults a solver class may keep: a case of it runs on any number of ranks, and the
+    built model shows nothing it cannot do. A solver with a limit overrides these."""
+
+    @classmethod
+    def check_ranks(cls, spec: BaseModel, ranks: int) -> None:
+        """Accept every rank count."""
+
+    @classmethod
+    def check(cls, model: Model, dt: float) -> None:
+        """Accept every model."""

@@ -13,7 +13,7 @@ import math
 from typing import TYPE_CHECKING, ClassVar
 
 from perifrac.loading import critical_load_search, post_failure, step_loading
-from perifrac.solvers.interface import Work
+from perifrac.solvers.interface import SolverBase, Work
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -21,7 +21,7 @@ if TYPE_CHECKING:
     from perifrac.solvers.state import State
 
 
-class QuasiStaticSolver:
+class QuasiStaticSolver(SolverBase):
     """The loading of ``solver.increments`` (Eq. 16) or the critical-load search of
     ``solver.load_control``, then its post-failure dynamics, over the subclass's
     ``equilibrate``."""
@@ -45,14 +45,6 @@ class QuasiStaticSolver:
         return step_loading(model, state, recorder, self, increments)
 
     # -- before the run ----------------------------------------------------------------------
-    @classmethod
-    def check_ranks(cls, spec: QuasiStatic, ranks: int) -> None:
-        pass  # every rank count
-
-    @classmethod
-    def check(cls, model: Model, dt: float) -> None:
-        pass
-
     @classmethod
     def initial_load_factor(cls, spec: QuasiStatic) -> float:
         return 0.0  # the loading starts from the unloaded body
