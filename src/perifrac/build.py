@@ -14,8 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from perifrac.bonds.arrays import INTACT, UNBREAKABLE
-from perifrac.bonds.search import BondFamily, find_bonds
-from perifrac.bonds.volumes import reference_factors
+from perifrac.bonds.search import find_bonds
 from perifrac.conditions import Conditions, build_conditions
 from perifrac.errors import CaseError
 from perifrac.geometry.cracks import Crack
@@ -30,13 +29,7 @@ from perifrac.material.bond_based import BondBased
 from perifrac.material.calibration import lattice_calibration
 from perifrac.material.constants import critical_stretch, micromodulus_constant
 from perifrac.material.kernels import get_kernel
-from perifrac.material.surface import (
-    bond_directions,
-    bond_factors,
-    bulk_energy,
-    particle_energy,
-    particle_factors,
-)
+from perifrac.material.surface import surface_factors
 from perifrac.model import Bonds, Model, Settings
 from perifrac.output.checkpoint import case_hash
 from perifrac.resources import check_size
@@ -68,7 +61,8 @@ def build_model(case: Case) -> Model:
     found = find_bonds(body.lattice.points, body.horizon, body.cracks)
     cv, vfac = body.material.bond_constants(found.lengths)
     if case.material.surface_correction == "energy":
-        cv *= surface_factors(case, body, body.lattice.points, found)
+        m = case.discretization.horizon_factor
+        cv *= surface_factors(body.material, m, body.lattice.points, found)
     state0 = initial_bond_states(case, body.sets, found.rows(), found.indices)
     return Model(
         lattice=body.lattice,
@@ -167,32 +161,6 @@ def build_body(case: Case) -> Body:
         partial_volume=m.partial_volume,
     )
     return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes)
-
-
-def surface_factors(
-    case: Case, body: Body, points: np.ndarray, bonds: BondFamily, exchange=None
-) -> np.ndarray:
-    """Energy-method surface correction G_ij of each bond entry, shape (nb,)
-    (:mod:`perifrac.material.surface`).
-
-    ``points`` (n, d) m are the rows of ``bonds``. On a rank of a parallel run only the owned
-    rows have bonds: ``exchange`` (the halo's) then fills the ghosts' factors from their owners
-    before the bonds take the mean of their two ends.
-    """
-    pv = case.material.partial_volume
-    rule = "none" if pv == "none" else "paper-reference"  # the two coincide at set-up
-    vfac = reference_factors(bonds.lengths, body.horizon, body.lattice.dx, pv)
-    rows = bonds.rows()
-    unit = bond_directions(points, rows, bonds.indices, bonds.lengths)
-    kernel = body.material.kernel
-    energy = particle_energy(
-        rows, unit, bonds.lengths, vfac, body.horizon, kernel, points.shape[0]
-    )
-    bulk = bulk_energy(kernel, points.shape[1], case.discretization.horizon_factor, rule)
-    g = particle_factors(energy, bulk)  # (n, d), C-contiguous as the halo needs
-    if exchange is not None:
-        exchange(g)
-    return bond_factors(rows, bonds.indices, unit, g)
 
 
 def initial_bond_states(

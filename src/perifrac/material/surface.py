@@ -20,11 +20,17 @@ Eq. (21). c0 and the thickness cancel in g, so the weights below leave them out.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from perifrac.bonds.volumes import reference_factors
 from perifrac.material.calibration import lattice_offsets
 from perifrac.material.kernels import Kernel
+
+if TYPE_CHECKING:
+    from perifrac.bonds.search import BondFamily
+    from perifrac.material.bond_based import BondBased
 
 #: the rules of ``material.surface_correction``
 SURFACE_CORRECTIONS = ("none", "energy")
@@ -88,3 +94,34 @@ def bond_factors(
     particle factors g (n, d), shape (nb,)."""
     gbar = 0.5 * (factors[rows] + factors[indices])
     return 1.0 / np.sqrt(np.sum((unit / gbar) ** 2, axis=1))
+
+
+def surface_factors(
+    material: BondBased,
+    horizon_factor: float,
+    points: np.ndarray,
+    bonds: BondFamily,
+    exchange=None,
+) -> np.ndarray:
+    """G_ij of each bond entry of ``bonds`` (rows at ``points``, (n, d) m), shape (nb,), by
+    which ``material.surface_correction: energy`` scales the bond-based ``material``'s cv;
+    ``horizon_factor`` is m = delta / dx.
+
+    On a rank of a parallel run only the owned rows have bonds: ``exchange`` (the halo's)
+    then fills the ghosts' factors from their owners before the bonds take the mean of their
+    two ends.
+    """
+    pv = material.partial_volume
+    rule = "none" if pv == "none" else "paper-reference"  # the two coincide at set-up
+    vfac = reference_factors(bonds.lengths, material.horizon, material.dx, pv)
+    rows = bonds.rows()
+    unit = bond_directions(points, rows, bonds.indices, bonds.lengths)
+    kernel = material.kernel
+    energy = particle_energy(
+        rows, unit, bonds.lengths, vfac, material.horizon, kernel, points.shape[0]
+    )
+    bulk = bulk_energy(kernel, points.shape[1], horizon_factor, rule)
+    g = particle_factors(energy, bulk)  # (n, d), C-contiguous as the halo needs
+    if exchange is not None:
+        exchange(g)
+    return bond_factors(rows, bonds.indices, unit, g)

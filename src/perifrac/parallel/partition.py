@@ -25,10 +25,11 @@ from typing import ClassVar
 import numpy as np
 
 from perifrac.bonds.search import BondFamily, find_bonds_of
-from perifrac.build import build_body, initial_bond_states, settings, surface_factors
+from perifrac.build import build_body, initial_bond_states, settings
 from perifrac.conditions import Conditions
 from perifrac.errors import CaseError
 from perifrac.geometry.lattice import Lattice
+from perifrac.material.surface import surface_factors
 from perifrac.model import Bonds, Model
 from perifrac.parallel.decomposition import bond_counts, rcb
 from perifrac.parallel.halo import Halo
@@ -173,7 +174,8 @@ def build_local_model(case: Case, comm) -> LocalModel:
     state0 = initial_bond_states(case, body.sets, gids_rows, cols)
     points = np.ascontiguousarray(lat.points[gids])
     if case.material.surface_correction == "energy":
-        cv *= surface_factors(case, body, points, local_bonds, halo.exchange)
+        m = case.discretization.horizon_factor
+        cv *= surface_factors(body.material, m, points, local_bonds, halo.exchange)
 
     is_owned = np.zeros(n_local, dtype=bool)
     is_owned[: own.size] = True
