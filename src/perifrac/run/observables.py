@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from perifrac.solvers.state import evaluate_force
+from perifrac.solvers.state import current_force
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -48,7 +48,7 @@ def probes(model: Model, u: np.ndarray) -> dict[str, dict[str, float]]:
 def reactions(model: Model, state: State) -> dict[str, np.ndarray]:
     """Force the supports exert on the body, per constrained set, shape (d,), N."""
     m = model
-    f = evaluate_force(m, state.u, state.bond_state)
+    f = current_force(m, state)
     c = m.conditions
     b = state.load_factor * c.b_load + c.b_const
     out = {}

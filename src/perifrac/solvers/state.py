@@ -68,6 +68,12 @@ class State:
     load_factor, broken_entries, extra
         The load factor, the bond entries broken so far, and what the solver reports
         (``residual``, ``critical_load`` ...; JSON).
+    force_of
+        (u, bond states) at which ``force`` is L u, where a solver evaluated it at the very
+        state it leaves (the static solver at equilibrium), so that the reactions need no
+        force of their own (:func:`current_force`); None where the last force belongs to
+        another displacement: a central-difference or ADR step evaluates L u^n and moves on
+        to u^{n+1}. Not kept by checkpoints.
     """
 
     u: np.ndarray = kept("u")
@@ -81,6 +87,7 @@ class State:
     load_factor: float = kept("load_factor", default=0.0)
     broken_entries: int = kept("broken_entries", default=0)
     extra: dict = kept("extra", default_factory=dict)
+    force_of: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
     @property
     def time(self) -> float:
@@ -96,6 +103,7 @@ class State:
         of ``other`` into this one."""
         put_kept(self, kept_arrays(other), kept_scalars(other))
         self.force[:] = other.force
+        self.force_of = other.force_of
         self.extra = dict(other.extra)
 
     def copy(self) -> State:
@@ -315,6 +323,17 @@ def residual_norms(model: Model, state: State) -> tuple[float, float]:
         fixed = model.conditions.fixed.astype(bool)
         ref = math.sqrt(comm.sum(float(np.sum(state.force[fixed] ** 2))))
     return psi, ref
+
+
+def current_force(model: Model, state: State) -> np.ndarray:
+    """L u at the state's own u and bond states, shape (n, d), N/m^3: the solver's last force
+    where it was evaluated there (:attr:`State.force_of`), else evaluated now (no bond
+    breaks); the same bits either way, since the same kernel sees the same inputs."""
+    if state.force_of is not None:
+        u, bonds = state.force_of
+        if np.array_equal(u, state.u) and np.array_equal(bonds, state.bond_state):
+            return state.force
+    return evaluate_force(model, state.u, state.bond_state)
 
 
 def evaluate_force(model: Model, u: np.ndarray, bond_state: np.ndarray) -> np.ndarray:

@@ -396,7 +396,8 @@ class StaticSolve(QuasiStaticSolver):
                 m.workspace(),
             )
             recorder.tick(state)
-            if entries == 0:
+            if entries == 0:  # the last residual's force is L u of this very state
+                state.force_of = (state.u.copy(), state.bond_state.copy())
                 return Outcome(True, broken, solves)
             broken += entries // 2
             breaking_rounds += 1
