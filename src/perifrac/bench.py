@@ -91,7 +91,8 @@ def lammps_input(cells: tuple[int, int, int], steps: int, horizon_factor: float)
 
     dx = 1e-3
     horizon = horizon_factor * dx
-    # PMB micro-modulus, the constant kernel in 3D: c = 12 E / (pi delta^4) (SPEC section 1)
+    # PMB micro-modulus, the constant kernel in 3D: c = 12 E / (pi delta^4)
+    # (docs/theory.md section 1)
     c = micromodulus_constant(KERNELS["constant"], "3d", MATERIAL["youngs_modulus"], horizon)
     nx, ny, nz = cells
     return "\n".join(

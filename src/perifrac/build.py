@@ -133,7 +133,7 @@ def build_body(case: Case) -> Body:
     kernel = get_kernel(m.kernel)
     thickness = g.thickness if d == 2 else 1.0
     volume = dx**d * thickness
-    # 2D constants are per unit thickness (SPEC section 1)
+    # 2D constants are per unit thickness (docs/theory.md section 1)
     c0 = micromodulus_constant(kernel, case.dimension, m.youngs_modulus, horizon) / thickness
     s0 = _s0(case, kernel, horizon)
     if m.calibration == "lattice":

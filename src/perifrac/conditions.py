@@ -1,4 +1,4 @@
-"""Boundary and initial conditions as per-degree-of-freedom arrays (SPEC section 3).
+"""Boundary and initial conditions as per-degree-of-freedom arrays (docs/theory.md section 3).
 
 Every load is split into a part scaled by the load factor lambda that solvers drive and a
 constant part: body force density b = lambda * b_load + b_const, and a fixed degree of

@@ -199,7 +199,8 @@ class Model:
         return self.material.poisson
 
     def stable_dt(self) -> float:
-        """Silling-Askari bound min_i sqrt(2 rho / sum_j V_ij c_j / |xi_j|), s (SPEC section 2)."""
+        """Silling-Askari bound min_i sqrt(2 rho / sum_j V_ij c_j / |xi_j|), s
+        (docs/theory.md section 2)."""
         acc = np.empty(self.n)
         self.material.stability_sum(self.bonds.arrays, acc)
         return math.sqrt(2.0 * self.density / self.comm.max(float(acc.max())))

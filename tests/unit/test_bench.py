@@ -27,7 +27,7 @@ def test_lammps_input_matches_the_block():
     assert "region box block -0.5 99.5 -0.5 99.5 -0.5 9.5" in text  # 100 x 100 x 10 particles
     assert "timestep 1e-08" in text and "run 100" in text
     coeff = next(line for line in text.splitlines() if line.startswith("pair_coeff")).split()
-    # c = 12 E / (pi delta^4) with E = 22 GPa, delta = 3.015 mm (SPEC section 1)
+    # c = 12 E / (pi delta^4) with E = 22 GPa, delta = 3.015 mm (docs/theory.md section 1)
     expected = 12 * 22e9 / (math.pi * 3.015e-3**4)
     assert abs(float(coeff[3]) / expected - 1) < 1e-9
     assert float(coeff[4]) == 3.015e-3

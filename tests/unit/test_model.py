@@ -23,7 +23,7 @@ def test_c0_per_unit_volume(build, dimension):
         "plane_stress": 315 / (8 * math.pi),
         "plane_strain": 42 / math.pi,
         "3d": 72 / math.pi,
-    }[dimension]  # quartic, SPEC section 1
+    }[dimension]  # quartic, docs/theory.md section 1
     if dimension == "3d":
         assert model.c0 == pytest.approx(closed * e / delta**4)
         assert model.volume == pytest.approx(0.002**3)
@@ -106,7 +106,7 @@ def test_lattice_calibration_scales_c0_and_keeps_g0(build):
     cal = build(plate_case(material__critical_stretch=energy, material__calibration="lattice"))
     factor = lattice_calibration(get_kernel("quartic"), "plane_stress", 3, "paper-current")
     assert cal.c0 == pytest.approx(plain.c0 * factor, rel=1e-14)
-    # G0 is proportional to c0 s0^2 (SPEC section 1): the fracture energy stays 110 J/m^2
+    # G0 is proportional to c0 s0^2 (docs/theory.md section 1): the fracture energy stays 110 J/m^2
     assert cal.c0 * cal.s0**2 == pytest.approx(plain.c0 * plain.s0**2, rel=1e-12)
     # the strength s0 = ft / E does not depend on c0
     strength = {"source": "strength"}

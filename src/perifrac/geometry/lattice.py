@@ -2,7 +2,7 @@
 
 A body is an axis-aligned rectangle (2D) or box (3D) of spacing dx. Optional fictitious
 layers of width ceil(m) * dx are added outside named sides (one way of modelling a clamp,
-SPEC section 4); circular holes (2D) or spherical / cylindrical holes (3D) are cut out.
+docs/theory.md section 4); circular holes (2D) or spherical / cylindrical holes (3D) are cut out.
 """
 
 from __future__ import annotations

@@ -22,7 +22,7 @@ from perifrac.bonds.volumes import RULE_CODE, reference_factors, volume_factor
 from perifrac.material.interface import particle_force
 from perifrac.material.kernels import Kernel
 
-#: Poisson's ratio implied by bond-based PD, per dimension (SPEC section 1).
+#: Poisson's ratio implied by bond-based PD, per dimension (docs/theory.md section 1).
 POISSON = {"plane_stress": 1.0 / 3.0, "plane_strain": 0.25, "3d": 0.25}
 
 #: scratch floats per bond entry: the force terms coef * y (3) and the breaking flag

@@ -1,4 +1,4 @@
-"""Micro-modulus constant c0 and critical stretch s0, per dimension (SPEC section 1).
+"""Micro-modulus constant c0 and critical stretch s0, per dimension (docs/theory.md section 1).
 
 c0 matches the PD strain energy density of a uniform isotropic stretch s to the classical one
 (the bond-based model fixes Poisson's ratio,

@@ -1,4 +1,4 @@
-"""Closed-form references of the paper's examples (SPEC section 4)."""
+"""Closed-form references of the paper's examples (docs/theory.md section 4)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Finite-element references with scikit-fem: P2 triangles, plane stress (SPEC section 4).
+"""Finite-element references: scikit-fem, P2 triangles, plane stress (docs/theory.md section 4).
 
 The FEM is independent of the PD code: its own mesh, its own elasticity. Supports follow the
 PD cases: a clamped edge fixes every degree of freedom on it (the PD clamp is a fixed

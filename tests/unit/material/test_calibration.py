@@ -1,4 +1,4 @@
-"""Discrete moduli of the lattice beside the continuum (SPEC section 1, engine issue).
+"""Discrete moduli of the lattice beside the continuum (docs/theory.md section 1, engine issue).
 
 The table printed by ``test_report_table`` (run pytest with -s) is the one in the engine
 issue's note. The assertions check structure and convergence, not a tuned band.

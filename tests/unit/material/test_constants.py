@@ -1,4 +1,4 @@
-"""c0 and s0: the energy integrals against their closed forms (SPEC section 1)."""
+"""c0 and s0: the energy integrals against their closed forms (docs/theory.md section 1)."""
 
 import math
 
@@ -11,14 +11,14 @@ E = 22.0e9  # paper section 4
 G0 = 110.0  # paper section 4, J/m^2
 DELTA = 3.0e-3  # m = 3 at the paper's dx = 1 mm
 
-# closed forms of c0 in units of E / delta^(d+1), SPEC section 1
+# closed forms of c0 in units of E / delta^(d+1), docs/theory.md section 1
 C0_CLOSED = {
     ("constant", "plane_stress"): 9.0 / math.pi,  # paper Eq. (10)
     ("quartic", "plane_stress"): 315.0 / (8.0 * math.pi),  # paper Eq. (11)
-    ("constant", "plane_strain"): 48.0 / (5.0 * math.pi),  # SPEC section 1
-    ("quartic", "plane_strain"): 42.0 / math.pi,  # SPEC section 1
-    ("constant", "3d"): 12.0 / math.pi,  # SPEC section 1
-    ("quartic", "3d"): 72.0 / math.pi,  # SPEC section 1
+    ("constant", "plane_strain"): 48.0 / (5.0 * math.pi),  # docs/theory.md section 1
+    ("quartic", "plane_strain"): 42.0 / math.pi,  # docs/theory.md section 1
+    ("constant", "3d"): 12.0 / math.pi,  # docs/theory.md section 1
+    ("quartic", "3d"): 72.0 / math.pi,  # docs/theory.md section 1
 }
 
 
@@ -30,14 +30,15 @@ def test_c0_matches_closed_form(kernel, dimension):
 
 
 def test_constant_kernel_eq12_equals_eq10():
-    nu = 1.0 / 3.0  # plane stress, SPEC section 1
+    nu = 1.0 / 3.0  # plane stress, docs/theory.md section 1
     eq12 = 6.0 * E / (math.pi * DELTA**3 * (1.0 - nu))
     eq10 = micromodulus_constant(KERNELS["constant"], "plane_stress", E, DELTA)
     assert eq10 == pytest.approx(eq12, rel=1e-12)
 
 
 def test_energy_s0_closed_forms_2d():
-    # exact integral, SPEC section 1: sqrt(4 pi G0 / (9 E delta)), sqrt(64 pi G0 / (105 E delta))
+    # exact integral, docs/theory.md section 1:
+    # sqrt(4 pi G0 / (9 E delta)), sqrt(64 pi G0 / (105 E delta))
     kw = dict(dimension="plane_stress", youngs_modulus=E, horizon=DELTA, fracture_energy=G0)
     s_c = critical_stretch("energy", kernel=KERNELS["constant"], **kw)
     s_q = critical_stretch("energy", kernel=KERNELS["quartic"], **kw)
@@ -74,7 +75,8 @@ def test_paper_s0_hand_computed():
 
 
 def test_paper_factor_beside_exact():
-    # SPEC: the paper's 960 / (120 pi - 133) = 3.9346 stands where the integral gives 4
+    # docs/theory.md section 1: the paper's 960 / (120 pi - 133) = 3.9346 stands where the
+    # integral gives 4
     ratio = critical_stretch(
         "paper",
         kernel=KERNELS["quartic"],

@@ -1,4 +1,4 @@
-"""The closed forms against the values SPEC section 4 quotes."""
+"""The closed forms against the values docs/theory.md section 4 quotes."""
 
 import pytest
 
