@@ -23,6 +23,7 @@ from perifrac.bonds.arrays import BondArrays
 from perifrac.bonds.search import BondFamily
 from perifrac.conditions import Conditions
 from perifrac.geometry.lattice import Lattice
+from perifrac.kernels.backend import NUMBA, Backend
 from perifrac.material.interface import Material
 from perifrac.parallel.comm import SERIAL
 from perifrac.schema import Geometry, Output, RunOptions
@@ -117,6 +118,9 @@ class Model:
         Named particle masks, each shape (n,), bool.
     probes
         Per probe name, the particles its reading averages over.
+    kernels
+        The backend whose kernels the solvers call (:mod:`perifrac.kernels.backend`; the
+        Numba one unless a model is built with another).
     """
 
     #: whether rows beyond ``n_owned`` are ghosts that ``exchange`` refreshes (a rank of a
@@ -133,6 +137,7 @@ class Model:
     settings: Settings
     sets: dict[str, np.ndarray] = field(default_factory=dict)
     probes: dict[str, np.ndarray] = field(default_factory=dict)
+    kernels: Backend = NUMBA
 
     @property
     def n(self) -> int:

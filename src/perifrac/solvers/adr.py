@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from perifrac.kernels.adr import RelaxArrays, adr_forces, adr_steps, adr_update
+from perifrac.kernels.adr import RelaxArrays
 from perifrac.kernels.sums import ACC_LIMBS
 from perifrac.schema import AdrSolver
 from perifrac.solvers.damped import Relaxation
@@ -121,7 +121,7 @@ class AdaptiveRelaxation(Relaxation):
             model.workspace(),
         )
         if not model.distributed:
-            return adr_steps(nsteps, first, *args)
+            return model.kernels.adr_steps(nsteps, first, *args)
         exchange = model.exchange
         acc = np.zeros((3, ACC_LIMBS), dtype=np.int64)
         work = np.empty(ACC_LIMBS, dtype=np.int64)
@@ -129,10 +129,12 @@ class AdaptiveRelaxation(Relaxation):
         total = 0
         for k in range(nsteps):
             exchange(state.u)
-            adr_forces(*args, model.n_owned, acc)
+            model.kernels.adr_forces(*args, model.n_owned, acc)
             model.comm.sum_limbs(acc)
             total += int(
-                adr_update(state.u, relax, state.force, cond, lam, acc, work, first and k == 0)
+                model.kernels.adr_update(
+                    state.u, relax, state.force, cond, lam, acc, work, first and k == 0
+                )
             )
         exchange(state.u)
         return total

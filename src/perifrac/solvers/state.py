@@ -19,12 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from perifrac.errors import CaseError, DivergenceError
-from perifrac.kernels.forces import (
-    Schedule,
-    StepOutputs,
-    central_difference_steps,
-    internal_force,
-)
+from perifrac.kernels.forces import Schedule, StepOutputs
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -276,7 +271,7 @@ def kernel_steps(
 ) -> int:
     """``nsteps`` steps from step ``step0`` in one Numba call, ``state.u`` and ``state.u_prev``
     left in their roles; ``state.step`` is not advanced."""
-    broke = central_difference_steps(
+    broke = model.kernels.central_difference_steps(
         nsteps,
         step0,
         model.lattice.points,
@@ -340,7 +335,7 @@ def evaluate_force(model: Model, u: np.ndarray, bond_state: np.ndarray) -> np.nd
     """L u with the given bond states, shape (n, d), N/m^3 (no bond breaks)."""
     u = np.ascontiguousarray(u, dtype=float)
     out = np.zeros_like(u)
-    internal_force(
+    model.kernels.internal_force(
         model.lattice.points,
         u,
         model.bonds.arrays,

@@ -36,7 +36,6 @@ import numpy as np
 import scipy.sparse as sp
 
 from perifrac.errors import CaseError
-from perifrac.kernels.forces import break_bonds
 from perifrac.schema import StaticSolver
 from perifrac.solvers import linear
 from perifrac.solvers.quasi_static import QuasiStaticSolver
@@ -386,7 +385,7 @@ class StaticSolve(QuasiStaticSolver):
                 flat[self.free] += du
                 solves += 1
                 state.step += 1  # a StaticState counts linear solves
-            entries = break_bonds(
+            entries = m.kernels.break_bonds(
                 lat.points,
                 state.u,
                 m.bonds.arrays,
