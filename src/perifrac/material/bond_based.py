@@ -358,6 +358,7 @@ class BondBased:
     partial_volume: str
 
     scratch_per_entry = SCRATCH_PER_ENTRY
+    additive_stiffness = True  # each bond adds k e e^T to four blocks (stiffness_coo)
 
     @property
     def current_rule(self) -> bool:

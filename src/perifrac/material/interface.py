@@ -76,6 +76,10 @@ class Material(Protocol):
     scratch_per_entry: int
     #: ``plane_stress``, ``plane_strain`` or ``3d``: the setting of its elastic constants
     dimension: str
+    #: whether the tangent stiffness is a sum of one term per bond entry, so that the
+    #: stiffness of some bonds is :meth:`stiffness_coo` with only those intact: the static
+    #: solver then corrects its factor for broken bonds by a low-rank update
+    additive_stiffness: bool
 
     @property
     def critical_stretch(self) -> float:

@@ -19,6 +19,7 @@ import importlib.util
 import os
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -166,6 +167,72 @@ def factor(name: str, a: sp.csr_matrix, near_null: np.ndarray | None = None) -> 
     if name == "amg-cg":
         return AmgFactor(a, near_null)
     return SpluFactor(a)
+
+
+#: solvers whose factor solves many right-hand sides at once, exactly: a low-rank correction
+#: (:class:`LowRankCorrection`) can sit on them
+DIRECT = ("pardiso", "cholmod", "splu")
+
+
+class LowRankCorrection:
+    """Solves (A0 + D) x = b with a factor of A0 and a sparse correction D of few nonzero rows
+    (Woodbury's identity), exactly up to round-off.
+
+    With E the columns of the identity at the q rows where D is nonzero, S = D[q, q] (dense,
+    q x q, symmetric) and Z = A0^{-1} E (n x q, a q-column solve on the factor),
+
+        (A0 + E S E^T)^{-1} b = y - Z S (I + Z_q S)^{-1} y_q,    y = A0^{-1} b,
+
+    Z_q and y_q being the rows q of Z and y; S need not be invertible. A solve costs one
+    solve on the factor, an n x q product and a q x q one. :meth:`update` takes a new D
+    (the whole correction since the factorisation); the columns of Z of rows already held are
+    kept, so a D that grows by a few rows costs only their solves.
+
+    Parameters
+    ----------
+    base
+        The factor of A0 (a direct one: :data:`DIRECT`).
+    n
+        Unknowns.
+    """
+
+    def __init__(self, base: Factor, n: int):
+        self.base = base
+        self.n = n
+        self.rows = np.empty(0, dtype=np.int64)
+        self.z = np.empty((n, 0))
+        self.s = np.empty((0, 0))
+        self._lu = None
+
+    @property
+    def rank(self) -> int:
+        """q: the rows the correction spans."""
+        return self.rows.size
+
+    def update(self, d: sp.csr_matrix) -> None:
+        """Correct for A = A0 + ``d`` (n x n, symmetric) from now on."""
+        d = d.tocsr()
+        d.eliminate_zeros()
+        rows = np.flatnonzero(np.diff(d.indptr))
+        new = np.setdiff1d(rows, self.rows, assume_unique=True)
+        if new.size:
+            e = np.zeros((self.n, new.size))
+            e[new, np.arange(new.size)] = 1.0
+            znew = np.asarray(self.base.solve(e)).reshape(self.n, new.size)
+            self.z = np.hstack([self.z, znew])
+            self.rows = np.concatenate([self.rows, new])
+        keep = np.isin(self.rows, rows)  # rows D no longer touches drop out
+        self.rows, self.z = self.rows[keep], self.z[:, keep]
+        self.s = d[self.rows][:, self.rows].toarray()
+        q = self.rows.size
+        self._lu = sla.lu_factor(np.eye(q) + self.z[self.rows] @ self.s) if q else None
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        y = np.asarray(self.base.solve(b)).reshape(-1)
+        if self._lu is None:
+            return y
+        w = sla.lu_solve(self._lu, y[self.rows])
+        return y - self.z @ (self.s @ w)
 
 
 def preconditioned_cg(

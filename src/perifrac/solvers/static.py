@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import scipy.sparse as sp
 
+from perifrac.bonds.arrays import BROKEN, INTACT
 from perifrac.errors import CaseError
 from perifrac.schema import StaticSolver
 from perifrac.solvers import linear
@@ -58,6 +59,20 @@ REFACTOR_AFTER = 40
 #: and a breaking round takes about 3 corrections, so above ~7 iterations per correction the
 #: stale factor costs more than a fresh one
 STALE_ITERATIONS = 8
+#: most unknowns q a low-rank correction of the factor for broken bonds may span
+#: (linear.LowRankCorrection) before the matrix is factored anew, and the most memory its
+#: n x q block Z may take, bytes. Each solve adds an n x q product to the factor's solve; on
+#: the 2 mm mode I plate (80k unknowns, PARDISO, 2 cores, loaded) that product took 0.03 s at
+#: q = 128 against 0.29 s for the solve, so they match near q = 500. Columns of Z cost a
+#: batched solve each (0.06-0.13 s per column there, against 14 s for a factorisation), and
+#: refactoring saves none of them: the limits only bound the product's time and the memory
+#: (512 MiB: 209 columns at dx = 1 mm, 320k unknowns)
+LOW_RANK_MAX = 512
+LOW_RANK_BYTES = 512 * 2**20
+#: a diagonal entry that the broken bonds take below this fraction of its value at the
+#: factorisation marks an unknown coming loose: the matrix is then factored anew, which treats
+#: loose particles (_assemble), where the correction would be singular
+LOOSE_FRACTION = 1e-12
 #: inexact-Newton forcing term: a PCG solve stops at this fraction of the Eq. (19) target
 #: beta ||F|| (and reduces its right-hand side at least this much), so the linear error stays a
 #: tenth of what Eq. (19) allows while no iterations are spent beyond it
@@ -261,6 +276,14 @@ class StaticSolve(QuasiStaticSolver):
         self._nbroke = np.zeros(n, dtype=np.int64)
         self._near_null = rigid_modes(model.lattice.points)[self.free] if d else None
         self.loose = np.zeros(self.free.size, dtype=bool)  # set by _assemble
+        # broken bonds correct the factor by a low-rank update where the solve is direct and
+        # the material's stiffness is a sum over bonds; else CG on the stale factor
+        self.low_rank_limit = 0
+        if self.method in linear.DIRECT and model.material.additive_stiffness:
+            self.low_rank_limit = min(LOW_RANK_MAX, LOW_RANK_BYTES // (8 * self.free.size or 1))
+        self.correction: linear.LowRankCorrection | None = None
+        self.corrected_state: np.ndarray | None = None
+        self.low_rank_solves = 0
 
     def increment_bound(self, state: State) -> float:
         return math.inf
@@ -271,6 +294,7 @@ class StaticSolve(QuasiStaticSolver):
             "linear_solver": self.method,
             "factorisations": self.factorisations,
             "pcg_iterations": self.pcg_iterations,
+            "low_rank_solves": self.low_rank_solves,
             "pinned_dofs": int(self.pins.size),
             "pin_reaction": self.pin_reaction,
         }
@@ -305,6 +329,28 @@ class StaticSolve(QuasiStaticSolver):
         self.factored_state = bond_state.copy()
         self.factorisations += 1
         self._last_pcg = 0  # a fresh factor: the next change of bonds tries CG on it first
+        if self.low_rank_limit:
+            self.matrix_diag = self.matrix.diagonal()
+            self.correction = linear.LowRankCorrection(self.factor, self.free.size)
+            self.corrected_state = bond_state.copy()
+
+    def _correct(self, bond_state: np.ndarray) -> bool:
+        """Bring the low-rank correction up to ``bond_state``; False where it would span more
+        than ``low_rank_limit`` unknowns or an unknown comes loose (then refactor)."""
+        if np.array_equal(self.corrected_state, bond_state):
+            return True
+        newly = (self.factored_state != BROKEN) & (bond_state == BROKEN)
+        lost = stiffness_matrix(self.model, np.where(newly, INTACT, BROKEN).astype(np.uint8))
+        lost = lost[self.free][:, self.free]
+        lost.eliminate_zeros()
+        if np.count_nonzero(np.diff(lost.indptr)) > self.low_rank_limit:
+            return False
+        diag0 = self.matrix_diag
+        if np.any(diag0 - lost.diagonal() <= LOOSE_FRACTION * diag0):
+            return False
+        self.correction.update(-lost)
+        self.corrected_state = bond_state.copy()
+        return True
 
     def _solve(self, state: State, rhs: np.ndarray, rtol: float) -> np.ndarray:
         x = self._solve_system(state, rhs, rtol)
@@ -316,6 +362,12 @@ class StaticSolve(QuasiStaticSolver):
         stale = self.factor is not None and not np.array_equal(
             self.factored_state, state.bond_state
         )
+        if stale and self.correction is not None:
+            # broken bonds: Woodbury's identity on the factor, exact, until it spans too much
+            if not self._correct(state.bond_state):
+                self._refactor(state.bond_state)
+            self.low_rank_solves += 1
+            return self.correction.solve(rhs)
         if self.factor is None or (stale and self._last_pcg > STALE_ITERATIONS):
             self._refactor(state.bond_state)
         elif stale:

@@ -89,8 +89,10 @@ def test_a_loose_particle_does_not_stop_the_solve():
 
 
 def test_crack_growth_rules_change_the_cost_not_the_result(monkeypatch):
-    """PARDISO without refinement, inexact-Newton CG and early refactoring (static.py) find the
-    same loads and break the same bonds as the exact rules: the mode I plate at dx = 10 mm."""
+    """The low-rank correction of the factor for broken bonds, CG on a stale factor with
+    PARDISO without refinement, inexact-Newton CG and early refactoring (static.py), and the
+    exact rules before them all find the same loads and break the same bonds: the mode I
+    plate at dx = 10 mm."""
     pytest.importorskip("pypardiso")
     from pathlib import Path
 
@@ -111,16 +113,23 @@ def test_crack_growth_rules_change_the_cost_not_the_result(monkeypatch):
         return loads, res.state.bond_state.copy(), info, res.state.u.copy()
 
     loads, bonds, info, u = search()
+    monkeypatch.setattr(static, "LOW_RANK_MAX", 0)  # CG on the stale factor instead
+    loads_cg, bonds_cg, info_cg, u_cg = search()
     monkeypatch.setattr(linear, "PARDISO_REFINEMENT", 2)  # the earlier rules
     monkeypatch.setattr(static, "FORCING", linear.CG_RTOL)
     monkeypatch.setattr(static, "STALE_ITERATIONS", static.REFACTOR_AFTER)
     loads_exact, bonds_exact, info_exact, u_exact = search()
-    assert loads == loads_exact
+    assert loads == loads_cg == loads_exact
     np.testing.assert_array_equal(bonds, bonds_exact)
+    np.testing.assert_array_equal(bonds_cg, bonds_exact)
     # displacements agree to well within what Eq. 19 allows (beta = 5e-7 on the forces)
-    np.testing.assert_allclose(u, u_exact, rtol=0.0, atol=1e-5 * np.abs(u_exact).max())
-    # and the point of the rules: fewer CG iterations (measured 266 against 1056)
-    assert info["pcg_iterations"] < info_exact["pcg_iterations"]
+    for other in (u, u_cg):
+        np.testing.assert_allclose(other, u_exact, rtol=0.0, atol=1e-5 * np.abs(u_exact).max())
+    # the point of the rules: the low-rank update needs no CG and fewer factorisations, and
+    # inexact CG fewer iterations than exact CG (measured 266 against 1056)
+    assert info["pcg_iterations"] == 0 and info["low_rank_solves"] > 0
+    assert info["factorisations"] < info_cg["factorisations"]
+    assert info_cg["pcg_iterations"] < info_exact["pcg_iterations"]
 
 
 def test_a_failed_cg_refactors_and_the_next_change_tries_cg_again(monkeypatch):
@@ -136,6 +145,7 @@ def test_a_failed_cg_refactors_and_the_next_change_tries_cg_again(monkeypatch):
         {"type": "traction", "boundary": "right", "traction": [1.0e6, 0.0]},
     ]
     data["solver"] = {"type": "static", "linear_solver": "splu"}
+    monkeypatch.setattr(static, "LOW_RANK_MAX", 0)  # the CG path (non-additive materials)
     model, dt = prepare(from_mapping(data))
     state = static.StaticSolve.init(model, dt)
     solver = static.StaticSolve(model)
@@ -188,3 +198,30 @@ def test_reactions_reuse_the_equilibrium_force(monkeypatch):
         state_mod.current_force(model, st), real(model, st.u, st.bond_state)
     )
     assert calls == [1]
+
+
+@pytest.mark.parametrize("name", ["splu", "pardiso"])
+def test_low_rank_correction_solves_the_corrected_matrix(name):
+    """Woodbury's identity on a factor of A0 solves (A0 + D) x = b for a D of few nonzero rows,
+    singular itself (a bond's rank-one stiffness), grown in two updates."""
+    if not linear.available(name):
+        pytest.skip(f"{name} not installed")
+    n = 300
+    rng = np.random.default_rng(3)
+    lap = sp.diags(
+        [-np.ones(n - 1), 2.0 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1], format="csr"
+    ) + sp.identity(n, format="csr")
+    fix = linear.LowRankCorrection(linear.factor(name, lap.tocsr()), n)
+
+    def bond(i, j, k):  # -k a a^T, a = e_i - e_j: a broken spring between unknowns i and j
+        a = sp.csr_matrix(([1.0, -1.0], ([i, j], [0, 0])), shape=(n, 1))
+        return -k * (a @ a.T)
+
+    d = bond(10, 11, 0.5) + bond(40, 41, 0.7)
+    fix.update(d)
+    b = rng.standard_normal(n)
+    np.testing.assert_allclose((lap + d) @ fix.solve(b), b, rtol=0, atol=1e-10)
+    d = d + bond(11, 12, 0.3) + bond(200, 250, 0.9)
+    fix.update(d)
+    assert fix.rank == 7  # rows 10, 11, 12, 40, 41, 200, 250
+    np.testing.assert_allclose((lap + d) @ fix.solve(b), b, rtol=0, atol=1e-10)
