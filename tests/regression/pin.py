@@ -5,6 +5,11 @@ once, at the commit named in that file, before the material and solver interface
 introduced, and ``test_pinned.py`` compares every later tree with it. The fingerprint is the
 summary's numbers (timings left out) and a sha256 of the final displacements, bond states and
 history columns: bitwise equality, on the CPU the pin was made on.
+
+Re-pinned once since, for a deliberate change of the numbers: the static solver's low-rank
+update for broken bonds (issue 20) moved the displacements of the five static cases in which
+bonds break by round-off (relative 1e-16 to 1e-10), with the same loads and broken-bond
+counts; every other case kept its fingerprint bit for bit (the CHANGELOG has the comparison).
 """
 
 from __future__ import annotations
