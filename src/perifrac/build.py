@@ -19,13 +19,22 @@ from perifrac.bonds.volumes import reference_factors
 from perifrac.conditions import Conditions, build_conditions
 from perifrac.errors import CaseError
 from perifrac.geometry.cracks import Crack
-from perifrac.geometry.lattice import Hole, Lattice, build_lattice
+from perifrac.geometry.lattice import (
+    BOUNDARY_TOLERANCE,
+    Hole,
+    Lattice,
+    build_lattice,
+    build_region_lattice,
+    perturb,
+)
 from perifrac.geometry.regions import (
     nearest_particles,
     select_boundary,
     select_box,
+    select_segment,
     select_sphere,
 )
+from perifrac.geometry.shapes import body_shape, region_from_spec
 from perifrac.material.bond_based import BondBased
 from perifrac.material.calibration import lattice_calibration
 from perifrac.material.constants import critical_stretch, micromodulus_constant
@@ -103,37 +112,14 @@ def build_body(case: Case) -> Body:
     g = case.geometry
     dx = case.discretization.dx
     horizon = case.discretization.horizon_factor * dx
-    _check_len(g.size, d, "geometry.size")
-    origin = np.zeros(d) if g.origin is None else np.asarray(g.origin, dtype=float)
-    _check_len(origin, d, "geometry.origin")
-    size = np.asarray(g.size, dtype=float)
-    for k, side in enumerate(g.fictitious_layers):
-        if d == 2 and side in ("back", "front"):
-            raise CaseError(
-                f"geometry.fictitious_layers[{k}]", side, "back and front are 3D sides"
-            )
-    holes = []
-    for k, h in enumerate(g.holes):
-        _check_len(h.center, d, f"geometry.holes[{k}].center")
-        if d == 2 and h.axis is not None:
-            raise CaseError(f"geometry.holes[{k}].axis", h.axis, "axis is only for 3D cylinders")
-        holes.append(Hole(tuple(h.center), h.radius, h.axis))
-    try:
-        lattice = build_lattice(
-            origin,
-            size,
-            dx,
-            fictitious_sides=tuple(g.fictitious_layers),
-            fictitious_layers=math.ceil(case.discretization.horizon_factor - 1e-9),
-            holes=tuple(holes),
-        )
-    except ValueError as exc:
+    lattice = _lattice(case)
+    cracks = _cracks(case, lattice)
+    if case.compare and g.size is None:
         raise CaseError(
-            "discretization.dx", dx, f"every geometry.size must be a whole number of dx ({exc})"
-        ) from None
-    if lattice.n == 0:
-        raise CaseError("geometry.holes", len(g.holes), "the holes remove every particle")
-    cracks = _cracks(case, origin, size)
+            "compare[0].closed_form",
+            case.compare[0].closed_form,
+            "the cantilever's closed form needs the geometry.size box",
+        )
 
     m = case.material
     kernel = get_kernel(m.kernel)
@@ -167,6 +153,68 @@ def build_body(case: Case) -> Body:
         partial_volume=m.partial_volume,
     )
     return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes)
+
+
+def _lattice(case: Case) -> Lattice:
+    """The case's particles: the ``size`` box or the region, with fictitious layers and
+    holes, perturbed where ``geometry.perturbation`` asks."""
+    d = case.dim
+    g = case.geometry
+    dx = case.discretization.dx
+    for k, side in enumerate(g.fictitious_layers):
+        if d == 2 and side in ("back", "front"):
+            raise CaseError(
+                f"geometry.fictitious_layers[{k}]", side, "back and front are 3D sides"
+            )
+    holes = []
+    for k, h in enumerate(g.holes):
+        _check_len(h.center, d, f"geometry.holes[{k}].center")
+        if d == 2 and h.axis is not None:
+            raise CaseError(f"geometry.holes[{k}].axis", h.axis, "axis is only for 3D cylinders")
+        holes.append(Hole(tuple(h.center), h.radius, h.axis))
+    extra = {
+        "fictitious_sides": tuple(g.fictitious_layers),
+        "fictitious_layers": math.ceil(case.discretization.horizon_factor - 1e-9),
+        "holes": tuple(holes),
+    }
+    shape = body_shape(g, d)
+    if shape is None:
+        _check_len(g.size, d, "geometry.size")
+        origin = np.zeros(d) if g.origin is None else np.asarray(g.origin, dtype=float)
+        _check_len(origin, d, "geometry.origin")
+        try:
+            lattice = build_lattice(origin, np.asarray(g.size, dtype=float), dx, **extra)
+        except ValueError as exc:
+            raise CaseError(
+                "discretization.dx",
+                dx,
+                f"every geometry.size must be a whole number of dx ({exc})",
+            ) from None
+    else:
+        key, value = (
+            ("geometry.polygon", g.polygon)
+            if g.polygon is not None
+            else ("geometry.region", g.region.model_dump(exclude_none=True))
+        )
+        try:
+            lattice = build_region_lattice(shape, dx, **extra)
+        except ValueError as exc:
+            raise CaseError(key, value, f"the region is empty ({exc})") from None
+        if not lattice.physical_mask().any():
+            raise CaseError(
+                key, value, f"the region, less its holes, holds no lattice site at dx = {dx:g} m"
+            )
+        for side, mask in lattice.fictitious.items():
+            if not mask.any():
+                raise CaseError(
+                    "geometry.fictitious_layers",
+                    side,
+                    "the body has no particle in its outermost lattice layer on that side of "
+                    "its bounding box, so the layer would be empty",
+                )
+    if lattice.n == 0 or not lattice.physical_mask().any():
+        raise CaseError("geometry.holes", len(g.holes), "the holes remove every particle")
+    return perturb(lattice, g.perturbation, g.seed)
 
 
 def surface_factors(
@@ -256,9 +304,12 @@ def _inside(point: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float)
     return bool(np.all(point >= lower - tol) and np.all(point <= upper + tol))
 
 
-def _cracks(case: Case, origin: np.ndarray, size: np.ndarray) -> tuple[Crack, ...]:
+def _cracks(case: Case, lattice: Lattice) -> tuple[Crack, ...]:
     d = case.dim
+    origin, upper = lattice.lower, lattice.upper
+    size = upper - origin
     tol = 1e-9 * float(size.max())  # round-off on points placed on the boundary
+    shape = body_shape(case.geometry, d)
     out = []
     for k, c in enumerate(case.geometry.cracks):
         key = f"geometry.cracks[{k}].points"
@@ -270,7 +321,9 @@ def _cracks(case: Case, origin: np.ndarray, size: np.ndarray) -> tuple[Crack, ..
             )
         for p in c.points:
             _check_len(p, d, key)
-            if not _inside(np.asarray(p), origin, origin + size, tol):
+            if not _inside(np.asarray(p), origin, upper, tol) or (
+                shape is not None and not shape.contains(np.asarray([p], dtype=float), tol)[0]
+            ):
                 raise CaseError(key, c.points, "every point must lie in the body")
         pts = np.asarray(c.points)
         if d == 2 and np.allclose(pts[0], pts[1]):
@@ -282,37 +335,62 @@ def _cracks(case: Case, origin: np.ndarray, size: np.ndarray) -> tuple[Crack, ..
 
 
 def _sets(case: Case, lattice: Lattice) -> dict[str, np.ndarray]:
-    d = lattice.dim
     sets = {"all": np.ones(lattice.n, dtype=bool)}
     for name, spec in case.sets.items():
         key = f"sets.{name}"
         if name == "all":
             raise CaseError(key, name, "'all' is built in")
-        if spec.box is not None:
-            _check_len(spec.box.lower, d, f"{key}.box.lower")
-            _check_len(spec.box.upper, d, f"{key}.box.upper")
-            mask = select_box(lattice, np.asarray(spec.box.lower), np.asarray(spec.box.upper))
-        elif spec.boundary is not None:
-            if d == 2 and spec.boundary in ("back", "front"):
-                raise CaseError(f"{key}.boundary", spec.boundary, "back and front are 3D sides")
-            mask = select_boundary(lattice, spec.boundary, spec.layers)
-        elif spec.near is not None:
-            _check_len(spec.near.point, d, f"{key}.near.point")
-            mask = select_sphere(lattice, np.asarray(spec.near.point), spec.near.radius)
-        else:
-            if spec.fictitious not in lattice.fictitious:
-                raise CaseError(
-                    f"{key}.fictitious",
-                    spec.fictitious,
-                    f"must be a side in geometry.fictitious_layers {sorted(lattice.fictitious)}",
-                )
-            mask = lattice.fictitious[spec.fictitious]
+        mask = _select(spec, lattice, key)
         if not mask.any():
             raise CaseError(
                 key, spec.model_dump(exclude_defaults=True), "the set selects no particle"
             )
         sets[name] = mask
     return sets
+
+
+def _select(spec, lattice: Lattice, key: str) -> np.ndarray:
+    """The mask (n,) of one set spec (:class:`perifrac.schema.SetSpec`), members of its
+    operations included; errors name ``key`` and the path below it."""
+    d = lattice.dim
+    kind = spec.key()
+    if kind in ("union", "intersection", "difference"):
+        masks = [
+            _select(s, lattice, f"{key}.{kind}[{k}]") for k, s in enumerate(getattr(spec, kind))
+        ]
+        if kind == "union":
+            return np.logical_or.reduce(masks)
+        if kind == "intersection":
+            return np.logical_and.reduce(masks)
+        return masks[0] & ~np.logical_or.reduce(masks[1:])
+    if kind == "box":
+        _check_len(spec.box.lower, d, f"{key}.box.lower")
+        _check_len(spec.box.upper, d, f"{key}.box.upper")
+        return select_box(lattice, np.asarray(spec.box.lower), np.asarray(spec.box.upper))
+    if kind == "boundary":
+        if d == 2 and spec.boundary in ("back", "front"):
+            raise CaseError(f"{key}.boundary", spec.boundary, "back and front are 3D sides")
+        return select_boundary(lattice, spec.boundary, spec.layers)
+    if kind == "near":
+        _check_len(spec.near.point, d, f"{key}.near.point")
+        return select_sphere(lattice, np.asarray(spec.near.point), spec.near.radius)
+    if kind == "region":
+        shape = region_from_spec(spec.region, d, f"{key}.region")
+        return shape.contains(lattice.points, BOUNDARY_TOLERANCE * lattice.dx)
+    if kind == "segment":
+        pts = spec.segment.points
+        if len(pts) != 2:
+            raise CaseError(f"{key}.segment.points", pts, "needs the 2 end points of a segment")
+        for p in pts:
+            _check_len(p, d, f"{key}.segment.points")
+        return select_segment(lattice, np.asarray(pts, dtype=float), spec.segment.distance)
+    if spec.fictitious not in lattice.fictitious:
+        raise CaseError(
+            f"{key}.fictitious",
+            spec.fictitious,
+            f"must be a side in geometry.fictitious_layers {sorted(lattice.fictitious)}",
+        )
+    return lattice.fictitious[spec.fictitious]
 
 
 def _probes(case: Case, lattice: Lattice) -> dict[str, np.ndarray]:

@@ -29,6 +29,7 @@ from yaml.events import AliasEvent, CollectionEndEvent, CollectionStartEvent, Sc
 from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
 from perifrac.errors import MISSING, CaseError, CaseWarning
+from perifrac.geometry.shapes import body_extent
 from perifrac.schema import Case
 
 
@@ -49,17 +50,21 @@ def _union_tags(annotation: Any, discriminator: str | None = None) -> set[str]:
     return set().union(*(_union_tags(a) for a in args))
 
 
-def _tagged_fields(model: type[BaseModel]) -> dict[str, frozenset[str]]:
+def _tagged_fields(model: type[BaseModel], seen: set | None = None) -> dict[str, frozenset[str]]:
     """Field name -> the discriminator tags pydantic puts into error locations after it
     (after the list index for a list), for every tagged union in ``model`` and the models it
-    holds; read from the schema, so a new solver or condition needs no entry here."""
+    holds; read from the schema, so a new solver or condition needs no entry here. ``seen``
+    holds the models already visited (a region or a set spec holds lists of itself)."""
+    seen = set() if seen is None else seen
+    seen.add(model)
     out: dict[str, frozenset[str]] = {}
     for name, field in model.model_fields.items():
         tags = _union_tags(field.annotation, field.discriminator)
         if tags:
             out[name] = frozenset(tags)
         for sub in _models_in(field.annotation):
-            out.update(_tagged_fields(sub))
+            if sub not in seen:
+                out.update(_tagged_fields(sub, seen))
     return out
 
 
@@ -464,11 +469,12 @@ def plausibility(case: Case) -> list[str]:
             "is it in g/cm^3? (density is in kg/m^3)"
         )
     dx = case.discretization.dx
-    for a, size in enumerate(case.geometry.size[: case.dim]):
+    key = "geometry.size" if case.geometry.size is not None else "geometry extent"
+    for a, size in enumerate(body_extent(case.geometry, case.dim)):
         across = size / dx
         if across < MIN_ACROSS:
             out.append(
-                f"geometry.size[{a}]: got {size:g}; {math.floor(across + 1e-9)} particles "
+                f"{key}[{a}]: got {size:g}; {math.floor(across + 1e-9)} particles "
                 f"across at dx = {dx:g} m, fewer than {MIN_ACROSS}"
             )
     if not _loads(case):

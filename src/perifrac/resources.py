@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from perifrac.errors import CaseError
+from perifrac.geometry.shapes import body_extent
 from perifrac.material.calibration import lattice_offsets
 from perifrac.schema import Case
 from perifrac.solvers.interface import Work
@@ -55,12 +56,13 @@ class Estimate:
 
 def estimate(case: Case) -> Estimate:
     """Particles, bond entries, memory, output size and explicit work of a case (upper bounds:
-    holes and surface particles with short families are not subtracted)."""
+    holes, what a region leaves out of its bounding box and surface particles with short
+    families are not subtracted)."""
     d = case.dim
     dx = case.discretization.dx
     cells = 1.0
     layers = math.ceil(case.discretization.horizon_factor - 1e-9)
-    for a, size in enumerate(case.geometry.size[:d]):
+    for a, size in enumerate(body_extent(case.geometry, d)):
         n = size / dx
         for side in case.geometry.fictitious_layers:
             axis = {"left": 0, "right": 0, "bottom": 1, "top": 1, "back": 2, "front": 2}[side]

@@ -42,13 +42,100 @@ class CrackSpec(Strict):
     points: list[Vector]
 
 
+class Box(Strict):
+    lower: Vector
+    upper: Vector
+
+
+class Ball(Strict):
+    center: Vector
+    radius: PositiveFloat
+
+
+class CylinderSpec(Strict):
+    """A finite cylinder: centre at mid-length, radius, axis and length along it."""
+
+    center: Vector
+    radius: PositiveFloat
+    axis: Literal["x", "y", "z"]
+    length: PositiveFloat
+
+
+class ExtrusionSpec(Strict):
+    """A polygon in the xy plane extruded along z over ``z: [z0, z1]``."""
+
+    polygon: list[Vector]
+    z: Vector
+
+
+#: the primitives and the operations of a region, in the order of the one-key check
+REGION_PRIMITIVES = ("box", "polygon", "circle", "sphere", "cylinder", "extrusion")
+REGION_OPERATIONS = ("union", "intersection", "difference")
+
+
+class RegionSpec(Strict):
+    """Exactly one key: a primitive, or an operation over a list of regions (``difference``:
+    the first minus the others). ``perifrac.geometry.shapes`` gives it its meaning."""
+
+    box: Box | None = None
+    polygon: list[Vector] | None = None
+    circle: Ball | None = None
+    sphere: Ball | None = None
+    cylinder: CylinderSpec | None = None
+    extrusion: ExtrusionSpec | None = None
+    union: Annotated[list[RegionSpec], Field(min_length=1)] | None = None
+    intersection: Annotated[list[RegionSpec], Field(min_length=1)] | None = None
+    difference: Annotated[list[RegionSpec], Field(min_length=2)] | None = None
+
+    @model_validator(mode="after")
+    def _one_key(self):
+        keys = REGION_PRIMITIVES + REGION_OPERATIONS
+        given = [k for k in keys if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of {', '.join(keys)} (got {given or 'none'})")
+        return self
+
+    def key(self) -> str:
+        """The one key given."""
+        return next(
+            k for k in REGION_PRIMITIVES + REGION_OPERATIONS if getattr(self, k) is not None
+        )
+
+
 class Geometry(Strict):
+    """The body: the box ``size`` at ``origin`` (the default form), a ``polygon`` (2D short
+    form of ``region: {polygon: ...}``) or a ``region``; exactly one of the three."""
+
     origin: Vector | None = None
-    size: list[PositiveFloat]
+    size: list[PositiveFloat] | None = None
+    polygon: list[Vector] | None = None
+    region: RegionSpec | None = None
     thickness: PositiveFloat = 1.0
     fictitious_layers: list[Side] = []
     holes: list[HoleSpec] = []
     cracks: list[CrackSpec] = []
+    # uniform random lattice offsets of up to perturbation * dx per axis; below 1/2 each
+    # particle stays inside its own lattice cell (docs/case-files.md#geometry)
+    perturbation: Annotated[float, Field(ge=0.0, lt=0.5, allow_inf_nan=False, strict=True)] = 0.0
+    seed: Annotated[int, Field(ge=0, strict=True)] = 0
+
+    @model_validator(mode="after")
+    def _one_body(self):
+        given = [k for k in ("size", "polygon", "region") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of size, polygon, region (got {given or 'none'})")
+        if self.origin is not None and self.size is None:
+            raise ValueError(
+                "origin is the corner of the size box; a polygon's or region's lattice starts "
+                "at its bounding box's lower corner"
+            )
+        return self
+
+    def body_region(self) -> RegionSpec | None:
+        """The region of the body (``polygon`` as its region), or None for the ``size`` box."""
+        if self.polygon is not None:
+            return RegionSpec(polygon=self.polygon)
+        return self.region
 
 
 class Discretization(Strict):
@@ -106,33 +193,50 @@ class Material(Strict):
         return self
 
 
-class Box(Strict):
-    lower: Vector
-    upper: Vector
-
-
 class Near(Strict):
     point: Vector
     radius: PositiveFloat
 
 
+class Segment(Strict):
+    """Particles within ``distance`` of the closed segment between two ``points``."""
+
+    points: list[Vector]
+    distance: PositiveFloat
+
+
+#: a set's selectors, then its operations over lists of selectors
+SET_SELECTORS = ("box", "boundary", "near", "fictitious", "region", "segment")
+SET_OPERATIONS = ("union", "intersection", "difference")
+
+
 class SetSpec(Strict):
-    """Exactly one selector: ``box``, ``boundary`` (+ ``layers``), ``near``, ``fictitious``."""
+    """Exactly one selector (``box``, ``boundary`` (+ ``layers``), ``near``, ``fictitious``,
+    ``region``, ``segment``) or one operation over a list of set specs (``difference``: the
+    first minus the others)."""
 
     box: Box | None = None
     boundary: Side | None = None
     layers: Annotated[int, Field(ge=1, le=1000, strict=True)] = 1
     near: Near | None = None
     fictitious: Side | None = None
+    region: RegionSpec | None = None
+    segment: Segment | None = None
+    union: Annotated[list[SetSpec], Field(min_length=1)] | None = None
+    intersection: Annotated[list[SetSpec], Field(min_length=1)] | None = None
+    difference: Annotated[list[SetSpec], Field(min_length=2)] | None = None
 
     @model_validator(mode="after")
     def _one_selector(self):
-        given = [k for k in ("box", "boundary", "near", "fictitious") if getattr(self, k)]
+        keys = SET_SELECTORS + SET_OPERATIONS
+        given = [k for k in keys if getattr(self, k)]
         if len(given) != 1:
-            raise ValueError(
-                f"give exactly one of box, boundary, near, fictitious (got {given or 'none'})"
-            )
+            raise ValueError(f"give exactly one of {', '.join(keys)} (got {given or 'none'})")
         return self
+
+    def key(self) -> str:
+        """The one selector or operation given."""
+        return next(k for k in SET_SELECTORS + SET_OPERATIONS if getattr(self, k))
 
 
 Scale = Literal["load_factor", "none"]

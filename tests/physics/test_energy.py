@@ -65,3 +65,16 @@ def test_energy_conserved_free_vibration(build, dimension, kernel):
     assert fine < 5e-3  # engine issue: 0.5 % over 2000 steps
     # central differences: the energy error is bounded and of second order in dt
     assert 0.15 < fine / coarse < 0.35  # theory 1/4
+
+
+def test_energy_conserved_on_a_perturbed_lattice(build):
+    # geometry.perturbation near its bound 1/2: bonds may be as short as 0.1 dx (1 - 2 x 0.45;
+    # measured 0.28 dx at this seed); the stable dt of the stability sum shrinks with them
+    # (measured 0.80 of the regular lattice's), and the run conserves energy as the regular
+    # lattice does (measured 0.13 % against 0.10 %)
+    data = plate_case(material__partial_volume="paper-reference")
+    data["geometry"].update(perturbation=0.45, seed=2)
+    model = build(data)
+    regular = build(plate_case(material__partial_volume="paper-reference"))
+    assert model.stable_dt() < regular.stable_dt()
+    assert _max_deviation(model, 0.4, 2000, 100) < 5e-3  # engine issue: 0.5 % over 2000 steps

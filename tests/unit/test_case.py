@@ -374,7 +374,6 @@ def test_union_error_in_a_list_has_no_tag():
     "key, remove",
     [
         ("material.youngs_modulus", ("material", "youngs_modulus")),
-        ("geometry.size", ("geometry", "size")),
         ("discretization.dx", ("discretization", "dx")),
         ("solver", ("solver",)),
         ("boundary_conditions[1].total", ("boundary_conditions", 1, "total")),
@@ -390,6 +389,13 @@ def test_missing_required_key(raw, key, remove):
         from_mapping(raw)
     assert info.value.key == key
     assert info.value.allowed == "is required"
+
+
+def test_geometry_without_a_body_names_the_three_forms(raw):
+    del raw["geometry"]["size"]  # size is required unless a polygon or a region is given
+    err = pytest.raises(CaseError, from_mapping, raw).value
+    assert err.key == "geometry"
+    assert err.allowed == "give exactly one of size, polygon, region (got none)"
 
 
 def test_missing_union_tag(raw):

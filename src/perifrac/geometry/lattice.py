@@ -1,13 +1,15 @@
 """Uniform lattices of particles at cell centres.
 
-A body is an axis-aligned rectangle (2D) or box (3D) of spacing dx. Optional fictitious
-layers of width ceil(m) * dx are added outside named sides (one way of modelling a clamp,
-SPEC section 4); circular holes (2D) or spherical / cylindrical holes (3D) are cut out.
+A body is an axis-aligned rectangle (2D) or box (3D) of spacing dx, or the lattice of a
+region's bounding box clipped to the region (:mod:`perifrac.geometry.shapes`). Optional
+fictitious layers of width ceil(m) * dx are added outside named sides (one way of modelling a
+clamp, SPEC section 4); circular holes (2D) or spherical / cylindrical holes (3D) are cut out.
+A perturbed lattice moves every particle by a seeded uniform random offset.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -23,6 +25,9 @@ SIDES = {
 
 #: relative round-off allowed when a length must be a whole number of dx
 GRID_TOLERANCE = 1e-6
+#: a lattice site within this many dx of a region's boundary lies on it (and belongs to the
+#: closed region, perifrac.geometry.shapes): round-off of origin + (i + 1/2) dx, with margin
+BOUNDARY_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -146,3 +151,83 @@ def build_lattice(
         axis, end = SIDES[side]
         fict[side] = points[:, axis] > upper[axis] if end else points[:, axis] < origin[axis]
     return Lattice(points=points, dx=dx, lower=origin, upper=upper, fictitious=fict)
+
+
+def build_region_lattice(
+    shape,
+    dx: float,
+    *,
+    fictitious_sides: tuple[str, ...] = (),
+    fictitious_layers: int = 0,
+    holes: tuple[Hole, ...] = (),
+) -> Lattice:
+    """Particles at the cell centres of a region's bounding-box lattice that lie in the region.
+
+    The lattice starts at the bounding box's lower corner ``lower`` (sites ``lower + (i +
+    1/2) dx``) and has ceil(extent / dx) cells per axis, so a region equal to a box gives
+    :func:`build_lattice`'s particles. A fictitious layer on a side of the bounding box
+    continues the body's outermost lattice layer there outward: a site beyond that side is
+    kept when the body holds the site it projects to on the layer (clamped into the lattice
+    along every axis it lies beyond, so corner blocks between two fictitious sides exist where
+    the body has the corner).
+
+    Parameters
+    ----------
+    shape
+        A region of :mod:`perifrac.geometry.shapes` (``contains``, ``bounds``).
+    dx
+        Spacing, m.
+    fictitious_sides, fictitious_layers, holes
+        As for :func:`build_lattice`.
+
+    Raises
+    ------
+    ValueError
+        If the region's bounding box is empty.
+    """
+    lower, upper = shape.bounds()
+    if np.any(upper <= lower):
+        raise ValueError(
+            f"the region's bounding box {lower.tolist()} to {upper.tolist()} is empty"
+        )
+    dim = lower.size
+    counts = np.maximum(np.ceil((upper - lower) / dx - GRID_TOLERANCE), 1).astype(int)
+    lo_extra = np.zeros(dim, dtype=int)
+    hi_extra = np.zeros(dim, dtype=int)
+    for side in fictitious_sides:
+        axis, end = SIDES[side]
+        (hi_extra if end else lo_extra)[axis] = fictitious_layers
+    ranges = [np.arange(-lo_extra[a], counts[a] + hi_extra[a]) for a in range(dim)]
+    grids = np.meshgrid(*ranges, indexing="ij")
+    # the ordering of build_lattice: x varies fastest
+    index = np.stack([g.transpose().ravel() for g in grids], axis=1)
+    points = lower + (index + 0.5) * dx
+    site = lower + (np.clip(index, 0, counts - 1) + 0.5) * dx
+    keep = shape.contains(site, BOUNDARY_TOLERANCE * dx)
+    for hole in holes:
+        keep &= ~hole.contains(points)
+    points = np.ascontiguousarray(points[keep])
+    index = index[keep]
+    fict = {}
+    for side in fictitious_sides:
+        axis, end = SIDES[side]
+        fict[side] = index[:, axis] >= counts[axis] if end else index[:, axis] < 0
+    return Lattice(points=points, dx=dx, lower=lower, upper=upper, fictitious=fict)
+
+
+def perturb(lattice: Lattice, perturbation: float, seed: int) -> Lattice:
+    """The lattice with every particle moved by a uniform random offset in
+    [-perturbation dx, perturbation dx) per axis, drawn from ``numpy.random.default_rng(seed)``.
+
+    With perturbation < 1/2 every particle stays strictly inside its own lattice cell: no two
+    particles meet (they stay more than (1 - 2 perturbation) dx apart along some axis), and a
+    particle keeps its side of every lattice plane, so the boundary layers and fictitious
+    layers of a box select the same particles. The body (region, holes, fictitious layers)
+    is cut on the unperturbed sites: the particles and their order do not depend on the seed.
+    """
+    if perturbation == 0.0:
+        return lattice
+    rng = np.random.default_rng(seed)
+    amplitude = perturbation * lattice.dx
+    offset = rng.uniform(-amplitude, amplitude, size=lattice.points.shape)
+    return replace(lattice, points=np.ascontiguousarray(lattice.points + offset))

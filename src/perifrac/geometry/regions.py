@@ -1,4 +1,4 @@
-"""Named particle sets: by box, by boundary layer, by distance to a point.
+"""Named particle sets: by box, by boundary layer, by distance to a point or to a segment.
 
 Each selector returns a boolean mask over the lattice's particles, shape (n,).
 """
@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from perifrac.geometry.lattice import SIDES, Lattice
+from perifrac.geometry.shapes import segment_distance
 
 
 def select_box(lattice: Lattice, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
@@ -17,7 +18,9 @@ def select_box(lattice: Lattice, lower: np.ndarray, upper: np.ndarray) -> np.nda
 
 
 def select_boundary(lattice: Lattice, side: str, layers: int = 1) -> np.ndarray:
-    """The ``layers`` outermost layers of the physical body on ``side``.
+    """The ``layers`` outermost layers of the physical body on ``side``: the particles within
+    ``layers * dx`` inside that face of the body's bounding box (for a region, only the
+    particles near that face: the top of an L's tall arm, not of its short one).
 
     Fictitious particles outside the body are never part of a boundary layer.
     """
@@ -35,6 +38,11 @@ def select_sphere(lattice: Lattice, center: np.ndarray, radius: float) -> np.nda
     """Particles within ``radius`` (m) of ``center`` (shape (d,), m)."""
     d = lattice.points - np.asarray(center)
     return np.einsum("ij,ij->i", d, d) <= radius**2
+
+
+def select_segment(lattice: Lattice, ends: np.ndarray, distance: float) -> np.ndarray:
+    """Particles within ``distance`` (m) of the closed segment between ``ends`` (2, d), m."""
+    return segment_distance(lattice.points, ends[0], ends[1]) <= distance
 
 
 def nearest_particles(lattice: Lattice, point: np.ndarray, tolerance: float = 1e-9) -> np.ndarray:

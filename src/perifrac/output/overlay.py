@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from perifrac.geometry.shapes import body_shape, boundary_segments
 from perifrac.output import style
 
 #: the damage at which a particle counts as cracked, for the crack-path line of a damage map:
@@ -66,6 +67,10 @@ class Scene:
         Pre-crack points per crack, shape (2, 2) in 2D, (3, 3) in 3D (p0, p1, p2), m.
     roles
         Per particle of the plotted body: 0 free, 1 fixed, 2 loaded, shape (n,); or None.
+    outline
+        The boundary of a 2D region body as segments, shape (k, 2, 2), m
+        (:func:`perifrac.geometry.shapes.boundary_segments`); None draws the box
+        ``lower``-``upper`` (the ``size`` box; a 3D region's bounding box).
     """
 
     name: str
@@ -76,6 +81,7 @@ class Scene:
     holes: list = field(default_factory=list)
     cracks: list = field(default_factory=list)
     roles: np.ndarray | None = None
+    outline: np.ndarray | None = None
 
     @property
     def dim(self) -> int:
@@ -89,7 +95,7 @@ class Scene:
 def scene(case, roles: np.ndarray | None = None) -> Scene:
     """The Scene of a case; ``roles`` per particle as :func:`roles` gives them."""
     disc = case.discretization
-    return _scene(case.name, disc.dx, disc.horizon_factor, case.geometry, roles)
+    return _scene(case.name, (disc.dx, disc.horizon_factor), case.geometry, case.dim, roles)
 
 
 def model_scene(model, roles: np.ndarray | None = None) -> Scene:
@@ -99,20 +105,31 @@ def model_scene(model, roles: np.ndarray | None = None) -> Scene:
     m = model.horizon / lat.dx
     geometry = model.settings.geometry
     if geometry is not None:
-        return _scene(model.settings.name, lat.dx, m, geometry, roles)
+        return _scene(model.settings.name, (lat.dx, m), geometry, lat.dim, roles)
     return Scene(name=model.settings.name, dx=lat.dx, m=m, lower=np.asarray(lat.lower),
                  upper=np.asarray(lat.upper), holes=[], cracks=[], roles=roles)  # fmt: skip
 
 
-def _scene(name: str, dx: float, m: float, g, roles: np.ndarray | None) -> Scene:
-    size = np.asarray(g.size, dtype=float)
-    lower = np.zeros(size.size) if g.origin is None else np.asarray(g.origin, dtype=float)
+def _scene(name: str, grid: tuple[float, float], g, dim: int, roles) -> Scene:
+    """The Scene of geometry ``g`` in ``dim`` dimensions; ``grid`` is (dx m, horizon factor)."""
+    dx, m = grid
+    shape = body_shape(g, dim)
+    outline = None
+    if shape is None:
+        size = np.asarray(g.size, dtype=float)
+        lower = np.zeros(size.size) if g.origin is None else np.asarray(g.origin, dtype=float)
+        upper = lower + size
+    else:
+        lower, upper = shape.bounds()
+        if dim == 2:
+            outline = boundary_segments(shape, dx)
     return Scene(
         name=name,
         dx=dx,
         m=m,
         lower=lower,
-        upper=lower + size,
+        upper=upper,
+        outline=outline,
         holes=[(np.asarray(h.center, dtype=float), h.radius, h.axis) for h in g.holes],
         cracks=[np.asarray(c.points, dtype=float) for c in g.cracks],
         roles=roles,
@@ -161,7 +178,12 @@ def draw(ax, scene: Scene, scale: float, sl: Slice | None = None, mask=None, poi
 
     axes = (0, 1) if sl is None else sl.shown
     lo, hi = scene.lower[list(axes)] * scale, scene.upper[list(axes)] * scale
-    ax.add_patch(Rectangle(lo, *(hi - lo), fill=False, **LINE))
+    if scene.outline is None:
+        ax.add_patch(Rectangle(lo, *(hi - lo), fill=False, **LINE))
+    else:
+        from matplotlib.collections import LineCollection
+
+        ax.add_collection(LineCollection(scene.outline * scale, **LINE))
     for centre, radius, axis in scene.holes:
         c, r = _hole_section(centre, radius, axis, sl)
         if r > 0.0:

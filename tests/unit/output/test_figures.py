@@ -61,6 +61,17 @@ def test_a_2d_run_draws_its_figures(tmp_path, rendered):
     assert any("notched_plate, dx = 2 mm, m = 3" in t for t in texts)
 
 
+def test_a_region_body_is_outlined_by_its_boundary():
+    # the L of 40 x 40 mm less its 20 x 20 mm notch, as a difference of boxes
+    notch = {"box": {"lower": [0.02, 0.02], "upper": [0.04, 0.04]}}
+    region = {"difference": [{"box": {"lower": [0, 0], "upper": [0.04, 0.04]}}, notch]}
+    scene = overlay.scene(from_mapping(plate_case(geometry={"region": region})))
+    length = np.linalg.norm(scene.outline[:, 1] - scene.outline[:, 0], axis=1).sum()
+    assert length == pytest.approx(0.16)  # the L's perimeter, not the two squares' 0.24 m
+    assert scene.upper.tolist() == [0.04, 0.04]
+    assert overlay.scene(from_mapping(plate_case())).outline is None  # the size box
+
+
 def test_a_3d_run_draws_labelled_slices_and_a_damage_scatter(tmp_path, rendered):
     data = plate_case("3d", solver={"type": "explicit", "steps": 20})
     data["sets"] = {"left": {"boundary": "left"}, "right": {"boundary": "right"}}
