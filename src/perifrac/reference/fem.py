@@ -207,3 +207,59 @@ def edge_crack_energy_release(
         return float(load @ solve(*condense(stiffness, load, D=held), solver=_spd_solve))
 
     return (work(crack + h) - work(crack - h)) / (2.0 * h * thickness)
+
+
+@lru_cache(maxsize=4)
+def l_bracket(
+    width: float,
+    height: float,
+    arm: float,
+    force: float,
+    youngs_modulus: float,
+    poisson: float = 1.0 / 3.0,
+    thickness: float = 1.0,
+    cells_across: int = 40,
+) -> FemSolution:
+    """An L-shaped bracket: the arm [0, width] x [0, arm] and the post [0, arm] x [0, height],
+    clamped on the post's top edge y = height, with a total transverse force (N, along y) as
+    a uniform shear traction on the arm's end face x = width.
+
+    Parameters
+    ----------
+    cells_across
+        Square cells across an arm; the mesh is the structured P2 triangulation of the
+        bounding box with the cells of the notch [arm, width] x [arm, height] removed.
+    """
+    from skfem import (
+        Basis,
+        ElementTriP2,
+        ElementVector,
+        FacetBasis,
+        LinearForm,
+        MeshTri,
+        asm,
+        condense,
+        solve,
+    )
+    from skfem.models.elasticity import linear_elasticity
+
+    h = arm / cells_across
+    nx, ny = round(width / h), round(height / h)
+    box = MeshTri.init_tensor(np.linspace(0.0, width, nx + 1), np.linspace(0.0, height, ny + 1))
+    centre = box.p[:, box.t].mean(axis=1)
+    mesh = box.remove_elements(np.flatnonzero((centre[0] > arm) & (centre[1] > arm)))
+    basis = Basis(mesh, ElementVector(ElementTriP2()))
+    lam, mu = _plane_stress(youngs_modulus, poisson)
+    stiffness = thickness * asm(linear_elasticity(lam, mu), basis)
+    end = FacetBasis(
+        mesh, basis.elem, facets=mesh.facets_satisfying(lambda x: np.isclose(x[0], width))
+    )
+    shear = force / (arm * thickness)  # uniform shear traction on the end face, Pa
+
+    @LinearForm
+    def traction(v, w):
+        return thickness * shear * v[1]
+
+    clamp = basis.get_dofs(lambda x: np.isclose(x[1], height)).all()
+    u = solve(*condense(stiffness, asm(traction, end), D=clamp), solver=_spd_solve)
+    return _solution(basis, u, clamp)
