@@ -469,8 +469,11 @@ def plausibility(case: Case) -> list[str]:
             "is it in g/cm^3? (density is in kg/m^3)"
         )
     dx = case.discretization.dx
-    key = "geometry.size" if case.geometry.size is not None else "geometry extent"
-    for a, size in enumerate(body_extent(case.geometry, case.dim)):
+    g = case.geometry
+    key = "geometry.size" if g.size is not None else "geometry.region bounding box"
+    if g.polygon is not None:
+        key = "geometry.polygon bounding box"
+    for a, size in enumerate(body_extent(g, case.dim)):
         across = size / dx
         if across < MIN_ACROSS:
             out.append(

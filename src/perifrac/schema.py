@@ -131,12 +131,6 @@ class Geometry(Strict):
             )
         return self
 
-    def body_region(self) -> RegionSpec | None:
-        """The region of the body (``polygon`` as its region), or None for the ``size`` box."""
-        if self.polygon is not None:
-            return RegionSpec(polygon=self.polygon)
-        return self.region
-
 
 class Discretization(Strict):
     dx: PositiveFloat

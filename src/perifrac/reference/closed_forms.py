@@ -98,3 +98,62 @@ def senb_critical_load(
     toughness = math.sqrt(youngs_modulus * fracture_energy)
     f = senb_geometry_factor(crack_length / width)
     return toughness * thickness * width**1.5 / (span * f)
+
+
+def brazilian_tension(force: float, diameter: float, thickness: float) -> float:
+    """The split tensile stress at the centre of a disc under two opposite point loads,
+    sigma = 2 P / (pi D t), Pa (Timoshenko and Goodier, Theory of Elasticity, section 41).
+
+    Parameters
+    ----------
+    force
+        The diametral load P, N.
+    diameter, thickness
+        D and t, m.
+    """
+    return 2.0 * force / (math.pi * diameter * thickness)
+
+
+def hondros_diameter(relative_radius: float, half_angle: float) -> tuple[float, float]:
+    """Hoop and radial stress along the loaded diameter of a disc pressed by a uniform radial
+    pressure over two opposite arcs of 2 alpha, each over :func:`brazilian_tension` of the
+    total load P (Hondros 1959, Aust. J. Appl. Sci. 10, 243-268, Eq. 11 and 12).
+
+    With rho = r / R and A = (1 - rho^2) sin 2 alpha / (1 - 2 rho^2 cos 2 alpha + rho^4),
+    B = arctan((1 + rho^2) / (1 - rho^2) tan alpha): sigma_theta = (A - B) / alpha and
+    sigma_r = -(A + B) / alpha; at the centre sin 2 alpha / alpha - 1 and
+    -(sin 2 alpha / alpha + 1), which tend to 1 and -3, the point-load values, as alpha -> 0.
+
+    Parameters
+    ----------
+    relative_radius
+        rho = r / R, 0 <= rho < 1.
+    half_angle
+        alpha, rad.
+
+    Returns
+    -------
+    tuple[float, float]
+        (sigma_theta, sigma_r) / (2 P / (pi D t)).
+    """
+    rho2 = relative_radius**2
+    a = (1.0 - rho2) * math.sin(2.0 * half_angle)
+    a /= 1.0 - 2.0 * rho2 * math.cos(2.0 * half_angle) + rho2**2
+    b = math.atan((1.0 + rho2) / (1.0 - rho2) * math.tan(half_angle))
+    return (a - b) / half_angle, -(a + b) / half_angle
+
+
+def hondros_strain_peak(half_angle: float, poisson: float) -> tuple[float, float]:
+    """The largest hoop strain along the loaded diameter of :func:`hondros_diameter`'s disc,
+    (sigma_theta - nu sigma_r) E / sigma in plane stress, and the rho = r / R where it lies
+    (found on a grid of steps 1e-3 in rho, up to 0.999).
+
+    A maximum-strain criterion (bond-based PD's s0 = ft / E) breaks the disc first there, at
+    sigma = ft / peak; the split tensile stress sigma_theta itself peaks at the centre.
+    """
+    best = (-math.inf, 0.0)
+    for k in range(1000):
+        rho = k * 1.0e-3
+        theta, radial = hondros_diameter(rho, half_angle)
+        best = max(best, (theta - poisson * radial, rho))
+    return best

@@ -1,5 +1,7 @@
 """The closed forms against the values SPEC section 4 quotes."""
 
+import math
+
 import pytest
 
 from perifrac.reference.closed_forms import (
@@ -37,3 +39,20 @@ def test_senb_critical_load_is_k_over_its_factor():
     p = senb_critical_load(22.0e9, 110.0, 0.1, 0.4, 0.05)
     k = p * 0.4 / 0.1**1.5 * senb_geometry_factor(0.5)  # K_I = P S / (B W^1.5) f
     assert k == pytest.approx((22.0e9 * 110.0) ** 0.5, rel=1e-12)
+
+
+def test_brazilian_tension_and_hondros_limits():
+    from perifrac.reference.closed_forms import brazilian_tension, hondros_diameter
+
+    # 2 P / (pi D t) for P = 100 kN, D = 0.1 m, t = 0.05 m: 12.73 MPa
+    assert brazilian_tension(1.0e5, 0.1, 0.05) == pytest.approx(12.732e6, rel=1e-4)
+    # a narrow arc: the point-load centre values 1 and -3 (Timoshenko and Goodier, section 41)
+    theta, radial = hondros_diameter(0.0, 1e-4)
+    assert theta == pytest.approx(1.0, abs=1e-6) and radial == pytest.approx(-3.0, abs=1e-6)
+    # 2 alpha = 23 deg at the centre: sin 2 alpha / alpha - 1 (0.947); at the pressed
+    # arc (rho -> 1) the radial stress is the pressure, P / (2 alpha R t) = pi / (2 alpha) of it
+    alpha = math.acos(0.98)
+    theta, _ = hondros_diameter(0.0, alpha)
+    assert theta == pytest.approx(math.sin(2 * alpha) / alpha - 1.0, rel=1e-12)
+    _, radial = hondros_diameter(0.999999, alpha)
+    assert radial == pytest.approx(-math.pi / (2 * alpha), rel=1e-4)
