@@ -34,6 +34,7 @@ from perifrac.model import Bonds, Model, Settings
 from perifrac.output.checkpoint import case_hash
 from perifrac.resources import check_size
 from perifrac.schema import Case
+from perifrac.solvers.registry import solver_class
 
 
 @dataclass
@@ -148,6 +149,9 @@ def build_body(case: Case) -> Body:
     conditions = build_conditions(
         lattice, sets, case.boundary_conditions, case.initial_conditions, volume
     )
+    period = solver_class(case.solver).pseudo_period
+    if period is not None:  # a quasi-static loading: velocities are displacement rates
+        conditions.fold_rates(period)
     probes = _probes(case, lattice)
     material = BondBased(
         kernel=kernel,

@@ -436,9 +436,11 @@ MIN_ACROSS = 3
 
 def _loads(case: Case) -> bool:
     """Whether any condition moves the body: a nonzero force, traction, prescribed
-    displacement or initial velocity."""
+    displacement or velocity, or initial velocity."""
     for bc in case.boundary_conditions:
         if bc.type == "displacement" and any(v for v in (bc.ux, bc.uy, bc.uz) if v is not None):
+            return True
+        if bc.type == "velocity" and any(v for v in (bc.vx, bc.vy, bc.vz) if v is not None):
             return True
         if bc.type == "force" and any(bc.total):
             return True

@@ -2,7 +2,10 @@
 
 Every load is split into a part scaled by the load factor lambda that solvers drive and a
 constant part: body force density b = lambda * b_load + b_const, and a fixed degree of
-freedom takes u = lambda * u_fix_load + u_fix_const.
+freedom takes u = lambda * u_fix_load + u_fix_const. A velocity condition adds
+u_fix_rate * Lambda(t), Lambda the time integral of lambda (explicit dynamics,
+:mod:`perifrac.solvers.load_path`); a quasi-static solver folds it into u_fix_load
+(:meth:`Conditions.fold_rates`).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ class ConditionArrays(NamedTuple):
     fixed: np.ndarray
     u_fix_load: np.ndarray
     u_fix_const: np.ndarray
+    u_fix_rate: np.ndarray
 
 
 @dataclass
@@ -45,6 +49,9 @@ class Conditions:
         Per constrained set name, its mask of constrained degrees of freedom, shape (n, d).
     reference
         The load that lambda = 1 stands for, and its unit (:func:`load_reference`).
+    u_fix_rate
+        Prescribed velocity at lambda = 1 of the degrees of freedom a velocity condition
+        drives, shape (n, d), m/s; None (the default) is zeros.
     """
 
     fixed: np.ndarray
@@ -55,12 +62,29 @@ class Conditions:
     velocity: np.ndarray
     supports: dict[str, np.ndarray] = field(default_factory=dict)
     reference: tuple[float, str] = (1.0, "1")
+    u_fix_rate: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.u_fix_rate is None:
+            self.u_fix_rate = np.zeros(self.u_fix_load.shape)
 
     def arrays(self) -> ConditionArrays:
         """The loads and constraints as the kernels' bundle (the same arrays, not copies)."""
         return ConditionArrays(
-            self.b_load, self.b_const, self.fixed, self.u_fix_load, self.u_fix_const
+            self.b_load,
+            self.b_const,
+            self.fixed,
+            self.u_fix_load,
+            self.u_fix_const,
+            self.u_fix_rate,
         )
+
+    def fold_rates(self, period: float) -> None:
+        """Turn the velocity conditions into displacement rates of a quasi-static loading
+        whose pseudo-time runs ``period`` seconds per unit of load factor: u_fix_load gains
+        u_fix_rate * period, and u_fix_rate becomes zero."""
+        self.u_fix_load += self.u_fix_rate * period
+        self.u_fix_rate[...] = 0.0
 
     def total_load(self, volume: float) -> np.ndarray:
         """Sum of the scaled external forces at lambda = 1, shape (d,), N."""
@@ -94,7 +118,7 @@ def build_conditions(
     cond = Conditions(np.zeros((n, d), np.uint8), z(), z(), z(), z(), z())
     for k, bc in enumerate(boundary_conditions):
         key = f"boundary_conditions[{k}]"
-        scaled = bc.scale == "load_factor"
+        scaled = bc.type == "velocity" or bc.scale == "load_factor"  # a velocity is scaled
         if bc.type == "displacement":
             mask = _set(sets, bc.set, f"{key}.set")
             target = cond.u_fix_load if scaled else cond.u_fix_const
@@ -106,6 +130,17 @@ def build_conditions(
                 if comps[a] is not None:
                     cond.fixed[mask, a] = 1
                     target[mask, a] = comps[a]
+                    dof[mask, a] = True
+            cond.supports[bc.set] = cond.supports.get(bc.set, np.zeros((n, d), bool)) | dof
+        elif bc.type == "velocity":
+            mask = _set(sets, bc.set, f"{key}.set")
+            if d == 2 and bc.vz is not None:
+                raise CaseError(f"{key}.vz", bc.vz, "vz is only allowed in 3D")
+            dof = np.zeros((n, d), dtype=bool)
+            for a, v in enumerate((bc.vx, bc.vy, bc.vz)[:d]):
+                if v is not None:
+                    cond.fixed[mask, a] = 1
+                    cond.u_fix_rate[mask, a] = v
                     dof[mask, a] = True
             cond.supports[bc.set] = cond.supports.get(bc.set, np.zeros((n, d), bool)) | dof
         elif bc.type == "force":
@@ -131,9 +166,12 @@ def load_reference(boundary_conditions: list) -> tuple[float, str]:
     """The load that lambda = 1 stands for in the specs ``boundary_conditions``, and its unit.
 
     Tractions: the largest traction magnitude (Pa); forces: the largest total force (N);
-    prescribed displacements: the largest one (m); otherwise 1.
+    prescribed displacements: the largest one (m); otherwise 1. Velocity conditions do not
+    enter it.
     """
-    scaled = [bc for bc in boundary_conditions if bc.scale == "load_factor"]
+    scaled = [
+        bc for bc in boundary_conditions if bc.type != "velocity" and bc.scale == "load_factor"
+    ]
     tractions = [float(np.linalg.norm(bc.traction)) for bc in scaled if bc.type == "traction"]
     forces = [float(np.linalg.norm(bc.total)) for bc in scaled if bc.type == "force"]
     disps = [

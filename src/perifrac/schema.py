@@ -153,6 +153,25 @@ class DisplacementBC(Strict):
         return self
 
 
+class VelocityBC(Strict):
+    """A prescribed velocity (m/s) of a set, times the load factor; a component left out is
+    free. Explicit dynamics: u = u0 + v Lambda(t), Lambda the exact time integral of lambda
+    (:mod:`perifrac.solvers.load_path`); quasi-static: a displacement rate over the
+    pseudo-time of the loading (:attr:`perifrac.solvers.interface.Solver.pseudo_period`)."""
+
+    type: Literal["velocity"]
+    set: str
+    vx: FiniteFloat | None = None
+    vy: FiniteFloat | None = None
+    vz: FiniteFloat | None = None
+
+    @model_validator(mode="after")
+    def _some_component(self):
+        if self.vx is None and self.vy is None and self.vz is None:
+            raise ValueError("give at least one of vx, vy, vz")
+        return self
+
+
 class ForceBC(Strict):
     """A total force (N), spread uniformly over a set as body force density."""
 
@@ -171,7 +190,9 @@ class TractionBC(Strict):
     scale: Scale = "load_factor"
 
 
-BoundaryCondition = Annotated[DisplacementBC | ForceBC | TractionBC, Field(discriminator="type")]
+BoundaryCondition = Annotated[
+    DisplacementBC | VelocityBC | ForceBC | TractionBC, Field(discriminator="type")
+]
 
 
 class InitialVelocity(Strict):
@@ -187,28 +208,52 @@ class Probe(Strict):
 class LoadFactor(Strict):
     """lambda(t) for explicit dynamics: a constant ``value``, or a ramp min(rate t, max)
     given by ``rate`` (1/s) or by ``duration`` (s, reaching 1 then holding); ``max`` left out
-    (None) caps nothing."""
+    (None) caps nothing; or a ``table`` of ``points`` [t, lambda], piecewise linear, constant
+    before the first point and after the last."""
 
-    type: Literal["constant", "ramp"] = "constant"
+    type: Literal["constant", "ramp", "table"] = "constant"
     value: FiniteFloat = 1.0
     rate: PositiveFloat | None = None
     duration: PositiveFloat | None = None
     max: PositiveFloat | None = None
+    points: list[list[FiniteFloat]] | None = None
 
     @model_validator(mode="after")
     def _ramp_rate(self):
         if self.type == "ramp" and (self.rate is None) == (self.duration is None):
             raise ValueError("a ramp needs exactly one of rate or duration")
+        if self.type == "table":
+            _check_table(self.points)
         return self
 
     def coefficients(self) -> tuple[float, float, float]:
-        """(lam0, rate in 1/s, lam_max) of lambda(t) = min(lam0 + rate t, lam_max)."""
+        """(lam0, rate in 1/s, lam_max) of lambda(t) = min(lam0 + rate t, lam_max), for the
+        types ``constant`` and ``ramp`` (a table is :class:`perifrac.solvers.load_path.Table`)."""
+        if self.type == "table":
+            raise ValueError("a load-factor table has no ramp coefficients")
         if self.type == "constant":
             return self.value, 0.0, math.inf
         top = math.inf if self.max is None else self.max
         if self.duration is not None:
             return 0.0, 1.0 / self.duration, min(1.0, top)
         return 0.0, self.rate, top
+
+
+def _check_table(points: list[list[float]] | None) -> None:
+    """A load-factor table: at least one point, each [t, lambda] with t >= 0 s, the times
+    strictly increasing."""
+    if not points:
+        raise ValueError("a table needs points: a list of [t, lambda] pairs")
+    for k, p in enumerate(points):
+        if len(p) != 2:
+            raise ValueError(f"points[{k}] must be one pair [t, lambda], got {p}")
+        if p[0] < 0.0:
+            raise ValueError(f"points[{k}]: the time t = {p[0]} must not be negative")
+        if k and p[0] <= points[k - 1][0]:
+            raise ValueError(
+                f"points[{k}]: the times must increase strictly, got t = {p[0]} after "
+                f"{points[k - 1][0]}"
+            )
 
 
 class TimeStep(Strict):

@@ -39,15 +39,16 @@ class StepOutputs(NamedTuple):
 
 
 class Schedule(NamedTuple):
-    """The scalars of central-difference stepping: density rho (kg/m^3), time step dt (s),
-    damping C (kg/(m^3 s)), and the load factor min(lam0 + lam_rate t, lam_max)."""
+    """What central-difference stepping takes besides the state: density rho (kg/m^3), time
+    step dt (s), damping C (kg/(m^3 s)), and for a stretch of k steps from step n the load
+    factors lambda^n ... lambda^{n+k} and their time integrals Lambda^n ... Lambda^{n+k}
+    (s; :mod:`perifrac.solvers.load_path`), shape (k + 1,) each."""
 
     rho: float
     dt: float
     damping: float
-    lam0: float
-    lam_rate: float
-    lam_max: float
+    factors: np.ndarray
+    integrals: np.ndarray
 
 
 @nb.njit(parallel=True, cache=True)
@@ -76,18 +77,20 @@ def _step(x, u, u_new, bonds, state, params, cond, coefs, lams, out, scratch):
     """One step of Eq. (25); ``u_new`` holds u^{n-1} on entry and u^{n+1} on return.
 
     ``coefs`` are (rho/dt^2 + C/(2 dt), 2 rho/dt^2, rho/dt^2 - C/(2 dt)) and ``lams`` the load
-    factors (lam^n, lam^{n+1}); ``out.nbroke`` receives the bond entries each particle broke.
+    factors (lam^n, lam^{n+1}) and the integral Lambda^{n+1} of lambda up to t_{n+1};
+    ``out.nbroke`` receives the bond entries each particle broke.
     """
     n, d = x.shape
     xf = x.reshape(-1)
     uf = u.reshape(-1)
     a_new, a_cur, a_old = coefs
-    lam, lam_next = lams
+    lam, lam_next, lam_int_next = lams
     b_load = cond.b_load
     b_const = cond.b_const
     fixed = cond.fixed
     u_fix_load = cond.u_fix_load
     u_fix_const = cond.u_fix_const
+    u_fix_rate = cond.u_fix_rate
     force = out.force
     resid2 = out.resid2
     ext2 = out.ext2
@@ -105,7 +108,10 @@ def _step(x, u, u_new, bonds, state, params, cond, coefs, lams, out, scratch):
         e2 = 0.0
         for a in range(d):
             if fixed[i, a]:
-                u_new[i, a] = lam_next * u_fix_load[i, a] + u_fix_const[i, a]
+                u_fix = lam_next * u_fix_load[i, a] + u_fix_const[i, a]
+                if u_fix_rate[i, a] != 0.0:  # a velocity condition: u0 + v Lambda(t)
+                    u_fix += lam_int_next * u_fix_rate[i, a]
+                u_new[i, a] = u_fix
             else:
                 b = lam * b_load[i, a] + b_const[i, a]
                 psi = force[i, a] + b
@@ -117,16 +123,16 @@ def _step(x, u, u_new, bonds, state, params, cond, coefs, lams, out, scratch):
 
 
 @nb.njit(cache=True)
-def central_difference_steps(
-    nsteps, step0, x, u, u_prev, bonds, state, params, cond, schedule, out, scratch
-):
+def central_difference_steps(nsteps, x, u, u_prev, bonds, state, params, cond, schedule, out,
+                             scratch):  # fmt: skip
     """Advance ``nsteps`` central-difference steps, in place.
 
     u^{n+1} = [(L^n + b^n) + (2 rho/dt^2) u^n - (rho/dt^2 - C/(2 dt)) u^{n-1}]
               / (rho/dt^2 + C/(2 dt))                       paper Eq. (25); C = 0 is Eq. (22).
 
-    The load factor at step n is min(lam0 + lam_rate * n * dt, lam_max); body force density is
-    lam * b_load + b_const, and a fixed degree of freedom takes lam * u_fix_load + u_fix_const.
+    The k-th step takes the load factors ``schedule.factors[k]`` (lam^n) and ``[k + 1]``;
+    body force density is lam^n * b_load + b_const, and a fixed degree of freedom takes
+    lam^{n+1} * u_fix_load + u_fix_const + Lambda^{n+1} * u_fix_rate.
 
     Parameters
     ----------
@@ -151,7 +157,7 @@ def central_difference_steps(
     int
         Bond entries broken during these steps (each bond counts twice).
     """
-    rho, dt, damping, lam0, lam_rate, lam_max = schedule
+    rho, dt, damping, factors, integrals = schedule
     coefs = (
         rho / (dt * dt) + damping / (2.0 * dt),
         2.0 * rho / (dt * dt),
@@ -160,12 +166,10 @@ def central_difference_steps(
     nbroke = out.nbroke
     total_broken = 0
     for k in range(nsteps):
-        step = step0 + k
-        lam = min(lam0 + lam_rate * step * dt, lam_max)
-        lam_next = min(lam0 + lam_rate * (step + 1) * dt, lam_max)
+        lams = (factors[k], factors[k + 1], integrals[k + 1])
         # u^n is read, u^{n-1} is overwritten by u^{n+1}: the buffers swap roles each step
         cur, new = (u, u_prev) if k % 2 == 0 else (u_prev, u)
-        _step(x, cur, new, bonds, state, params, cond, coefs, (lam, lam_next), out, scratch)
+        _step(x, cur, new, bonds, state, params, cond, coefs, lams, out, scratch)
         for i in range(nbroke.size):
             total_broken += nbroke[i]
     return total_broken

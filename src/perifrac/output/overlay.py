@@ -121,13 +121,17 @@ def _scene(name: str, dx: float, m: float, g, roles: np.ndarray | None) -> Scene
 
 def roles(conditions) -> np.ndarray:
     """Per particle of ``conditions``: 1 where a degree of freedom is held at zero, 2 where a
-    load acts (a body force, or a prescribed displacement that is not zero), else 0;
+    load acts (a body force, or a prescribed displacement or velocity that is not zero), else 0;
     shape (n,), int8."""
     c = conditions
     out = np.zeros(c.fixed.shape[0], dtype=np.int8)
     out[np.any(c.fixed != 0, axis=1)] = 1
     driven = (
-        (c.b_load != 0.0) | (c.b_const != 0.0) | (c.u_fix_load != 0.0) | (c.u_fix_const != 0.0)
+        (c.b_load != 0.0)
+        | (c.b_const != 0.0)
+        | (c.u_fix_load != 0.0)
+        | (c.u_fix_const != 0.0)
+        | (c.u_fix_rate != 0.0)
     )
     out[np.any(driven, axis=1)] = 2
     return out

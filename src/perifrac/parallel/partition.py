@@ -232,4 +232,5 @@ def _local_conditions(c: Conditions, gids: np.ndarray, is_owned: np.ndarray) -> 
         take(c.velocity),
         {k: take(v) for k, v in c.supports.items()},
         c.reference,
+        take(c.u_fix_rate),
     )

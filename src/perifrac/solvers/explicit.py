@@ -5,8 +5,11 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from perifrac.schema import ExplicitSolver
 from perifrac.solvers.interface import SolverBase, Work
+from perifrac.solvers.load_path import load_path
 from perifrac.solvers.pace import Pace, paced_advance
 from perifrac.solvers.state import CentralState, check_finite, initial_state
 
@@ -28,6 +31,7 @@ class ExplicitDynamics(SolverBase):
     schema = ExplicitSolver
     progress_unit = "step"
     bytes_per_entry = 0
+    pseudo_period = None  # velocities are integrated in time
 
     @classmethod
     def init(cls, model: Model, dt: float) -> CentralState:
@@ -39,12 +43,12 @@ class ExplicitDynamics(SolverBase):
         self.model = model
         self.spec = model.settings.solver
         self.pace = Pace(model)
+        self.path = load_path(self.spec.load_factor)
 
     def advance(self, state: CentralState, nsteps: int, recorder) -> None:
         """``nsteps`` central-difference steps (Eq. 22, 23) in place, the load factor
         following ``solver.load_factor``, in calls of bounded wall time with safe points
         between them (:func:`perifrac.solvers.pace.paced_advance`)."""
-        lam0, rate, lam_max = self.spec.load_factor.coefficients()
         paced_advance(
             self.model,
             state,
@@ -52,9 +56,7 @@ class ExplicitDynamics(SolverBase):
             self.pace,
             nsteps,
             0.0,
-            lam0,
-            rate,
-            lam_max,
+            path=self.path,
             progress=True,
         )
 
@@ -69,14 +71,13 @@ class ExplicitDynamics(SolverBase):
         model = self.model
         spec = self.spec
         total = step_count(spec, state.dt)
-        lam0, rate, lam_max = spec.load_factor.coefficients()
         every = model.settings.output.history_every or max(1, total // 200)
         frames = {
             round(total * k / model.settings.output.vtk_frames)
             for k in range(1, model.settings.output.vtk_frames + 1)
         }
         if recorder.take("explicit") is None:  # a fresh run, not a resumed one
-            state.load_factor = min(lam0, lam_max)
+            state.load_factor = self.initial_load_factor(spec)
             recorder.sample(state, frame=True)
         recorder.start(total)
         recorder.progress(state.step)
@@ -97,8 +98,7 @@ class ExplicitDynamics(SolverBase):
     # -- before the run ----------------------------------------------------------------------
     @classmethod
     def initial_load_factor(cls, spec: ExplicitSolver) -> float:
-        start, _, top = spec.load_factor.coefficients()
-        return min(start, top)
+        return float(load_path(spec.load_factor).factors(np.zeros(1, np.int64), 1.0)[0])
 
     @classmethod
     def increments(cls, model: Model, dt: float) -> int | None:

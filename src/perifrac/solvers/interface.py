@@ -48,12 +48,18 @@ class Solver(Protocol):
         What its progress bar counts (``step``, ``load``).
     bytes_per_entry
         Memory it needs beyond the model's, bytes per bond entry (:mod:`perifrac.resources`).
+    pseudo_period
+        None for a solver that steps in physical time and integrates a velocity condition
+        (explicit dynamics); for a quasi-static one, the pseudo-time of its loading per unit
+        load factor (s), over which a velocity condition is a displacement rate: u = v lambda
+        pseudo_period (:meth:`perifrac.conditions.Conditions.fold_rates`).
     """
 
     tag: ClassVar[str]
     schema: ClassVar[type[BaseModel]]
     progress_unit: ClassVar[str]
     bytes_per_entry: ClassVar[int]
+    pseudo_period: ClassVar[float | None]
 
     @classmethod
     def init(cls, model: Model, dt: float) -> State:

@@ -10,6 +10,7 @@ where the solver puts them.
 
 from __future__ import annotations
 
+import math
 import time
 from typing import TYPE_CHECKING
 
@@ -49,10 +50,11 @@ def paced_advance(
     pace: Pace,
     nsteps: int,
     damping: float,
-    lam0: float,
-    lam_rate: float,
-    lam_max: float,
+    lam0: float = 0.0,
+    lam_rate: float = 0.0,
+    lam_max: float = math.inf,
     *,
+    path=None,
     progress: bool = False,
 ) -> None:
     """:func:`advance` ``nsteps`` steps in calls of about :data:`CALL_SECONDS`, with a
@@ -66,7 +68,7 @@ def paced_advance(
     while left > 0:
         n = min(left, pace.steps)
         t0 = time.perf_counter()
-        advance(model, state, n, damping, lam0, lam_rate, lam_max)
+        advance(model, state, n, damping, lam0, lam_rate, lam_max, path=path)
         pace.measure(n, time.perf_counter() - t0)
         left -= n
         if progress:

@@ -28,6 +28,10 @@ class QuasiStaticSolver(SolverBase):
 
     progress_unit: ClassVar[str] = "load"
     bytes_per_entry: ClassVar[int] = 0
+    #: the loading's pseudo-time runs 1 s per unit load factor, Abaqus's default period of a
+    #: static step (Abaqus Analysis User's Guide, "Static stress analysis": time period 1.0),
+    #: so a velocity v drives u = v lambda (1 s)
+    pseudo_period: ClassVar[float] = 1.0
 
     def __init__(self, model: Model):
         self.model = model

@@ -25,6 +25,7 @@ from perifrac.kernels.forces import (
     central_difference_steps,
     internal_force,
 )
+from perifrac.solvers.load_path import Ramp
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -220,7 +221,8 @@ def initial_state(model: Model, dt: float, load_factor: float = 0.0) -> CentralS
 
     Fixed degrees of freedom start at their prescribed value, and
     u^{-1} = u^0 - dt v0 + dt^2/2 a0 so that the first central-difference step starts at v0
-    with the acceleration a0 = b(lambda_0) / rho of the undeformed body.
+    with the acceleration a0 = b(lambda_0) / rho of the undeformed body. A degree of freedom
+    that a velocity condition drives starts moving at lambda_0 v: u^{-1} = u^0 - dt lambda_0 v.
     """
     c = model.conditions
     free = c.fixed == 0
@@ -228,6 +230,8 @@ def initial_state(model: Model, dt: float, load_factor: float = 0.0) -> CentralS
     accel = (load_factor * c.b_load + c.b_const) / model.density
     u_prev = u - dt * c.velocity + 0.5 * dt * dt * accel
     u_prev[~free] = u[~free]
+    moving = c.u_fix_rate != 0.0
+    u_prev[moving] -= dt * load_factor * c.u_fix_rate[moving]
     return CentralState(**rest_fields(model, dt, load_factor), u_prev=u_prev)
 
 
@@ -236,12 +240,17 @@ def advance(
     state: CentralState,
     nsteps: int,
     damping: float,
-    lam0: float,
-    lam_rate: float,
-    lam_max: float,
+    lam0: float = 0.0,
+    lam_rate: float = 0.0,
+    lam_max: float = math.inf,
+    *,
+    path=None,
 ) -> int:
     """Run ``nsteps`` central-difference steps in place; returns bond entries broken (in the
     whole body, on every rank of a parallel run).
+
+    The load factor follows ``path`` (a :mod:`perifrac.solvers.load_path` path), or where it
+    is None the ramp min(lam0 + lam_rate t, lam_max).
 
     A serial run hands the whole loop to one Numba call. A rank of a parallel run must
     refresh its ghosts before every step, so it makes one call per step, after its
@@ -249,19 +258,26 @@ def advance(
     and after the last step the ghosts are refreshed once more, so that outputs and reactions
     see current values.
     """
-    schedule = Schedule(model.density, state.dt, damping, lam0, lam_rate, lam_max)
+    path = Ramp(lam0, lam_rate, lam_max) if path is None else path
+    steps = np.arange(state.step, state.step + nsteps + 1)
+    factors = path.factors(steps, state.dt)
+    integrals = path.integrals(steps, state.dt)
     work = model.workspace()
     if not model.distributed:
-        broke = kernel_steps(model, state, nsteps, state.step, schedule, work)
+        schedule = Schedule(model.density, state.dt, damping, factors, integrals)
+        broke = kernel_steps(model, state, nsteps, schedule, work)
     else:
         broke = 0
         for k in range(nsteps):
             model.exchange(state.u)
-            broke += kernel_steps(model, state, 1, state.step + k, schedule, work)
+            one = Schedule(
+                model.density, state.dt, damping, factors[k : k + 2], integrals[k : k + 2]
+            )
+            broke += kernel_steps(model, state, 1, one, work)
         model.exchange(state.u)
         broke = model.comm.sum(broke)
     state.step += nsteps
-    state.load_factor = min(lam0 + lam_rate * state.step * state.dt, lam_max)
+    state.load_factor = float(factors[-1])
     state.broken_entries += broke
     return broke
 
@@ -272,13 +288,13 @@ def outputs(state: State) -> StepOutputs:
 
 
 def kernel_steps(
-    model: Model, state: CentralState, nsteps: int, step0: int, schedule: Schedule, scratch
+    model: Model, state: CentralState, nsteps: int, schedule: Schedule, scratch
 ) -> int:
-    """``nsteps`` steps from step ``step0`` in one Numba call, ``state.u`` and ``state.u_prev``
-    left in their roles; ``state.step`` is not advanced."""
+    """``nsteps`` steps in one Numba call, at the load factors of ``schedule`` (its arrays
+    start at the state's step), ``state.u`` and ``state.u_prev`` left in their roles;
+    ``state.step`` is not advanced."""
     broke = central_difference_steps(
         nsteps,
-        step0,
         model.lattice.points,
         state.u,
         state.u_prev,
