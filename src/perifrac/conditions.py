@@ -148,11 +148,7 @@ def build_conditions(
             total = _vector(bc.total, d, f"{key}.total")
             (cond.b_load if scaled else cond.b_const)[mask] += total / (mask.sum() * volume)
         else:
-            if d == 2 and bc.boundary in ("back", "front"):
-                raise CaseError(f"{key}.boundary", bc.boundary, "back and front are 3D sides")
-            mask = select_boundary(lattice, bc.boundary, 1)
-            if not mask.any():
-                raise CaseError(f"{key}.boundary", bc.boundary, "the side has no particles")
+            mask = _traction_layer(lattice, sets, bc, key)
             traction = _vector(bc.traction, d, f"{key}.traction")
             (cond.b_load if scaled else cond.b_const)[mask] += traction / lattice.dx
     for k, ic in enumerate(initial_conditions):
@@ -186,6 +182,27 @@ def load_reference(boundary_conditions: list) -> tuple[float, str]:
     if disps and max(disps) > 0:
         return max(disps), "m"
     return 1.0, "1"
+
+
+def _traction_layer(lattice: Lattice, sets: dict[str, np.ndarray], bc, key: str) -> np.ndarray:
+    """The particles a traction acts on, shape (n,): the outermost layer of ``bc.boundary``,
+    its part in ``bc.set`` where both are given, or the set alone."""
+    mask = np.ones(lattice.n, dtype=bool)
+    if bc.boundary is not None:
+        if lattice.dim == 2 and bc.boundary in ("back", "front"):
+            raise CaseError(f"{key}.boundary", bc.boundary, "back and front are 3D sides")
+        mask = select_boundary(lattice, bc.boundary, 1)
+        if not mask.any():
+            raise CaseError(f"{key}.boundary", bc.boundary, "the side has no particles")
+    if bc.set is not None:
+        mask = mask & _set(sets, bc.set, f"{key}.set")
+        if not mask.any():
+            raise CaseError(
+                f"{key}.set",
+                bc.set,
+                f"shares no particle with the outermost layer of {bc.boundary}",
+            )
+    return mask
 
 
 def _set(sets: dict[str, np.ndarray], name: str, key: str) -> np.ndarray:

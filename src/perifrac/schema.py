@@ -182,12 +182,21 @@ class ForceBC(Strict):
 
 
 class TractionBC(Strict):
-    """A traction (Pa) on the outermost particle layer of a side: force density t / dx."""
+    """A traction (Pa) as the force density t / dx on a surface layer of particles: the
+    outermost layer of a side (``boundary``), the part of it in a set (``boundary`` and
+    ``set``), or a set taken as the layer (``set`` alone)."""
 
     type: Literal["traction"]
-    boundary: Side
+    boundary: Side | None = None
+    set: str | None = None
     traction: Vector
     scale: Scale = "load_factor"
+
+    @model_validator(mode="after")
+    def _where(self):
+        if self.boundary is None and self.set is None:
+            raise ValueError("give boundary, set, or both (the part of a side in a set)")
+        return self
 
 
 BoundaryCondition = Annotated[
