@@ -17,6 +17,7 @@ from perifrac.bonds.arrays import INTACT, UNBREAKABLE
 from perifrac.bonds.search import find_bonds
 from perifrac.conditions import Conditions, build_conditions
 from perifrac.errors import CaseError
+from perifrac.gauges import check_gauges
 from perifrac.geometry.cracks import Crack
 from perifrac.geometry.lattice import Hole, Lattice, build_lattice
 from perifrac.geometry.regions import (
@@ -88,6 +89,7 @@ def settings(case: Case) -> Settings:
         name=case.name,
         case_hash=case_hash(case),
         geometry=case.geometry,
+        gauges=list(case.gauges),
     )
 
 
@@ -153,6 +155,7 @@ def build_body(case: Case) -> Body:
     if period is not None:  # a quasi-static loading: velocities are displacement rates
         conditions.fold_rates(period)
     probes = _probes(case, lattice)
+    check_gauges(case.gauges, lattice, sets, probes)
     material = BondBased(
         kernel=kernel,
         dimension=case.dimension,

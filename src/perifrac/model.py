@@ -81,6 +81,8 @@ class Settings:
         The case's geometry mapping (outline, holes, pre-cracks), which the figures draw
         (:func:`perifrac.output.overlay.model_scene`); None for a model built without a case,
         whose figures outline the lattice's box.
+    gauges
+        The case's ``gauges`` specs (:mod:`perifrac.gauges`), checked against the body.
     """
 
     solver: BaseModel
@@ -89,6 +91,7 @@ class Settings:
     name: str = "model"
     case_hash: str = ""
     geometry: Geometry | None = None
+    gauges: list = field(default_factory=list)
 
 
 @dataclass(kw_only=True)

@@ -214,6 +214,55 @@ class Probe(Strict):
     point: Vector
 
 
+class Plane(Strict):
+    """A plane through ``point`` with normal ``normal`` (not zero)."""
+
+    point: Vector
+    normal: Vector
+
+
+class DistanceGauge(Strict):
+    """The change in distance between the particles nearest the two ``points`` (m)."""
+
+    name: str
+    type: Literal["distance"]
+    points: list[Vector]
+
+
+class ForceGauge(Strict):
+    """The force (N) the rest of the body exerts through bonds on a ``set``, or that the side
+    of a ``plane`` its normal points to exerts on the other side."""
+
+    name: str
+    type: Literal["force"]
+    set: str | None = None
+    plane: Plane | None = None
+
+    @model_validator(mode="after")
+    def _one_place(self):
+        if (self.set is None) == (self.plane is None):
+            raise ValueError("give exactly one of set or plane")
+        return self
+
+
+class CrackTipGauge(Strict):
+    """How far the damage reaches from ``from`` along ``direction`` (m)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    name: str
+    type: Literal["crack_tip"]
+    direction: Vector
+    start: Vector = Field(alias="from")
+    # a particle counts as cracked above a third of its bonds broken, the crack-path threshold
+    # of the damage maps (perifrac.output.overlay.CRACK_DAMAGE: the bonds across a straight
+    # crack at m = 3)
+    damage: Annotated[float, Field(gt=0.0, le=1.0, strict=True)] = 0.35
+
+
+Gauge = Annotated[DistanceGauge | ForceGauge | CrackTipGauge, Field(discriminator="type")]
+
+
 class LoadFactor(Strict):
     """lambda(t) for explicit dynamics: a constant ``value``, or a ramp min(rate t, max)
     given by ``rate`` (1/s) or by ``duration`` (s, reaching 1 then holding); ``max`` left out
@@ -378,6 +427,14 @@ Solver = Annotated[
 ]
 
 
+class LoadCurve(Strict):
+    """The two ``history.csv`` columns ``load_curve.png`` plots, y against x; a scalar gauge
+    may be named by its name."""
+
+    x: str
+    y: str
+
+
 class Output(Strict):
     history_every: Annotated[int, Field(ge=1, strict=True)] | None = None
     vtk: StrictBool = True
@@ -386,6 +443,8 @@ class Output(Strict):
     #: magnification of the deformed view in ``displacement.png``: a positive number, or
     #: "auto" (the largest displacement drawn at a tenth of the body's size)
     deformation_scale: PositiveFloat | Literal["auto"] = "auto"
+    #: the columns load_curve.png plots; None: the load-displacement pair the case names
+    load_curve: LoadCurve | None = None
 
 
 class RunOptions(Strict):
@@ -446,6 +505,7 @@ class Case(Strict):
     boundary_conditions: list[BoundaryCondition] = []
     initial_conditions: list[InitialVelocity] = []
     probes: list[Probe] = []
+    gauges: list[Gauge] = []
     compare: list[Compare] = []
     solver: Solver
     output: Output = Output()

@@ -43,10 +43,19 @@ SRC = str(Path(__file__).resolve().parents[2] / "src")
 ROOT = str(Path(__file__).resolve().parents[2])
 
 
+#: gauges of the notched bar (issue 18): its mouth opening, a section force and the crack tip
+GAUGES = [
+    {"name": "mouth", "type": "distance", "points": [[0.049, 0.019], [0.051, 0.019]]},
+    {"name": "section", "type": "force", "plane": {"point": [0.025, 0.0], "normal": [1.0, 0.0]}},
+    {"name": "tip", "type": "crack_tip", "direction": [0.0, -1.0], "from": [0.05, 0.01]},
+]
+
+
 def explicit_2d() -> dict:
     data = notched_bar({"type": "explicit", "steps": 300}, dx=0.002)
     data["name"] = "bar2d"
     data["solver"]["load_factor"] = {"type": "ramp", "rate": 1.0e4}  # breaks within 300 steps
+    data["gauges"] = GAUGES
     return data
 
 
@@ -201,6 +210,24 @@ def test_fields_are_bitwise_those_of_the_serial_run(runs, name):
     assert s["broken_bonds"] == p["broken_bonds"] > 0
     assert p["parallel"]["ranks"] == RANKS
     assert s["steps"] == p["steps"]
+
+
+def _history(run: Path) -> dict[str, np.ndarray]:
+    lines = (run / "history.csv").read_text().splitlines()
+    head = lines[0].split(",")
+    rows = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    return {k: rows[:, a] for a, k in enumerate(head)}
+
+
+def test_gauges_read_the_whole_body_on_two_ranks(runs):
+    # a distance gauge's two particles and the crack tip's maximum: the serial bits; a force
+    # gauge adds per-rank partial sums, as the reactions do: round-off of the sum's order
+    runs, codes, _ = runs
+    serial, mpi = _history(runs / "explicit_2d" / "serial"), _history(runs / "explicit_2d" / "mpi")
+    for key in ("gauge:mouth", "gauge:tip"):
+        assert np.array_equal(serial[key], mpi[key]), key
+    assert serial["gauge:tip"][-1] > 0.0 and serial["gauge:mouth"][-1] > 0.0  # it cracked
+    assert np.allclose(serial["gauge:section_x"], mpi["gauge:section_x"], rtol=1e-12, atol=0.0)
 
 
 @pytest.mark.parametrize("kind", ["damped", "adr"])

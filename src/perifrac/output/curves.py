@@ -1,11 +1,13 @@
-"""Which load-displacement pair ``load_curve.png`` plots, or why it plots none.
+"""Which pair of history columns ``load_curve.png`` plots, or why it plots none.
 
-A curve is drawn only where the case names one without guessing:
+A case may name the pair, ``output.load_curve: {x, y}`` (:func:`chosen`). Otherwise a curve
+is drawn only where the case names one without guessing (:func:`load_displacement`):
 
-1. a force or traction load whose net resultant is not zero: the load against the first
-   probe's displacement along the resultant;
-2. otherwise a prescribed displacement scaled by the load factor: the support reaction of the
-   set driven farthest against that set's prescribed displacement.
+1. a force or traction load whose net resultant is not zero: the applied force along the
+   resultant against the first probe's displacement along it;
+2. otherwise a prescribed displacement scaled by the load factor, or a prescribed velocity:
+   the support reaction of the set driven farthest against that set's prescribed
+   displacement (lambda u, or v Lambda(t) for a velocity in explicit dynamics).
 
 A load that balances itself (a plate pulled at both ends) and has no displacement drive names
 no single pair; then no plot is written and the reason goes into ``summary.json``.
@@ -34,6 +36,51 @@ class Curve:
     load_label: str
 
 
+#: units of the history columns, by name or prefix (``load`` takes the load reference's)
+UNITS = {
+    "step": "",
+    "time": "s",
+    "load_factor": "",
+    "residual": "",
+    "broken_bonds": "",
+    "max_damage": "",
+    "strain_energy": "J",
+    "kinetic_energy": "J",
+}
+
+
+def column_label(name: str, unit: str, kinds: dict[str, str]) -> str:
+    """An axis label for the history column ``name``: the name and its unit in brackets.
+    ``unit`` is the ``load`` column's; ``kinds`` maps a gauge's column to its unit."""
+    if name in kinds:
+        found = kinds[name]
+    elif name == "load":
+        found = unit
+    elif name in UNITS:
+        found = UNITS[name]
+    elif name.startswith(("applied_load_", "reaction_")):
+        found = "N"
+    else:
+        found = "m"  # a probe's <name>_u<c>
+    return f"{name} ({found})" if found else name
+
+
+def chosen(rows: list[dict], x: str, y: str, labels: tuple[str, str]) -> Curve | str:
+    """The curve of the history columns ``x`` and ``y`` (``output.load_curve``), labelled
+    ``labels``, or the reason there is none: too few rows, a column that is not finite
+    throughout, or an x that does not vary."""
+    if len(rows) < 2:
+        return "fewer than two history rows"
+    xs = np.array([r[x] for r in rows], dtype=float)
+    ys = np.array([r[y] for r in rows], dtype=float)
+    for name, values in ((x, xs), (y, ys)):
+        if not np.all(np.isfinite(values)):
+            return f"the column {name!r} is not finite in every row"
+    if np.ptp(xs) == 0.0:
+        return f"the column {x!r} does not vary"
+    return Curve(xs, ys, labels[0], labels[1])
+
+
 def load_displacement(
     rows: list[dict],
     load: np.ndarray,
@@ -41,6 +88,8 @@ def load_displacement(
     probes: list[str],
     drives: dict[str, np.ndarray],
     unit: str,
+    rates: dict[str, np.ndarray] | None = None,
+    integrals: np.ndarray | None = None,
 ) -> Curve | str:
     """The curve of a run's history, or the reason there is none.
 
@@ -59,11 +108,16 @@ def load_displacement(
         component (signed, 0 where not driven), shape (d,), m.
     unit
         Unit of the ``load`` column.
+    rates, integrals
+        Per velocity-driven set, its largest prescribed velocity at lambda = 1 per component
+        (signed), shape (d,), m/s; and Lambda(t), the integral of the load factor, at each
+        row, s (needed where ``rates`` drives a set).
     """
     if len(rows) < 2:
         return "fewer than two history rows"
     lam = np.array([r["load_factor"] for r in rows])
-    if np.ptp(lam) == 0.0:
+    moving = any(np.any(v) for v in (rates or {}).values())  # a velocity moves at any lambda
+    if np.ptp(lam) == 0.0 and not moving:
         return "the load factor does not vary"
     scale = float(np.max(magnitudes)) if magnitudes.size else 0.0
     if scale > 0.0 and np.max(np.abs(load)) > BALANCED * scale:
@@ -71,26 +125,35 @@ def load_displacement(
             return "no probe to plot the load against"
         axis = int(np.argmax(np.abs(load)))
         sign = float(np.sign(load[axis]))
-        comp = f"u{COMPONENTS[axis]}"
-        x = sign * np.array([r[f"{probes[0]}_{comp}"] for r in rows])
-        y = np.array([r["load"] for r in rows])
-        label = f"{probes[0]} {'-' if sign < 0 else ''}{comp} (m)"
-        return Curve(x, y, label, f"load ({unit})")
-    driven = {name: u for name, u in drives.items() if np.any(u)}
-    if driven:
-        name = max(driven, key=lambda s: float(np.max(np.abs(driven[s]))))
-        axis = int(np.argmax(np.abs(driven[name])))
-        u = float(driven[name][axis])
-        sign = float(np.sign(u))
+        c = COMPONENTS[axis]
+        x = sign * np.array([r[f"{probes[0]}_u{c}"] for r in rows])
+        y = sign * np.array([r[f"applied_load_{c}"] for r in rows])
+        minus = "-" if sign < 0 else ""
+        return Curve(x, y, f"{probes[0]} {minus}u{c} (m)", f"applied force {minus}F{c} (N)")
+    series = {}  # per driven set: its axis and its prescribed displacement at each row
+    for name, u in drives.items():
+        if np.any(u):
+            axis = int(np.argmax(np.abs(u)))
+            series[name] = (axis, float(u[axis]) * lam)
+    for name, v in (rates or {}).items():
+        if np.any(v):
+            axis = int(np.argmax(np.abs(v)))
+            series[name] = (axis, float(v[axis]) * integrals)
+    if series:
+        name = max(series, key=lambda s: float(np.max(np.abs(series[s][1]))))
+        axis, driven = series[name]
+        sign = float(np.sign(driven[np.argmax(np.abs(driven))]))
         c = COMPONENTS[axis]
         column = f"reaction_{name}_{c}"
         if column not in rows[0]:
             return f"no reaction recorded for the driven set {name!r}"
-        x = sign * u * lam
         y = sign * np.array([r[column] for r in rows])
         minus = "-" if sign < 0 else ""
         return Curve(
-            x, y, f"{name}: prescribed {minus}u{c} (m)", f"reaction on {name}, {minus}F{c} (N)"
+            sign * driven,
+            y,
+            f"{name}: prescribed {minus}u{c} (m)",
+            f"reaction on {name}, {minus}F{c} (N)",
         )
     if scale > 0.0:
         return "the applied forces balance (net zero) and no displacement drives the body"

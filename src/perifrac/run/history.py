@@ -9,10 +9,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from perifrac.gauges import Gauges
+from perifrac.gauges import columns as gauge_columns
 from perifrac.loading import load_reference
 from perifrac.output import writers
 from perifrac.run.observables import COMPONENTS, probes, reactions, total_load
-from perifrac.solvers.state import count_broken
+from perifrac.solvers.state import count_broken, current_force
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -31,15 +33,29 @@ def history_columns(rows: list[dict]) -> dict[str, np.ndarray]:
     return {key: np.asarray([row.get(key, math.nan) for row in rows]) for key in rows[0]}
 
 
+def column_names(model: Model) -> list[str]:
+    """The columns of the model's ``history.csv``, in the order :meth:`History.add` writes
+    them."""
+    comps = COMPONENTS[: model.dim]
+    names = ["step", "time", "load_factor", "load"]
+    names += [f"applied_load_{c}" for c in comps]
+    names += ["residual", "broken_bonds", "max_damage", "strain_energy", "kinetic_energy"]
+    names += [f"{p}_u{c}" for p in model.probes for c in comps]
+    names += [f"reaction_{s}_{c}" for s in model.conditions.supports for c in comps]
+    return names + [col for g in model.settings.gauges for col in gauge_columns(g, model.dim)]
+
+
 class History:
     """The rows of ``history.csv``: step, time, loads, residual, broken bonds, damage,
-    energies, the probes' displacements and the supports' reactions."""
+    energies, the probes' displacements, the supports' reactions and the gauges
+    (:mod:`perifrac.gauges`)."""
 
     def __init__(self, model: Model):
         self.model = model
         self.rows: list[dict] = []
         self.last_tick = 0  # the step of the last row ``output.history_every`` asked for
         self.load_ref, self.load_unit = load_reference(model)
+        self.gauges = Gauges(model)
         self._streamed = -math.inf
 
     def due(self, state: State) -> bool:
@@ -76,9 +92,11 @@ class History:
         for name, comps in probes(m, state.u).items():
             for comp, val in comps.items():
                 row[f"{name}_{comp}"] = val
-        for name, r in reactions(m, state).items():
+        force = current_force(m, state)
+        for name, r in reactions(m, state, force).items():
             for a in range(m.dim):
                 row[f"reaction_{name}_{COMPONENTS[a]}"] = float(r[a])
+        row.update(self.gauges.read(state.u, force, dmg))
         self.rows.append(row)
 
     def stream(self, run_dir: RunDir | None, frames: list[tuple[float, str]]) -> None:

@@ -45,10 +45,14 @@ def probes(model: Model, u: np.ndarray) -> dict[str, dict[str, float]]:
     }
 
 
-def reactions(model: Model, state: State) -> dict[str, np.ndarray]:
-    """Force the supports exert on the body, per constrained set, shape (d,), N."""
+def reactions(
+    model: Model, state: State, force: np.ndarray | None = None
+) -> dict[str, np.ndarray]:
+    """Force the supports exert on the body, per constrained set, shape (d,), N; ``force``
+    is L u at the state (:func:`~perifrac.solvers.state.current_force`), evaluated here
+    where None."""
     m = model
-    f = current_force(m, state)
+    f = current_force(m, state) if force is None else force
     c = m.conditions
     b = state.load_factor * c.b_load + c.b_const
     out = {}

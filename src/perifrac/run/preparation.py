@@ -9,9 +9,11 @@ import numpy as np
 
 from perifrac.build import build_model
 from perifrac.errors import CaseError
+from perifrac.gauges import gauge_column
 from perifrac.model import Model
 from perifrac.parallel.comm import world
 from perifrac.resources import check_resources, check_work, work_parts
+from perifrac.run.history import column_names
 from perifrac.schema import Case
 from perifrac.solvers.registry import solver_class
 from perifrac.solvers.state import resolve_dt
@@ -39,6 +41,7 @@ def prepare(
     dt = resolve_dt(model, case.solver.dt, case.solver.safety, stable)
     _check_duration(case, model, dt, stable, force)
     kind.check(model, dt)
+    _check_load_curve(model)
     for k, cmp in enumerate(case.compare):
         if cmp.probe not in model.probes:
             raise CaseError(
@@ -82,3 +85,17 @@ def _check_duration(case: Case, model: Model, dt: float, stable: float, force: b
     increments = solver_class(spec).increments(model, dt)
     parts = work_parts(case, float(model.entries_global), dt=dt, increments=increments)
     check_work(parts, force=force)
+
+
+def _check_load_curve(model: Model) -> None:
+    """``output.load_curve`` must name history columns (or scalar gauges) of this model."""
+    pair = model.settings.output.load_curve
+    if pair is None:
+        return
+    known = column_names(model)
+    for axis in ("x", "y"):
+        name = getattr(pair, axis)
+        if gauge_column(name, model.settings.gauges) not in known:
+            raise CaseError(
+                f"output.load_curve.{axis}", name, f"must name a history column: {known}"
+            )

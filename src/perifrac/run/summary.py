@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from perifrac.gauges import gauge_column, gauge_units
 from perifrac.loading import load_reference
 from perifrac.material.toughness import calibrated_factor
 from perifrac.model import Model
@@ -15,6 +16,7 @@ from perifrac.reference.closed_forms import timoshenko_tip_deflection
 from perifrac.run.observables import COMPONENTS, total_load
 from perifrac.run.recorder import Recorder
 from perifrac.schema import Case
+from perifrac.solvers.load_path import load_path
 from perifrac.solvers.registry import solver_class
 from perifrac.solvers.state import State, count_broken
 from perifrac.version import __version__
@@ -144,9 +146,10 @@ def write_outputs(
             when,
             model.settings.output.deformation_scale,
         )
-        skipped = _plot_history(run, model, recorder.rows, curve)
+        skipped = _plot_history(run, model, recorder.rows, curve, state.dt)
         if skipped is not None:
             summary["load_curve"] = f"not plotted: {skipped}"
+            recorder.note(f"load_curve.png not plotted: {skipped}")
     writers.write_summary(run.path("summary.json"), summary)
 
 
@@ -170,30 +173,51 @@ def moment(model: Model, state: State) -> str:
 def curve_inputs(model: Model) -> dict:
     """What :func:`perifrac.output.curves.load_displacement` needs of the conditions, summed
     over every rank (collective): the net and summed-magnitude scaled loads at lambda = 1,
-    shape (d,), N, and per displacement-driven set its largest prescribed displacement at
-    lambda = 1 per component, shape (d,), m."""
+    shape (d,), N, and per driven set its largest prescribed displacement (m) and velocity
+    (m/s) at lambda = 1 per component, shape (d,) each."""
     c = model.conditions
-    comm = model.comm
-    drives = {}
-    for name, dof in c.supports.items():
-        u = np.where(dof, c.u_fix_load, 0.0)
-        top = comm.max(u.max(axis=0) if u.size else np.zeros(model.dim))
-        low = comm.min(u.min(axis=0) if u.size else np.zeros(model.dim))
-        drives[name] = np.where(top >= -low, top, low)
+
+    def largest(values: np.ndarray) -> dict[str, np.ndarray]:
+        out = {}
+        for name, dof in c.supports.items():
+            u = np.where(dof, values, 0.0)
+            top = model.comm.max(u.max(axis=0) if u.size else np.zeros(model.dim))
+            low = model.comm.min(u.min(axis=0) if u.size else np.zeros(model.dim))
+            out[name] = np.where(top >= -low, top, low)
+        return out
+
     return {
         "load": total_load(model),
-        "magnitudes": comm.sum(np.abs(c.b_load).sum(axis=0) * model.volume),
-        "drives": drives,
+        "magnitudes": model.comm.sum(np.abs(c.b_load).sum(axis=0) * model.volume),
+        "drives": largest(c.u_fix_load),
+        "rates": largest(c.u_fix_rate),
     }
 
 
-def _plot_history(run: RunDir, model: Model, rows: list[dict], inputs: dict) -> str | None:
-    """``load_curve.png`` where the case names a load-displacement pair
-    (:mod:`perifrac.output.curves`); returns the reason when it names none."""
+def _plot_history(
+    run: RunDir, model: Model, rows: list[dict], inputs: dict, dt: float
+) -> str | None:
+    """``load_curve.png`` of the pair ``output.load_curve`` names, or where it names none of
+    the load-displacement pair the case names (:mod:`perifrac.output.curves`); returns the
+    reason when there is none. ``dt`` is the run's time step, s."""
     _, unit = load_reference(model)
-    curve = curves.load_displacement(
-        rows, inputs["load"], inputs["magnitudes"], list(model.probes), inputs["drives"], unit
-    )
+    pair = model.settings.output.load_curve
+    if pair is not None:
+        kinds = gauge_units(model.settings.gauges, model.dim)
+        x, y = (gauge_column(name, model.settings.gauges) for name in (pair.x, pair.y))
+        labels = (curves.column_label(x, unit, kinds), curves.column_label(y, unit, kinds))
+        curve = curves.chosen(rows, x, y, labels)
+        title = f"{y} against {x}"
+    else:
+        integrals = None
+        if any(np.any(v) for v in inputs["rates"].values()):  # explicit: v Lambda(t)
+            steps = np.array([r["step"] for r in rows], dtype=np.int64)
+            integrals = load_path(model.settings.solver.load_factor).integrals(steps, dt)
+        curve = curves.load_displacement(
+            rows, inputs["load"], inputs["magnitudes"], list(model.probes), inputs["drives"],
+            unit, inputs["rates"], integrals,
+        )  # fmt: skip
+        title = "load against displacement"
     if isinstance(curve, str):
         return curve
     scene = overlay.model_scene(model)
@@ -203,6 +227,6 @@ def _plot_history(run: RunDir, model: Model, rows: list[dict], inputs: dict) -> 
         curve.displacement,
         curve.displacement_label,
         curve.load_label,
-        f"{scene.label()}: load against displacement",
+        f"{scene.label()}: {title}",
     )
     return None

@@ -1,8 +1,8 @@
-"""Which load-displacement pair load_curve.png plots (issue: never a wrong plot)."""
+"""Which pair load_curve.png plots (issue 18: never a wrong plot; a chosen pair)."""
 
 import numpy as np
 
-from perifrac.output.curves import Curve, load_displacement
+from perifrac.output.curves import Curve, chosen, column_label, load_displacement
 
 
 def _rows(n=3):
@@ -12,6 +12,10 @@ def _rows(n=3):
         {
             "load_factor": lam,
             "load": 10.0 * lam,
+            "applied_load_x": 0.0,
+            "applied_load_y": -10.0 * lam,
+            "time": 1e-3 * lam,
+            "step": int(round(100 * lam)),
             "tip_ux": 0.0,
             "tip_uy": -1e-6 * lam,
             "reaction_end_x": 5.0 * lam,
@@ -29,6 +33,7 @@ def test_a_net_force_plots_the_load_against_the_probe_along_it():
     assert np.allclose(curve.displacement, [0.0, 0.5e-6, 1e-6])  # -uy: positive with the load
     assert np.allclose(curve.load, [0.0, 5.0, 10.0])
     assert curve.displacement_label == "tip -uy (m)"
+    assert curve.load_label == "applied force -Fy (N)"
 
 
 def test_a_displacement_drive_plots_its_reaction_against_the_prescribed_displacement():
@@ -54,3 +59,26 @@ def test_nothing_to_plot_is_a_reason_not_a_curve():
     flat = [dict(r, load_factor=1.0) for r in rows]
     assert isinstance(load_displacement(flat, np.ones(2), np.ones(2), ["tip"], {}, "N"), str)
     assert "probe" in load_displacement(rows, np.ones(2), np.ones(2), [], {}, "N")
+
+
+def test_a_velocity_drive_plots_its_reaction_against_v_lambda():
+    rates = {"end": np.array([0.0, 0.0]), "pull": np.array([-0.5, 0.0])}
+    integrals = np.array([0.0, 1e-3, 2e-3])  # s: Lambda at the rows (lambda = 1: t)
+    rows = [dict(r, load_factor=1.0, reaction_pull_x=-7.0 * k) for k, r in enumerate(_rows())]
+    curve = load_displacement(rows, np.zeros(2), np.zeros(2), [], {}, "1", rates, integrals)
+    assert isinstance(curve, Curve)
+    assert np.allclose(curve.displacement, [0.0, 0.5e-3, 1e-3])  # -ux: positive with the pull
+    assert np.allclose(curve.load, [0.0, 7.0, 14.0])
+    assert curve.displacement_label == "pull: prescribed -ux (m)"
+
+
+def test_a_chosen_pair_plots_those_columns_or_says_why_not():
+    rows = _rows()
+    curve = chosen(rows, "tip_uy", "reaction_end_x", ("a (m)", "b (N)"))
+    assert isinstance(curve, Curve) and np.allclose(curve.load, [0.0, 2.5, 5.0])
+    assert "does not vary" in chosen(rows, "tip_ux", "load", ("a", "b"))
+    nan = [dict(r, residual=float("nan")) for r in rows]
+    assert "not finite" in chosen(nan, "tip_uy", "residual", ("a", "b"))
+    assert column_label("gauge:cmod", "N", {"gauge:cmod": "m"}) == "gauge:cmod (m)"
+    assert column_label("load", "kN", {}) == "load (kN)"
+    assert column_label("reaction_end_x", "kN", {}) == "reaction_end_x (N)"

@@ -1,0 +1,183 @@
+"""Gauges: what a laboratory reads off a specimen, one ``history.csv`` column each.
+
+- ``distance`` (CMOD, an extensometer): the change in distance between the two particles
+  nearest the points P and Q, |y_Q - y_P| - |x_Q - x_P| with y = x + u, m; column
+  ``gauge:<name>``;
+- ``force``: the force the rest of the body exerts through its bonds on a set, sum over the
+  set of V (L u)_i, or across a plane the force that the side the normal points to exerts on
+  the other side (sum of V (L u)_i over the particles with (x - p).n <= 0: tension positive
+  along n), N; columns ``gauge:<name>_x``, ``_y`` (, ``_z``). External loads on the set are not
+  part of it;
+- ``crack_tip``: how far the damage reaches from a point along a direction, the largest
+  (x - P).n over the particles with damage >= the gauge's ``damage``, 0 where none does, m;
+  column ``gauge:<name>``.
+
+A gauge reads the whole body on every rank of a parallel run (``model.comm`` reductions): the
+nearest particle of a distance gauge is found over all particles (the smallest global index
+among equally near ones), its owner contributes its position, the others zeros, so the value
+has the serial bits; so has the crack tip's maximum. A force gauge adds per-rank partial sums,
+as the reactions do, and may differ from serial in the last bits.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from perifrac.errors import CaseError
+from perifrac.geometry.lattice import Lattice
+from perifrac.geometry.regions import nearest_particles
+
+if TYPE_CHECKING:
+    from perifrac.model import Model
+
+COMPONENTS = "xyz"
+#: points nearer than this many dx to the nearest distance count as tied (as probes do)
+TIE = 1e-9
+
+
+def columns(spec, dim: int) -> list[str]:
+    """The ``history.csv`` columns of one gauge spec."""
+    if spec.type == "force":
+        return [f"gauge:{spec.name}_{COMPONENTS[a]}" for a in range(dim)]
+    return [f"gauge:{spec.name}"]
+
+
+def gauge_units(specs: list, dim: int) -> dict[str, str]:
+    """The unit of each gauge column: m for distances and crack tips, N for forces."""
+    return {col: "N" if g.type == "force" else "m" for g in specs for col in columns(g, dim)}
+
+
+def gauge_column(name: str, specs: list) -> str:
+    """The history column a name stands for in ``output.load_curve``: a scalar gauge's name
+    is its column ``gauge:<name>``; any other name is a column as it is."""
+    for g in specs:
+        if g.name == name and g.type != "force":
+            return f"gauge:{name}"
+    return name
+
+
+def check_gauges(specs: list, lattice: Lattice, sets: dict[str, np.ndarray], probes) -> None:
+    """Raise a one-line :class:`CaseError` on a gauge the body cannot read: a name used
+    twice or by a probe, a point outside the body or a vector without d components, an
+    unknown set, a zero normal or direction."""
+    d = lattice.dim
+    seen = set(probes)
+    for k, g in enumerate(specs):
+        key = f"gauges[{k}]"
+        if g.name in seen:
+            raise CaseError(f"{key}.name", g.name, "gauge names must be unique and not a probe's")
+        seen.add(g.name)
+        if g.type == "distance":
+            if len(g.points) != 2:
+                raise CaseError(f"{key}.points", g.points, "needs two points [P, Q]")
+            ends = []
+            for p in g.points:
+                _point(p, lattice, f"{key}.points")
+                idx = nearest_particles(lattice, np.asarray(p, dtype=float))[0]
+                if np.linalg.norm(lattice.points[idx] - p) > lattice.dx:
+                    raise CaseError(f"{key}.points", p, "must lie within dx of a particle")
+                ends.append(idx)
+            if ends[0] == ends[1]:
+                raise CaseError(
+                    f"{key}.points", g.points, "P and Q have the same nearest particle"
+                )
+        elif g.type == "force" and g.set is not None:
+            if g.set not in sets:
+                raise CaseError(f"{key}.set", g.set, f"must name a set: {sorted(sets)}")
+        elif g.type == "force":
+            _point(g.plane.point, lattice, f"{key}.plane.point")
+            _direction(g.plane.normal, d, f"{key}.plane.normal")
+        else:
+            _point(g.start, lattice, f"{key}.from")
+            _direction(g.direction, d, f"{key}.direction")
+
+
+def _point(p: list[float], lattice: Lattice, key: str) -> None:
+    if len(p) != lattice.dim:
+        raise CaseError(key, p, f"needs {lattice.dim} components")
+    tol = 1e-9 * lattice.dx  # round-off of a point placed on the boundary
+    point = np.asarray(p, dtype=float)
+    if np.any(point < lattice.lower - tol) or np.any(point > lattice.upper + tol):
+        raise CaseError(
+            key, p, f"must lie in the body {lattice.lower.tolist()} to {lattice.upper.tolist()}"
+        )
+
+
+def _direction(v: list[float], d: int, key: str) -> None:
+    if len(v) != d:
+        raise CaseError(key, v, f"needs {d} components")
+    if not np.any(np.asarray(v, dtype=float)):
+        raise CaseError(key, v, "must not be zero")
+
+
+class Gauges:
+    """The case's gauges over a model (built collectively on every rank)."""
+
+    def __init__(self, model: Model):
+        self.model = model
+        self.specs = list(model.settings.gauges)
+        n = model.n_owned
+        self.points = model.lattice.points[:n]
+        self.nearest = {}
+        self.halves = {}
+        for g in self.specs:
+            if g.type == "distance":
+                self.nearest[g.name] = [self._nearest(np.asarray(p, float)) for p in g.points]
+            elif g.type == "force" and g.plane is not None:
+                normal = np.asarray(g.plane.normal, float)
+                side = (self.points - np.asarray(g.plane.point, float)) @ normal
+                self.halves[g.name] = side <= 0.0
+
+    def _nearest(self, point: np.ndarray) -> np.ndarray:
+        """The owned index of the particle of the whole body nearest ``point`` (shape (1,)
+        on its owner, (0,) elsewhere): the smallest global index among the tied nearest."""
+        comm = self.model.comm
+        gids = self.model.global_ids[: self.model.n_owned]
+        dist = np.linalg.norm(self.points - point, axis=1)
+        best = comm.min(float(dist.min()) if dist.size else np.inf)
+        tied = gids[dist <= best + TIE * self.model.lattice.dx]
+        gid = comm.min(int(tied.min()) if tied.size else np.iinfo(np.int64).max)
+        return np.flatnonzero(gids == gid)
+
+    def _position(self, idx: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(x, u) of one particle of the whole body, shape (d,) each, on every rank."""
+        d = self.model.dim
+        mine = np.zeros(2 * d)
+        if idx.size:
+            mine[:d] = self.points[idx[0]]
+            mine[d:] = u[idx[0]]
+        both = self.model.comm.sum(mine)
+        return both[:d], both[d:]
+
+    def read(self, u: np.ndarray, force: np.ndarray, dmg: np.ndarray) -> dict[str, float]:
+        """The gauges' columns at displacement ``u`` and internal force density ``force``
+        (L u), shapes (n, d), and damage ``dmg`` (n,) (collective)."""
+        m = self.model
+        n = m.n_owned
+        out = {}
+        for g in self.specs:
+            if g.type == "distance":
+                (xp, up), (xq, uq) = (self._position(i, u) for i in self.nearest[g.name])
+                ref = xq - xp
+                du = uq - up
+                # |ref + du| - |ref| without the cancellation of two near lengths
+                grow = float(du @ (2.0 * ref + du)) / (
+                    np.linalg.norm(ref + du) + np.linalg.norm(ref)
+                )
+                out[f"gauge:{g.name}"] = grow
+            elif g.type == "force":
+                inside = m.sets[g.set][:n] if g.set is not None else self.halves[g.name]
+                total = m.comm.sum(force[:n][inside].sum(axis=0)) * m.volume
+                for a, col in enumerate(columns(g, m.dim)):
+                    out[col] = float(total[a])
+            else:
+                direction = np.asarray(g.direction, float)
+                direction = direction / np.linalg.norm(direction)
+                reach = (self.points - np.asarray(g.start, float)) @ direction
+                cracked = reach[dmg[:n] >= g.damage]
+                out[f"gauge:{g.name}"] = m.comm.max(
+                    max(0.0, float(cracked.max())) if cracked.size else 0.0
+                )
+        return out
