@@ -123,8 +123,9 @@ def _step(x, u, u_new, bonds, state, params, cond, coefs, lams, out, scratch):
 
 
 @nb.njit(cache=True)
-def central_difference_steps(nsteps, x, u, u_prev, bonds, state, params, cond, schedule, out,
-                             scratch):  # fmt: skip
+def central_difference_steps(
+    nsteps, x, u, u_prev, bonds, state, params, cond, schedule, out, scratch
+):
     """Advance ``nsteps`` central-difference steps, in place.
 
     u^{n+1} = [(L^n + b^n) + (2 rho/dt^2) u^n - (rho/dt^2 - C/(2 dt)) u^{n-1}]
