@@ -17,6 +17,7 @@ from perifrac.bonds.arrays import INTACT, UNBREAKABLE
 from perifrac.bonds.search import find_bonds
 from perifrac.conditions import Conditions, build_conditions
 from perifrac.errors import CaseError
+from perifrac.gauges import check_gauges
 from perifrac.geometry.cracks import Crack
 from perifrac.geometry.lattice import (
     BOUNDARY_TOLERANCE,
@@ -43,6 +44,7 @@ from perifrac.model import Bonds, Model, Settings
 from perifrac.output.checkpoint import case_hash
 from perifrac.resources import check_size
 from perifrac.schema import Case
+from perifrac.solvers.registry import solver_class
 
 
 @dataclass
@@ -96,6 +98,7 @@ def settings(case: Case) -> Settings:
         name=case.name,
         case_hash=case_hash(case),
         geometry=case.geometry,
+        gauges=list(case.gauges),
     )
 
 
@@ -134,7 +137,11 @@ def build_body(case: Case) -> Body:
     conditions = build_conditions(
         lattice, sets, case.boundary_conditions, case.initial_conditions, volume
     )
+    period = solver_class(case.solver).pseudo_period
+    if period is not None:  # a quasi-static loading: velocities are displacement rates
+        conditions.fold_rates(period)
     probes = _probes(case, lattice)
+    check_gauges(case.gauges, lattice, sets, probes)
     material = BondBased(
         kernel=kernel,
         dimension=case.dimension,

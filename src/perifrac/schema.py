@@ -251,6 +251,25 @@ class DisplacementBC(Strict):
         return self
 
 
+class VelocityBC(Strict):
+    """A prescribed velocity (m/s) of a set, times the load factor; a component left out is
+    free. Explicit dynamics: u = u0 + v Lambda(t), Lambda the exact time integral of lambda
+    (:mod:`perifrac.solvers.load_path`); quasi-static: a displacement rate over the
+    pseudo-time of the loading (:attr:`perifrac.solvers.interface.Solver.pseudo_period`)."""
+
+    type: Literal["velocity"]
+    set: str
+    vx: FiniteFloat | None = None
+    vy: FiniteFloat | None = None
+    vz: FiniteFloat | None = None
+
+    @model_validator(mode="after")
+    def _some_component(self):
+        if self.vx is None and self.vy is None and self.vz is None:
+            raise ValueError("give at least one of vx, vy, vz")
+        return self
+
+
 class ForceBC(Strict):
     """A total force (N), spread uniformly over a set as body force density."""
 
@@ -261,15 +280,26 @@ class ForceBC(Strict):
 
 
 class TractionBC(Strict):
-    """A traction (Pa) on the outermost particle layer of a side: force density t / dx."""
+    """A traction (Pa) as the force density t / dx on a surface layer of particles: the
+    outermost layer of a side (``boundary``), the part of it in a set (``boundary`` and
+    ``set``), or a set taken as the layer (``set`` alone)."""
 
     type: Literal["traction"]
-    boundary: Side
+    boundary: Side | None = None
+    set: str | None = None
     traction: Vector
     scale: Scale = "load_factor"
 
+    @model_validator(mode="after")
+    def _where(self):
+        if self.boundary is None and self.set is None:
+            raise ValueError("give boundary, set, or both (the part of a side in a set)")
+        return self
 
-BoundaryCondition = Annotated[DisplacementBC | ForceBC | TractionBC, Field(discriminator="type")]
+
+BoundaryCondition = Annotated[
+    DisplacementBC | VelocityBC | ForceBC | TractionBC, Field(discriminator="type")
+]
 
 
 class InitialVelocity(Strict):
@@ -282,31 +312,104 @@ class Probe(Strict):
     point: Vector
 
 
+class Plane(Strict):
+    """A plane through ``point`` with normal ``normal`` (not zero)."""
+
+    point: Vector
+    normal: Vector
+
+
+class DistanceGauge(Strict):
+    """The change in distance between the particles nearest the two ``points`` (m)."""
+
+    name: str
+    type: Literal["distance"]
+    points: list[Vector]
+
+
+class ForceGauge(Strict):
+    """The force (N) the rest of the body exerts through bonds on a ``set``, or that the side
+    of a ``plane`` its normal points to exerts on the other side."""
+
+    name: str
+    type: Literal["force"]
+    set: str | None = None
+    plane: Plane | None = None
+
+    @model_validator(mode="after")
+    def _one_place(self):
+        if (self.set is None) == (self.plane is None):
+            raise ValueError("give exactly one of set or plane")
+        return self
+
+
+class CrackTipGauge(Strict):
+    """How far the damage reaches from ``from`` along ``direction`` (m)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    name: str
+    type: Literal["crack_tip"]
+    direction: Vector
+    start: Vector = Field(alias="from")
+    # a particle counts as cracked above a third of its bonds broken, the crack-path threshold
+    # of the damage maps (perifrac.output.overlay.CRACK_DAMAGE: the bonds across a straight
+    # crack at m = 3)
+    damage: Annotated[float, Field(gt=0.0, le=1.0, strict=True)] = 0.35
+
+
+Gauge = Annotated[DistanceGauge | ForceGauge | CrackTipGauge, Field(discriminator="type")]
+
+
 class LoadFactor(Strict):
     """lambda(t) for explicit dynamics: a constant ``value``, or a ramp min(rate t, max)
     given by ``rate`` (1/s) or by ``duration`` (s, reaching 1 then holding); ``max`` left out
-    (None) caps nothing."""
+    (None) caps nothing; or a ``table`` of ``points`` [t, lambda], piecewise linear, constant
+    before the first point and after the last."""
 
-    type: Literal["constant", "ramp"] = "constant"
+    type: Literal["constant", "ramp", "table"] = "constant"
     value: FiniteFloat = 1.0
     rate: PositiveFloat | None = None
     duration: PositiveFloat | None = None
     max: PositiveFloat | None = None
+    points: list[list[FiniteFloat]] | None = None
 
     @model_validator(mode="after")
     def _ramp_rate(self):
         if self.type == "ramp" and (self.rate is None) == (self.duration is None):
             raise ValueError("a ramp needs exactly one of rate or duration")
+        if self.type == "table":
+            _check_table(self.points)
         return self
 
     def coefficients(self) -> tuple[float, float, float]:
-        """(lam0, rate in 1/s, lam_max) of lambda(t) = min(lam0 + rate t, lam_max)."""
+        """(lam0, rate in 1/s, lam_max) of lambda(t) = min(lam0 + rate t, lam_max), for the
+        types ``constant`` and ``ramp`` (a table is :class:`perifrac.solvers.load_path.Table`)."""
+        if self.type == "table":
+            raise ValueError("a load-factor table has no ramp coefficients")
         if self.type == "constant":
             return self.value, 0.0, math.inf
         top = math.inf if self.max is None else self.max
         if self.duration is not None:
             return 0.0, 1.0 / self.duration, min(1.0, top)
         return 0.0, self.rate, top
+
+
+def _check_table(points: list[list[float]] | None) -> None:
+    """A load-factor table: at least one point, each [t, lambda] with t >= 0 s, the times
+    strictly increasing."""
+    if not points:
+        raise ValueError("a table needs points: a list of [t, lambda] pairs")
+    for k, p in enumerate(points):
+        if len(p) != 2:
+            raise ValueError(f"points[{k}] must be one pair [t, lambda], got {p}")
+        if p[0] < 0.0:
+            raise ValueError(f"points[{k}]: the time t = {p[0]} must not be negative")
+        if k and p[0] <= points[k - 1][0]:
+            raise ValueError(
+                f"points[{k}]: the times must increase strictly, got t = {p[0]} after "
+                f"{points[k - 1][0]}"
+            )
 
 
 class TimeStep(Strict):
@@ -422,6 +525,14 @@ Solver = Annotated[
 ]
 
 
+class LoadCurve(Strict):
+    """The two ``history.csv`` columns ``load_curve.png`` plots, y against x; a scalar gauge
+    may be named by its name."""
+
+    x: str
+    y: str
+
+
 class Output(Strict):
     history_every: Annotated[int, Field(ge=1, strict=True)] | None = None
     vtk: StrictBool = True
@@ -430,6 +541,8 @@ class Output(Strict):
     #: magnification of the deformed view in ``displacement.png``: a positive number, or
     #: "auto" (the largest displacement drawn at a tenth of the body's size)
     deformation_scale: PositiveFloat | Literal["auto"] = "auto"
+    #: the columns load_curve.png plots; None: the load-displacement pair the case names
+    load_curve: LoadCurve | None = None
 
 
 class RunOptions(Strict):
@@ -490,6 +603,7 @@ class Case(Strict):
     boundary_conditions: list[BoundaryCondition] = []
     initial_conditions: list[InitialVelocity] = []
     probes: list[Probe] = []
+    gauges: list[Gauge] = []
     compare: list[Compare] = []
     solver: Solver
     output: Output = Output()
