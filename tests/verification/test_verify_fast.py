@@ -1,12 +1,16 @@
 """``perifrac verify --fast``: every example of the paper's section 4 on coarse grids, with the
-errors held to bounds stated here. It runs in the default suite (about 2 min on 2 cores).
+errors held to bounds stated here. It runs in the default suite, with one study on a coarser
+grid than ``perifrac verify --fast`` runs it: the predictive-fracture study of the mode I plate
+at the plate's own fast grid, dx = 10 mm, instead of 4 mm (whose two runs took 45 of the fast
+verify's 123 s of CPU, measured). Its 4 mm check is the slow test at the end.
 
 The bounds are for the fast resolutions (dx = 10 mm for the beam and the plates, 5 mm for the
-slab, 4 mm for branching), where delta = 3 dx is a sizeable part of the body. Each is the
-effect we can name plus an allowance for the coarse grid; the paper's targets at dx = 1 mm
-are checked by ``make verify`` and reported in its REPORT.md.
+slab, 4 mm for branching and the SENB), where delta = 3 dx is a sizeable part of the body.
+Each is the effect we can name plus an allowance for the coarse grid; the paper's targets at
+dx = 1 mm are checked by ``make verify`` and reported in its REPORT.md.
 """
 
+import dataclasses
 import json
 import re
 
@@ -23,15 +27,30 @@ from perifrac.verify import CASES  # noqa: E402
 from perifrac.verify.context import Context  # noqa: E402
 from perifrac.verify.records import Record  # noqa: E402
 from perifrac.verify.report import write_report  # noqa: E402
+from perifrac.verify.studies import fracture  # noqa: E402
 from tests.figure_checks import check_figures, recording  # noqa: E402
+
+#: the mode I plate's fast grid (plates.py, "fast: 40 x 40 particles"), on which the suite runs
+#: the predictive-fracture study of that plate (verify --fast: 4 mm, the slow test below)
+PLATE_DX = 10.0e-3
+
+
+def _on_the_plate_grid(ctx: Context) -> list[Record]:
+    """:func:`fracture.mode1_plate` at PLATE_DX (the study honours a context's ``dx``)."""
+    return fracture.mode1_plate(dataclasses.replace(ctx, dx=PLATE_DX))
 
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("verify")
+    studies = [
+        _on_the_plate_grid if s is fracture.mode1_plate else s for s in CASES["mode1_plate"]
+    ]
+    assert studies != CASES["mode1_plate"]  # the study is there, and replaced
     with pytest.MonkeyPatch.context() as mp:
         FIGURES.clear()
         mp.setattr(style, "save", recording(FIGURES))
+        mp.setitem(CASES, "mode1_plate", studies)
         assert main(["verify", "--fast", "--out", str(out)]) == 0
     data = json.loads((out / "verify.json").read_text())
     records = {(r["case"], r["quantity"]): r for r in data["records"]}
@@ -408,19 +427,31 @@ def _text(report) -> str:
     return (report[0] / "REPORT.md").read_text()
 
 
+def _check_predictive(rec: dict, case: str, quantity: str, dx: float) -> None:
+    plain = rec[(case, quantity.format("paper"))]
+    calibrated = rec[(case, quantity.format("calibrated"))]
+    assert plain["reference"] == calibrated["reference"] and plain["dx"] == dx
+    # the paper's model breaks late (measured, the plate against its own W: +20 % at 4 mm,
+    # +15.8 % at 10 mm, test_plates; the SENB at 4 mm: +26.6 %); the calibrated s0 is the
+    # paper's over a factor above 1 (quartic, m = 3), so it breaks earlier
+    assert plain["rel_error"] > 0.1
+    assert calibrated["ours"] < plain["ours"]
+    assert "toughness factor" in calibrated["note"]
+
+
 def test_predictive_fracture_records(report):
-    """The calibrated s0 beside the paper's at dx = 4 mm (fast mode: the coarsest spacing of
-    the fracture issue's validation), each against its own LEFM reference."""
+    """The calibrated s0 beside the paper's, each against its own LEFM reference: the SENB at
+    dx = 4 mm (fast mode: the coarsest spacing of the fracture issue's validation), the mode I
+    plate at its own fast grid (PLATE_DX; 4 mm in the slow test below)."""
     _, _, rec = report
-    for case, quantity in (
-        ("mode1_plate", "critical stress, s0 {}, this plate's W"),
-        ("senb", "critical load, s0 {}"),
-    ):
-        plain = rec[(case, quantity.format("paper"))]
-        calibrated = rec[(case, quantity.format("calibrated"))]
-        assert plain["reference"] == calibrated["reference"] and plain["dx"] == 0.004
-        # the paper's model breaks late (the plate: +20 % at 4 mm, measured); the calibrated
-        # s0 is the paper's over a factor above 1 (quartic, m = 3), so it breaks earlier
-        assert plain["rel_error"] > 0.1
-        assert calibrated["ours"] < plain["ours"]
-        assert "toughness factor" in calibrated["note"]
+    _check_predictive(rec, "mode1_plate", "critical stress, s0 {}, this plate's W", PLATE_DX)
+    _check_predictive(rec, "senb", "critical load, s0 {}", 4.0e-3)
+
+
+@pytest.mark.slow
+def test_predictive_fracture_of_the_mode1_plate_at_4mm(tmp_path):
+    """The study as ``perifrac verify --fast`` runs it: the mode I plate at dx = 4 mm (two
+    runs, 45 s of CPU)."""
+    records = fracture.mode1_plate(Context(tmp_path, fast=True))
+    rec = {(r.case, r.quantity): r.as_dict() for r in records}
+    _check_predictive(rec, "mode1_plate", "critical stress, s0 {}, this plate's W", 4.0e-3)
