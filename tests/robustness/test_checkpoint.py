@@ -128,17 +128,27 @@ def _cli(*args):
     return [sys.executable, "-m", "perifrac.cli", *args]
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
-def test_signal_then_resume(tmp_path, sig):
-    """A real process: SIGINT checkpoints and exits 130; SIGKILL leaves the last periodic
-    checkpoint. Either way `perifrac resume` finishes the run with the same outputs."""
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """The case of the signal tests and its uninterrupted `perifrac run`, once for both signals
+    (a real process each: the same run and outputs either way)."""
+    root = tmp_path_factory.mktemp("signalled")
     data = notched_bar(dict(EXPLICIT, duration=1.0e-2))
     data["run"] = {"checkpoint_every": 100}
     data["output"]["history_every"] = 100
-    case = tmp_path / "bar.yaml"
+    case = root / "bar.yaml"
     case.write_text(yaml.safe_dump(data))
-    whole, part = tmp_path / "whole", tmp_path / "part"
+    whole = root / "whole"
     subprocess.run(_cli("run", str(case), "--out", str(whole), "--quiet"), check=True)
+    return case, whole
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_signal_then_resume(tmp_path, uninterrupted, sig):
+    """A real process: SIGINT checkpoints and exits 130; SIGKILL leaves the last periodic
+    checkpoint. Either way `perifrac resume` finishes the run with the same outputs."""
+    case, whole = uninterrupted
+    part = tmp_path / "part"
     proc = subprocess.Popen(
         _cli("run", str(case), "--out", str(part), "--quiet"), stderr=subprocess.PIPE, text=True
     )
