@@ -39,7 +39,8 @@ def _spacings(ctx: Context) -> tuple[float, ...]:
 def _note(res) -> str:
     factor = res.summary.get("toughness_factor")
     cl = res.summary["critical_load"]
-    first = f"first damage at {cl['first_damage']:.6g} {cl['unit']}"
+    fd = cl["first_damage"]
+    first = "no damage" if fd is None else f"first damage at {fd:.6g} {cl['unit']}"
     return first if factor is None else f"s0 over the toughness factor {factor:.4g}; {first}"
 
 
