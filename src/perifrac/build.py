@@ -17,7 +17,7 @@ from perifrac.bonds.arrays import INTACT, UNBREAKABLE
 from perifrac.bonds.search import BondFamily, find_bonds
 from perifrac.bonds.volumes import reference_factors
 from perifrac.conditions import Conditions, build_conditions
-from perifrac.errors import CaseError
+from perifrac.errors import MISSING, CaseError
 from perifrac.geometry.cracks import Crack
 from perifrac.geometry.lattice import Hole, Lattice, build_lattice
 from perifrac.geometry.regions import (
@@ -30,6 +30,8 @@ from perifrac.material.bond_based import BondBased
 from perifrac.material.calibration import lattice_calibration
 from perifrac.material.constants import critical_stretch, micromodulus_constant
 from perifrac.material.kernels import get_kernel
+from perifrac.material.lps import DEFAULT_INFLUENCE, Lps, nu_allowed, nu_in_range
+from perifrac.material.lps import critical_stretch as lps_critical_stretch
 from perifrac.material.surface import (
     bond_directions,
     bond_factors,
@@ -56,7 +58,7 @@ class Body:
     cracks: tuple[Crack, ...]
     horizon: float
     volume: float
-    material: BondBased
+    material: BondBased | Lps
     sets: dict[str, np.ndarray]
     conditions: Conditions
     probes: dict[str, np.ndarray]
@@ -70,13 +72,14 @@ def build_model(case: Case) -> Model:
     if case.material.surface_correction == "energy":
         cv *= surface_factors(case, body, body.lattice.points, found)
     state0 = initial_bond_states(case, body.sets, found.rows(), found.indices)
+    bonds = Bonds(found.indptr, found.indices, found.lengths, cv, vfac, state0)
     return Model(
         lattice=body.lattice,
         volume=body.volume,
         horizon=body.horizon,
         density=case.material.density,
-        bonds=Bonds(found.indptr, found.indices, found.lengths, cv, vfac, state0),
-        material=body.material,
+        bonds=bonds,
+        material=body.material.on_bonds(bonds.arrays),
         conditions=body.conditions,
         settings=settings(case),
         sets=body.sets,
@@ -136,9 +139,34 @@ def build_body(case: Case) -> Body:
     cracks = _cracks(case, origin, size)
 
     m = case.material
-    kernel = get_kernel(m.kernel)
     thickness = g.thickness if d == 2 else 1.0
     volume = dx**d * thickness
+    if m.model == "lps":
+        material = lps_material(case, horizon, volume)
+    else:
+        material = bond_material(case, horizon, volume)
+    sets = _sets(case, lattice)
+    conditions = build_conditions(
+        lattice, sets, case.boundary_conditions, case.initial_conditions, volume
+    )
+    probes = _probes(case, lattice)
+    return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes)
+
+
+def bond_material(case: Case, horizon: float, volume: float) -> BondBased:
+    """The paper's :class:`~perifrac.material.bond_based.BondBased` of ``case``; raises
+    :class:`CaseError` on keys it does not take."""
+    m = case.material
+    for key in ("poissons_ratio", "influence"):
+        if getattr(m, key) is not None:
+            raise CaseError(
+                f"material.{key}",
+                getattr(m, key),
+                "is for material.model: lps; bond-based fixes nu per dimension (1/3 plane "
+                "stress, 1/4 plane strain and 3d)",
+            )
+    kernel = get_kernel(m.kernel)
+    thickness = case.geometry.thickness if case.dim == 2 else 1.0
     # 2D constants are per unit thickness (SPEC section 1)
     c0 = micromodulus_constant(kernel, case.dimension, m.youngs_modulus, horizon) / thickness
     s0 = _s0(case, kernel, horizon)
@@ -149,24 +177,76 @@ def build_body(case: Case) -> Body:
         c0 *= factor
         if m.critical_stretch.source in ("paper", "energy"):
             s0 /= math.sqrt(factor)  # G0 is proportional to c0 s0^2: keep the fracture energy
-
-    sets = _sets(case, lattice)
-    conditions = build_conditions(
-        lattice, sets, case.boundary_conditions, case.initial_conditions, volume
-    )
-    probes = _probes(case, lattice)
-    material = BondBased(
+    return BondBased(
         kernel=kernel,
         dimension=case.dimension,
         youngs_modulus=m.youngs_modulus,
         c0=c0,
         s0=s0,
         horizon=horizon,
-        dx=dx,
+        dx=case.discretization.dx,
         volume=volume,
         partial_volume=m.partial_volume,
     )
-    return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes)
+
+
+def lps_material(case: Case, horizon: float, volume: float) -> Lps:
+    """The :class:`~perifrac.material.lps.Lps` of ``case`` (no bonds yet); raises
+    :class:`CaseError` on keys it does not take."""
+    m = case.material
+    nu = m.poissons_ratio
+    if nu is None:
+        raise CaseError("material.poissons_ratio", MISSING, "is required for material.model: lps")
+    if not nu_in_range(case.dimension, nu):
+        raise CaseError(
+            "material.poissons_ratio",
+            nu,
+            f"lps in {case.dimension} needs {nu_allowed(case.dimension)}",
+        )
+    if m.calibration != "continuum":
+        raise CaseError(
+            "material.calibration",
+            m.calibration,
+            "lps takes continuum only: the lattice calibration scales the bond-based c0, and "
+            "LPS normalises by each particle's discrete weighted volume",
+        )
+    if m.surface_correction != "none":
+        raise CaseError(
+            "material.surface_correction",
+            m.surface_correction,
+            "lps takes none only: its weighted volume and dilatation use each particle's "
+            "actual neighbourhood",
+        )
+    src = m.critical_stretch.source
+    if src == "calibrated":
+        raise CaseError(
+            "material.critical_stretch.source",
+            src,
+            "the toughness table holds bond-based factors only, none for lps: use energy, "
+            "paper (the same G0 integral for lps), strength or value",
+        )
+    influence = m.influence or DEFAULT_INFLUENCE
+    if src == "none":
+        s0 = math.inf
+    elif src == "value":
+        s0 = m.critical_stretch.value
+    elif src == "strength":
+        s0 = m.tensile_strength / m.youngs_modulus
+    else:  # paper, energy: G0 by the energy integral of perifrac.material.lps
+        s0 = lps_critical_stretch(
+            influence, case.dimension, m.youngs_modulus, nu, horizon, m.fracture_energy
+        )
+    return Lps(
+        influence=influence,
+        dimension=case.dimension,
+        youngs_modulus=m.youngs_modulus,
+        poissons_ratio=nu,
+        s0=s0,
+        horizon=horizon,
+        dx=case.discretization.dx,
+        volume=volume,
+        partial_volume=m.partial_volume,
+    )
 
 
 def surface_factors(

@@ -315,7 +315,9 @@ def _print_info(case, model, dt, lead: bool = True) -> None:
     stable = model.stable_dt()  # a reduction: every rank takes part
     if not lead:
         return
-    print(f"case           {case.name} ({case.dimension}, {case.material.kernel} kernel)")
+    mat = case.material
+    law = f"{mat.kernel} kernel" if mat.model == "bond" else f"lps, nu = {mat.poissons_ratio:g}"
+    print(f"case           {case.name} ({case.dimension}, {law})")
     print(f"particles      {model.n_global}")
     print(f"bonds          {model.entries_global // 2} ({model.entries_global} entries)")
     from perifrac.resources import available_memory, estimate
@@ -327,7 +329,8 @@ def _print_info(case, model, dt, lead: bool = True) -> None:
     )
     print(f"horizon        {model.horizon:.6g} m (m = {case.discretization.horizon_factor:g})")
     print(f"stable dt      {stable:.6g} s; this run: {dt:.6g} s")
-    print(f"c0             {model.c0:.6g}")
+    if model.c0 is not None:
+        print(f"c0             {model.c0:.6g}")
     from perifrac.material.toughness import calibrated_factor
 
     factor = calibrated_factor(case)

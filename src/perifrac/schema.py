@@ -72,8 +72,14 @@ class CriticalStretch(Strict):
 
 
 class Material(Strict):
+    # bond: the paper's bond-based model (nu fixed by the dimension); lps: the linear
+    # peridynamic solid (perifrac.material.lps), any nu in its range
+    model: Literal["bond", "lps"] = "bond"
     youngs_modulus: PositiveFloat
     density: PositiveFloat
+    # lps only: Poisson's ratio (required) and the influence function (default constant)
+    poissons_ratio: FiniteFloat | None = None
+    influence: Literal["constant", "quartic"] | None = None
     kernel: str = "quartic"
     partial_volume: Literal[PARTIAL_VOLUME_RULES] = "paper-current"  # type: ignore[valid-type]
     fracture_energy: PositiveFloat | None = None

@@ -26,7 +26,7 @@ import numba as nb
 import numpy as np
 
 from perifrac.kernels.sums import ACC_LIMBS, acc_add, acc_normalise, acc_value
-from perifrac.material.interface import particle_force
+from perifrac.material.interface import first_pass, particle_force
 
 
 class RelaxArrays(NamedTuple):
@@ -66,6 +66,7 @@ def _forces(x, u, bonds, state, params, cond, lam, relax, out, scratch):
     resid2 = out.resid2
     ext2 = out.ext2
     nbroke = out.nbroke
+    first_pass(params, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         f0, f1, f2, broke = particle_force(
             params, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()

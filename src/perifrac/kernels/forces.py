@@ -3,7 +3,10 @@
 
 The force on a particle comes from :func:`~perifrac.material.interface.particle_force`,
 which Numba resolves by the type of the material's parameter NamedTuple; these kernels know
-no force law. Bond state codes: :mod:`perifrac.bonds.arrays`.
+no force law. Every kernel that computes forces calls the material's
+:func:`~perifrac.material.interface.first_pass` (a state-based material's dilatation) before
+its loop over the particles; for the bond-based model it is empty. Bond state codes:
+:mod:`perifrac.bonds.arrays`.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import numba as nb
 import numpy as np
 
 from perifrac.bonds.arrays import BROKEN
-from perifrac.material.interface import particle_force
+from perifrac.material.interface import first_pass, particle_force
 
 
 class StepOutputs(NamedTuple):
@@ -61,6 +64,7 @@ def internal_force(x, u, bonds, state, params, out, scratch):
     n, d = x.shape
     xf = x.reshape(-1)
     uf = u.reshape(-1)
+    first_pass(params, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         f0, f1, f2, _ = particle_force(
             params, bonds, state, i, xf, uf, d, 0, scratch, nb.get_thread_id()
@@ -92,6 +96,7 @@ def _step(x, u, u_new, bonds, state, params, cond, coefs, lams, out, scratch):
     resid2 = out.resid2
     ext2 = out.ext2
     nbroke = out.nbroke
+    first_pass(params, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         f0, f1, f2, broke = particle_force(
             params, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
@@ -232,6 +237,7 @@ def break_bonds(x, u, bonds, state, params, nbroke, scratch):
     n, d = x.shape
     xf = x.reshape(-1)
     uf = u.reshape(-1)
+    first_pass(params, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         _, _, _, broke = particle_force(
             params, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()

@@ -19,7 +19,7 @@ from numba.extending import overload
 
 from perifrac.bonds.arrays import BROKEN, INTACT, BondArrays
 from perifrac.bonds.volumes import RULE_CODE, reference_factors, volume_factor
-from perifrac.material.interface import particle_force
+from perifrac.material.interface import first_pass, particle_force
 from perifrac.material.kernels import Kernel
 
 #: Poisson's ratio implied by bond-based PD, per dimension (SPEC section 1).
@@ -172,6 +172,18 @@ def _overload_particle_force(params, bonds, state, i, xf, uf, d, allow_break, sc
 
         def impl(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
             return _particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t)
+
+        return impl
+    return None
+
+
+@overload(first_pass, inline="always")
+def _overload_first_pass(params, bonds, state, xf, uf, d):
+    """No first pass for :class:`BondParams`: the body is empty and compiles away."""
+    if isinstance(params, types.BaseNamedTuple) and params.instance_class is BondParams:
+
+        def impl(params, bonds, state, xf, uf, d):
+            return None
 
         return impl
     return None
@@ -358,6 +370,8 @@ class BondBased:
     partial_volume: str
 
     scratch_per_entry = SCRATCH_PER_ENTRY
+    #: the name of ``material.model``
+    model = "bond"
 
     @property
     def current_rule(self) -> bool:
@@ -389,6 +403,10 @@ class BondBased:
         if self.partial_volume != "paper-current":
             cv *= vfac  # fixed at set-up; paper-current applies Eq. (21) every step
         return cv, vfac.astype(np.float32)
+
+    def on_bonds(self, bonds: BondArrays, exchange=None) -> BondBased:
+        """Itself: the bond-based constants are all per bond."""
+        return self
 
     def stability_sum(self, bonds: BondArrays, out: np.ndarray) -> None:
         stiffness_sum(bonds.indptr, bonds.length, bonds.cv, bonds.vfac, self.current_rule, out)

@@ -10,6 +10,13 @@ cache (a factory closing over a material's njit function would be compiled anew 
 process). The bond-based model of the paper (:mod:`perifrac.material.bond_based`) is the
 first implementation.
 
+A state-based material needs a first pass over every particle before any force: the
+dilatation theta_i of :mod:`perifrac.material.lps`. The kernels call the generic
+:func:`first_pass` once per force evaluation, before the loop over :func:`particle_force`;
+the bond-based overload does nothing, so it compiles away and the bond-based kernels stay
+bitwise and as fast. The first pass sees the bond states before the step breaks any (as
+Peridigm's dilatation does): the bonds a force pass breaks leave the next step's dilatation.
+
 Numba keys a cached function on its own source file only: after editing a material's force,
 delete ``src/perifrac/kernels/__pycache__`` so that the integrators compile it anew.
 
@@ -65,6 +72,17 @@ def particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     raise NotImplementedError("particle_force runs in Numba kernels only, via an overload")
 
 
+def first_pass(params, bonds, state, xf, uf, d):
+    """The pass over every particle that the forces need first (a state-based material's
+    dilatation), written into the material's own arrays in ``params``; returns nothing.
+
+    A stub for Numba like :func:`particle_force`: a material overloads it for its ``params``
+    type (the bond-based one with a body that does nothing). ``bonds``, ``state``, ``xf``,
+    ``uf`` and ``d`` are those of :func:`particle_force`; ``state`` is read, never written.
+    """
+    raise NotImplementedError("first_pass runs in Numba kernels only, via an overload")
+
+
 class Material(Protocol):
     """What a material supplies: its kernel parameters, per-bond constants, elastic constants
     and the bond sums the solvers need. Arrays are the model's (n particles, nb bond entries,
@@ -76,6 +94,8 @@ class Material(Protocol):
     scratch_per_entry: int
     #: ``plane_stress``, ``plane_strain`` or ``3d``: the setting of its elastic constants
     dimension: str
+    #: its name in ``material.model`` (``bond``, ``lps``), which summary.json reports
+    model: str
 
     @property
     def critical_stretch(self) -> float:
@@ -91,6 +111,11 @@ class Material(Protocol):
 
     def bond_constants(self, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(cv, vfac) of the bonds of reference lengths ``lengths`` (nb,) (see BondArrays)."""
+
+    def on_bonds(self, bonds: BondArrays, exchange=None) -> Material:
+        """The material with the per-particle constants that need its bonds (LPS: the
+        weighted volume); ``exchange`` (a rank's halo, None serially) fills the ghost rows.
+        A material with none returns itself."""
 
     def stability_sum(self, bonds: BondArrays, out: np.ndarray) -> None:
         """Per particle the stiffness sum of the Silling-Askari bound, shape (n,), N/m^4."""

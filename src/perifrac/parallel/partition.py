@@ -197,15 +197,14 @@ def build_local_model(case: Case, comm) -> LocalModel:
         entries_global=int(comm.sum(int(bonds.n_entries))),
     )
     assert n_local == lattice.n
+    local = Bonds(local_bonds.indptr, local_bonds.indices, local_bonds.lengths, cv, vfac, state0)
     return LocalModel(
         lattice=lattice,
         volume=body.volume,
         horizon=body.horizon,
         density=case.material.density,
-        bonds=Bonds(
-            local_bonds.indptr, local_bonds.indices, local_bonds.lengths, cv, vfac, state0
-        ),
-        material=body.material,
+        bonds=local,
+        material=body.material.on_bonds(local.arrays, halo.exchange),
         conditions=conditions,
         settings=settings(case),
         sets=sets,

@@ -96,6 +96,15 @@ def summarize(
         "critical_load": state.extra.get("critical_load"),
         "compare": compare_rows(case, model, state, probes),
     }
+    mat = model.material
+    if mat.model != "bond":
+        # a summary without "model" is the bond-based model's (its keys are pinned as they were)
+        s.update(
+            model=mat.model,
+            kernel=None,
+            poissons_ratio=mat.poisson,
+            influence=mat.influence,
+        )
     for key in ("increments", "solver_info", "post_failure", "stop_reason"):
         if key in state.extra:
             s[key] = state.extra[key]
