@@ -127,6 +127,11 @@ class LocalModel(Model):
 
 def build_local_model(case: Case, comm) -> LocalModel:
     """This rank's :class:`LocalModel` of ``case`` on the ranks of ``comm``."""
+    if case.material.model == "lps" and comm.size > 1:
+        # the ghosts' dilatation is not yet exchanged between the two passes (issue 16)
+        raise CaseError(
+            "material.model", "lps", f"runs on one process for now, not on {comm.size} ranks"
+        )
     body = build_body(case)
     lat = body.lattice
     n = lat.n
@@ -199,15 +204,14 @@ def build_local_model(case: Case, comm) -> LocalModel:
         entries_global=int(comm.sum(int(bonds.n_entries))),
     )
     assert n_local == lattice.n
+    local = Bonds(local_bonds.indptr, local_bonds.indices, local_bonds.lengths, cv, vfac, state0)
     return LocalModel(
         lattice=lattice,
         volume=body.volume,
         horizon=body.horizon,
         density=case.material.density,
-        bonds=Bonds(
-            local_bonds.indptr, local_bonds.indices, local_bonds.lengths, cv, vfac, state0
-        ),
-        material=body.material,
+        bonds=local,
+        material=body.material.on_bonds(local.arrays, halo.exchange),
         conditions=conditions,
         settings=settings(case),
         sets=sets,
