@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 import yaml
 
+from perifrac.build import build_model
 from perifrac.case import from_mapping, load_case
 from perifrac.run import run_case
 from tests.robustness.conftest import notched_bar, pulled_bar
@@ -115,10 +116,20 @@ def explicit_2d_surface() -> dict:
     return data
 
 
+def lps(data: dict, name: str) -> dict:
+    """``data`` with the linear peridynamic solid at nu = 0.2 (concrete's, issue 16): the
+    ghosts' dilatation comes through the halo between the two passes."""
+    data["name"] = name
+    data["material"].update(model="lps", poissons_ratio=0.2)
+    return data
+
+
 CASES = {"explicit_2d": explicit_2d, "explicit_3d": explicit_3d}
 CASES["explicit_2d_surface"] = explicit_2d_surface
 CASES["damped_search"] = lambda: search("damped")
 CASES["adr_search"] = lambda: search("adr")
+CASES["explicit_2d_lps"] = lambda: lps(explicit_2d(), "bar2d_lps")
+CASES["adr_search_lps"] = lambda: lps(search("adr"), "search_adr_lps")
 
 
 def _fields(run: Path) -> dict[str, np.ndarray]:
@@ -177,6 +188,8 @@ def runs(tmp_path_factory):
     run_case(load_case(FLAGSHIP, FLAGSHIP_SETS), root / "flagship" / "serial")
     sets = [a for s in FLAGSHIP_SETS for a in ("--set", s)]
     cmds.append(["run", FLAGSHIP, *sets, "--out", str(root / "flagship" / "mpi"), "--quiet"])
+    path = root / "explicit_2d_lps.yaml"  # written above
+    cmds.append(["weighted-volume", str(path), str(root / "weighted_volume")])
     path = root / "static.yaml"
     path.write_text(yaml.safe_dump(static_case()))
     cmds.append(["run", str(path), "--out", str(root / "static"), "--quiet"])
@@ -230,14 +243,24 @@ def test_gauges_read_the_whole_body_on_two_ranks(runs):
     assert np.allclose(serial["gauge:section_x"], mpi["gauge:section_x"], rtol=1e-12, atol=0.0)
 
 
-@pytest.mark.parametrize("kind", ["damped", "adr"])
-def test_critical_load_is_identical(runs, kind):
+@pytest.mark.parametrize("name", ["damped_search", "adr_search", "adr_search_lps"])
+def test_critical_load_is_identical(runs, name):
     runs = runs[0]
-    s = _summary(runs / f"{kind}_search" / "serial")["critical_load"]
-    p = _summary(runs / f"{kind}_search" / "mpi")["critical_load"]
+    s = _summary(runs / name / "serial")["critical_load"]
+    p = _summary(runs / name / "mpi")["critical_load"]
     assert s["value"] is not None
     for key in ("value", "last_stable", "first_damage", "max_new_broken", "failure_rule"):
         assert s[key] == p[key], key
+
+
+def test_lps_weighted_volume_on_two_ranks_is_the_serial_one(runs):
+    # every row of a piece, owned and ghost (whose m comes through the halo): the serial bits
+    root, codes, _ = runs
+    assert codes[len(CASES) + 3] == 0
+    serial = build_model(from_mapping(CASES["explicit_2d_lps"]())).material.m_inv
+    for rank in range(RANKS):
+        piece = np.load(root / f"weighted_volume_rank{rank}.npz")
+        assert np.array_equal(piece["m_inv"], serial[piece["ids"]])
 
 
 def test_checkpoints_per_rank_resume_on_the_same_ranks(runs):

@@ -30,6 +30,9 @@ class Backend(NamedTuple):
         (:mod:`perifrac.kernels.forces`).
     adr_steps, adr_forces, adr_update
         The ADR step loop and the two halves of one step (:mod:`perifrac.kernels.adr`).
+    material_first_pass
+        The material's first pass alone, which a rank of a parallel run calls before it
+        exchanges the pass's output (:mod:`perifrac.kernels.forces`).
     """
 
     name: str
@@ -39,6 +42,7 @@ class Backend(NamedTuple):
     adr_steps: Callable
     adr_forces: Callable
     adr_update: Callable
+    material_first_pass: Callable
 
 
 #: the CPU backend: the Numba kernels
@@ -50,4 +54,5 @@ NUMBA = Backend(
     adr_steps=adr.adr_steps,
     adr_forces=adr.adr_forces,
     adr_update=adr.adr_update,
+    material_first_pass=forces.material_first_pass,
 )

@@ -54,6 +54,19 @@ class Schedule(NamedTuple):
     integrals: np.ndarray
 
 
+@nb.njit(cache=True)
+def material_first_pass(x, u, bonds, state, params):
+    """The material's :func:`~perifrac.material.interface.first_pass` alone (LPS: theta of
+    every row with bonds into its params); nothing for the bond-based model.
+
+    For a rank of a parallel run, which exchanges what the pass wrote before it calls a force
+    kernel with params that skip the pass
+    (:meth:`~perifrac.material.interface.Material.split_params`).
+    """
+    d = x.shape[1]
+    first_pass(params, bonds, state, x.reshape(-1), u.reshape(-1), d)
+
+
 @nb.njit(parallel=True, cache=True)
 def internal_force(x, u, bonds, state, params, out, scratch):
     """L u: the internal force density of every particle, shape (n, d), N/m^3; no breaking.

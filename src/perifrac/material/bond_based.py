@@ -390,6 +390,10 @@ class BondBased:
     def poisson(self) -> float:
         return POISSON[self.dimension]
 
+    def split_params(self) -> None:
+        """None: the bond law has no first pass, so a rank's kernels run as they are."""
+        return None
+
     def bond_constants(self, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(cv, vfac) of bonds of reference lengths ``lengths`` (shape (nb,), m): c(|xi|) V,
         times V_ij / V where the rule fixes it at set-up, and V_ij / V as float32.

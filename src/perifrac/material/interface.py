@@ -16,6 +16,9 @@ dilatation theta_i of :mod:`perifrac.material.lps`. The kernels call the generic
 the bond-based overload does nothing, so it compiles away and the bond-based kernels stay
 bitwise and as fast. The first pass sees the bond states before the step breaks any (as
 Peridigm's dilatation does): the bonds a force pass breaks leave the next step's dilatation.
+A rank of a parallel run needs its ghosts' share of that pass before the forces: it runs the
+pass alone (the backend's ``first_pass`` kernel), exchanges what the pass wrote
+(:meth:`Material.split_params`), then calls the force kernels with params that skip it.
 
 Numba keys a cached function on its own source file only: after editing a material's force,
 delete ``src/perifrac/kernels/__pycache__`` so that the integrators compile it anew.
@@ -120,6 +123,13 @@ class Material(Protocol):
         """The material with the per-particle constants that need its bonds (LPS: the
         weighted volume); ``exchange`` (a rank's halo, None serially) fills the ghost rows.
         A material with none returns itself."""
+
+    def split_params(self) -> tuple[NamedTuple, tuple[np.ndarray, ...]] | None:
+        """For a rank of a parallel run, whose ghosts need the first pass's values before the
+        force pass: (the params of a force pass that skips :func:`first_pass`, the
+        per-particle arrays that pass writes, each shape (n,)); the rank runs the pass
+        itself and exchanges those arrays in between. None for a material without a first
+        pass (bond-based): a rank then runs its kernels as they are."""
 
     def stability_sum(self, bonds: BondArrays, out: np.ndarray) -> None:
         """Per particle the stiffness sum of the Silling-Askari bound, shape (n,), N/m^4."""

@@ -503,6 +503,11 @@ class Lps:
         beta, gamma = force_constants(self.dimension, self.youngs_modulus, self.poissons_ratio)
         return LpsParams(self.s0, beta, gamma, self.m_inv, self.theta, 1)
 
+    def split_params(self) -> tuple[LpsParams, tuple[np.ndarray]]:
+        """(params with the kernels' first pass off, (theta,)): a rank runs the dilatation
+        pass itself, exchanges theta of its ghosts, then the force pass reads both."""
+        return self.params._replace(first_pass=0), (self.theta,)
+
     @property
     def critical_stretch(self) -> float:
         return self.s0
@@ -526,9 +531,7 @@ class Lps:
         n = bonds.indptr.size - 1
         m = np.bincount(rows, weights=bonds.cv * bonds.length**2, minlength=n)
         if exchange is not None:
-            full = np.ascontiguousarray(np.repeat(m[:, None], spatial_dim(self.dimension), 1))
-            exchange(full)
-            m = full[:, 0].copy()
+            exchange(m)
         m_inv = np.divide(1.0, m, out=np.zeros(n), where=m > 0.0)
         return dataclasses.replace(self, m_inv=m_inv, theta=np.zeros(n))
 

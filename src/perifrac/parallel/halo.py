@@ -34,7 +34,8 @@ class Halo:
     recv
         Per neighbour, the (start, stop) rows of its ghosts here.
     dim
-        d, the components per particle.
+        d, the components per particle of the displacements (other row shapes get their
+        send buffers on first use).
     """
 
     def __init__(self, comm, neighbours: list[int], send: list[np.ndarray], recv, dim: int):
@@ -42,7 +43,7 @@ class Halo:
         self.neighbours = list(neighbours)
         self.send = [np.ascontiguousarray(s, dtype=np.int64) for s in send]
         self.recv = [(int(a), int(b)) for a, b in recv]
-        self.buffers = [np.empty((s.size, dim)) for s in self.send]
+        self.buffers = {(dim,): [np.empty((s.size, dim)) for s in self.send]}
         self.exchanges = 0
 
     @property
@@ -61,13 +62,17 @@ class Halo:
         return int(sum(b - a for a, b in self.recv))
 
     def start(self, u: np.ndarray) -> list:
-        """Post the receives into the ghost rows of ``u`` (shape (n, d), C-contiguous) and the
-        sends of the owned rows others need; returns the requests to :meth:`finish`."""
+        """Post the receives into the ghost rows of ``u`` (shape (n, d), or (n,) for one value
+        per particle such as LPS's dilatation; C-contiguous) and the sends of the owned rows
+        others need; returns the requests to :meth:`finish`."""
         raw = self.comm.raw
         reqs = []
         for q, (a, b) in zip(self.neighbours, self.recv, strict=True):
             reqs.append(raw.Irecv(u[a:b], source=q, tag=TAG_GHOSTS))
-        for q, rows, buf in zip(self.neighbours, self.send, self.buffers, strict=True):
+        tail = u.shape[1:]
+        if tail not in self.buffers:  # a send buffer per row shape, made once
+            self.buffers[tail] = [np.empty((s.size, *tail)) for s in self.send]
+        for q, rows, buf in zip(self.neighbours, self.send, self.buffers[tail], strict=True):
             np.take(u, rows, axis=0, out=buf)
             reqs.append(raw.Isend(buf, dest=q, tag=TAG_GHOSTS))
         return reqs

@@ -127,11 +127,6 @@ class LocalModel(Model):
 
 def build_local_model(case: Case, comm) -> LocalModel:
     """This rank's :class:`LocalModel` of ``case`` on the ranks of ``comm``."""
-    if case.material.model == "lps" and comm.size > 1:
-        # the ghosts' dilatation is not yet exchanged between the two passes (issue 16)
-        raise CaseError(
-            "material.model", "lps", f"runs on one process for now, not on {comm.size} ranks"
-        )
     body = build_body(case)
     lat = body.lattice
     n = lat.n

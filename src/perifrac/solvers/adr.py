@@ -18,6 +18,7 @@ from perifrac.solvers.state import (
     judge_relaxation,
     kept,
     outputs,
+    rank_params,
     rest_fields,
 )
 
@@ -103,7 +104,8 @@ class AdaptiveRelaxation(Relaxation):
         A serial run hands the loop to one Numba call. A rank of a parallel run calls the two
         halves of the same step (:mod:`perifrac.kernels.adr`) once per step, its halo
         exchange before them and the sum of the exact partial sums over the ranks between
-        them: the same bits as the serial run's.
+        them: the same bits as the serial run's. A material with a first pass (LPS) has it
+        run and exchanged between the halo and the forces (:func:`rank_params`).
         """
         model = self.model
         nsteps = self.spec.check_interval
@@ -129,7 +131,8 @@ class AdaptiveRelaxation(Relaxation):
         total = 0
         for k in range(nsteps):
             exchange(state.u)
-            model.kernels.adr_forces(*args, model.n_owned, acc)
+            params = rank_params(model, state.u, state.bond_state)
+            model.kernels.adr_forces(*args[:4], params, *args[5:], model.n_owned, acc)
             model.comm.sum_limbs(acc)
             total += int(
                 model.kernels.adr_update(

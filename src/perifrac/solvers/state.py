@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -249,9 +249,10 @@ def advance(
 
     A serial run hands the whole loop to one Numba call. A rank of a parallel run must
     refresh its ghosts before every step, so it makes one call per step, after its
-    partition's halo exchange; ghost rows have no bonds, so the kernel gives them no force,
-    and after the last step the ghosts are refreshed once more, so that outputs and reactions
-    see current values.
+    partition's halo exchange (and, for a material with a first pass, that pass and its
+    exchange: :func:`rank_params`); ghost rows have no bonds, so the kernel gives them no
+    force, and after the last step the ghosts are refreshed once more, so that outputs and
+    reactions see current values.
     """
     path = Ramp(lam0, lam_rate, lam_max) if path is None else path
     steps = np.arange(state.step, state.step + nsteps + 1)
@@ -265,10 +266,11 @@ def advance(
         broke = 0
         for k in range(nsteps):
             model.exchange(state.u)
+            params = rank_params(model, state.u, state.bond_state)
             one = Schedule(
                 model.density, state.dt, damping, factors[k : k + 2], integrals[k : k + 2]
             )
-            broke += kernel_steps(model, state, 1, one, work)
+            broke += kernel_steps(model, state, 1, one, work, params)
         model.exchange(state.u)
         broke = model.comm.sum(broke)
     state.step += nsteps
@@ -282,12 +284,41 @@ def outputs(state: State) -> StepOutputs:
     return StepOutputs(state.force, state.resid2, state.ext2, state.nbroke)
 
 
+def rank_params(model: Model, u: np.ndarray, bond_state: np.ndarray) -> NamedTuple:
+    """The material's params for a force pass on a rank of a parallel run, once the ghosts'
+    ``u`` is current.
+
+    A material with a first pass (LPS's dilatation) has that pass run here, over the rows
+    with bonds (the owned ones), and what it wrote exchanged with the ghosts, so that a force
+    near the cut reads the owners' values there, the serial bits; the params returned skip
+    the kernels' own pass (:meth:`~perifrac.material.interface.Material.split_params`). A
+    material without one (bond-based) gets its own params and nothing else happens.
+    """
+    split = model.material.split_params()
+    if split is None:
+        return model.material.params
+    params, written = split
+    model.kernels.material_first_pass(
+        model.lattice.points, u, model.bonds.arrays, bond_state, model.material.params
+    )
+    for values in written:
+        model.exchange(values)
+    return params
+
+
 def kernel_steps(
-    model: Model, state: CentralState, nsteps: int, schedule: Schedule, scratch
+    model: Model,
+    state: CentralState,
+    nsteps: int,
+    schedule: Schedule,
+    scratch,
+    params: NamedTuple | None = None,
 ) -> int:
     """``nsteps`` steps in one Numba call, at the load factors of ``schedule`` (its arrays
     start at the state's step), ``state.u`` and ``state.u_prev`` left in their roles;
-    ``state.step`` is not advanced."""
+    ``state.step`` is not advanced. ``params`` are the material's unless given (a rank's,
+    :func:`rank_params`)."""
+    params = model.material.params if params is None else params
     broke = model.kernels.central_difference_steps(
         nsteps,
         model.lattice.points,
@@ -295,7 +326,7 @@ def kernel_steps(
         state.u_prev,
         model.bonds.arrays,
         state.bond_state,
-        model.material.params,
+        params,
         model.conditions.arrays(),
         schedule,
         outputs(state),
@@ -348,15 +379,17 @@ def current_force(model: Model, state: State) -> np.ndarray:
 
 
 def evaluate_force(model: Model, u: np.ndarray, bond_state: np.ndarray) -> np.ndarray:
-    """L u with the given bond states, shape (n, d), N/m^3 (no bond breaks)."""
+    """L u with the given bond states, shape (n, d), N/m^3 (no bond breaks); on a rank of a
+    parallel run ``u``'s ghosts must be current (:func:`rank_params`)."""
     u = np.ascontiguousarray(u, dtype=float)
     out = np.zeros_like(u)
+    params = rank_params(model, u, bond_state) if model.distributed else model.material.params
     model.kernels.internal_force(
         model.lattice.points,
         u,
         model.bonds.arrays,
         bond_state,
-        model.material.params,
+        params,
         out,
         model.workspace(),
     )
