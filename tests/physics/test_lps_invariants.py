@@ -153,3 +153,31 @@ def test_slab_against_fem_coarse():
     ours = np.abs(res.state.u[keep, 1]).max()
     theirs = np.abs(ref.at(model.lattice.points[keep])[:, 1]).max()
     assert 0.03 < ours / theirs - 1.0 < 0.08
+
+
+def test_adr_reaches_the_static_equilibrium_of_the_slab():
+    """ADR and the static solver meet on the LPS slab at dx = 5 mm, within the bound that
+    Eq. (19) gives: each run's out-of-balance force psi = -K_ff (u - u*) on the free degrees
+    of freedom, so ||u - u*|| <= ||psi|| / lambda_min(K_ff) for each, and the two are within
+    the sum (measured: 1.2e-10 m apart in L2 against the bound 4.5e-9 m, lambda_min =
+    1.7e11 N/m^4). Bonds may not break here:
+    with the paper's s0 (Eq. 13, falling as dx^-1/2) the coarse slab cracks at its ends, and
+    the two solvers' cracks differ (at 10 mm by the whole 1e-4 m of the pull)."""
+    over = [*LPS_SLAB, "discretization.dx=0.005", "material.critical_stretch.source=none"]
+    runs = [run_case(load_case(SLAB, [*over, f"solver.type={k}"])) for k in ("static", "adr")]
+    model = runs[0].model
+    free = model.conditions.fixed.reshape(-1) == 0
+    rows, cols, vals = model.material.stiffness_coo(
+        model.lattice.points, model.bonds.arrays, model.bonds.state0
+    )
+    size = model.n * model.dim
+    k = np.zeros((size, size))
+    np.add.at(k, (rows, cols), vals)
+    lam_min = np.linalg.eigvalsh(k[np.ix_(free, free)])[0]
+    psi = []
+    for res in runs:
+        f = evaluate_force(model, res.state.u, res.state.bond_state).reshape(-1)
+        psi.append(np.linalg.norm(f[free]))  # no body force: psi = L u on free dofs
+        assert res.summary["residual"] <= 5e-7  # the slab's beta, paper section 4
+    du = np.linalg.norm(runs[1].state.u - runs[0].state.u)
+    assert du <= (psi[0] + psi[1]) / lam_min
