@@ -2,7 +2,8 @@
 errors held to bounds stated here. It runs in the default suite, with one study on a coarser
 grid than ``perifrac verify --fast`` runs it: the predictive-fracture study of the mode I plate
 at the plate's own fast grid, dx = 10 mm, instead of 4 mm (whose two runs took 45 of the fast
-verify's 123 s of CPU, measured). Its 4 mm check is the slow test at the end.
+verify's 123 s of CPU, measured before the static solver's low-rank update; about 10 s of wall
+since). Its 4 mm check is the slow test at the end.
 
 The bounds are for the fast resolutions (dx = 10 mm for the beam and the plates, 5 mm for the
 slab, 4 mm for branching and the SENB), where delta = 3 dx is a sizeable part of the body.
