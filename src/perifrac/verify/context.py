@@ -54,8 +54,11 @@ class Context:
         return path
 
     def case(self, name: str, changes: dict | None = None) -> Case:
-        """The example ``name`` with dotted-key ``changes`` (e.g. {"discretization.dx": 0.01})."""
+        """The example ``name`` with dotted-key ``changes`` (e.g. {"discretization.dx": 0.01});
+        in fast mode with ``output.plots`` off."""
         data = read_yaml(examples.path(name))  # package data (perifrac.examples)
+        if self.fast:  # no PNGs of each run, about half the time: the report draws its own
+            _assign(data, "output.plots", False)
         for key, value in (changes or {}).items():
             _assign(data, key, value)
         return from_mapping(data)
@@ -63,17 +66,12 @@ class Context:
     def run(self, case: Case, tag: str) -> tuple[RunResult, float]:
         """Run a case into ``out/runs/tag``; returns the result and its wall time (s).
 
-        In fast mode the run writes no PNGs of its own (``output.plots`` off): the report's
-        figures are drawn from its results. The final state (displacements, bond states,
+        The final state (displacements, bond states,
         counters) is kept in
         ``out/states/tag.npz``. With ``reuse``, a completed run of the same case already in
         that folder is read back instead, its state from that file: an interrupted verify goes
         on where it stopped.
         """
-        if self.fast:  # the report's figures only: no PNGs of each run (about half its time)
-            case = case.model_copy(
-                update={"output": case.output.model_copy(update={"plots": False})}
-            )
         run_dir = self.out / "runs" / tag
         saved = self.states / f"{tag}.npz"
         if self.reuse:
