@@ -13,13 +13,6 @@ from perifrac.process import apply_cli_environment
 # the tests run cases in this process as the perifrac command runs them in its own
 apply_cli_environment()
 
-
-def pytest_collection_modifyitems(items):
-    """The MPI tests last: their ranks then load the kernels that the serial tests compiled
-    into Numba's on-disk cache, instead of each compiling them afresh in a new clone."""
-    items.sort(key=lambda item: "tests/parallel/" in item.nodeid)
-
-
 #: thread-count tests compare 1 and 2 threads; on one thread they would compare a run with itself
 two_threads = pytest.mark.skipif(
     numba.config.NUMBA_NUM_THREADS < 2,
