@@ -49,6 +49,20 @@ def plate_case(dimension: str = "plane_stress", **overrides) -> dict:
     return copy.deepcopy(data)
 
 
+def end_loaded_plate(solver: dict) -> dict:
+    """:func:`plate_case` clamped by a fictitious layer on the left and pulled by 1 kN along x
+    on its right side, with the given solver."""
+    data = plate_case()
+    data["geometry"]["fictitious_layers"] = ["left"]
+    data["sets"] = {"clamp": {"fictitious": "left"}, "end": {"boundary": "right"}}
+    data["boundary_conditions"] = [
+        {"type": "displacement", "set": "clamp", "ux": 0.0, "uy": 0.0, "scale": "none"},
+        {"type": "force", "set": "end", "total": [1.0e3, 0.0]},
+    ]
+    data["solver"] = solver
+    return data
+
+
 @pytest.fixture
 def build():
     """Build a Model from a raw mapping."""

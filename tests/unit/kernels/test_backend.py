@@ -10,7 +10,7 @@ import pytest
 from perifrac.case import from_mapping
 from perifrac.kernels.backend import NUMBA, Backend
 from perifrac.run import prepare, run_case
-from tests.conftest import plate_case
+from tests.conftest import end_loaded_plate
 
 
 def counting(calls: dict) -> Backend:
@@ -28,18 +28,6 @@ def counting(calls: dict) -> Backend:
     return NUMBA._replace(name="counting", **{k: wrap(k) for k in NUMBA._fields[1:]})
 
 
-def pulled_plate(solver: dict) -> dict:
-    data = plate_case()
-    data["geometry"]["fictitious_layers"] = ["left"]
-    data["sets"] = {"clamp": {"fictitious": "left"}, "end": {"boundary": "right"}}
-    data["boundary_conditions"] = [
-        {"type": "displacement", "set": "clamp", "ux": 0.0, "uy": 0.0, "scale": "none"},
-        {"type": "force", "set": "end", "total": [1.0e3, 0.0]},
-    ]
-    data["solver"] = solver
-    return data
-
-
 @pytest.mark.parametrize(
     ("solver", "used"),
     [
@@ -50,7 +38,7 @@ def pulled_plate(solver: dict) -> dict:
     ],
 )
 def test_every_solver_runs_on_the_models_backend(solver, used):
-    case = from_mapping(pulled_plate(solver))
+    case = from_mapping(end_loaded_plate(solver))
     reference = run_case(case)
     model, dt = prepare(case)
     calls: dict = {}

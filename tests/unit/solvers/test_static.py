@@ -8,7 +8,7 @@ from perifrac.case import from_mapping
 from perifrac.run import run_case
 from perifrac.solvers import linear
 from perifrac.solvers.static import rigid_modes, rigid_pins
-from tests.conftest import plate_case
+from tests.conftest import end_loaded_plate, plate_case
 
 
 @pytest.mark.parametrize(("dim", "count"), [(2, 3), (3, 6)])
@@ -64,14 +64,7 @@ def test_self_equilibrated_tension_without_supports(dimension):
 def test_a_loose_particle_does_not_stop_the_solve():
     from perifrac.run import prepare
 
-    data = plate_case()
-    data["geometry"]["fictitious_layers"] = ["left"]
-    data["sets"] = {"clamp": {"fictitious": "left"}, "end": {"boundary": "right"}}
-    data["boundary_conditions"] = [
-        {"type": "displacement", "set": "clamp", "ux": 0.0, "uy": 0.0, "scale": "none"},
-        {"type": "force", "set": "end", "total": [1.0e3, 0.0]},
-    ]
-    data["solver"] = {"type": "static", "linear_solver": "splu"}
+    data = end_loaded_plate({"type": "static", "linear_solver": "splu"})
     case = from_mapping(data)
     intact = run_case(case)
     model, dt = prepare(case)
@@ -176,14 +169,7 @@ def test_reactions_reuse_the_equilibrium_force(monkeypatch):
     reactions take it instead of evaluating the force again (issue 15), with the same bits."""
     from perifrac.solvers import state as state_mod
 
-    data = plate_case()
-    data["geometry"]["fictitious_layers"] = ["left"]
-    data["sets"] = {"clamp": {"fictitious": "left"}, "end": {"boundary": "right"}}
-    data["boundary_conditions"] = [
-        {"type": "displacement", "set": "clamp", "ux": 0.0, "uy": 0.0, "scale": "none"},
-        {"type": "force", "set": "end", "total": [1.0e3, 0.0]},
-    ]
-    data["solver"] = {"type": "static", "linear_solver": "splu"}
+    data = end_loaded_plate({"type": "static", "linear_solver": "splu"})
     result = run_case(from_mapping(data))
     model, st = result.model, result.state
     fresh = state_mod.evaluate_force(model, st.u, st.bond_state)
