@@ -49,6 +49,22 @@ def plate_case(dimension: str = "plane_stress", **overrides) -> dict:
     return copy.deepcopy(data)
 
 
+def with_hole_and_crack(data: dict, dimension: str) -> dict:
+    """A :func:`plate_case` mapping with a hole and a pre-crack, which make the neighbourhoods
+    irregular (for the global Newton's-law checks)."""
+    three = dimension == "3d"
+    data["geometry"]["holes"] = [
+        {"center": [0.01, 0.01] + ([0.008] if three else []), "radius": 0.003}
+    ]
+    crack = (
+        [[0.02, 0.0, 0.0], [0.02, 0.01, 0.0], [0.02, 0.0, 0.016]]
+        if three
+        else [[0.02, 0.0], [0.02, 0.01]]
+    )
+    data["geometry"]["cracks"] = [{"points": crack}]
+    return data
+
+
 def end_loaded_plate(solver: dict) -> dict:
     """:func:`plate_case` clamped by a fictitious layer on the left and pulled by 1 kN along x
     on its right side, with the given solver."""

@@ -9,7 +9,7 @@ from perifrac.case import load_case
 from perifrac.reference import fem
 from perifrac.run import run_case
 from perifrac.solvers.state import advance, evaluate_force, initial_state
-from tests.conftest import plate_case
+from tests.conftest import plate_case, with_hole_and_crack
 
 LPS = dict(material__model="lps", material__poissons_ratio=0.2)
 
@@ -22,18 +22,8 @@ def _random_u(model, scale, seed):
 @pytest.mark.parametrize("dimension", ["plane_stress", "plane_strain", "3d"])
 @pytest.mark.parametrize("influence", ["constant", "quartic"])
 def test_internal_forces_sum_to_zero(build, dimension, influence):
-    three = dimension == "3d"
     data = plate_case(dimension, **LPS, material__influence=influence)
-    # a hole and a pre-crack make the neighbourhoods irregular
-    data["geometry"]["holes"] = [
-        {"center": [0.01, 0.01] + ([0.008] if three else []), "radius": 0.003}
-    ]
-    crack = (
-        [[0.02, 0.0, 0.0], [0.02, 0.01, 0.0], [0.02, 0.0, 0.016]]
-        if three
-        else [[0.02, 0.0], [0.02, 0.01]]
-    )
-    data["geometry"]["cracks"] = [{"points": crack}]
+    with_hole_and_crack(data, dimension)  # irregular neighbourhoods
     model = build(data)
     state = model.bonds.state0.copy()
     # broken bonds change the dilatations; both entries of a bond break together, as the

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from perifrac.solvers.state import advance, evaluate_force, initial_state
-from tests.conftest import plate_case
+from tests.conftest import plate_case, with_hole_and_crack
 
 RULES = ["paper-current", "paper-reference", "none"]
 
@@ -18,20 +18,10 @@ def _random_u(model, scale, seed):
 @pytest.mark.parametrize("rule", RULES)
 @pytest.mark.parametrize("surface", ["none", "energy"])
 def test_internal_forces_sum_to_zero(build, dimension, rule, surface):
-    three = dimension == "3d"
     data = plate_case(
         dimension, material__partial_volume=rule, material__surface_correction=surface
     )
-    # a hole and a pre-crack make the neighbourhoods irregular
-    data["geometry"]["holes"] = [
-        {"center": [0.01, 0.01] + ([0.008] if three else []), "radius": 0.003}
-    ]
-    crack = (
-        [[0.02, 0.0, 0.0], [0.02, 0.01, 0.0], [0.02, 0.0, 0.016]]
-        if three
-        else [[0.02, 0.0], [0.02, 0.01]]
-    )
-    data["geometry"]["cracks"] = [{"points": crack}]
+    with_hole_and_crack(data, dimension)  # irregular neighbourhoods
     model = build(data)
     u = _random_u(model, 0.05, 1)
     f = evaluate_force(model, u, model.bonds.state0) * model.volume
