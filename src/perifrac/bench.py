@@ -28,11 +28,15 @@ MATERIAL = {
     "density": 2400.0,
     "critical_stretch": {"source": "value", "value": 1.0},
 }
+#: the state-based material measured beside the bond-based one: LPS (Silling et al. 2007) at
+#: nu = 0.25, the bond-based model's own nu in plane strain and 3D, so the two describe the
+#: same solid in 3D
+LPS = {"model": "lps", "poissons_ratio": 0.25}
 DT = 1e-8  # s, the paper's time step at dx = 1 mm
 HORIZON_3D = 3.015  # in dx: LAMMPS's usual m for the simple-cubic PMB examples
 
 
-def _case(dim: int, quick: bool) -> dict:
+def _case(dim: int, quick: bool, material: str = "bond") -> dict:
     if dim == 2:
         size = [0.2, 0.1] if quick else [0.5, 0.4]  # 20k or 200k particles at dx = 1 mm
     else:
@@ -41,21 +45,21 @@ def _case(dim: int, quick: bool) -> dict:
         "dimension": "plane_stress" if dim == 2 else "3d",
         "geometry": {"size": size},
         "discretization": {"dx": 0.001, "horizon_factor": 3 if dim == 2 else HORIZON_3D},
-        "material": MATERIAL,
+        "material": MATERIAL if material == "bond" else {**MATERIAL, **LPS},
         "solver": {"type": "explicit", "steps": 1},
         "output": {"vtk": False, "plots": False},
     }
 
 
-def measure(dim: int, threads: int, steps: int, quick: bool) -> dict:
-    """One perifrac measurement."""
+def measure(dim: int, threads: int, steps: int, quick: bool, material: str = "bond") -> dict:
+    """One perifrac measurement, of the bond-based model or (``material="lps"``) of LPS."""
     import numba
 
     from perifrac.build import build_model
     from perifrac.case import from_mapping
     from perifrac.solvers.state import advance, initial_state
 
-    model = build_model(from_mapping(_case(dim, quick)))
+    model = build_model(from_mapping(_case(dim, quick, material)))
     state = initial_state(model, DT)
     rng = np.random.default_rng(0)
     state.u[:] = 1e-9 * rng.standard_normal(state.u.shape)
@@ -73,6 +77,7 @@ def measure(dim: int, threads: int, steps: int, quick: bool) -> dict:
     return {
         "benchmark": "explicit_step",
         "code": "perifrac",
+        "model": model.material.model,
         "dimension": model.material.dimension,
         "threads": threads,
         "n_particles": model.n,
@@ -178,6 +183,11 @@ def run_all(quick: bool = False) -> list[dict]:
                 rec["peer"] = peer["code"]
                 rec["ratio_vs_peer"] = rec["bond_entries_per_s"] / peer["bond_entries_per_s"]
             records.append(rec)
+            # LPS on the same particles, beside the bond-based model of the same run
+            lps = measure(dim, threads, steps, quick, "lps")
+            lps["machine"] = machine
+            lps["ratio_vs_bond"] = lps["bond_entries_per_s"] / rec["bond_entries_per_s"]
+            records.append(lps)
     for peer in peers.values():
         if peer is not None:
             peer["machine"] = machine

@@ -39,6 +39,22 @@ def test_bench_quick_json(tmp_path, capsys):
     records = json.loads(out.read_text())
     ours = [r for r in records if r["code"] == "perifrac"]
     assert {(r["dimension"], r["threads"]) for r in ours} >= {("plane_stress", 1), ("3d", 1)}
+    # LPS beside the bond-based model, on the same particles (issue 16)
+    lps = [r for r in ours if r["model"] == "lps"]
+    assert {(r["dimension"], r["threads"]) for r in lps} >= {("plane_stress", 1), ("3d", 1)}
+    for r in lps:
+        bond = next(
+            b
+            for b in ours
+            if b["model"] == "bond"
+            and (b["dimension"], b["threads"]) == (r["dimension"], r["threads"])
+        )
+        assert (
+            r["n_particles"] == bond["n_particles"] and r["bond_entries"] == bond["bond_entries"]
+        )
+        assert r["ratio_vs_bond"] == pytest.approx(
+            r["bond_entries_per_s"] / bond["bond_entries_per_s"], rel=1e-12
+        )
     for r in records:
         assert KEYS <= set(r)
         # the rate is the record's own entries x steps over its wall time, not another timer
@@ -49,4 +65,6 @@ def test_bench_quick_json(tmp_path, capsys):
     if shutil.which("lmp"):
         peers = [r for r in records if r["code"] != "perifrac"]
         assert peers and all(r["bond_entries"] == ours[-1]["bond_entries"] for r in peers)
-        assert all("ratio_vs_peer" in r for r in ours if r["dimension"] == "3d")
+        assert all(
+            "ratio_vs_peer" in r for r in ours if r["dimension"] == "3d" and r["model"] == "bond"
+        )
