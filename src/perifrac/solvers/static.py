@@ -283,6 +283,7 @@ class StaticSolve(QuasiStaticSolver):
             self.low_rank_limit = min(LOW_RANK_MAX, LOW_RANK_BYTES // (8 * self.free.size or 1))
         self.correction: linear.LowRankCorrection | None = None
         self.corrected_state: np.ndarray | None = None
+        self.matrix_diag: np.ndarray | None = None  # of the factored matrix (_refactor)
         self.low_rank_solves = 0
 
     def increment_bound(self, state: State) -> float:
@@ -336,9 +337,13 @@ class StaticSolve(QuasiStaticSolver):
 
     def _correct(self, bond_state: np.ndarray) -> bool:
         """Bring the low-rank correction up to ``bond_state``; False where it would span more
-        than ``low_rank_limit`` unknowns or an unknown comes loose (then refactor)."""
+        than ``low_rank_limit`` unknowns, an unknown comes loose, or a bond broken at the
+        factorisation is intact again (a search that went back to its last stable state):
+        then refactor."""
         if np.array_equal(self.corrected_state, bond_state):
             return True
+        if np.any((self.factored_state == BROKEN) & (bond_state != BROKEN)):
+            return False
         newly = (self.factored_state != BROKEN) & (bond_state == BROKEN)
         lost = stiffness_matrix(self.model, np.where(newly, INTACT, BROKEN).astype(np.uint8))
         lost = lost[self.free][:, self.free]

@@ -211,3 +211,28 @@ def test_low_rank_correction_solves_the_corrected_matrix(name):
     fix.update(d)
     assert fix.rank == 7  # rows 10, 11, 12, 40, 41, 200, 250
     np.testing.assert_allclose((lap + d) @ fix.solve(b), b, rtol=0, atol=1e-10)
+
+
+def test_a_bond_intact_again_refactors_instead_of_correcting():
+    """The low-rank correction covers bonds broken since the factorisation only: a bond
+    broken then but intact now (a search gone back to its last stable state) has the matrix
+    factored anew, and the solve is that of the current bonds."""
+    from perifrac.run import prepare
+    from perifrac.solvers import static
+
+    data = end_loaded_plate({"type": "static", "linear_solver": "splu"})
+    model, dt = prepare(from_mapping(data))
+    state = static.StaticSolve.init(model, dt)
+    solver = static.StaticSolve(model)
+    rhs = np.ones(solver.free.size)
+    k = int(np.flatnonzero(model.bonds.state0 == 1)[100])
+    i, j = model.bonds.rows()[k], model.bonds.indices[k]
+    pair = (model.bonds.rows() == j) & (model.bonds.indices == i)
+    state.bond_state[[k, *np.flatnonzero(pair)]] = 0  # one bond broken, both entries
+    solver._solve_system(state, rhs, 1e-10)
+    assert solver.factorisations == 1
+    state.bond_state[:] = model.bonds.state0  # intact again
+    x = solver._solve_system(state, rhs, 1e-10)
+    assert solver.factorisations == 2
+    a = solver._assemble(state.bond_state)
+    np.testing.assert_allclose(a @ x, rhs, rtol=0, atol=1e-8 * np.abs(rhs).max())
