@@ -10,6 +10,8 @@ Re-pinned once since, for a deliberate change of the numbers: the static solver'
 update for broken bonds (issue 20) moved the displacements of the five static cases in which
 bonds break by round-off (relative 1e-16 to 1e-10), with the same loads and broken-bond
 counts; every other case kept its fingerprint bit for bit (the CHANGELOG has the comparison).
+The summaries then gained two keys, ``model`` and ``poissons_ratio`` (issue 16: every summary
+names its material), with every field and history hash unchanged.
 """
 
 from __future__ import annotations

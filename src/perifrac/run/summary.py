@@ -99,14 +99,9 @@ def summarize(
         "compare": compare_rows(case, model, state, probes),
     }
     mat = model.material
+    s.update(model=mat.model, poissons_ratio=mat.poisson)  # bond-based: fixed per dimension
     if mat.model != "bond":
-        # a summary without "model" is the bond-based model's (its keys are pinned as they were)
-        s.update(
-            model=mat.model,
-            kernel=None,
-            poissons_ratio=mat.poisson,
-            influence=mat.influence,
-        )
+        s.update(kernel=None, influence=mat.influence)
     for key in ("increments", "solver_info", "post_failure", "stop_reason"):
         if key in state.extra:
             s[key] = state.extra[key]
