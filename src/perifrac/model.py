@@ -27,6 +27,7 @@ from perifrac.kernels.backend import NUMBA, Backend
 from perifrac.material.blocks import BlockMap
 from perifrac.material.breaking import LammpsBreaking
 from perifrac.material.interface import Material
+from perifrac.material.scratch import ROW_PADDING
 from perifrac.parallel.comm import SERIAL
 from perifrac.schema import Contact as ContactSpec
 from perifrac.schema import Geometry, Output, RunOptions
@@ -256,11 +257,13 @@ class Model:
 
     def workspace(self) -> np.ndarray:
         """Scratch rows for the force kernels: one per Numba thread, the material's floats per
-        bond entry (4 for the bond-based model) of the particle with the most bonds, shape
-        (NUMBA_NUM_THREADS, scratch_per_entry max_degree).
+        bond entry (:mod:`perifrac.material.scratch`) of the particle with the most bonds and
+        a padding, so that no two threads' rows share a cache line; shape
+        (NUMBA_NUM_THREADS, scratch_per_entry max_degree + ROW_PADDING).
 
         A new array per call (a few kB), so no two solvers ever share one.
         """
         degree = int(np.diff(self.bonds.indptr).max()) if self.n else 0
         per = self.material.scratch_per_entry
-        return np.empty((numba.config.NUMBA_NUM_THREADS, per * max(degree, 1)))
+        width = per * max(degree, 1) + ROW_PADDING
+        return np.empty((numba.config.NUMBA_NUM_THREADS, width))

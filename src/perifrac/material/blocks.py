@@ -21,18 +21,14 @@ breakability only) keep :class:`~perifrac.material.bond_based.BondBased` and its
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-import numba as nb
 import numpy as np
 from numba import types
 from numba.extending import overload
 
-from perifrac.bonds.arrays import BROKEN, INTACT
-from perifrac.bonds.volumes import volume_factor
-from perifrac.material.bond_based import SCRATCH_PER_ENTRY, BondBased
+from perifrac.material.bond_based import BondBased, bond_force
 from perifrac.material.interface import first_pass, particle_force
 
 #: the rules of ``interface.rule``
@@ -61,98 +57,14 @@ class BlockParams(NamedTuple):
     current_rule: bool
 
 
-@nb.njit(inline="always", cache=True)
-def _block_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
-    """The bond law of :mod:`perifrac.material.bond_based` (paper Eq. 3, 4, 6, 21) with the
-    critical stretch of each entry, for a dimension d that is a constant once inlined; the
-    loop is laid out as the bond-based one (branch-free, terms summed in entry order)."""
-    indptr = bonds.indptr
-    indices = bonds.indices
-    length = bonds.length
-    cv = bonds.cv
-    s0 = params.s0
-    horizon = params.horizon
-    half_dx = params.half_dx
-    current_rule = params.current_rule
-    may_break = allow_break != 0
-    ud = np.uint64(d)
-    one = np.uint64(1)
-    two = np.uint64(2)
-    w = np.uint64(SCRATCH_PER_ENTRY)
-    p = ud * np.uint64(i)
-    k0 = np.uint64(indptr[i])
-    k1 = np.uint64(indptr[i + 1])
-    t = np.uint64(t)
-    broke = 0
-    for k in range(k0, k1):
-        st = state[k]
-        q = ud * np.uint64(indices[k])
-        xi0 = xf[q] - xf[p]
-        xi1 = xf[q + one] - xf[p + one]
-        et0 = uf[q] - uf[p]
-        et1 = uf[q + one] - uf[p + one]
-        y0 = xi0 + et0
-        y1 = xi1 + et1
-        y2 = 0.0
-        dl2 = (2.0 * xi0 + et0) * et0 + (2.0 * xi1 + et1) * et1
-        if d == 3:
-            xi2 = xf[q + two] - xf[p + two]
-            et2 = uf[q + two] - uf[p + two]
-            y2 = xi2 + et2
-            dl2 += (2.0 * xi2 + et2) * et2
-            ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
-        else:
-            ell = math.sqrt(y0 * y0 + y1 * y1)
-        lref = length[k]
-        den = lref * (ell + lref)  # s = dl2 / den, paper Eq. (4)
-        brk = may_break & (st == INTACT) & (dl2 >= s0[k] * den)  # s >= s0 of the entry, Eq. (6)
-        broke += brk
-        coef = cv[k] * dl2 / (den * ell)
-        if current_rule:
-            coef *= volume_factor(ell, horizon, half_dx)
-        coef = 0.0 if (st == BROKEN) | brk else coef
-        m = w * (k - k0)
-        scratch[t, m] = coef * y0
-        scratch[t, m + one] = coef * y1
-        scratch[t, m + two] = coef * y2
-        scratch[t, m + np.uint64(3)] = 1.0 if brk else 0.0
-    f0 = 0.0
-    f1 = 0.0
-    f2 = 0.0
-    for k in range(k0, k1):
-        m = w * (k - k0)
-        f0 += scratch[t, m]
-        f1 += scratch[t, m + one]
-        if d == 3:
-            f2 += scratch[t, m + two]
-    if broke:
-        for k in range(k0, k1):
-            if scratch[t, w * (k - k0) + np.uint64(3)] != 0.0:
-                state[k] = BROKEN
-    return f0, f1, f2, broke
-
-
-@nb.njit(inline="always", cache=True)
-def _block_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
-    """:func:`_block_force_d` with d made a constant for each branch."""
-    if d == 2:
-        f0, f1, f2, broke = _block_force_d(
-            params, bonds, state, i, xf, uf, 2, allow_break, scratch, t
-        )
-    else:
-        f0, f1, f2, broke = _block_force_d(
-            params, bonds, state, i, xf, uf, 3, allow_break, scratch, t
-        )
-    return f0, f1, f2, broke
-
-
 @overload(particle_force, inline="always")
 def _overload_particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
-    """The bond law for :class:`BlockParams`; other parameter types are left to others."""
+    """The bond law for :class:`BlockParams`: the bond-based loop, whose critical stretch is
+    then read per entry; other parameter types are left to others."""
     if isinstance(params, types.BaseNamedTuple) and params.instance_class is BlockParams:
 
         def impl(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
-            return _block_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t)
+            return bond_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t)
 
         return impl
     return None

@@ -21,12 +21,10 @@ from perifrac.bonds.arrays import BROKEN, INTACT, BondArrays
 from perifrac.bonds.volumes import RULE_CODE, reference_factors, volume_factor
 from perifrac.material.interface import first_pass, particle_force
 from perifrac.material.kernels import Kernel
+from perifrac.material.scratch import TERMS_PER_ENTRY, store_terms, sum_terms
 
 #: Poisson's ratio implied by bond-based PD, per dimension (docs/theory.md section 1).
 POISSON = {"plane_stress": 1.0 / 3.0, "plane_strain": 0.25, "3d": 0.25}
-
-#: scratch floats per bond entry: the force terms coef * y (3) and the breaking flag
-SCRATCH_PER_ENTRY = 4
 
 
 class BondParams(NamedTuple):
@@ -69,18 +67,37 @@ def _bond(x, u, i, j, d):
     return y0, y1, y2, dl2
 
 
+def entry_value(value, k):
+    """A constant of bond entry k: ``value[k]`` of a per-entry array, or a scalar itself.
+
+    A stub for Numba (overloaded below), so that one force loop serves a critical stretch
+    per model (:class:`BondParams`) and one per entry (material blocks' ``BlockParams``).
+    """
+    raise NotImplementedError("entry_value is called only from Numba-compiled code")
+
+
+@overload(entry_value, inline="always")
+def _overload_entry_value(value, k):
+    if isinstance(value, types.Array):
+        return lambda value, k: value[k]
+    return lambda value, k: value
+
+
 @nb.njit(inline="always", cache=True)
 def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     """:func:`~perifrac.material.interface.particle_force` for a dimension d that is a
-    constant once inlined.
+    constant once inlined, for :class:`BondParams` and for material blocks' params, whose
+    ``s0`` is per entry (:func:`entry_value`).
 
     The loop over the entries is branch-free, with unsigned indices (Numba then skips the
     negative-index wrap-around), no tuple-valued helper and no bool argument (Numba's alias
     analysis would take either for an alias and drop the parallel loop's no-alias
     attributes; ``allow_break`` is an int for that reason): so LLVM vectorises it, x_j and
     u_j gathered. The bundles' fields are read into locals first.
-    Its terms go to this thread's scratch row and are summed afterwards in entry order, so
-    the force is the one of a plain serial loop, bit for bit, whatever the vector width.
+    Its terms go to this thread's scratch row and are summed afterwards in entry order
+    (:mod:`perifrac.material.scratch`), so the force is the one of a plain serial loop, bit
+    for bit, whatever the vector width. An entry that breaks is stored as broken in the same
+    loop (a select and a byte store, no branch).
     """
     indptr = bonds.indptr
     indices = bonds.indices
@@ -94,10 +111,10 @@ def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, 
     ud = np.uint64(d)
     one = np.uint64(1)
     two = np.uint64(2)
-    w = np.uint64(SCRATCH_PER_ENTRY)
     p = ud * np.uint64(i)
     k0 = np.uint64(indptr[i])
     k1 = np.uint64(indptr[i + 1])
+    row = k1 - k0
     t = np.uint64(t)
     broke = 0
     for k in range(k0, k1):
@@ -123,37 +140,23 @@ def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, 
         lref = length[k]
         # s = (l - |xi|) / |xi| = dl2 / den, without cancellation, paper Eq. (4)
         den = lref * (ell + lref)
-        brk = may_break & (st == INTACT) & (dl2 >= s0 * den)  # s >= s0, den > 0
+        # s >= s0 (of the entry, under blocks), den > 0
+        brk = may_break & (st == INTACT) & (dl2 >= entry_value(s0, k) * den)
         broke += brk
+        state[k] = BROKEN if brk else st  # paper Eq. (6): broken for good
         coef = cv[k] * dl2 / (den * ell)
         if current_rule:
             coef *= volume_factor(ell, horizon, half_dx)
         coef = 0.0 if (st == BROKEN) | brk else coef
-        m = w * (k - k0)
-        scratch[t, m] = coef * y0
-        scratch[t, m + one] = coef * y1
-        scratch[t, m + two] = coef * y2
-        scratch[t, m + np.uint64(3)] = 1.0 if brk else 0.0
-    f0 = 0.0
-    f1 = 0.0
-    f2 = 0.0
-    for k in range(k0, k1):
-        m = w * (k - k0)
-        f0 += scratch[t, m]
-        f1 += scratch[t, m + one]
-        if d == 3:
-            f2 += scratch[t, m + two]
-    if broke:  # the store into state stays out of the vectorised loop
-        for k in range(k0, k1):
-            if scratch[t, w * (k - k0) + np.uint64(3)] != 0.0:
-                state[k] = BROKEN  # paper Eq. (6): broken for good
+        store_terms(scratch, t, k - k0, row, coef, y0, y1, y2, d)
+    f0, f1, f2 = sum_terms(scratch, t, row, d)
     return f0, f1, f2, broke
 
 
 @nb.njit(inline="always", cache=True)
-def _particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def bond_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     """The bond-based :func:`~perifrac.material.interface.particle_force`, d made a
-    constant for each branch."""
+    constant for each branch; material blocks' overload calls it too."""
     if d == 2:
         f0, f1, f2, broke = _particle_force_d(
             params, bonds, state, i, xf, uf, 2, allow_break, scratch, t
@@ -171,7 +174,7 @@ def _overload_particle_force(params, bonds, state, i, xf, uf, d, allow_break, sc
     if isinstance(params, types.BaseNamedTuple) and params.instance_class is BondParams:
 
         def impl(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
-            return _particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t)
+            return bond_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t)
 
         return impl
     return None
@@ -369,7 +372,7 @@ class BondBased:
     volume: float
     partial_volume: str
 
-    scratch_per_entry = SCRATCH_PER_ENTRY
+    scratch_per_entry = TERMS_PER_ENTRY
     additive_stiffness = True  # each bond adds k e e^T to four blocks (stiffness_coo)
     #: the name of ``material.model``
     model = "bond"

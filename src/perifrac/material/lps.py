@@ -64,9 +64,7 @@ from perifrac.material.bond_based import stiffness_coo as bond_stiffness_coo
 from perifrac.material.calibration import lattice_offsets
 from perifrac.material.interface import first_pass, particle_force
 from perifrac.material.lps_tangent import tangent_product
-
-#: scratch floats per bond entry: the force terms coef * y (3) and the breaking flag
-SCRATCH_PER_ENTRY = 4
+from perifrac.material.scratch import TERMS_PER_ENTRY, store_terms, sum_terms
 
 #: the deviatoric coefficient a of alpha = a mu / m: 15 in 3D (Silling et al. 2007, Eq. 91),
 #: 8 in 2D (Le, Silling and Bobaru 2014; from the deviatoric moment 1/4 of the circle)
@@ -346,12 +344,10 @@ def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, 
     theta = params.theta
     may_break = allow_break != 0
     ud = np.uint64(d)
-    one = np.uint64(1)
-    two = np.uint64(2)
-    w = np.uint64(SCRATCH_PER_ENTRY)
     p = ud * np.uint64(i)
     k0 = np.uint64(indptr[i])
     k1 = np.uint64(indptr[i + 1])
+    row = k1 - k0
     t = np.uint64(t)
     mi = m_inv[i]
     ti = theta[i] * mi
@@ -364,29 +360,14 @@ def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, 
         den = lref * (ell + lref)
         brk = may_break & (st == INTACT) & (dl2 >= s0 * den)  # s >= s0, paper Eq. (6)
         broke += brk
+        state[k] = BROKEN if brk else st  # paper Eq. (6): broken for good
         mj = m_inv[j]
         e = dl2 / (ell + lref)
         scal = cv[k] * (beta * lref * (ti + theta[j] * mj) + gamma * e * (mi + mj))
         coef = scal / ell
         coef = 0.0 if (st == BROKEN) | brk else coef
-        m = w * (k - k0)
-        scratch[t, m] = coef * y0
-        scratch[t, m + one] = coef * y1
-        scratch[t, m + two] = coef * y2
-        scratch[t, m + np.uint64(3)] = 1.0 if brk else 0.0
-    f0 = 0.0
-    f1 = 0.0
-    f2 = 0.0
-    for k in range(k0, k1):
-        m = w * (k - k0)
-        f0 += scratch[t, m]
-        f1 += scratch[t, m + one]
-        if d == 3:
-            f2 += scratch[t, m + two]
-    if broke:
-        for k in range(k0, k1):
-            if scratch[t, w * (k - k0) + np.uint64(3)] != 0.0:
-                state[k] = BROKEN
+        store_terms(scratch, t, k - k0, row, coef, y0, y1, y2, d)
+    f0, f1, f2 = sum_terms(scratch, t, row, d)
     return f0, f1, f2, broke
 
 
@@ -560,7 +541,7 @@ class Lps:
     m_inv: np.ndarray | None = None
     theta: np.ndarray | None = None
 
-    scratch_per_entry = SCRATCH_PER_ENTRY
+    scratch_per_entry = TERMS_PER_ENTRY
     #: the dilatation couples every bond of a family: a broken bond changes the stiffness
     #: beyond its own four blocks, so the static solver takes CG on the stale factor
     additive_stiffness = False

@@ -11,6 +11,7 @@ import pytest
 from perifrac.bonds.arrays import BROKEN, INTACT
 from perifrac.bonds.volumes import reference_factors
 from perifrac.kernels.forces import break_bonds
+from perifrac.material.scratch import ROW_PADDING, TERMS_PER_ENTRY
 from perifrac.solvers.state import advance, evaluate_force, initial_state
 from tests.conftest import plate_case
 
@@ -104,4 +105,7 @@ def test_workspace_shape(build):
     model = _model(build, "plane_stress", "paper-current")
     ws = model.workspace()
     assert ws.shape[0] == numba.config.NUMBA_NUM_THREADS
-    assert ws.shape[1] >= 4 * np.diff(model.bonds.indptr).max()
+    # one float per force component and entry of the longest row, then the padding
+    degree = np.diff(model.bonds.indptr).max()
+    assert ws.shape[1] == TERMS_PER_ENTRY * degree + ROW_PADDING
+    assert ROW_PADDING * ws.itemsize >= 64  # a cache line: two rows never share one
