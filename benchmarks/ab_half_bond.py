@@ -34,7 +34,7 @@ from perifrac.case import from_mapping
 from perifrac.kernels.forces import _step
 from perifrac.solvers.state import initial_state, outputs
 
-W = 4  # scratch floats per entry, as in perifrac.material.bond_based
+W = 4  # scratch floats per entry of this scheme's rows (terms and flag, interleaved)
 
 
 @nb.njit(inline="always")
@@ -206,7 +206,10 @@ def main() -> None:
     coefs = (model.density / DT**2, 2.0 * model.density / DT**2, model.density / DT**2)
     lams = (0.0, 0.0, 0.0)
     topo = half_topology(model, args.threads)
-    work = (model.workspace(), np.zeros(bonds.indices.size * model.dim))
+    # its own rows: W floats an entry, wider than Model.workspace's (3 an entry)
+    degree = int(np.diff(bonds.indptr).max())
+    rows = np.empty((nb.config.NUMBA_NUM_THREADS, W * degree))
+    work = (rows, np.zeros(bonds.indices.size * model.dim))
     out = outputs(st)
 
     def run(mode, nsteps):

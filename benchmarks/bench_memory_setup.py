@@ -28,7 +28,9 @@ b = model.bonds
 arrays = {"indices": b.indices, "lengths": b.lengths, "cv": b.cv, "vfac": b.vfac,
           "state": state.bond_state}
 per_entry = {k: v.nbytes / b.n_entries for k, v in arrays.items()}
-streamed = sum(per_entry[k] for k in ("indices", "lengths", "cv", "state"))
+# read every step; the bond states are written back too (the force loop stores each entry's
+# state, broken or not: a byte store instead of a branch)
+streamed = sum(per_entry[k] for k in ("indices", "lengths", "cv", "state")) + per_entry["state"]
 print(json.dumps({"benchmark": "memory", "dimension": model.material.dimension,
                   "n_particles": model.n, "bond_entries": b.n_entries,
                   "bytes_per_entry_stored": sum(per_entry.values()),
