@@ -34,6 +34,25 @@ def test_estimate_bounds_the_real_model(build):
     assert est.bond_entries >= model.bonds.n_entries
 
 
+def test_assembled_lps_tangent_counts_its_two_delta_pattern():
+    """The 2 mm mode I plate under LPS: the assembled tangent's measured peak, 2319 MB
+    (benchmarks/README.md, "The static solver's LPS tangent"), against newton-krylov's 837."""
+    from perifrac.case import load_case
+    from perifrac.examples import path
+
+    over = ["discretization.dx=0.002", "material.model=lps", "material.poissons_ratio=0.25"]
+    mb = {}
+    for tangent in ("assembled", "newton-krylov"):
+        case = load_case(path("mode1_plate"), [*over, f"solver.lps_tangent={tangent}"])
+        mb[tangent] = estimate(case).memory_bytes / 2**20
+    # the search's own state (about 100 MB under either tangent) is not in the estimate
+    assert mb["assembled"] >= 2319 - 150
+    assert mb["newton-krylov"] >= 837 - 150
+    assert mb["assembled"] > 2.5 * mb["newton-krylov"]
+    bond = load_case(path("mode1_plate"), ["discretization.dx=0.002"])
+    assert estimate(bond).memory_bytes / 2**20 == pytest.approx(mb["newton-krylov"])
+
+
 def test_memory_guard_refuses_and_force_lifts_it(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(resources, "available_memory", lambda: 2**20)  # 1 MiB free
     case = _case_file(tmp_path)
