@@ -1,4 +1,4 @@
-"""The scratch-row layouts of the bond-based force pass (issue 20), side by side in one process.
+"""Variants of the bond-based force pass (issue 20), side by side in one process.
 
 A copy of the force pass of ``perifrac.material.bond_based`` (paper-current rule, breaking
 on, no state change since no bond reaches s0) with the layout of its per-thread scratch row as
@@ -12,13 +12,18 @@ the variable, each variant's forces checked against the first one's before it is
 - ``segments-nosum``: the kept loop with the sums after it left out, wrong forces: the
   time the entry-order sums take;
 - ``partial-sums``: the kept loop with four partial sums a component (other round-off,
-  so it is not bitwise the others).
+  so it is not bitwise the others);
+- ``codes``: the kept loop reading |xi| and c V through a byte per entry into a table of 256
+  (16 bytes an entry fewer to stream; the codes here are the row position, so the forces are
+  wrong: the time a table of the distinct pairs would take, 149 of them in 2D, 206 in 3D);
+- ``reciprocal``: the kept loop with Eq. (21)'s divide by dx as a multiply by 1 / dx
+  (other round-off).
 
 Each variant runs with the rows padded apart (the kept workspace) and, with ``--no-pad``,
 packed, where two threads' rows share a cache line. Rounds alternate the variants; one
 JSON line per variant and thread count with the best and the median M bond entries/s.
 
-Usage: ``ab_scratch_layout.py [--dim 2 3] [--rounds 5] [--steps 20] [--no-pad]``
+Usage: ``ab_force_pass.py [--dim 2 3] [--rounds 5] [--steps 20] [--no-pad]``
 """
 
 from __future__ import annotations
@@ -33,20 +38,39 @@ import numpy as np
 
 from perifrac.bench import _case
 from perifrac.bonds.arrays import BROKEN, INTACT
-from perifrac.bonds.volumes import volume_factor
+from perifrac.bonds.volumes import HORIZON_TOLERANCE, volume_factor
 from perifrac.build import build_model
 from perifrac.case import from_mapping
 from perifrac.material.scratch import ROW_PADDING
 
-VARIANTS = ("interleaved", "segments+flag", "segments", "segments-nosum", "partial-sums")
+VARIANTS = (
+    "interleaved",
+    "segments+flag",
+    "segments",
+    "segments-nosum",
+    "partial-sums",
+    "codes",
+    "reciprocal",
+)
+
+
+@nb.njit(inline="always")
+def _reciprocal_factor(ell, horizon, half_dx, inv_dx):
+    """perifrac.bonds.volumes.volume_factor with the divide by dx as a multiply."""
+    if ell <= horizon - half_dx:
+        return 1.0
+    if ell <= horizon * (1.0 + HORIZON_TOLERANCE):
+        return min(1.0, (horizon - ell) * inv_dx + 0.5)
+    return 0.0
 
 
 def make(d: int, variant: int):
     """The force pass of one variant (an index into :data:`VARIANTS`) for dimension d."""
 
     @nb.njit(parallel=True)
-    def force(xf, uf, indptr, indices, length, cv, state, params, out, scratch):
+    def force(xf, uf, indptr, indices, length, cv, state, params, out, scratch, codes):
         s0, horizon, half_dx, _ = params
+        inv_dx = 1.0 / (2.0 * half_dx)
         n = indptr.size - 1
         for i in nb.prange(n):
             t = np.uint64(nb.get_thread_id())
@@ -75,11 +99,16 @@ def make(d: int, variant: int):
                     ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
                 else:
                     ell = math.sqrt(y0 * y0 + y1 * y1)
-                lref = length[k]
+                c = np.uint64(codes[k]) if variant == 5 else k
+                lref = length[c]
                 den = lref * (ell + lref)
                 brk = (st == INTACT) & (dl2 >= s0 * den)
                 broke += brk
-                coef = cv[k] * dl2 / (den * ell) * volume_factor(ell, horizon, half_dx)
+                coef = cv[c] * dl2 / (den * ell)
+                if variant == 6:
+                    coef *= _reciprocal_factor(ell, horizon, half_dx, inv_dx)
+                else:
+                    coef *= volume_factor(ell, horizon, half_dx)
                 coef = 0.0 if (st == BROKEN) | brk else coef
                 m = k - k0
                 if variant == 0:
@@ -172,22 +201,15 @@ def main() -> int:
         degree = int(np.diff(b.indptr).max())
         scratch = np.zeros((nb.config.NUMBA_NUM_THREADS, 4 * degree + pad))
         out = np.zeros_like(uf)
+        row_pos = np.arange(b.indices.size) - np.repeat(b.indptr[:-1], np.diff(b.indptr))
+        codes = (row_pos % 256).astype(np.uint8)
         kernels = [make(dim, v) for v in range(len(VARIANTS))]
+        params = model.material.params
+        call = (xf, uf, b.indptr, b.indices, b.length, b.cv, state, params, out, scratch, codes)
         ref = None
         checks = []
         for f in kernels:
-            f(
-                xf,
-                uf,
-                b.indptr,
-                b.indices,
-                b.length,
-                b.cv,
-                state,
-                model.material.params,
-                out,
-                scratch,
-            )
+            f(*call)
             ref = out.copy() if ref is None else ref
             checks.append(bool(np.array_equal(out, ref)))
         for threads in (1, 2):
@@ -197,18 +219,7 @@ def main() -> int:
                 for name, f in zip(VARIANTS, kernels, strict=True):
                     t0 = time.perf_counter()
                     for _ in range(args.steps):
-                        f(
-                            xf,
-                            uf,
-                            b.indptr,
-                            b.indices,
-                            b.length,
-                            b.cv,
-                            state,
-                            model.material.params,
-                            out,
-                            scratch,
-                        )
+                        f(*call)
                     rates[name].append(b.indices.size * args.steps / (time.perf_counter() - t0))
             for name, same in zip(VARIANTS, checks, strict=True):
                 r = np.array(rates[name]) / 1e6
