@@ -244,13 +244,19 @@ def preconditioned_cg(
 ) -> tuple[np.ndarray | None, int]:
     """CG on A x = b (a matrix, or an operator with its product) preconditioned by the solve
     of another matrix's factorisation (an older one of A, or the LPS majorant's); (x or None,
-    iterations)."""
+    iterations). Raises ArithmeticError where CG breaks down."""
     count = [0]
 
     def precond(r):
         count[0] += 1
+        if not np.all(np.isfinite(r)):
+            # CG broke down (p.Ap = 0 on a singular operator: a part of the body has come
+            # loose); an ArithmeticError, which the quasi-static solvers take as a failed
+            # linear solve, as a direct factorisation's RuntimeError
+            raise ArithmeticError("CG broke down: its residual is not finite")
         return old.solve(r)
 
     m = spla.LinearOperator(a.shape, matvec=precond, dtype=float)
-    x, info = spla.cg(a, b, rtol=rtol, atol=0.0, M=m, maxiter=maxiter)
+    with np.errstate(divide="ignore", invalid="ignore"):  # a breakdown raises in precond
+        x, info = spla.cg(a, b, rtol=rtol, atol=0.0, M=m, maxiter=maxiter)
     return (x if info == 0 else None), count[0]

@@ -285,3 +285,13 @@ def test_a_bond_intact_again_refactors_instead_of_correcting():
     assert solver.factorisations == 2
     a = solver._assemble(state.bond_state)
     np.testing.assert_allclose(a @ x, rhs, rtol=0, atol=1e-8 * np.abs(rhs).max())
+
+
+def test_cg_breakdown_is_an_arithmetic_error():
+    """CG on a singular operator (a body come loose) breaks down with p.Ap = 0; the search
+    takes the ArithmeticError as a failed linear solve, as a factorisation's RuntimeError,
+    instead of passing NaN to the preconditioner's solve."""
+    singular = sp.csr_matrix((3, 3))  # A p = 0 for every p
+    identity = linear.factor("splu", sp.identity(3, format="csc"))
+    with pytest.raises(ArithmeticError, match="broke down"):
+        linear.preconditioned_cg(singular, np.ones(3), identity, maxiter=10)
