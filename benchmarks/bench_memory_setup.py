@@ -27,10 +27,15 @@ advance(model, state, 10, 0.0, 1.0, 0.0, math.inf)
 b = model.bonds
 arrays = {"indices": b.indices, "lengths": b.lengths, "cv": b.cv, "vfac": b.vfac,
           "state": state.bond_state}
+coded = model.material.code is not None  # |xi| and c V as byte codes (perifrac.bonds.codes)
+if coded:
+    arrays["code"] = model.material.code
 per_entry = {k: v.nbytes / b.n_entries for k, v in arrays.items()}
-# read every step; the bond states are written back too (the force loop stores each entry's
-# state, broken or not: a byte store instead of a branch)
-streamed = sum(per_entry[k] for k in ("indices", "lengths", "cv", "state")) + per_entry["state"]
+# read every step: the indices, the states and the constants (their codes where the model
+# has them); the states are written back too (the force loop stores each entry's state,
+# broken or not: a byte store instead of a branch)
+constants = ("code",) if coded else ("lengths", "cv")
+streamed = sum(per_entry[k] for k in ("indices", "state", *constants)) + per_entry["state"]
 print(json.dumps({"benchmark": "memory", "dimension": model.material.dimension,
                   "n_particles": model.n, "bond_entries": b.n_entries,
                   "bytes_per_entry_stored": sum(per_entry.values()),

@@ -161,6 +161,15 @@ class Model:
     kernels: Backend = NUMBA
     blocks: BlockMap | None = None
 
+    def __post_init__(self) -> None:
+        # a bond-based material carries byte codes of its bonds' constants (perifrac.bonds.codes)
+        code = getattr(self.material, "code", None)
+        if code is not None and code.size != self.bonds.n_entries:
+            raise ValueError(
+                f"the material's bond codes cover {code.size} entries, the bonds have "
+                f"{self.bonds.n_entries}: give the model material.on_bonds(bonds.arrays)"
+            )
+
     @property
     def n(self) -> int:
         """Particles held here (on a rank of a parallel run: its own ones and its ghosts)."""

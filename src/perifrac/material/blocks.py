@@ -49,12 +49,17 @@ class BlockParams(NamedTuple):
         Half the lattice spacing, m (Eq. 21's r).
     current_rule
         Whether Eq. (21) is evaluated on the current bond length every step.
+    code, length_table, cv_table
+        The bond constants' byte codes and tables, as in ``BondParams``.
     """
 
     s0: np.ndarray
     horizon: float
     half_dx: float
     current_rule: bool
+    code: np.ndarray | None = None
+    length_table: np.ndarray | None = None
+    cv_table: np.ndarray | None = None
 
 
 @overload(particle_force, inline="always")
@@ -99,7 +104,15 @@ class BlockBondBased(BondBased):
 
     @property
     def params(self) -> BlockParams:
-        return BlockParams(self.entry_s0, self.horizon, 0.5 * self.dx, self.current_rule)
+        return BlockParams(
+            self.entry_s0,
+            self.horizon,
+            0.5 * self.dx,
+            self.current_rule,
+            self.code,
+            self.length_table,
+            self.cv_table,
+        )
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ the stretch s = (|y| - |xi|) / |xi| (paper Eq. 3, 4); a bond breaks for good onc
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -18,6 +19,7 @@ from numba import types
 from numba.extending import overload
 
 from perifrac.bonds.arrays import BROKEN, INTACT, BondArrays
+from perifrac.bonds.codes import bond_codes
 from perifrac.bonds.volumes import RULE_CODE, reference_factors, volume_factor
 from perifrac.material.interface import first_pass, particle_force
 from perifrac.material.kernels import Kernel
@@ -40,12 +42,20 @@ class BondParams(NamedTuple):
         Half the lattice spacing, m (Eq. 21's r).
     current_rule
         Whether Eq. (21) is evaluated on the current bond length every step.
+    code, length_table, cv_table
+        The bond constants as byte codes into tables (:mod:`perifrac.bonds.codes`): entry k's
+        |xi| is ``length_table[code[k]]`` and its c V ``cv_table[code[k]]``, the arrays'
+        values bit for bit; None each where the model has none (the loop then reads the
+        arrays).
     """
 
     s0: float
     horizon: float
     half_dx: float
     current_rule: bool
+    code: np.ndarray | None = None
+    length_table: np.ndarray | None = None
+    cv_table: np.ndarray | None = None
 
 
 @nb.njit(inline="always", cache=True)
@@ -83,6 +93,19 @@ def _overload_entry_value(value, k):
     return lambda value, k: value
 
 
+def coded_value(code, table, values, k):
+    """Entry k's constant: ``table[code[k]]`` where the model has byte codes, else
+    ``values[k]``; a stub for Numba (overloaded below) that picks by the type of ``code``."""
+    raise NotImplementedError("coded_value is called only from Numba-compiled code")
+
+
+@overload(coded_value, inline="always")
+def _overload_coded_value(code, table, values, k):
+    if isinstance(code, (types.NoneType, types.Omitted)):
+        return lambda code, table, values, k: values[k]
+    return lambda code, table, values, k: table[code[k]]
+
+
 @nb.njit(inline="always", cache=True)
 def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     """:func:`~perifrac.material.interface.particle_force` for a dimension d that is a
@@ -107,6 +130,9 @@ def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, 
     horizon = params.horizon
     half_dx = params.half_dx
     current_rule = params.current_rule
+    code = params.code
+    length_table = params.length_table
+    cv_table = params.cv_table
     may_break = allow_break != 0
     ud = np.uint64(d)
     one = np.uint64(1)
@@ -137,14 +163,14 @@ def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, 
             ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
         else:
             ell = math.sqrt(y0 * y0 + y1 * y1)
-        lref = length[k]
+        lref = coded_value(code, length_table, length, k)
         # s = (l - |xi|) / |xi| = dl2 / den, without cancellation, paper Eq. (4)
         den = lref * (ell + lref)
         # s >= s0 (of the entry, under blocks), den > 0
         brk = may_break & (st == INTACT) & (dl2 >= entry_value(s0, k) * den)
         broke += brk
         state[k] = BROKEN if brk else st  # paper Eq. (6): broken for good
-        coef = cv[k] * dl2 / (den * ell)
+        coef = coded_value(code, cv_table, cv, k) * dl2 / (den * ell)
         if current_rule:
             coef *= volume_factor(ell, horizon, half_dx)
         coef = 0.0 if (st == BROKEN) | brk else coef
@@ -371,6 +397,10 @@ class BondBased:
     dx: float
     volume: float
     partial_volume: str
+    #: the bond constants as byte codes into tables (:meth:`on_bonds`, BondParams)
+    code: np.ndarray | None = None
+    length_table: np.ndarray | None = None
+    cv_table: np.ndarray | None = None
 
     scratch_per_entry = TERMS_PER_ENTRY
     additive_stiffness = True  # each bond adds k e e^T to four blocks (stiffness_coo)
@@ -383,7 +413,15 @@ class BondBased:
 
     @property
     def params(self) -> BondParams:
-        return BondParams(self.s0, self.horizon, 0.5 * self.dx, self.current_rule)
+        return BondParams(
+            self.s0,
+            self.horizon,
+            0.5 * self.dx,
+            self.current_rule,
+            self.code,
+            self.length_table,
+            self.cv_table,
+        )
 
     @property
     def critical_stretch(self) -> float:
@@ -422,8 +460,12 @@ class BondBased:
         return cv, vfac.astype(np.float32)
 
     def on_bonds(self, bonds: BondArrays, exchange=None) -> BondBased:
-        """Itself: the bond-based constants are all per bond."""
-        return self
+        """Itself with the byte codes of ``bonds``' constants (:mod:`perifrac.bonds.codes`),
+        or without where they hold more pairs than a byte names. The codes are those of these
+        bonds: a model whose bond constants change must call this again."""
+        coded = bond_codes(bonds.length, bonds.cv)
+        code, length_table, cv_table = (None, None, None) if coded is None else coded
+        return dataclasses.replace(self, code=code, length_table=length_table, cv_table=cv_table)
 
     def stability_sum(self, bonds: BondArrays, out: np.ndarray) -> None:
         stiffness_sum(bonds.indptr, bonds.length, bonds.cv, bonds.vfac, self.current_rule, out)
