@@ -104,15 +104,8 @@ class BlockBondBased(BondBased):
 
     @property
     def params(self) -> BlockParams:
-        return BlockParams(
-            self.entry_s0,
-            self.horizon,
-            0.5 * self.dx,
-            self.current_rule,
-            self.code,
-            self.length_table,
-            self.cv_table,
-        )
+        """The bond-based params with the critical stretch of each entry for s0."""
+        return BlockParams(self.entry_s0, *super().params[1:])
 
 
 @dataclass(frozen=True)
