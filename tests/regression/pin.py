@@ -78,6 +78,44 @@ CASES: dict[str, tuple[str, list[str]]] = {
         "dynamic_branching",
         ["discretization.dx=0.004", "solver.duration=3.0e-4", "solver.load_factor.rate=5000.0"],
     ),
+    # pinned at 5fe1874 before the material layer's damage seam (issue 28): LPS (its force
+    # loop with breaking, static and explicit), blocks (s0 per entry; no-fail blocks), the
+    # LAMMPS rule with contact and an indenter, perifrac's rule with contact, a mesh body
+    "mode1_plate-lps-static": (
+        "mode1_plate",
+        [
+            "discretization.dx=0.01",
+            "material.model=lps",
+            "material.poissons_ratio=0.3333333333333333",
+            "solver.post_failure.duration=2.0e-5",
+            "solver.post_failure.snapshots=[2.0e-5]",
+        ],
+    ),
+    "dynamic_branching-lps-explicit": (
+        "dynamic_branching",
+        [
+            "discretization.dx=0.004",
+            "material.model=lps",
+            "material.poissons_ratio=0.25",
+            "solver.duration=2.0e-4",
+            "solver.load_factor.rate=5000.0",
+        ],
+    ),
+    "aggregate_mortar-static": ("aggregate_mortar", ["discretization.dx=0.002"]),
+    "l_panel-static": (
+        "l_panel",
+        [
+            "discretization.dx=0.01",
+            "solver.post_failure.duration=5.0e-5",
+            "solver.post_failure.snapshots=[5.0e-5]",
+        ],
+    ),
+    "peri_indenter-lammps-explicit": ("peri_indenter", ["solver.steps=200"]),
+    "peri_indenter-perifrac-explicit": (
+        "peri_indenter",
+        ["solver.steps=200", "material.breaking=perifrac", "material.alpha=null"],
+    ),
+    "bar_mesh_3d-static": ("bar_mesh_3d", []),
 }
 
 
@@ -122,14 +160,21 @@ def host_cpu() -> str:
     return binding.get_host_cpu_name()
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Pin every case, or with names only those (the others' pins and commits kept)."""
+    names = sys.argv[1:] if argv is None else argv
     commit = subprocess.run(
         ["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True
     ).stdout.strip()
-    pins = {name: fingerprint(name) for name in CASES}
-    PINNED.write_text(
-        json.dumps({"commit": commit, "cpu": host_cpu(), "cases": pins}, indent=1) + "\n"
-    )
+    old = json.loads(PINNED.read_text()) if names and PINNED.exists() else {}
+    pins = dict(old.get("cases", {}))
+    origin = dict(old.get("origin", {}))
+    for name in names or list(CASES):
+        pins[name] = fingerprint(name)
+        origin[name] = commit
+    data = {"commit": old.get("commit", commit), "cpu": host_cpu(), "cases": pins}
+    data["origin"] = {k: v for k, v in origin.items() if v != data["commit"]}
+    PINNED.write_text(json.dumps(data, indent=1) + "\n")
     return 0
 
 
