@@ -19,6 +19,8 @@ from perifrac.bonds.arrays import INTACT, UNBREAKABLE
 from perifrac.bonds.search import find_bonds
 from perifrac.conditions import Conditions, build_conditions
 from perifrac.contact import check_impactors
+from perifrac.damage.critical_stretch import CriticalStretch
+from perifrac.damage.lammps import ALPHA, LammpsRule
 from perifrac.errors import MISSING, CaseError
 from perifrac.gauges import check_gauges
 from perifrac.geometry.cracks import Crack
@@ -42,7 +44,6 @@ from perifrac.geometry.regions import (
 from perifrac.geometry.shapes import body_shape, region_from_spec
 from perifrac.material.blocks import BlockMap, Blocks
 from perifrac.material.bond_based import BondBased
-from perifrac.material.breaking import ALPHA, LammpsBreaking
 from perifrac.material.calibration import lattice_calibration
 from perifrac.material.constants import critical_stretch, micromodulus_constant
 from perifrac.material.kernels import get_kernel
@@ -81,7 +82,6 @@ class Body:
     conditions: Conditions
     probes: dict[str, np.ndarray]
     blocks: Blocks | None = None
-    breaking: LammpsBreaking | None = None
 
 
 def build_model(case: Case) -> Model:
@@ -109,16 +109,15 @@ def build_model(case: Case) -> Model:
         bonds=bonds,
         material=material.on_bonds(bonds.arrays),
         conditions=body.conditions,
-        settings=settings(case, body.breaking),
+        settings=settings(case),
         sets=body.sets,
         probes=body.probes,
         blocks=None if body.blocks is None else body.blocks.map,
     )
 
 
-def settings(case: Case, breaking: LammpsBreaking | None = None) -> Settings:
-    """What the solvers and outputs read of ``case``, as plain data; ``breaking`` the
-    LAMMPS breaking rule where the material takes it (:func:`build_body`)."""
+def settings(case: Case) -> Settings:
+    """What the solvers and outputs read of ``case``, as plain data."""
     return Settings(
         solver=case.solver,
         output=case.output,
@@ -129,7 +128,6 @@ def settings(case: Case, breaking: LammpsBreaking | None = None) -> Settings:
         gauges=list(case.gauges),
         impactors=list(case.impactors),
         contact=case.contact,
-        breaking=breaking,
     )
 
 
@@ -161,16 +159,15 @@ def build_body(case: Case) -> Body:
     sets = _sets(case, lattice, groups)
     weights = volume if lattice.volumes is None else lattice.volumes
     blocks = block_set(case, sets, material, horizon, volume)
-    breaking = None
-    if m.breaking == "lammps":  # the kernel breaks nothing; the rule's own pass does
+    if m.breaking == "lammps":  # perifrac.damage.lammps: the rule's own pass breaks bonds
         if blocks is not None:
             raise CaseError(
                 "material.breaking",
                 m.breaking,
                 "takes one material (one s00 and alpha), not blocks",
             )
-        breaking = LammpsBreaking(material.s0, ALPHA if m.alpha is None else m.alpha)
-        material = dataclasses.replace(material, s0=math.inf)
+        rule = LammpsRule(material.critical_stretch, ALPHA if m.alpha is None else m.alpha)
+        material = dataclasses.replace(material, damage=rule)
     conditions = build_conditions(
         lattice, sets, case.boundary_conditions, case.initial_conditions, weights
     )
@@ -184,9 +181,7 @@ def build_body(case: Case) -> Body:
         key = "impactors" if case.impactors else "contact.short_range"
         value = [s.name for s in case.impactors] if case.impactors else True
         raise CaseError(key, value, "needs a lattice body (one particle volume), not a mesh's")
-    return Body(
-        lattice, cracks, horizon, volume, material, sets, conditions, probes, blocks, breaking
-    )
+    return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes, blocks)
 
 
 def bond_material(case: Case, horizon: float, volume: float) -> BondBased:
@@ -224,7 +219,7 @@ def bond_material(case: Case, horizon: float, volume: float) -> BondBased:
         dimension=case.dimension,
         youngs_modulus=m.youngs_modulus,
         c0=c0,
-        s0=s0,
+        damage=CriticalStretch(s0),
         horizon=horizon,
         dx=case.discretization.dx,
         volume=volume,
@@ -279,7 +274,7 @@ def block_set(
     if case.interface.rule == "given":
         given = _given_s0(case, materials, horizon, volume)
     modulus = np.array([mat.youngs_modulus for mat in materials])
-    s0 = np.array([mat.s0 for mat in materials])
+    s0 = np.array([mat.critical_stretch for mat in materials])
     return Blocks(
         BlockMap(tuple(names), ids, modulus, s0),
         tuple(materials),
@@ -331,7 +326,9 @@ def _given_s0(case: Case, materials: list[BondBased], horizon: float, volume: fl
         for b in range(a + 1, nk):
             ea, eb = materials[a].youngs_modulus, materials[b].youngs_modulus
             keys = own | {"youngs_modulus": 2.0 * ea * eb / (ea + eb)}
-            out[a, b] = out[b, a] = _with_material(case, keys, "interface", horizon, volume).s0
+            out[a, b] = out[b, a] = _with_material(
+                case, keys, "interface", horizon, volume
+            ).critical_stretch
     return out
 
 
@@ -408,7 +405,7 @@ def lps_material(case: Case, horizon: float, volume: float) -> Lps:
         dimension=case.dimension,
         youngs_modulus=m.youngs_modulus,
         poissons_ratio=nu,
-        s0=s0,
+        damage=CriticalStretch(s0),
         horizon=horizon,
         dx=case.discretization.dx,
         volume=volume,

@@ -345,23 +345,13 @@ def _print_info(case, model, dt, lead: bool = True) -> None:
             f"(min / median / max), {vol.sum():.6g} m^3 in all"
         )
     print(f"stable dt      {stable:.6g} s; this run: {dt:.6g} s")
-    if model.c0 is not None:
-        print(f"c0             {model.c0:.6g}")
     from perifrac.material.toughness import calibrated_factor
 
-    factor = calibrated_factor(case)
-    rule = model.settings.breaking
-    plain = "the LPS energy integral" if case.material.model == "lps" else "Eq. 13/14"
-    if rule is not None:  # LAMMPS's rule: the stepping kernel's own s0 is inf
-        print(f"s0             {rule.s00:.6g} (s00 of LAMMPS's rule, alpha = {rule.alpha:g})")
-    elif factor is None:
-        note = "" if model.blocks is None else " (the smallest of the blocks' and interfaces')"
-        print(f"s0             {model.s0:.6g}{note}")
-    else:
-        print(
-            f"s0             {model.s0:.6g} (calibrated: {plain}'s {model.s0 * factor:.6g} / "
-            f"toughness factor {factor:.4g})"
-        )
+    for label, text in model.material.info_lines(calibrated_factor(case)):
+        note = ""
+        if label == "s0" and model.blocks is not None:
+            note = " (the smallest of the blocks' and interfaces')"
+        print(f"{label:<15}{text}{note}")
     if counts is not None:
         _print_blocks(case, model, counts)
     print(f"threads        {numba.get_num_threads()}")

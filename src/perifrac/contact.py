@@ -104,8 +104,11 @@ def check_contact(model: Model, takes_contact: bool, solver: str) -> None:
         )
     if model.settings.contact.short_range:
         raise CaseError("contact.short_range", True, f"needs solver.type explicit, not {solver}")
-    if model.settings.breaking is not None:
-        raise CaseError("material.breaking", "lammps", f"needs solver.type explicit, not {solver}")
+    damage = model.material.damage
+    if damage.after_step is not None:  # a pass after each central-difference step
+        raise CaseError(
+            "material.breaking", damage.name, f"needs solver.type explicit, not {solver}"
+        )
 
 
 def initial_rows(specs: list, dim: int, load_factor: float) -> np.ndarray:
@@ -185,19 +188,15 @@ class Contact:
         ]
         on = short_range and model.settings.contact.short_range
         self.short_range = ShortRange(model) if on else None
-        # LAMMPS's breaking rule, a pass after each step (perifrac.material.breaking)
-        self.breaking = model.settings.breaking
-        self.breaking_work = (np.empty(model.n), np.zeros(model.n, dtype=np.int64))
         self.b = np.zeros((model.n, model.dim))
         self.u_old = np.zeros((model.n, model.dim))  # u^{n-1} of the step under way
 
     @staticmethod
     def of(model: Model) -> Contact | None:
         """The model's contact, or None where it has neither impactors nor short-range
-        contact nor LAMMPS's breaking rule, which steps with them (the stepping then runs as
-        without this module)."""
+        contact (the stepping then runs as without this module)."""
         s = model.settings
-        if s.impactors or s.contact.short_range or s.breaking is not None:
+        if s.impactors or s.contact.short_range:
             return Contact(model)
         return None
 
@@ -267,7 +266,7 @@ class ShortRange:
         self.d_max = spec.radius_factor * dx
         self.skin = spec.skin * dx
         # c_S / delta, N/m^7
-        self.c_over_delta = spec.stiffness * model.c0 / model.horizon
+        self.c_over_delta = spec.stiffness * model.material.contact_modulus / model.horizon
         n = model.n
         b = model.bonds
         rows = np.repeat(np.arange(n), np.diff(b.indptr))

@@ -25,7 +25,6 @@ from perifrac.conditions import Conditions
 from perifrac.geometry.lattice import Lattice
 from perifrac.kernels.backend import NUMBA, Backend
 from perifrac.material.blocks import BlockMap
-from perifrac.material.breaking import LammpsBreaking
 from perifrac.material.interface import Material
 from perifrac.material.scratch import ROW_PADDING
 from perifrac.parallel.comm import SERIAL
@@ -91,10 +90,6 @@ class Settings:
     impactors, contact
         The case's ``impactors`` specs and its ``contact`` settings (:mod:`perifrac.contact`);
         none and off for a model built without them.
-    breaking
-        LAMMPS's breaking rule (:class:`~perifrac.material.breaking.LammpsBreaking`) where
-        ``material.breaking`` is ``lammps`` (the material's kernel then breaks nothing);
-        None: the material's own rule.
     """
 
     solver: BaseModel
@@ -106,7 +101,6 @@ class Settings:
     gauges: list = field(default_factory=list)
     impactors: list = field(default_factory=list)
     contact: ContactSpec = field(default_factory=ContactSpec)
-    breaking: LammpsBreaking | None = None
 
 
 @dataclass(kw_only=True)
@@ -235,27 +229,6 @@ class Model:
         if self.lattice.volumes is None:
             return np.full(self.n, self.volume)
         return self.lattice.volumes
-
-    # -- the material's scalars ---------------------------------------------------------------
-    @property
-    def c0(self) -> float:
-        """The bond-based micro-modulus constant per unit volume (2D: divided by the
-        thickness)."""
-        return self.material.c0
-
-    @property
-    def s0(self) -> float:
-        """Critical stretch (inf when bonds never break)."""
-        return self.material.critical_stretch
-
-    @property
-    def current_rule(self) -> bool:
-        """Whether the bond-based model applies Eq. (21) on the current length."""
-        return self.material.current_rule
-
-    @property
-    def poisson(self) -> float:
-        return self.material.poisson
 
     def stable_dt(self) -> float:
         """Silling-Askari bound min_i sqrt(2 rho / sum_j V_ij c_j / |xi_j|), s

@@ -41,7 +41,7 @@ def test_the_centre_carries_hondros_compression(elastic):
     m, state = elastic.model, elastic.state
     eps = strain_field(m.lattice.points, state.u, m.bonds.indptr, m.bonds.indices,
                        m.bonds.vfac, state.bond_state)  # fmt: skip
-    sig = stress_field(eps, m.material.youngs_modulus, m.poisson, "plane_stress")
+    sig = stress_field(eps, m.material.youngs_modulus, m.material.poisson, "plane_stress")
     centre = np.argsort(np.linalg.norm(m.lattice.points, axis=1))[:4]
     sigma_yy = sig[centre, 1, 1].mean() / brazilian_tension(P, D, T)
     # Hondros: -(sin 2 alpha / alpha + 1) = -2.947; measured -2.929 (0.6 %)

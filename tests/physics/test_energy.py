@@ -22,7 +22,7 @@ def _energies(model, state, u_next):
         model.bonds.lengths,
         model.bonds.cv,
         model.bonds.vfac,
-        model.current_rule,
+        model.material.current_rule,
         state.bond_state,
         w,
     )

@@ -25,10 +25,10 @@ def test_c0_per_unit_volume(build, dimension):
         "3d": 72 / math.pi,
     }[dimension]  # quartic, docs/theory.md section 1
     if dimension == "3d":
-        assert model.c0 == pytest.approx(closed * e / delta**4)
+        assert model.material.c0 == pytest.approx(closed * e / delta**4)
         assert model.volume == pytest.approx(0.002**3)
     else:  # 2D constants are per unit thickness
-        assert model.c0 == pytest.approx(closed * e / delta**3 / 0.5)
+        assert model.material.c0 == pytest.approx(closed * e / delta**3 / 0.5)
         assert model.volume == pytest.approx(0.002**2 * 0.5)
 
 
@@ -105,14 +105,15 @@ def test_lattice_calibration_scales_c0_and_keeps_g0(build):
     plain = build(plate_case(material__critical_stretch=energy))
     cal = build(plate_case(material__critical_stretch=energy, material__calibration="lattice"))
     factor = lattice_calibration(get_kernel("quartic"), "plane_stress", 3, "paper-current")
-    assert cal.c0 == pytest.approx(plain.c0 * factor, rel=1e-14)
+    assert cal.material.c0 == pytest.approx(plain.material.c0 * factor, rel=1e-14)
     # G0 is proportional to c0 s0^2 (docs/theory.md section 1): the fracture energy stays 110 J/m^2
-    assert cal.c0 * cal.s0**2 == pytest.approx(plain.c0 * plain.s0**2, rel=1e-12)
+    c, p = cal.material, plain.material
+    assert c.c0 * c.critical_stretch**2 == pytest.approx(p.c0 * p.critical_stretch**2, rel=1e-12)
     # the strength s0 = ft / E does not depend on c0
     strength = {"source": "strength"}
     a = build(plate_case(material__critical_stretch=strength))
     b = build(plate_case(material__critical_stretch=strength, material__calibration="lattice"))
-    assert a.s0 == b.s0
+    assert a.material.critical_stretch == b.material.critical_stretch
 
 
 def test_unknown_calibration_is_refused(build):

@@ -11,6 +11,7 @@ from perifrac.bonds.search import find_bonds
 from perifrac.build import build_model
 from perifrac.case import from_mapping
 from perifrac.conditions import Conditions
+from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.geometry.lattice import build_lattice
 from perifrac.geometry.regions import select_boundary
 from perifrac.material.bond_based import BondBased
@@ -41,7 +42,7 @@ def plate_from_parts() -> Model:
         dimension="plane_stress",
         youngs_modulus=e,
         c0=micromodulus_constant(kernel, "plane_stress", e, HORIZON),
-        s0=math.inf,  # bonds never break
+        damage=CriticalStretch(math.inf),  # bonds never break
         horizon=HORIZON,
         dx=DX,
         volume=volume,

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.material.constants import POISSON
 from perifrac.material.lps_toughness import (
     LPS_TABLE,
@@ -217,7 +218,8 @@ def build(problem: KFieldProblem):
     case = from_mapping(problem.case())
     model, dt = prepare(case)
     if problem.stretch_divisor != 1.0:
-        model.material = replace(model.material, s0=model.s0 / problem.stretch_divisor)
+        s0 = model.material.critical_stretch / problem.stretch_divisor
+        model.material = replace(model.material, damage=CriticalStretch(s0))
     k_ref = math.sqrt(problem.effective_modulus * FRACTURE_ENERGY)
     lat = model.lattice
     sigma = williams_stress(lat.points, problem.mode, k_ref)
@@ -255,7 +257,7 @@ def solve(problem: KFieldProblem) -> KFieldResult:
         cl["last_stable"],
         cl["first_damage"],
         model.n,
-        model.s0,
+        model.material.critical_stretch,
         time.perf_counter() - t0,
     )
 

@@ -50,7 +50,7 @@ class RelaxArrays(NamedTuple):
 
 
 @nb.njit(parallel=True, cache=True)
-def _forces(x, u, bonds, state, params, cond, lam, relax, out, scratch):
+def _forces(x, u, bonds, state, params, damage, cond, lam, relax, out, scratch):
     n, d = x.shape
     xf = x.reshape(-1)
     uf = u.reshape(-1)
@@ -66,10 +66,10 @@ def _forces(x, u, bonds, state, params, cond, lam, relax, out, scratch):
     resid2 = out.resid2
     ext2 = out.ext2
     nbroke = out.nbroke
-    first_pass(params, bonds, state, xf, uf, d)
+    first_pass(params, damage, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         f0, f1, f2, broke = particle_force(
-            params, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
+            params, damage, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
         )
         nbroke[i] = broke
         force[i, 0] = f0
@@ -142,7 +142,7 @@ def damping_coefficient(snum, sden):
 
 
 @nb.njit(cache=True)
-def adr_forces(x, u, bonds, state, params, cond, lam, relax, out, scratch, n_owned, acc):
+def adr_forces(x, u, bonds, state, law, cond, lam, relax, out, scratch, n_owned, acc):
     """The first half of an ADR step: F = L u + b, and this process's partial sums.
 
     Parameters
@@ -164,7 +164,8 @@ def adr_forces(x, u, bonds, state, params, cond, lam, relax, out, scratch, n_own
         Exact accumulators, shape (3, ACC_LIMBS), int64: on return rows 0 and 1 hold the
         normalised sums of u K1 u and u u, and acc[2, 0] the bond entries broken.
     """
-    _forces(x, u, bonds, state, params, cond, lam, relax, out, scratch)
+    params, damage = law
+    _forces(x, u, bonds, state, params, damage, cond, lam, relax, out, scratch)
     accumulate(relax.num, relax.den, n_owned, acc)
     acc[2] = 0
     broke = 0
@@ -189,7 +190,7 @@ def adr_update(u, relax, force, cond, lam, acc, work, first):
 
 
 @nb.njit(cache=True)
-def adr_steps(nsteps, first, x, u, bonds, state, params, cond, lam, relax, out, scratch):
+def adr_steps(nsteps, first, x, u, bonds, state, law, cond, lam, relax, out, scratch):
     """Advance ``nsteps`` ADR steps in place; returns bond entries broken.
 
     The arguments after ``first`` are those of :func:`adr_forces`; see it for their meaning.
@@ -200,6 +201,6 @@ def adr_steps(nsteps, first, x, u, bonds, state, params, cond, lam, relax, out, 
     work = np.empty(ACC_LIMBS, dtype=np.int64)
     n = u.shape[0]
     for k in range(nsteps):
-        adr_forces(x, u, bonds, state, params, cond, lam, relax, out, scratch, n, acc)
+        adr_forces(x, u, bonds, state, law, cond, lam, relax, out, scratch, n, acc)
         total += adr_update(u, relax, out.force, cond, lam, acc, work, first and k == 0)
     return total

@@ -3,9 +3,13 @@
 
 The force on a particle comes from :func:`~perifrac.material.interface.particle_force`,
 which Numba resolves by the type of the material's parameter NamedTuple; these kernels know
-no force law. Every kernel that computes forces calls the material's
-:func:`~perifrac.material.interface.first_pass` (a state-based material's dilatation) before
-its loop over the particles; for the bond-based model it is empty. Bond state codes:
+no force law and no damage model. The kernels the backend names take ``law``, the pair (the
+material's kernel parameters, its damage model's); the parallel loops take the two as flat
+arguments of their own, since Numba's parfor lowering refuses a parallel loop's input that
+is a tuple holding a tuple (:mod:`perifrac.damage.interface`). Every kernel that computes
+forces calls the material's :func:`~perifrac.material.interface.first_pass` (a state-based
+material's dilatation) before its loop over the particles; for the bond-based model it is
+empty. Bond state codes:
 :mod:`perifrac.bonds.arrays`.
 """
 
@@ -55,7 +59,7 @@ class Schedule(NamedTuple):
 
 
 @nb.njit(cache=True)
-def material_first_pass(x, u, bonds, state, params):
+def material_first_pass(x, u, bonds, state, law):
     """The material's :func:`~perifrac.material.interface.first_pass` alone (LPS: theta of
     every row with bonds into its params); nothing for the bond-based model.
 
@@ -63,25 +67,21 @@ def material_first_pass(x, u, bonds, state, params):
     kernel with params that skip the pass
     (:meth:`~perifrac.material.interface.Material.split_params`).
     """
+    params, damage = law
     d = x.shape[1]
-    first_pass(params, bonds, state, x.reshape(-1), u.reshape(-1), d)
+    first_pass(params, damage, bonds, state, x.reshape(-1), u.reshape(-1), d)
 
 
 @nb.njit(parallel=True, cache=True)
-def internal_force(x, u, bonds, state, params, out, scratch):
-    """L u: the internal force density of every particle, shape (n, d), N/m^3; no breaking.
-
-    ``bonds`` is the model's :class:`~perifrac.bonds.arrays.BondArrays`, ``params`` its
-    material's parameters and ``scratch`` the workspace of
-    :meth:`perifrac.model.Model.workspace`.
-    """
+def _internal_force(x, u, bonds, state, params, damage, out, scratch):
+    """:func:`internal_force` over the law's two halves, flat (module docstring)."""
     n, d = x.shape
     xf = x.reshape(-1)
     uf = u.reshape(-1)
-    first_pass(params, bonds, state, xf, uf, d)
+    first_pass(params, damage, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         f0, f1, f2, _ = particle_force(
-            params, bonds, state, i, xf, uf, d, 0, scratch, nb.get_thread_id()
+            params, damage, bonds, state, i, xf, uf, d, 0, scratch, nb.get_thread_id()
         )
         out[i, 0] = f0
         out[i, 1] = f1
@@ -89,8 +89,20 @@ def internal_force(x, u, bonds, state, params, out, scratch):
             out[i, 2] = f2
 
 
+@nb.njit(cache=True)
+def internal_force(x, u, bonds, state, law, out, scratch):
+    """L u: the internal force density of every particle, shape (n, d), N/m^3; no breaking.
+
+    ``bonds`` is the model's :class:`~perifrac.bonds.arrays.BondArrays`, ``law`` the pair
+    (the material's kernel parameters, its damage model's) and ``scratch`` the workspace of
+    :meth:`perifrac.model.Model.workspace`.
+    """
+    params, damage = law
+    _internal_force(x, u, bonds, state, params, damage, out, scratch)
+
+
 @nb.njit(parallel=True, cache=True)
-def _step(x, u, u_new, bonds, state, params, cond, coefs, lams, out, scratch):
+def _step(x, u, u_new, bonds, state, params, damage, cond, coefs, lams, out, scratch):
     """One step of Eq. (25); ``u_new`` holds u^{n-1} on entry and u^{n+1} on return.
 
     ``coefs`` are (rho/dt^2 + C/(2 dt), 2 rho/dt^2, rho/dt^2 - C/(2 dt)) and ``lams`` the load
@@ -112,10 +124,10 @@ def _step(x, u, u_new, bonds, state, params, cond, coefs, lams, out, scratch):
     resid2 = out.resid2
     ext2 = out.ext2
     nbroke = out.nbroke
-    first_pass(params, bonds, state, xf, uf, d)
+    first_pass(params, damage, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         f0, f1, f2, broke = particle_force(
-            params, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
+            params, damage, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
         )
         nbroke[i] = broke
         force[i, 0] = f0
@@ -142,7 +154,7 @@ def _step(x, u, u_new, bonds, state, params, cond, coefs, lams, out, scratch):
 
 @nb.njit(cache=True)
 def central_difference_steps(
-    nsteps, x, u, u_prev, bonds, state, params, cond, schedule, out, scratch
+    nsteps, x, u, u_prev, bonds, state, law, cond, schedule, out, scratch
 ):
     """Advance ``nsteps`` central-difference steps, in place.
 
@@ -158,8 +170,9 @@ def central_difference_steps(
     u, u_prev
         u^n and u^{n-1}, shape (n, d), m. On return they hold the two newest states, swapped
         when ``nsteps`` is odd: the caller swaps its references back.
-    bonds, params
-        The model's :class:`~perifrac.bonds.arrays.BondArrays` and its material's parameters.
+    bonds, law
+        The model's :class:`~perifrac.bonds.arrays.BondArrays`, and the pair (its material's
+        kernel parameters, its damage model's).
     state
         Bond states, shape (nb,), updated as bonds break.
     cond
@@ -177,6 +190,7 @@ def central_difference_steps(
         Bond entries broken during these steps (each bond counts twice).
     """
     rho, dt, damping, factors, integrals = schedule
+    params, damage = law
     coefs = (
         rho / (dt * dt) + damping / (2.0 * dt),
         2.0 * rho / (dt * dt),
@@ -188,7 +202,7 @@ def central_difference_steps(
         lams = (factors[k], factors[k + 1], integrals[k + 1])
         # u^n is read, u^{n-1} is overwritten by u^{n+1}: the buffers swap roles each step
         cur, new = (u, u_prev) if k % 2 == 0 else (u_prev, u)
-        _step(x, cur, new, bonds, state, params, cond, coefs, lams, out, scratch)
+        _step(x, cur, new, bonds, state, params, damage, cond, coefs, lams, out, scratch)
         for i in range(nbroke.size):
             total_broken += nbroke[i]
     return total_broken
@@ -244,24 +258,32 @@ def deformation_gradient(x, u, indptr, indices, vfac, state, out):
 
 
 @nb.njit(parallel=True, cache=True)
-def break_bonds(x, u, bonds, state, params, nbroke, scratch):
-    """Break every breakable bond past the material's critical stretch at the displacement
-    u; returns entries broken.
-
-    The same judgement as in the stepping kernels (``particle_force`` with breaking on), so
-    implicit and explicit solvers break bonds by one rule. ``nbroke`` is a workspace, (n,),
-    and ``scratch`` that of :meth:`perifrac.model.Model.workspace`.
-    """
+def _break_bonds(x, u, bonds, state, params, damage, nbroke, scratch):
+    """:func:`break_bonds` over the law's two halves, flat (module docstring)."""
     n, d = x.shape
     xf = x.reshape(-1)
     uf = u.reshape(-1)
-    first_pass(params, bonds, state, xf, uf, d)
+    first_pass(params, damage, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         _, _, _, broke = particle_force(
-            params, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
+            params, damage, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
         )
         nbroke[i] = broke
     total = 0
     for i in range(n):
         total += nbroke[i]
     return total
+
+
+@nb.njit(cache=True)
+def break_bonds(x, u, bonds, state, law, nbroke, scratch):
+    """Break every breakable bond that the damage model fails at the displacement u (and
+    grow its history); returns entries broken.
+
+    The same judgement as in the stepping kernels (``particle_force`` with breaking on), so
+    implicit and explicit solvers break bonds by one rule. ``law`` is (the material's kernel
+    parameters, its damage model's), ``nbroke`` a workspace, (n,), and ``scratch`` that of
+    :meth:`perifrac.model.Model.workspace`.
+    """
+    params, damage = law
+    return _break_bonds(x, u, bonds, state, params, damage, nbroke, scratch)

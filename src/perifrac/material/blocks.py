@@ -11,101 +11,25 @@ rule's (:func:`interface_constants`):
   (the harmonic mean of the micro-moduli), and the arithmetic mean of the two s0;
 - ``given``: the series micro-modulus of ``mean`` and the interface's own s0.
 
-The micro-modulus lives per bond entry already (``BondArrays.cv``). A per-bond critical
-stretch does not: where the blocks' s0 differ, the material is :class:`BlockBondBased`, whose
-params (:class:`BlockParams`) carry s0 per entry and select their own force overload below.
+The micro-modulus lives per bond entry already (``BondArrays.cv``); the critical stretch
+is the damage model's (:class:`~perifrac.damage.critical_stretch.CriticalStretch`): where the
+blocks' s0 differ, it holds one per bond entry, and the bond-based force loop reads it there.
 Cases whose bonds share one s0 (no blocks, or blocks that differ in stiffness or
-breakability only) keep :class:`~perifrac.material.bond_based.BondBased` and its kernel.
+breakability only) keep one s0.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
-from numba import types
-from numba.extending import overload
 
-from perifrac.material.bond_based import BondBased, bond_force
-from perifrac.material.interface import first_pass, particle_force
+from perifrac.damage.critical_stretch import CriticalStretch
+from perifrac.material.bond_based import BondBased
 
 #: the rules of ``interface.rule``
 INTERFACE_RULES = ("weaker", "mean", "given")
-
-
-class BlockParams(NamedTuple):
-    """The bond-based scalars of :class:`~perifrac.material.bond_based.BondParams` with the
-    critical stretch per bond entry; its type selects the force below.
-
-    Attributes
-    ----------
-    s0
-        Critical stretch of each bond entry, shape (nb,) (inf where a bond never breaks).
-    horizon
-        delta, m.
-    half_dx
-        Half the lattice spacing, m (Eq. 21's r).
-    current_rule
-        Whether Eq. (21) is evaluated on the current bond length every step.
-    code, length_table, cv_table
-        The bond constants' byte codes and tables, as in ``BondParams``.
-    """
-
-    s0: np.ndarray
-    horizon: float
-    half_dx: float
-    current_rule: bool
-    code: np.ndarray | None = None
-    length_table: np.ndarray | None = None
-    cv_table: np.ndarray | None = None
-
-
-@overload(particle_force, inline="always")
-def _overload_particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
-    """The bond law for :class:`BlockParams`: the bond-based loop, whose critical stretch is
-    then read per entry; other parameter types are left to others."""
-    if isinstance(params, types.BaseNamedTuple) and params.instance_class is BlockParams:
-
-        def impl(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
-            return bond_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t)
-
-        return impl
-    return None
-
-
-@overload(first_pass, inline="always")
-def _overload_first_pass(params, bonds, state, xf, uf, d):
-    """No first pass for :class:`BlockParams` (a bond-based law)."""
-    if isinstance(params, types.BaseNamedTuple) and params.instance_class is BlockParams:
-
-        def impl(params, bonds, state, xf, uf, d):
-            return None
-
-        return impl
-    return None
-
-
-@dataclass(frozen=True)
-class BlockBondBased(BondBased):
-    """The bond-based material with a critical stretch per bond entry (blocks whose s0
-    differ). Its scalar ``s0`` is the smallest entry's, which the quasi-static solvers'
-    increment bounds and the summary read.
-
-    Parameters
-    ----------
-    entry_s0
-        Critical stretch of each bond entry, shape (nb,) (inf where a bond never breaks);
-        the other parameters are :class:`~perifrac.material.bond_based.BondBased`'s.
-    """
-
-    entry_s0: np.ndarray | None = None
-
-    @property
-    def params(self) -> BlockParams:
-        """The bond-based params with the critical stretch of each entry for s0."""
-        return BlockParams(self.entry_s0, *super().params[1:])
 
 
 @dataclass(frozen=True)
@@ -227,7 +151,7 @@ class Blocks:
         for k, mat in enumerate(self.materials):
             inside = (a == k) & (b == k)
             cv[inside] = of(mat, inside)
-            s0[inside] = mat.s0
+            s0[inside] = mat.critical_stretch
         for ka in range(len(self.materials)):
             for kb in range(ka + 1, len(self.materials)):
                 pair = ((a == ka) & (b == kb)) | ((a == kb) & (b == ka))
@@ -239,7 +163,10 @@ class Blocks:
                 cv[pair], s0[pair] = interface_constants(
                     self.rule,
                     (of(ma, pair), of(mb, pair)),
-                    (np.full(ell.size, ma.s0), np.full(ell.size, mb.s0)),
+                    (
+                        np.full(ell.size, ma.critical_stretch),
+                        np.full(ell.size, mb.critical_stretch),
+                    ),
                     given,
                 )
         return cv, s0
@@ -252,20 +179,16 @@ class Blocks:
 
     def material(self, s0: np.ndarray, unbreakable: np.ndarray) -> BondBased:
         """The body's material for bond entries of critical stretches ``s0`` (nb,): block 0's
-        with their one s0 where the breakable entries share one (or there are none), else a
-        :class:`BlockBondBased` with s0 per entry (inf on the unbreakable entries)."""
+        with their one s0 where the breakable entries share one (or there are none), else
+        with s0 per entry (inf on the unbreakable entries; the smallest of the breakable
+        ones is the damage model's critical stretch)."""
         base = self.materials[0]
         values = np.unique(s0[~unbreakable])
         if values.size <= 1:
-            one = float(values[0]) if values.size else base.s0
-            return dataclasses.replace(base, s0=one)
-        keys = _fields(base) | {"s0": float(values.min())}
-        return BlockBondBased(**keys, entry_s0=np.where(unbreakable, np.inf, s0))
-
-
-def _fields(material: BondBased) -> dict:
-    """The constructor keywords of a bond-based material."""
-    return {f.name: getattr(material, f.name) for f in dataclasses.fields(BondBased)}
+            one = float(values[0]) if values.size else base.critical_stretch
+            return dataclasses.replace(base, damage=CriticalStretch(one))
+        entry = CriticalStretch(np.where(unbreakable, np.inf, s0), float(values.min()))
+        return dataclasses.replace(base, damage=entry)
 
 
 def block_counts(blocks: BlockMap, rows: np.ndarray, cols: np.ndarray, owned: int) -> np.ndarray:

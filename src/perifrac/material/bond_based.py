@@ -2,14 +2,17 @@
 <perifrac.material.interface>` implementation.
 
 The pairwise force f = c(|xi|) s V_ij y / |y| acts along the deformed bond y = xi + eta with
-the stretch s = (|y| - |xi|) / |xi| (paper Eq. 3, 4); a bond breaks for good once s >= s0
-(Eq. 6). Its Poisson's ratio is fixed by the dimension (:data:`POISSON`).
+the stretch s = (|y| - |xi|) / |xi| (paper Eq. 3, 4); the material's damage model
+(:mod:`perifrac.damage`) judges each bond in the force loop, by default the paper's rule: a
+bond breaks for good once s >= s0 (Eq. 6). Its Poisson's ratio is fixed by the dimension
+(:data:`POISSON`).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -18,9 +21,10 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
-from perifrac.bonds.arrays import BROKEN, INTACT, BondArrays
+from perifrac.bonds.arrays import BROKEN, BondArrays
 from perifrac.bonds.codes import bond_codes
 from perifrac.bonds.volumes import RULE_CODE, reference_factors, volume_factor
+from perifrac.damage.interface import DamageModel, bond_fails, damaged_coef
 from perifrac.material.interface import first_pass, particle_force
 from perifrac.material.kernels import Kernel
 from perifrac.material.scratch import TERMS_PER_ENTRY, store_terms, sum_terms
@@ -34,8 +38,6 @@ class BondParams(NamedTuple):
 
     Attributes
     ----------
-    s0
-        Critical stretch (inf when bonds never break).
     horizon
         delta, m.
     half_dx
@@ -49,7 +51,6 @@ class BondParams(NamedTuple):
         arrays).
     """
 
-    s0: float
     horizon: float
     half_dx: float
     current_rule: bool
@@ -77,22 +78,6 @@ def _bond(x, u, i, j, d):
     return y0, y1, y2, dl2
 
 
-def entry_value(value, k):
-    """A constant of bond entry k: ``value[k]`` of a per-entry array, or a scalar itself.
-
-    A stub for Numba (overloaded below), so that one force loop serves a critical stretch
-    per model (:class:`BondParams`) and one per entry (material blocks' ``BlockParams``).
-    """
-    raise NotImplementedError("entry_value is called only from Numba-compiled code")
-
-
-@overload(entry_value, inline="always")
-def _overload_entry_value(value, k):
-    if isinstance(value, types.Array):
-        return lambda value, k: value[k]
-    return lambda value, k: value
-
-
 def coded_value(code, table, values, k):
     """Entry k's constant: ``table[code[k]]`` where the model has byte codes, else
     ``values[k]``; a stub for Numba (overloaded below) that picks by the type of ``code``."""
@@ -107,10 +92,9 @@ def _overload_coded_value(code, table, values, k):
 
 
 @nb.njit(inline="always", cache=True)
-def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _particle_force_d(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     """:func:`~perifrac.material.interface.particle_force` for a dimension d that is a
-    constant once inlined, for :class:`BondParams` and for material blocks' params, whose
-    ``s0`` is per entry (:func:`entry_value`).
+    constant once inlined, for :class:`BondParams` whatever their damage model.
 
     The loop over the entries is branch-free, with unsigned indices (Numba then skips the
     negative-index wrap-around), no tuple-valued helper and no bool argument (Numba's alias
@@ -119,21 +103,21 @@ def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, 
     u_j gathered. The bundles' fields are read into locals first.
     Its terms go to this thread's scratch row and are summed afterwards in entry order
     (:mod:`perifrac.material.scratch`), so the force is the one of a plain serial loop, bit
-    for bit, whatever the vector width. An entry that breaks is stored as broken in the same
-    loop (a select and a byte store, no branch).
+    for bit, whatever the vector width. The damage model says whether each entry fails
+    (:func:`~perifrac.damage.interface.bond_fails`), which the loop stores in the same pass
+    (a select and a byte store, no branch), and scales the coefficient of an entry not
+    broken (:func:`~perifrac.damage.interface.damaged_coef`).
     """
     indptr = bonds.indptr
     indices = bonds.indices
     length = bonds.length
     cv = bonds.cv
-    s0 = params.s0
     horizon = params.horizon
     half_dx = params.half_dx
     current_rule = params.current_rule
     code = params.code
     length_table = params.length_table
     cv_table = params.cv_table
-    may_break = allow_break != 0
     ud = np.uint64(d)
     one = np.uint64(1)
     two = np.uint64(2)
@@ -166,52 +150,51 @@ def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, 
         lref = coded_value(code, length_table, length, k)
         # s = (l - |xi|) / |xi| = dl2 / den, without cancellation, paper Eq. (4)
         den = lref * (ell + lref)
-        # s >= s0 (of the entry, under blocks), den > 0
-        brk = may_break & (st == INTACT) & (dl2 >= entry_value(s0, k) * den)
+        brk = bond_fails(damage, st, k, dl2, den, allow_break)  # brittle: paper Eq. (6)
         broke += brk
-        state[k] = BROKEN if brk else st  # paper Eq. (6): broken for good
+        state[k] = BROKEN if brk else st  # broken for good
         coef = coded_value(code, cv_table, cv, k) * dl2 / (den * ell)
         if current_rule:
             coef *= volume_factor(ell, horizon, half_dx)
-        coef = 0.0 if (st == BROKEN) | brk else coef
+        coef = 0.0 if (st == BROKEN) | brk else damaged_coef(damage, k, dl2, den, coef)
         store_terms(scratch, t, k - k0, row, coef, y0, y1, y2, d)
     f0, f1, f2 = sum_terms(scratch, t, row, d)
     return f0, f1, f2, broke
 
 
 @nb.njit(inline="always", cache=True)
-def bond_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def bond_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     """The bond-based :func:`~perifrac.material.interface.particle_force`, d made a
-    constant for each branch; material blocks' overload calls it too."""
+    constant for each branch."""
     if d == 2:
         f0, f1, f2, broke = _particle_force_d(
-            params, bonds, state, i, xf, uf, 2, allow_break, scratch, t
+            params, damage, bonds, state, i, xf, uf, 2, allow_break, scratch, t
         )
     else:
         f0, f1, f2, broke = _particle_force_d(
-            params, bonds, state, i, xf, uf, 3, allow_break, scratch, t
+            params, damage, bonds, state, i, xf, uf, 3, allow_break, scratch, t
         )
     return f0, f1, f2, broke
 
 
 @overload(particle_force, inline="always")
-def _overload_particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _overload_particle_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     """The bond law for :class:`BondParams`; other parameter types are left to others."""
     if isinstance(params, types.BaseNamedTuple) and params.instance_class is BondParams:
 
-        def impl(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
-            return bond_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t)
+        def impl(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+            return bond_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t)
 
         return impl
     return None
 
 
 @overload(first_pass, inline="always")
-def _overload_first_pass(params, bonds, state, xf, uf, d):
+def _overload_first_pass(params, damage, bonds, state, xf, uf, d):
     """No first pass for :class:`BondParams`: the body is empty and compiles away."""
     if isinstance(params, types.BaseNamedTuple) and params.instance_class is BondParams:
 
-        def impl(params, bonds, state, xf, uf, d):
+        def impl(params, damage, bonds, state, xf, uf, d):
             return None
 
         return impl
@@ -376,8 +359,10 @@ class BondBased:
         E, Pa.
     c0
         Micro-modulus constant per unit volume of the model (2D: divided by the thickness).
-    s0
-        Critical stretch (inf when bonds never break).
+    damage
+        The damage model (:mod:`perifrac.damage`): the paper's critical stretch
+        (:class:`~perifrac.damage.critical_stretch.CriticalStretch`), one s0 per bond entry
+        for material blocks, or LAMMPS's rule.
     horizon
         delta, m.
     dx
@@ -392,7 +377,7 @@ class BondBased:
     dimension: str
     youngs_modulus: float
     c0: float
-    s0: float
+    damage: DamageModel
     horizon: float
     dx: float
     volume: float
@@ -414,7 +399,6 @@ class BondBased:
     @property
     def params(self) -> BondParams:
         return BondParams(
-            self.s0,
             self.horizon,
             0.5 * self.dx,
             self.current_rule,
@@ -423,13 +407,36 @@ class BondBased:
             self.cv_table,
         )
 
+    def law(self, history: Mapping[str, np.ndarray]) -> tuple[BondParams, NamedTuple]:
+        """The kernels' ``law``: (:attr:`params`, the damage model's kernel parameters over a
+        state's damage ``history``)."""
+        return self.params, self.damage.kernel_params(history)
+
     @property
     def critical_stretch(self) -> float:
-        return self.s0
+        return self.damage.critical_stretch
 
     @property
     def poisson(self) -> float:
         return POISSON[self.dimension]
+
+    @property
+    def contact_modulus(self) -> float:
+        """The micro-modulus c of Silling's short-range contact force (``contact.stiffness``
+        times it, :mod:`perifrac.contact`): c0, per unit volume (2D: divided by the
+        thickness)."""
+        return self.c0
+
+    def info_lines(self, factor: float | None) -> list[tuple[str, str]]:
+        """``perifrac info``'s (label, text) lines: c0, then the damage model's (``factor``:
+        the toughness factor of a calibrated s0, None elsewhere)."""
+        return [("c0", f"{self.c0:.6g}"), *self.damage.info_lines(factor, "Eq. 13/14")]
+
+    def summary(self) -> dict:
+        """summary.json's entries of the material: c0, the damage model's, the model and its
+        Poisson's ratio (fixed per dimension)."""
+        out = {"c0": self.c0, **self.damage.summary()}
+        return out | {"model": self.model, "poissons_ratio": self.poisson}
 
     def split_params(self) -> None:
         """None: the bond law has no first pass, so a rank's kernels run as they are."""

@@ -42,7 +42,7 @@ import numpy as np
 from perifrac.bonds.arrays import BondArrays
 
 
-def particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def particle_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     """Internal force density on particle i (N/m^3) and the bond entries it broke.
 
     A stub for Numba: a material overloads it for the type of its ``params``; in Python it
@@ -51,7 +51,12 @@ def particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     Parameters
     ----------
     params
-        The material's parameter NamedTuple (:attr:`Material.params`).
+        The material's parameter NamedTuple (:meth:`Material.kernel_params`).
+    damage
+        Its damage model's kernel parameters
+        (:meth:`perifrac.damage.interface.DamageModel.kernel_params`), which the loop hands
+        to :func:`~perifrac.damage.interface.judge_bond` and
+        :func:`~perifrac.damage.interface.damaged_coef` for every entry.
     bonds
         The model's :class:`~perifrac.bonds.arrays.BondArrays`.
     state
@@ -79,13 +84,14 @@ def particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     raise NotImplementedError("particle_force runs in Numba kernels only, via an overload")
 
 
-def first_pass(params, bonds, state, xf, uf, d):
+def first_pass(params, damage, bonds, state, xf, uf, d):
     """The pass over every particle that the forces need first (a state-based material's
     dilatation), written into the material's own arrays in ``params``; returns nothing.
 
     A stub for Numba like :func:`particle_force`: a material overloads it for its ``params``
-    type (the bond-based one with a body that does nothing). ``bonds``, ``state``, ``xf``,
-    ``uf`` and ``d`` are those of :func:`particle_force`; ``state`` is read, never written.
+    type (the bond-based one with a body that does nothing). ``damage``, ``bonds``,
+    ``state``, ``xf``, ``uf`` and ``d`` are those of :func:`particle_force`; ``state`` is
+    read, never written.
     """
     raise NotImplementedError("first_pass runs in Numba kernels only, via an overload")
 

@@ -36,7 +36,8 @@ Choices:
   LPS energy is built on the fixed neighbourhood of m_i, and a V_ij that changed with the
   deformation would leave the force without a potential and fail the patch test, so LPS takes
   ``paper-current`` and ``paper-reference`` alike (``none`` keeps every V_ij = V);
-- a bond breaks at the stretch s0 as in the bond-based model (paper Eq. 6);
+- a bond is judged by the material's damage model as in the bond-based model (by default it
+  breaks at the stretch s0, paper Eq. 6; :mod:`perifrac.damage`);
 - ``material.influence_correction: isotropic`` (the default) multiplies w by the direction
   factor 1 + c h(n) of :func:`isotropy_coefficient`, which makes the lattice's fourth moment
   isotropic; ``none`` keeps w as it is (docs/theory.md, "LPS on the lattice").
@@ -46,7 +47,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -57,12 +58,15 @@ from numba import types
 from numba.extending import overload
 from scipy.integrate import quad
 
-from perifrac.bonds.arrays import BROKEN, INTACT, BondArrays
+from perifrac.bonds.arrays import BROKEN, BondArrays
 from perifrac.bonds.volumes import reference_factors
+from perifrac.damage.interface import DamageModel, bond_fails, damaged_coef
 from perifrac.material.bond_based import gershgorin_density
 from perifrac.material.bond_based import stiffness_coo as bond_stiffness_coo
 from perifrac.material.calibration import lattice_offsets
+from perifrac.material.constants import pd_energy_factor
 from perifrac.material.interface import first_pass, particle_force
+from perifrac.material.kernels import get_kernel
 from perifrac.material.lps_tangent import tangent_product
 from perifrac.material.scratch import TERMS_PER_ENTRY, store_terms, sum_terms
 
@@ -239,8 +243,6 @@ class LpsParams(NamedTuple):
 
     Attributes
     ----------
-    s0
-        Critical stretch (inf when bonds never break).
     beta, gamma
         d kappa - a mu / d and a mu, Pa (module docstring).
     m_inv
@@ -252,7 +254,6 @@ class LpsParams(NamedTuple):
         and exchanges the ghosts' before the force pass).
     """
 
-    s0: float
     beta: float
     gamma: float
     m_inv: np.ndarray
@@ -317,11 +318,11 @@ def dilatation(params, bonds, state, xf, uf, d):
 
 
 @overload(first_pass, inline="always")
-def _overload_first_pass(params, bonds, state, xf, uf, d):
+def _overload_first_pass(params, damage, bonds, state, xf, uf, d):
     """The dilatation pass for :class:`LpsParams` (skipped where the caller ran it)."""
     if isinstance(params, types.BaseNamedTuple) and params.instance_class is LpsParams:
 
-        def impl(params, bonds, state, xf, uf, d):
+        def impl(params, damage, bonds, state, xf, uf, d):
             if params.first_pass != 0:
                 dilatation(params, bonds, state, xf, uf, d)
 
@@ -330,19 +331,17 @@ def _overload_first_pass(params, bonds, state, xf, uf, d):
 
 
 @nb.njit(inline="always", cache=True)
-def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _particle_force_d(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     """The LPS :func:`~perifrac.material.interface.particle_force` for a constant d, laid
     out as the bond-based one (terms to the thread's scratch row, summed in entry order)."""
     indptr = bonds.indptr
     indices = bonds.indices
     length = bonds.length
     cv = bonds.cv
-    s0 = params.s0
     beta = params.beta
     gamma = params.gamma
     m_inv = params.m_inv
     theta = params.theta
-    may_break = allow_break != 0
     ud = np.uint64(d)
     p = ud * np.uint64(i)
     k0 = np.uint64(indptr[i])
@@ -358,39 +357,41 @@ def _particle_force_d(params, bonds, state, i, xf, uf, d, allow_break, scratch, 
         lref = length[k]
         y0, y1, y2, ell, dl2 = _extension(xf, uf, p, ud * np.uint64(j), d, lref)
         den = lref * (ell + lref)
-        brk = may_break & (st == INTACT) & (dl2 >= s0 * den)  # s >= s0, paper Eq. (6)
+        brk = bond_fails(damage, st, k, dl2, den, allow_break)  # brittle: paper Eq. (6)
         broke += brk
-        state[k] = BROKEN if brk else st  # paper Eq. (6): broken for good
+        state[k] = BROKEN if brk else st  # broken for good
         mj = m_inv[j]
         e = dl2 / (ell + lref)
         scal = cv[k] * (beta * lref * (ti + theta[j] * mj) + gamma * e * (mi + mj))
         coef = scal / ell
-        coef = 0.0 if (st == BROKEN) | brk else coef
+        coef = 0.0 if (st == BROKEN) | brk else damaged_coef(damage, k, dl2, den, coef)
         store_terms(scratch, t, k - k0, row, coef, y0, y1, y2, d)
     f0, f1, f2 = sum_terms(scratch, t, row, d)
     return f0, f1, f2, broke
 
 
 @nb.njit(inline="always", cache=True)
-def _particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _particle_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     if d == 2:
         f0, f1, f2, broke = _particle_force_d(
-            params, bonds, state, i, xf, uf, 2, allow_break, scratch, t
+            params, damage, bonds, state, i, xf, uf, 2, allow_break, scratch, t
         )
     else:
         f0, f1, f2, broke = _particle_force_d(
-            params, bonds, state, i, xf, uf, 3, allow_break, scratch, t
+            params, damage, bonds, state, i, xf, uf, 3, allow_break, scratch, t
         )
     return f0, f1, f2, broke
 
 
 @overload(particle_force, inline="always")
-def _overload_particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _overload_particle_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
     """The LPS force for :class:`LpsParams`; other parameter types are left to others."""
     if isinstance(params, types.BaseNamedTuple) and params.instance_class is LpsParams:
 
-        def impl(params, bonds, state, i, xf, uf, d, allow_break, scratch, t):
-            return _particle_force(params, bonds, state, i, xf, uf, d, allow_break, scratch, t)
+        def impl(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+            return _particle_force(
+                params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t
+            )
 
         return impl
     return None
@@ -509,8 +510,8 @@ class Lps:
         E, Pa.
     poissons_ratio
         nu, in :data:`NU_RANGE`.
-    s0
-        Critical stretch (inf when bonds never break).
+    damage
+        The damage model (:mod:`perifrac.damage`; the paper's critical stretch).
     horizon
         delta, m.
     dx
@@ -532,7 +533,7 @@ class Lps:
     dimension: str
     youngs_modulus: float
     poissons_ratio: float
-    s0: float
+    damage: DamageModel
     horizon: float
     dx: float
     volume: float
@@ -547,17 +548,18 @@ class Lps:
     additive_stiffness = False
     #: the name of ``material.model``
     model = "lps"
-    #: Eq. (21) is never evaluated on the current length (module docstring)
-    current_rule = False
-    #: no micro-modulus constant: the LPS law has E and nu instead
-    c0 = None
 
     @property
     def params(self) -> LpsParams:
         if self.m_inv is None:
             raise RuntimeError("an Lps material needs its bonds first: call on_bonds")
         beta, gamma = force_constants(self.dimension, self.youngs_modulus, self.poissons_ratio)
-        return LpsParams(self.s0, beta, gamma, self.m_inv, self.theta, 1)
+        return LpsParams(beta, gamma, self.m_inv, self.theta, 1)
+
+    def law(self, history: Mapping[str, np.ndarray]) -> tuple[LpsParams, NamedTuple]:
+        """The kernels' ``law``: (:attr:`params`, the damage model's kernel parameters over a
+        state's damage ``history``)."""
+        return self.params, self.damage.kernel_params(history)
 
     def split_params(self) -> tuple[LpsParams, tuple[np.ndarray]]:
         """(params with the kernels' first pass off, (theta,)): a rank runs the dilatation
@@ -566,11 +568,46 @@ class Lps:
 
     @property
     def critical_stretch(self) -> float:
-        return self.s0
+        return self.damage.critical_stretch
 
     @property
     def poisson(self) -> float:
         return self.poissons_ratio
+
+    @property
+    def contact_modulus(self) -> float:
+        """The micro-modulus c of Silling's short-range contact force (:mod:`perifrac.contact`),
+        N/m^6 (2D: per unit thickness, as the bond-based c0): the constant-kernel bond-based c
+        of the same bulk modulus, the energy match (d^2 / 2) kappa s^2 of a uniform stretch
+        (:mod:`perifrac.material.constants`). In 3D this is LAMMPS ``peri/lps``'s 18 K /
+        (pi delta^4) (``pair_peri_lps.cpp``: kshort = 15 * 18 K / (pi delta^4), the factor
+        15 being its ``contact.stiffness``), and at the bond-based Poisson's ratio it is the
+        constant kernel's c0 (12 E / (pi delta^4) in 3D)."""
+        d = spatial_dim(self.dimension)
+        thickness = 1.0 if d == 3 else self.volume / self.dx**2
+        unit = pd_energy_factor(get_kernel("constant"), self.dimension, self.horizon)
+        return 0.5 * d * d * self.kappa / unit / thickness
+
+    def info_lines(self, factor: float | None) -> list[tuple[str, str]]:
+        """``perifrac info``'s (label, text) lines: the damage model's (``factor``: the
+        toughness factor of a calibrated s0, None elsewhere); LPS has no c0."""
+        return self.damage.info_lines(factor, "the LPS energy integral")
+
+    def summary(self) -> dict:
+        """summary.json's entries of the material: no c0 or kernel (E and nu instead), the
+        damage model's, the model, nu, the influence function and its correction, and c of
+        the direction factor 1 + c h(n) on w."""
+        correction = "isotropic" if self.isotropy != 0.0 else "none"
+        return {
+            "c0": None,
+            **self.damage.summary(),
+            "model": self.model,
+            "poissons_ratio": self.poisson,
+            "kernel": None,
+            "influence": self.influence,
+            "influence_correction": correction,
+            "isotropy": self.isotropy,
+        }
 
     def bond_constants(
         self,

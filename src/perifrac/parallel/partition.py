@@ -223,7 +223,7 @@ def build_local_model(case: Case, comm) -> LocalModel:
         bonds=local,
         material=material.on_bonds(local.arrays, halo.exchange),
         conditions=conditions,
-        settings=settings(case, body.breaking),
+        settings=settings(case),
         sets=sets,
         probes=probes,
         partition=part,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from perifrac.damage.interface import history_shapes
 from perifrac.errors import MISSING, CaseError
 from perifrac.model import Model
 from perifrac.output import checkpoint
@@ -117,6 +118,7 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
         ),
         f"must list the frames written, [time, {FRAME.format(0, suffix)!r}] ...",
     )
+    history = history_shapes(model.material.damage, model.n, model.bonds.n_entries)
     checkpoint.check_arrays(
         ck,
         floats=(model.n, model.dim),
@@ -124,7 +126,8 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
         required=required_arrays(model, dt, loop),
         shapes={
             "impactors": (len(model.settings.impactors), 2 * model.dim + 1),
-            "s0_particle": (model.n,),
+            **history,
+            **{f"saved_{k}": v for k, v in history.items()},  # the search's last stable one
         },
     )
 

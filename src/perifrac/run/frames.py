@@ -52,7 +52,7 @@ class FrameWriter:
         modulus = mat.youngs_modulus
         if m.blocks is not None:
             modulus = m.blocks.particle_modulus()[:, None, None]
-        sig = stress_field(eps, modulus, m.poisson, mat.dimension)
+        sig = stress_field(eps, modulus, mat.poisson, mat.dimension)
         data = {"displacement": state.u, "damage": dmg}
         if m.blocks is not None:
             data["block"] = m.blocks.ids
@@ -61,7 +61,7 @@ class FrameWriter:
                 key = COMPONENTS[a] + COMPONENTS[b]
                 data[f"strain_{key}"] = eps[:, a, b]
                 data[f"stress_{key}"] = sig[:, a, b]
-        data["stress_von_mises"] = von_mises(sig, m.poisson, mat.dimension)
+        data["stress_von_mises"] = von_mises(sig, mat.poisson, mat.dimension)
         data["volume"] = m.particle_volumes()
         data["fictitious"] = (~m.lattice.physical_mask()).astype(np.int8)
         if not m.distributed:

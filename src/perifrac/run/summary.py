@@ -36,7 +36,7 @@ def compare_rows(case: Case, model: Model, state: State, probes: dict) -> list[d
             case.geometry.size[0],
             case.geometry.size[1],
             case.material.youngs_modulus,
-            model.poisson,
+            model.material.poisson,
             case.geometry.thickness,
         )
         ours = probes[cmp.probe][cmp.component]
@@ -78,8 +78,7 @@ def summarize(
         "horizon": model.horizon,
         "kernel": case.material.kernel,
         "partial_volume": case.material.partial_volume,
-        "c0": model.c0,
-        "critical_stretch": model.s0,
+        **model.material.summary(),
         "toughness_factor": calibrated_factor(case),
         "solver": case.solver.type,
         "dt": state.dt,
@@ -100,15 +99,6 @@ def summarize(
         "critical_load": state.extra.get("critical_load"),
         "compare": compare_rows(case, model, state, probes),
     }
-    mat = model.material
-    s.update(model=mat.model, poissons_ratio=mat.poisson)  # bond-based: fixed per dimension
-    rule = model.settings.breaking
-    if rule is not None:  # LAMMPS's rule: its s00 (the kernel's own s0 is inf) and alpha
-        s.update(critical_stretch=rule.s00, breaking="lammps", alpha=rule.alpha)
-    if mat.model != "bond":
-        correction = "isotropic" if mat.isotropy != 0.0 else "none"
-        s.update(kernel=None, influence=mat.influence, influence_correction=correction)
-        s["isotropy"] = mat.isotropy  # c of the direction factor 1 + c h(n) on w
     for key in ("increments", "solver_info", "post_failure", "stop_reason"):
         if key in state.extra:
             s[key] = state.extra[key]

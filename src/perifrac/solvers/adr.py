@@ -70,12 +70,13 @@ class AdaptiveRelaxation(Relaxation):
         """Prescribed displacements move in steps of at most s0 dx (the displacement analogue
         of Eq. 17): ADR restarts from rest at each load, so a larger jump of a boundary layer
         would stretch its nearest bonds past s0 before the body follows."""
-        if not math.isfinite(self.model.s0):
+        s0 = self.model.material.critical_stretch
+        if not math.isfinite(s0):
             return math.inf
         c = self.model.conditions
         umax = float(np.max(np.linalg.norm(c.u_fix_load, axis=1))) if c.u_fix_load.size else 0.0
         umax = self.model.comm.max(umax)
-        return self.model.s0 * self.model.lattice.dx / umax if umax > 0.0 else math.inf
+        return s0 * self.model.lattice.dx / umax if umax > 0.0 else math.inf
 
     def equilibrate(self, state: AdrState, lam: float, recorder, cap: int | None) -> Outcome:
         """Relax at load factor ``lam`` until Eq. (19) holds with no bond breaking."""
@@ -115,7 +116,7 @@ class AdaptiveRelaxation(Relaxation):
             state.u,
             model.bonds.arrays,
             state.bond_state,
-            model.material.params,
+            model.material.law(state.history),
             model.conditions.arrays(),
             lam,
             relax,
@@ -131,8 +132,8 @@ class AdaptiveRelaxation(Relaxation):
         total = 0
         for k in range(nsteps):
             exchange(state.u)
-            params = rank_params(model, state.u, state.bond_state)
-            model.kernels.adr_forces(*args[:4], params, *args[5:], model.n_owned, acc)
+            law = rank_params(model, state.u, state.bond_state, state.history)
+            model.kernels.adr_forces(*args[:4], law, *args[5:], model.n_owned, acc)
             model.comm.sum_limbs(acc)
             total += int(
                 model.kernels.adr_update(

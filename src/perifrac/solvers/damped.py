@@ -31,7 +31,8 @@ def increment_bound(model: Model, dt: float) -> float:
     prescribed displacement the analogue dlambda |u| < s0 dx keeps a suddenly moved layer from
     breaking its nearest bonds.
     """
-    if not math.isfinite(model.s0):
+    s0 = model.material.critical_stretch
+    if not math.isfinite(s0):
         return math.inf
     c = model.conditions
     dx = model.lattice.dx
@@ -41,9 +42,9 @@ def increment_bound(model: Model, dt: float) -> float:
     umax = model.comm.max(umax)
     bound = math.inf
     if fmax > 0.0:
-        bound = min(bound, 2.0 * model.density * model.s0 * dx / dt**2 / fmax)  # Eq. (17)
+        bound = min(bound, 2.0 * model.density * s0 * dx / dt**2 / fmax)  # Eq. (17)
     if umax > 0.0:
-        bound = min(bound, model.s0 * dx / umax)
+        bound = min(bound, s0 * dx / umax)
     return bound
 
 

@@ -9,7 +9,6 @@ import numpy as np
 
 from perifrac.contact import Contact, initial_rows
 from perifrac.errors import CaseError
-from perifrac.material.breaking import UNSET
 from perifrac.schema import ExplicitSolver
 from perifrac.solvers.interface import SolverBase, Work
 from perifrac.solvers.load_path import load_path
@@ -40,16 +39,14 @@ class ExplicitDynamics(SolverBase):
     @classmethod
     def init(cls, model: Model, dt: float) -> CentralState:
         """The undeformed body at the initial load factor, moving with the case's initial
-        velocity; with impactors or LAMMPS's breaking rule, a
-        :class:`~perifrac.solvers.state.ContactState` holding the indenters at their starting
-        centres and velocities and the rule's unset limits."""
+        velocity; with impactors, a :class:`~perifrac.solvers.state.ContactState` holding
+        the indenters at their starting centres and velocities."""
         lam0 = cls.initial_load_factor(model.settings.solver)
         state = initial_state(model, dt, lam0)
-        if not model.settings.impactors and model.settings.breaking is None:
+        if not model.settings.impactors:
             return state
         rows = initial_rows(model.settings.impactors, model.dim, lam0)
-        s0 = np.full(model.n, UNSET)
-        return ContactState(**vars(state), impactors=rows, s0=s0)
+        return ContactState(**vars(state), impactors=rows)
 
     def __init__(self, model: Model):
         self.model = model

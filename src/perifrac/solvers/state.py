@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from perifrac.bonds.arrays import BROKEN
+from perifrac.damage.interface import new_history
 from perifrac.errors import CaseError, DivergenceError
 from perifrac.kernels.forces import Schedule, StepOutputs
 from perifrac.solvers.load_path import Ramp
@@ -65,6 +66,11 @@ class State:
     load_factor, broken_entries, extra
         The load factor, the bond entries broken so far, and what the solver reports
         (``residual``, ``critical_load`` ...; JSON).
+    history
+        The damage model's history arrays by field name
+        (:class:`~perifrac.damage.interface.HistoryField`: shape (nb,) per bond entry, (n,)
+        per particle); empty for a model that keeps none. Each is a kept array, under its
+        field's name.
     force_of
         (u, bond states) at which ``force`` is L u, where a solver evaluated it at the very
         state it leaves (the static solver at equilibrium), so that the reactions need no
@@ -84,6 +90,7 @@ class State:
     load_factor: float = kept("load_factor", default=0.0)
     broken_entries: int = kept("broken_entries", default=0)
     extra: dict = kept("extra", default_factory=dict)
+    history: dict[str, np.ndarray] = field(default_factory=dict)
     force_of: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
     @property
@@ -104,7 +111,7 @@ class State:
         self.extra = dict(other.extra)
 
     def copy(self) -> State:
-        """A deep copy (``extra`` one level deep)."""
+        """A deep copy (``extra`` one level deep, every history array copied)."""
         return dataclasses.replace(
             self,
             **{
@@ -113,6 +120,7 @@ class State:
                 if isinstance(getattr(self, f.name), np.ndarray)
             },
             extra=dict(self.extra),
+            history={k: v.copy() for k, v in self.history.items()},
         )
 
 
@@ -145,21 +153,16 @@ class CentralState(State):
 
 @dataclass(kw_only=True)
 class ContactState(CentralState):
-    """A central-difference state with rigid indenters (:mod:`perifrac.contact`) or LAMMPS's
-    breaking rule.
+    """A central-difference state with rigid indenters (:mod:`perifrac.contact`).
 
     Attributes
     ----------
     impactors
         Per indenter, its centre X^n (d, m), its velocity V^{n-1/2} (d, m/s) and the work its
         force has done on the target (J), shape (m, 2 d + 1).
-    s0
-        Per particle, the limit of LAMMPS's breaking rule (:mod:`perifrac.material.breaking`;
-        DBL_MAX where unset or unused), shape (n,).
     """
 
     impactors: np.ndarray = kept("impactors")
-    s0: np.ndarray = kept("s0_particle")
 
 
 def _kept_fields(state: State, arrays: bool) -> dict[str, str]:
@@ -173,8 +176,11 @@ def _kept_fields(state: State, arrays: bool) -> dict[str, str]:
 
 def kept_arrays(state: State, prefix: str = "") -> dict[str, np.ndarray]:
     """The arrays a checkpoint holds of ``state``, by their keys there (each ``prefix`` +
-    key), as they are (not copies)."""
-    return {prefix + k: getattr(state, name) for name, k in _kept_fields(state, True).items()}
+    key), as they are (not copies): its kept fields, then its damage history by field
+    name."""
+    out = {prefix + k: getattr(state, name) for name, k in _kept_fields(state, True).items()}
+    out.update({prefix + k: v for k, v in state.history.items()})
+    return out
 
 
 def kept_scalars(state: State) -> dict:
@@ -191,6 +197,9 @@ def put_kept(
     for name, k in _kept_fields(state, True).items():
         if prefix + k in arrays:
             getattr(state, name)[...] = arrays[prefix + k]
+    for k, values in state.history.items():
+        if prefix + k in arrays:
+            values[...] = arrays[prefix + k]
     if scalars is not None:
         for name, k in _kept_fields(state, False).items():
             setattr(state, name, scalars[k])
@@ -227,6 +236,7 @@ def rest_fields(model: Model, dt: float, load_factor: float = 0.0) -> dict:
         "nbroke": np.zeros(n, dtype=np.int64),
         "dt": dt,
         "load_factor": load_factor,
+        "history": new_history(model.material.damage, n, model.bonds.n_entries),
     }
 
 
@@ -282,8 +292,8 @@ def advance(
     factors = path.factors(steps, state.dt)
     integrals = path.integrals(steps, state.dt)
     work = model.workspace()
-    if contact is not None:
-        broke = _contact_steps(model, state, (damping, factors, integrals), work, contact, path)
+    if contact is not None or model.material.damage.after_step is not None:
+        broke = _stepwise(model, state, (damping, factors, integrals), work, contact, path)
     elif not model.distributed:
         schedule = Schedule(model.density, state.dt, damping, factors, integrals)
         broke = kernel_steps(model, state, nsteps, schedule, work)
@@ -291,11 +301,11 @@ def advance(
         broke = 0
         for k in range(nsteps):
             model.exchange(state.u)
-            params = rank_params(model, state.u, state.bond_state)
+            law = rank_params(model, state.u, state.bond_state, state.history)
             one = Schedule(
                 model.density, state.dt, damping, factors[k : k + 2], integrals[k : k + 2]
             )
-            broke += kernel_steps(model, state, 1, one, work, params)
+            broke += kernel_steps(model, state, 1, one, work, law)
         model.exchange(state.u)
         broke = model.comm.sum(broke)
     state.step += nsteps
@@ -304,34 +314,39 @@ def advance(
     return broke
 
 
-def _contact_steps(model: Model, state: CentralState, load, work, contact, path) -> int:
-    """The steps of :func:`advance` with contact, one kernel call each: the contact force
-    densities at u^n (and the indenters at step n) join b_const, the step runs, then the
-    indenters move to step n + 1 (:meth:`perifrac.contact.Contact.move`). ``load`` is
-    (damping, the load factors, their integrals) from the state's step on; returns the bond
-    entries broken (this rank's)."""
+def _stepwise(model: Model, state: CentralState, load, work, contact, path) -> int:
+    """The steps of :func:`advance` one kernel call each, for contact or a damage model with
+    a pass after each step. With ``contact``, its force densities at u^n (and the indenters
+    at step n) join b_const, the step runs, then the indenters move to step n + 1
+    (:meth:`perifrac.contact.Contact.move`); the damage model's pass
+    (:meth:`~perifrac.damage.interface.DamageModel`'s ``after_step``: LAMMPS's rule) judges
+    the bonds at u^n, where the step's force was. ``load`` is (damping, the load factors,
+    their integrals) from the state's step on; returns the bond entries broken (this
+    rank's)."""
     damping, factors, integrals = load
-    cond = model.conditions.arrays()._replace(b_const=contact.b)
+    after_step = model.material.damage.after_step
+    cond = None if contact is None else model.conditions.arrays()._replace(b_const=contact.b)
     rows = getattr(state, "impactors", None)
     if rows is None:  # short-range contact alone: no indenter
         rows = np.zeros((0, 2 * model.dim + 1))
     broke = 0
     for k in range(factors.size - 1):
-        params = None
+        law = None
         if model.distributed:
             model.exchange(state.u)
-            params = rank_params(model, state.u, state.bond_state)
-        f = contact.load(state.u, state.bond_state, rows)
-        contact.u_old[...] = state.u_prev  # u^{n-1}, which the step overwrites
+            law = rank_params(model, state.u, state.bond_state, state.history)
+        if contact is not None:
+            f = contact.load(state.u, state.bond_state, rows)
+            contact.u_old[...] = state.u_prev  # u^{n-1}, which the step overwrites
         one = Schedule(model.density, state.dt, damping, factors[k : k + 2], integrals[k : k + 2])
-        broke += kernel_steps(model, state, 1, one, work, params, cond)
+        broke += kernel_steps(model, state, 1, one, work, law, cond)
         # now state.u is u^{n+1} and state.u_prev u^n
-        contact.move(
-            rows, f, (state.u, state.u_prev, contact.u_old), state.step + k, path, state.dt
-        )
-        if contact.breaking is not None:  # judged at u^n, where the step's force was
-            spare = contact.breaking_work
-            broke += contact.breaking.apply(model, state.u_prev, state.bond_state, state.s0, spare)
+        if contact is not None:
+            contact.move(
+                rows, f, (state.u, state.u_prev, contact.u_old), state.step + k, path, state.dt
+            )
+        if after_step is not None:  # judged at u^n, where the step's force was
+            broke += after_step(model, state.u_prev, state.bond_state, state.history)
     return broke
 
 
@@ -340,26 +355,29 @@ def outputs(state: State) -> StepOutputs:
     return StepOutputs(state.force, state.resid2, state.ext2, state.nbroke)
 
 
-def rank_params(model: Model, u: np.ndarray, bond_state: np.ndarray) -> NamedTuple:
-    """The material's params for a force pass on a rank of a parallel run, once the ghosts'
-    ``u`` is current.
+def rank_params(
+    model: Model, u: np.ndarray, bond_state: np.ndarray, history: dict[str, np.ndarray]
+) -> tuple[NamedTuple, NamedTuple]:
+    """The kernels' ``law`` (the material's params, its damage model's over the state's
+    ``history``) for a force pass on a rank of a parallel run, once the ghosts' ``u`` is
+    current.
 
     A material with a first pass (LPS's dilatation) has that pass run here, over the rows
     with bonds (the owned ones), and what it wrote exchanged with the ghosts, so that a force
     near the cut reads the owners' values there, the serial bits; the params returned skip
     the kernels' own pass (:meth:`~perifrac.material.interface.Material.split_params`). A
-    material without one (bond-based) gets its own params and nothing else happens.
+    material without one (bond-based) gets its own law and nothing else happens.
     """
-    split = model.material.split_params()
+    material = model.material
+    law = material.law(history)
+    split = material.split_params()
     if split is None:
-        return model.material.params
+        return law
     params, written = split
-    model.kernels.material_first_pass(
-        model.lattice.points, u, model.bonds.arrays, bond_state, model.material.params
-    )
+    model.kernels.material_first_pass(model.lattice.points, u, model.bonds.arrays, bond_state, law)
     for values in written:
         model.exchange(values)
-    return params
+    return params, law[1]
 
 
 def kernel_steps(
@@ -368,15 +386,15 @@ def kernel_steps(
     nsteps: int,
     schedule: Schedule,
     scratch,
-    params: NamedTuple | None = None,
+    law: tuple | None = None,
     cond=None,
 ) -> int:
     """``nsteps`` steps in one Numba call, at the load factors of ``schedule`` (its arrays
     start at the state's step), ``state.u`` and ``state.u_prev`` left in their roles;
-    ``state.step`` is not advanced. ``params`` are the material's unless given (a rank's,
-    :func:`rank_params`), ``cond`` the model's condition arrays unless given (with contact
-    force densities in b_const)."""
-    params = model.material.params if params is None else params
+    ``state.step`` is not advanced. ``law`` is the material's over the state's history
+    unless given (a rank's, :func:`rank_params`), ``cond`` the model's condition arrays
+    unless given (with contact force densities in b_const)."""
+    law = model.material.law(state.history) if law is None else law
     cond = model.conditions.arrays() if cond is None else cond
     broke = model.kernels.central_difference_steps(
         nsteps,
@@ -385,7 +403,7 @@ def kernel_steps(
         state.u_prev,
         model.bonds.arrays,
         state.bond_state,
-        params,
+        law,
         cond,
         schedule,
         outputs(state),
@@ -441,21 +459,32 @@ def current_force(model: Model, state: State) -> np.ndarray:
         u, bonds = state.force_of
         if np.array_equal(u, state.u) and np.array_equal(bonds, state.bond_state):
             return state.force
-    return evaluate_force(model, state.u, state.bond_state)
+    return evaluate_force(model, state.u, state.bond_state, state.history)
 
 
-def evaluate_force(model: Model, u: np.ndarray, bond_state: np.ndarray) -> np.ndarray:
-    """L u with the given bond states, shape (n, d), N/m^3 (no bond breaks); on a rank of a
-    parallel run ``u``'s ghosts must be current (:func:`rank_params`)."""
+def evaluate_force(
+    model: Model,
+    u: np.ndarray,
+    bond_state: np.ndarray,
+    history: dict[str, np.ndarray] | None = None,
+) -> np.ndarray:
+    """L u with the given bond states and damage ``history`` (None: the damage model's
+    history before the first step), shape (n, d), N/m^3 (no bond breaks, no history grows);
+    on a rank of a parallel run ``u``'s ghosts must be current (:func:`rank_params`)."""
     u = np.ascontiguousarray(u, dtype=float)
     out = np.zeros_like(u)
-    params = rank_params(model, u, bond_state) if model.distributed else model.material.params
+    if history is None:
+        history = new_history(model.material.damage, model.n, model.bonds.n_entries)
+    if model.distributed:
+        law = rank_params(model, u, bond_state, history)
+    else:
+        law = model.material.law(history)
     model.kernels.internal_force(
         model.lattice.points,
         u,
         model.bonds.arrays,
         bond_state,
-        params,
+        law,
         out,
         model.workspace(),
     )

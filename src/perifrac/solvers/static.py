@@ -532,7 +532,7 @@ class StaticSolve(QuasiStaticSolver):
         """L u + b, and the Eq. (19) norms over the unknowns (pins count as supports)."""
         m = self.model
         c = m.conditions
-        f = evaluate_force(m, state.u, state.bond_state)
+        f = evaluate_force(m, state.u, state.bond_state, state.history)
         b = lam * c.b_load + c.b_const
         r = (f + b).ravel()
         psi = math.sqrt(float(np.sum(r[self.free] ** 2)))
@@ -588,7 +588,7 @@ class StaticSolve(QuasiStaticSolver):
                 state.u,
                 m.bonds.arrays,
                 state.bond_state,
-                m.material.params,
+                m.material.law(state.history),
                 self._nbroke,
                 m.workspace(),
             )

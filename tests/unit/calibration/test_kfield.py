@@ -96,7 +96,10 @@ def test_calibrated_s0_is_the_papers_over_the_tabulated_factor(build):
     entry = load_table()["plane_stress/quartic/m=3/paper-current/I"]
     plain = _calibrated()
     plain["material"]["critical_stretch"] = {"source": "paper"}  # the same plate, Eq. 14
-    assert build(_calibrated()).s0 * entry["factor"] == pytest.approx(build(plain).s0, rel=1e-12)
+    calibrated = build(_calibrated()).material.critical_stretch
+    assert calibrated * entry["factor"] == pytest.approx(
+        build(plain).material.critical_stretch, rel=1e-12
+    )
 
 
 @pytest.mark.parametrize(

@@ -96,8 +96,8 @@ def test_calibrated_s0_is_the_energy_s0_over_the_tabulated_factor(build):
     # plane stress at 1/3 and plane strain at 1/4 read the same entry (1/4 / (1 - 1/4) = 1/3)
     for dimension, nu in (("plane_stress", 1.0 / 3.0), ("plane_strain", 0.25)):
         factor = lps_toughness_factor(dimension, nu, "constant", "isotropic", 3.0, "paper-current")
-        calibrated = build(_lps(nu, dimension)).s0
-        energy = build(_lps(nu, dimension, source="energy")).s0
+        calibrated = build(_lps(nu, dimension)).material.critical_stretch
+        energy = build(_lps(nu, dimension, source="energy")).material.critical_stretch
         assert calibrated * factor == pytest.approx(energy, rel=1e-12)
 
 

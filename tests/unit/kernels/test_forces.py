@@ -38,7 +38,7 @@ def _reference(model, u, state):
     ell = np.linalg.norm(y, axis=1)
     s = (ell - b.lengths) / b.lengths  # paper Eq. (4)
     coef = model.bonds.cv * s / ell  # paper Eq. (3), c V_ij s y / l
-    if model.current_rule:  # paper Eq. (21) on the current length
+    if model.material.current_rule:  # paper Eq. (21) on the current length
         coef *= reference_factors(ell, model.horizon, model.lattice.dx, "paper-current")
     coef[state == BROKEN] = 0.0
     out = np.zeros_like(u)
@@ -78,7 +78,7 @@ def test_breaking_matches_numpy_and_both_ends_agree(build, dimension):
         u,
         model.bonds.arrays,
         state,
-        model.material.params,
+        model.material.law({}),
         np.zeros(model.n, dtype=np.int64),
         model.workspace(),
     )

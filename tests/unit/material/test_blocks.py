@@ -1,6 +1,8 @@
 """Material blocks (perifrac.material.blocks): per-block and interface constants, no-fail
 blocks, the per-entry critical stretch's force against the bond-based one, and the errors."""
 
+import dataclasses
+
 import meshio
 import numpy as np
 import pytest
@@ -10,9 +12,10 @@ from perifrac.bonds.arrays import BROKEN, UNBREAKABLE
 from perifrac.build import build_model
 from perifrac.case import from_mapping
 from perifrac.cli import main
+from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.errors import CaseError
 from perifrac.kernels.forces import break_bonds
-from perifrac.material.blocks import BlockBondBased, interface_constants
+from perifrac.material.blocks import interface_constants
 from perifrac.material.bond_based import BondBased
 from perifrac.solvers.state import evaluate_force
 from tests.conftest import PAPER_MATERIAL, plate_case
@@ -75,7 +78,7 @@ def test_a_block_scales_its_bonds_and_the_interface_is_in_series():
     # c0 is proportional to E: the series of E and 2E is 4/3 E
     np.testing.assert_allclose(ratio[a != b], 4.0 / 3.0, rtol=1e-14)
     # only the stiffness differs: one s0, the bond-based params and kernel
-    assert type(model.material) is BondBased and model.material.s0 == FT / E
+    assert type(model.material) is BondBased and model.material.damage.s0 == FT / E
     assert model.blocks.names == ("(none)", "right")
     assert np.bincount(model.blocks.ids).tolist() == [100, 100]
 
@@ -83,27 +86,26 @@ def test_a_block_scales_its_bonds_and_the_interface_is_in_series():
 def test_blocks_of_different_s0_carry_it_per_entry():
     block = {"material": {"tensile_strength": 2 * FT}}
     model = _model(two_blocks(block, {"rule": "mean"}))
-    assert isinstance(model.material, BlockBondBased)
-    s0 = model.material.params.s0
+    assert model.material.damage.per_entry
+    s0 = model.material.damage.s0
     a, b = _ends(model)
     assert np.all(s0[(a == 0) & (b == 0)] == FT / E)
     assert np.all(s0[(a == 1) & (b == 1)] == 2 * FT / E)
     assert np.allclose(s0[a != b], 1.5 * FT / E, rtol=1e-15)
-    assert model.s0 == FT / E  # the smallest, for the increment bounds
+    assert model.material.critical_stretch == FT / E  # the smallest, for the increment bounds
     weaker = _model(two_blocks(block, {"rule": "weaker"}))
-    assert np.all(weaker.material.params.s0[a != b] == FT / E)
+    assert np.all(weaker.material.damage.s0[a != b] == FT / E)
     # given: its own ft, s0 = ft / E with E the series modulus (here E: both blocks' E)
     given = _model(two_blocks(block, {"rule": "given", "tensile_strength": 0.5 * FT}))
-    assert np.allclose(given.material.params.s0[a != b], 0.5 * FT / E, rtol=1e-15)
+    assert np.allclose(given.material.damage.s0[a != b], 0.5 * FT / E, rtol=1e-15)
 
 
 def test_the_per_entry_force_is_the_bond_based_one():
-    """With every entry's s0 the body's, BlockParams gives the bond-based force bit for bit."""
+    """With every entry's s0 the body's, s0 per entry gives the one-s0 force bit for bit."""
     model = _model(plate_case(material=dict(PAPER_MATERIAL, kernel="quartic")))
     mat = model.material
-    entry = np.full(model.bonds.n_entries, mat.s0)
-    blocks = BlockBondBased(**{k: getattr(mat, k) for k in mat.__dataclass_fields__},
-                            entry_s0=entry)  # fmt: skip
+    entry = np.full(model.bonds.n_entries, mat.critical_stretch)
+    blocks = dataclasses.replace(mat, damage=CriticalStretch(entry, mat.critical_stretch))
     rng = np.random.default_rng(4)
     u = 1e-4 * model.lattice.dx * rng.standard_normal((model.n, model.dim))
     f_bond = evaluate_force(model, u, model.bonds.state0)
@@ -118,14 +120,14 @@ def test_bonds_break_at_their_own_s0(rule):
     """A uniform stretch between the two blocks' s0 breaks the bonds of the weak block only,
     and the interface bonds where their s0 is below it; forces still sum to zero."""
     model = _model(two_blocks({"material": {"tensile_strength": 2 * FT}}, {"rule": rule}))
-    s0 = model.material.params.s0
+    s0 = model.material.damage.s0
     strain = 1.2 * FT / E  # between s0 = ft / E and 1.5 ft / E
     u = strain * model.lattice.points  # every bond stretched by the same s
     state = model.bonds.state0.copy()
     f = evaluate_force(model, u, state)
     assert np.all(np.abs(f.sum(axis=0)) <= 1e-12 * np.abs(f).sum(axis=0))
     nbroke = np.zeros(model.n, dtype=np.int64)
-    break_bonds(model.lattice.points, u, model.bonds.arrays, state, model.material.params,
+    break_bonds(model.lattice.points, u, model.bonds.arrays, state, model.material.law({}),
                 nbroke, model.workspace())  # fmt: skip
     assert np.array_equal(state == BROKEN, s0 <= strain * (1 + 1e-12))
     a, b = _ends(model)

@@ -108,7 +108,7 @@ def test_lattice_calibration_matches_the_energy_of_a_uniform_strain(build):
     def density(grad):
         u = x @ np.asarray(grad, dtype=float).T
         out = np.empty(model.n)
-        args = (b.indptr, b.indices, b.lengths, b.cv, b.vfac, model.current_rule)
+        args = (b.indptr, b.indices, b.lengths, b.cv, b.vfac, model.material.current_rule)
         strain_energy_density(x, u, *args, state.bond_state, out)
         return out[centre]
 

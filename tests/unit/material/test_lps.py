@@ -60,7 +60,7 @@ def test_lps_needs_a_poissons_ratio_in_range(build):
         with pytest.raises(CaseError, match=f"material.poissons_ratio: got {bad}; lps in"):
             build(plate_case(dimension, material__model="lps", material__poissons_ratio=bad))
         model = build(plate_case(dimension, material__model="lps", material__poissons_ratio=ok))
-        assert model.poisson == ok  # the stress output's nu (kernels/fields.py)
+        assert model.material.poisson == ok  # the stress output's nu (kernels/fields.py)
 
 
 def test_lps_refuses_what_is_bond_based_only(build):
@@ -146,7 +146,9 @@ def test_critical_stretch_from_g0_at_the_bond_based_nu(build):
     )
     _, gamma = force_constants("plane_stress", E, 1.0 / 3.0)
     _, c = fracture_energy_factors(lambda x: 1.0, "plane_stress")
-    assert model.s0 == pytest.approx(math.sqrt(110.0 / (model.horizon * gamma * c)), rel=1e-9)
+    assert model.material.critical_stretch == pytest.approx(
+        math.sqrt(110.0 / (model.horizon * gamma * c)), rel=1e-9
+    )
 
 
 def _interior(model, depth):

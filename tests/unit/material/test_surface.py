@@ -16,7 +16,7 @@ def _energies(model) -> np.ndarray:
     rows = b.rows()
     pts = model.lattice.points
     unit = (pts[b.indices] - pts[rows]) / b.lengths[:, None]
-    cv = model.bonds.cv * (model.bonds.vfac if model.current_rule else 1.0)
+    cv = model.bonds.cv * (model.bonds.vfac if model.material.current_rule else 1.0)
     w = (cv * b.lengths)[:, None] * unit**4
     return np.stack([np.bincount(rows, w[:, a], minlength=model.n) for a in range(model.dim)], 1)
 

@@ -80,7 +80,8 @@ def run(ctx: Context) -> list[Record]:
             for t, d in picks
         ],
         f"Dynamic branching, {style.run_label(case.name, dx, case.discretization.horizon_factor)}"
-        f", s0 = {style.number(res.model.s0)}: first damage, first branching, two later frames"
+        f", s0 = {style.number(res.model.material.critical_stretch)}: first damage, first "
+        "branching, two later frames"
         f"\n(paper Fig. 15: damage at {style.si(PAPER_FIRST_DAMAGE, 'Pa', fixed='M')}; "
         "1.08, 1.12, 1.24, 1.38 ms)",
         scene=overlay.scene(case),

@@ -1,4 +1,4 @@
-"""LAMMPS peri/pmb's breaking rule (perifrac.kernels.breaking) against its source,
+"""LAMMPS peri/pmb's breaking rule (perifrac.damage.lammps) against its source,
 ``src/PERI/pair_peri_pmb.cpp``: a bond breaks once its stretch exceeds min(s0_i, s0_j), the
 limits of the last pass, and each particle's limit becomes max over its bonds intact at the
 pass's start of (s00 - alpha s)."""
@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 from perifrac.bonds.arrays import BROKEN, INTACT, UNBREAKABLE
-from perifrac.kernels.breaking import lammps_breaking
-from perifrac.material.breaking import UNSET
+from perifrac.damage.lammps import UNSET, lammps_breaking
 
 S00 = 5.0e-4  # the LAMMPS PERI deck's s00 (examples/peri/in.peri.pmb)
 ALPHA = 0.25  # and its alpha
