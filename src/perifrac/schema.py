@@ -17,8 +17,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, field_validator, model_validator
 
-from perifrac.bonds.volumes import PARTIAL_VOLUME_RULES
-from perifrac.material.surface import SURFACE_CORRECTIONS
+from perifrac.choices import PARTIAL_VOLUME_RULES, SURFACE_CORRECTIONS
 
 PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False, strict=True)]
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False, strict=True)]

@@ -16,7 +16,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-PARTIAL_VOLUME_RULES = ("paper-current", "paper-reference", "none")
+from perifrac.choices import PARTIAL_VOLUME_RULES as PARTIAL_VOLUME_RULES
+
 #: kernel codes for the rules (internal; the public API uses the names above)
 RULE_CODE = {"paper-current": 2, "paper-reference": 1, "none": 0}
 

@@ -25,15 +25,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from perifrac.bonds.volumes import reference_factors
+from perifrac.choices import SURFACE_CORRECTIONS as SURFACE_CORRECTIONS  # the rules
 from perifrac.material.calibration import lattice_offsets
 from perifrac.material.kernels import Kernel
 
 if TYPE_CHECKING:
     from perifrac.bonds.search import BondFamily
     from perifrac.material.bond_based import BondBased
-
-#: the rules of ``material.surface_correction``
-SURFACE_CORRECTIONS = ("none", "energy")
 
 
 def _weights(kernel: Kernel, ratio: np.ndarray, vfac: np.ndarray, unit: np.ndarray) -> np.ndarray:
