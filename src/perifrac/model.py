@@ -28,9 +28,9 @@ from perifrac.material.blocks import BlockMap
 from perifrac.material.breaking import LammpsBreaking
 from perifrac.material.interface import Material
 from perifrac.material.scratch import ROW_PADDING
-from perifrac.parallel.comm import SERIAL
 from perifrac.schema import Contact as ContactSpec
 from perifrac.schema import Geometry, Output, RunOptions
+from perifrac.serial import SERIAL
 
 if TYPE_CHECKING:
     from pydantic import BaseModel

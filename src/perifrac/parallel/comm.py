@@ -1,7 +1,8 @@
 """Communicators: how a run reduces across ranks, and how it finds out it runs on several.
 
 A serial run reduces through :data:`SERIAL`, whose reductions return their argument; it
-never imports mpi4py. Under ``mpiexec -n P`` with P > 1, :func:`world` wraps
+never imports mpi4py (it is :mod:`perifrac.serial`'s, re-exported here, so that the model
+layer below can name it). Under ``mpiexec -n P`` with P > 1, :func:`world` wraps
 ``MPI.COMM_WORLD``. Sums gather every rank's partial and add them in rank order on every
 rank, so all ranks get the same bits and take the same branches.
 """
@@ -12,52 +13,13 @@ import os
 
 import numpy as np
 
+from perifrac.serial import SERIAL as SERIAL
+from perifrac.serial import SerialComm as SerialComm
+
 #: environment variables in which MPI launchers publish the world size: MPICH / Intel MPI
 #: (Hydra, PMI), Open MPI, PMIx launchers, MVAPICH
 SIZE_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "MV2_COMM_WORLD_SIZE")
 
-
-class SerialComm:
-    """One process: every reduction is the identity."""
-
-    rank = 0
-    size = 1
-
-    def sum(self, value):
-        return value
-
-    def max(self, value):
-        return value
-
-    def min(self, value):
-        return value
-
-    def any(self, flag) -> bool:
-        return bool(flag)
-
-    def concat(self, values: list) -> list:
-        return list(values)
-
-    def sum_limbs(self, acc: np.ndarray) -> None:
-        pass
-
-    def gather(self, obj) -> list | None:
-        return [obj]
-
-    def bcast(self, obj):
-        return obj
-
-    def barrier(self) -> None:
-        pass
-
-    def all_failed(self, timeout: float) -> bool:
-        return True
-
-    def abort(self, code: int) -> None:
-        raise SystemExit(code)
-
-
-SERIAL = SerialComm()
 
 #: how long a failing rank waits for the others to fail too before it aborts them all, s
 #: (a failure every rank meets, e.g. a refused case, takes them all there within ms)
