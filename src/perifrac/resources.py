@@ -39,13 +39,6 @@ BYTES_PER_PARTICLE_DIM = 100
 MAX_WORK = 1e13
 #: the largest model accepted at all (bond entries), whatever the memory
 MAX_ENTRIES = 2e9
-#: the assembled LPS tangent couples particles 2 delta apart (perifrac.material.lps): its
-#: matrix and factor hold the pattern of a family of twice the horizon, not the bonds' family.
-#: Measured (benchmarks/README.md, "The static solver's LPS tangent"): 2319 MB peak for the
-#: 2 mm mode I plate's search (40,000 particles), 795 MB at 4 mm and 777 MB for the 1 mm slab,
-#: where the bonds' family gave 744, 306 and 461 MB; the 2-delta family gives 2186, 667 and
-#: 1204 MB (the plate's search state adds about 100 MB under either tangent)
-LPS_TANGENT_REACH = 2.0
 #: estimates are clamped here before becoming ints, so that no size overflows (1e300 m at
 #: dx = 1e-300 m is refused by MAX_ENTRIES, not by an OverflowError)
 CLAMP = 1e18
@@ -102,16 +95,13 @@ def estimate(case: Case) -> Estimate:
 
 def _matrix_entries(case: Case, n: float, entries: float) -> float:
     """Entries of the solver's matrix pattern per unit of its ``bytes_per_entry``: the bonds'
-    own, or for the static solver's assembled LPS tangent those of a family reaching
-    :data:`LPS_TANGENT_REACH` horizons."""
-    from perifrac.solvers.static import DEFAULT_LPS_TANGENT
-
-    solver = case.solver
-    if case.material.model != "lps" or solver.type != "static":
+    own, or those of a family reaching the solver's
+    :meth:`~perifrac.solvers.interface.Solver.matrix_reach` horizons (the static solver's
+    assembled LPS tangent: 2)."""
+    reach = solver_class(case.solver).matrix_reach(case.solver, case.material)
+    if reach == 1.0:  # the bonds' own pattern (Solver.matrix_reach)
         return entries
-    if (solver.lps_tangent or DEFAULT_LPS_TANGENT) != "assembled":
-        return entries
-    reach = LPS_TANGENT_REACH * min(case.discretization.horizon_factor, 10.0)
+    reach *= min(case.discretization.horizon_factor, 10.0)
     return n * len(lattice_offsets(reach, case.dim))
 
 

@@ -116,6 +116,13 @@ class Solver(Protocol):
         """The bond-entry updates a run asks for, part by part (see
         :func:`perifrac.resources.work_parts` for the arguments)."""
 
+    @classmethod
+    def matrix_reach(cls, spec: BaseModel, material: BaseModel) -> float:
+        """How far apart, in horizons, the particles its matrix couples lie, for a case's
+        ``solver`` mapping ``spec`` and ``material`` mapping: 1 where the matrix has the
+        bonds' own pattern. :func:`perifrac.resources.estimate` counts the entries that
+        ``bytes_per_entry`` applies to over a family of that reach."""
+
 
 class TimeStepping(Solver, Protocol):
     """An explicit solver: ``solve`` advances the state in time."""
@@ -153,3 +160,8 @@ class SolverBase:
     @classmethod
     def check(cls, model: Model, dt: float) -> None:
         """Accept every model."""
+
+    @classmethod
+    def matrix_reach(cls, spec: BaseModel, material: BaseModel) -> float:
+        """The bonds' own pattern."""
+        return 1.0
