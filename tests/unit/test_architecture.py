@@ -1,68 +1,107 @@
-"""The package's shape, read from its source with the AST: no function takes more than
-``MAX_PARAMETERS`` parameters, and no two modules import each other, directly or through
-others. Every import counts, those inside functions too (an import moved into a function to
-dodge a cycle still ties the two layers together); only ``if TYPE_CHECKING:`` blocks do not.
+"""The package's shape, read from its source with the AST.
 
-The architecture issue (15) lands in steps: ``KNOWN_OVER`` and ``KNOWN_CYCLES`` list what is
-left to fix, and may only shrink. A fixed entry must be removed from them (a test says so).
+- Layers (``docs/architecture.md``): every module belongs to a layer of :data:`LAYERS`, and
+  imports only modules of its own layer or of the layers below it. Every import counts:
+  those inside functions (an import moved into a function to dodge a cycle still ties the
+  two layers together) and those under ``if TYPE_CHECKING:`` (a type names the layer it
+  comes from).
+- No import cycle, within a layer or across layers.
+- No branch on ``solver.type`` outside the schema and the solver registry: the other layers
+  ask the solver class (``perifrac.solvers.interface.Solver``).
+- No function takes more than :data:`MAX_PARAMETERS` parameters.
+
+What is left to fix is listed in :data:`PENDING`, which may only shrink: a fixed entry must be
+removed from it (a test says so).
 """
 
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 SRC = Path(__file__).resolve().parents[2] / "src"
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "architecture.md"
 PACKAGE = "perifrac"
 
-#: what the architecture issue has still to fix: functions over the limit, with their counts
-KNOWN_OVER: dict[str, int] = {}
+#: the layers, bottom up: a module may import its own layer and those before it. A name
+#: covers a module and, for a package, everything in it (the longest name that matches
+#: decides); ``perifrac`` is the package's ``__init__.py`` alone. The order is the one the
+#: code satisfies (issue 28, item 4), which differs from the first table of
+#: docs/architecture.md in four moves: kernels sit between the material (their generic
+#: ``particle_force``, material/interface.py) and the model (``Model.kernels``, a
+#: ``kernels.backend.Backend``); ``case.py`` joins ``build.py`` (its warnings measure the body,
+#: ``geometry.shapes``); ``output/`` sits below ``build.py`` and ``run/``, which write through
+#: it, and imports only the base, input and body layers; ``reference/`` sits between the
+#: solvers (its FEM solves with ``solvers.linear``) and ``run/`` (the summary's Timoshenko
+#: deflection), while ``calibration/`` and ``verify/`` run cases and stay above ``run/``.
+LAYERS: list[tuple[str, tuple[str, ...]]] = [
+    ("base", ("perifrac.errors", "perifrac.version", "perifrac.process", "perifrac.serial")),
+    ("input", ("perifrac.choices", "perifrac.schema", "perifrac.examples")),
+    ("body", ("perifrac.geometry", "perifrac.bonds", "perifrac.conditions")),
+    # below the material: a material may import a damage model, not the reverse
+    ("damage", ("perifrac.damage",)),
+    ("material", ("perifrac.material",)),
+    ("kernels", ("perifrac.kernels",)),
+    ("model", ("perifrac.model", "perifrac.gauges")),
+    ("solvers", ("perifrac.solvers", "perifrac.loading", "perifrac.contact")),
+    ("reference", ("perifrac.reference",)),
+    ("output", ("perifrac.output",)),
+    ("build", ("perifrac.case", "perifrac.build", "perifrac.resources")),
+    ("parallel", ("perifrac.parallel",)),
+    ("run", ("perifrac.run",)),
+    ("references", ("perifrac.calibration", "perifrac.verify")),
+    ("front ends", ("perifrac.cli", "perifrac.bench", "perifrac")),
+]
 
-#: ... and the import cycles, as sets of modules that may still import each other
-KNOWN_CYCLES: list[set[str]] = []
+#: imports of a higher layer that are still there: importer -> the modules it imports.
+#: issue 28: the material-layer refactor removes these
+PENDING: dict[str, set[str]] = {
+    # material/breaking.py (LAMMPS's rule, to become perifrac/damage/lammps.py): the breaking
+    # pass of the kernels, and the Model type (TYPE_CHECKING; model.py imports it back)
+    "perifrac.material.breaking": {"perifrac.kernels.breaking", "perifrac.model"},
+    # schema.py's ``material.kernel`` validator looks the name up in the material's kernel
+    # registry (an open one: register_kernel); it moves with the material's tagged union
+    "perifrac.schema": {"perifrac.material.kernels"},
+}
+
+#: the modules that may branch on ``solver.type``: the schema's tagged union, and the
+#: registry that maps a tag to its class
+SOLVER_TYPE_OWNERS = ("perifrac.schema", "perifrac.solvers.registry")
 
 #: the most parameters a function may take, ``self`` and ``cls`` not counted (issue 15's rule:
 #: a kernel that needs more takes a named bundle of arrays)
 MAX_PARAMETERS = 12
 
 
-def _modules() -> dict[str, Path]:
+def _modules(src: Path = SRC, package: str = PACKAGE) -> dict[str, Path]:
+    """Dotted module name -> its file, for every module of ``package`` under ``src``."""
     out = {}
-    for path in sorted((SRC / PACKAGE).rglob("*.py")):
-        parts = list(path.relative_to(SRC).with_suffix("").parts)
+    for path in sorted((src / package).rglob("*.py")):
+        parts = list(path.relative_to(src).with_suffix("").parts)
         if parts[-1] == "__init__":
             parts.pop()
         out[".".join(parts)] = path
     return out
 
 
-def _is_type_checking(node: ast.If) -> bool:
-    test = node.test
-    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
-        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"
-    )
-
-
 def _imports(tree: ast.Module):
-    """Every import statement of a module, outside ``if TYPE_CHECKING:`` blocks."""
-    skip = set()
+    """Every import statement of a module: at the top, inside functions and classes, and under
+    ``if TYPE_CHECKING:``."""
     for node in ast.walk(tree):
-        if isinstance(node, ast.If) and _is_type_checking(node):
-            skip |= {id(k) for m in node.body for k in ast.walk(m)}
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import | ast.ImportFrom) and id(node) not in skip:
+        if isinstance(node, ast.Import | ast.ImportFrom):
             yield node
 
 
-def import_graph() -> dict[str, set[str]]:
-    """Module -> the package modules it imports."""
-    modules = _modules()
-    graph: dict[str, set[str]] = {}
+def import_graph(src: Path = SRC, package: str = PACKAGE) -> dict[str, dict[str, int]]:
+    """Module -> {package module it imports: the line of its first such import}."""
+    modules = _modules(src, package)
+    graph: dict[str, dict[str, int]] = {}
     for name, path in modules.items():
         is_pkg = path.name == "__init__.py"
         here = name.split(".") if is_pkg else name.split(".")[:-1]
-        edges = set()
-        for node in _imports(ast.parse(path.read_text())):
+        edges: dict[str, int] = {}
+        for node in sorted(_imports(ast.parse(path.read_text())), key=lambda n: n.lineno):
             if isinstance(node, ast.Import):
                 targets = [a.name for a in node.names]
             else:
@@ -71,12 +110,50 @@ def import_graph() -> dict[str, set[str]]:
                     base = ".".join(here[: len(here) - node.level + 1] + ([base] if base else []))
                 targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in modules else base
                            for a in node.names]  # fmt: skip
-            edges |= {t for t in targets if t in modules and t != name}
+            for t in targets:
+                if t in modules and t != name:
+                    edges.setdefault(t, node.lineno)
         graph[name] = edges
     return graph
 
 
-def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+def layer_of(module: str, layers=LAYERS, package: str = PACKAGE) -> int | None:
+    """The rank of ``module``'s layer in ``layers`` (0 at the bottom); None if none names it."""
+    best: tuple[int, int] | None = None
+    for rank, (_, names) in enumerate(layers):
+        for name in names:
+            inside = name != package and module.startswith(name + ".")
+            if (module == name or inside) and (best is None or len(name) > best[1]):
+                best = (rank, len(name))
+    return None if best is None else best[0]
+
+
+def upward_imports(graph: dict[str, dict[str, int]], layers=LAYERS, package=PACKAGE):
+    """Importer -> {imported module of a higher layer: line}, over the modules with a layer."""
+    out: dict[str, dict[str, int]] = {}
+    for name, edges in graph.items():
+        own = layer_of(name, layers, package)
+        for target, line in edges.items():
+            theirs = layer_of(target, layers, package)
+            if own is not None and theirs is not None and theirs > own:
+                out.setdefault(name, {})[target] = line
+    return out
+
+
+def _describe(upward, src: Path = SRC, layers=LAYERS, package=PACKAGE) -> list[str]:
+    """One line per upward import: ``file:line importer (layer) imports target (layer)``."""
+    modules = _modules(src, package)
+    lines = []
+    for name, targets in sorted(upward.items()):
+        path = modules[name].relative_to(src)
+        for target, line in sorted(targets.items()):
+            own = layers[layer_of(name, layers, package)][0]
+            theirs = layers[layer_of(target, layers, package)][0]
+            lines.append(f"{path}:{line} {name} ({own}) imports {target} ({theirs})")
+    return lines
+
+
+def cycles(graph) -> list[list[str]]:
     """The strongly connected components of more than one module (Tarjan)."""
     index: dict[str, int] = {}
     low: dict[str, int] = {}
@@ -111,6 +188,135 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return found
 
 
+def _without_pending(graph: dict[str, dict[str, int]]) -> dict[str, dict[str, int]]:
+    return {
+        name: {t: line for t, line in edges.items() if t not in PENDING.get(name, ())}
+        for name, edges in graph.items()
+    }
+
+
+# -- solver.type ---------------------------------------------------------------------------------
+def _literal_strings(node: ast.AST) -> set[str]:
+    """The string constants of ``node``: itself, or the members of a tuple, list or set."""
+    if isinstance(node, ast.Constant) and isinstance(node.value, str):
+        return {node.value}
+    if isinstance(node, ast.Tuple | ast.List | ast.Set):
+        return {s for e in node.elts for s in _literal_strings(e)}
+    return set()
+
+
+def solver_tags(src: Path = SRC, package: str = PACKAGE) -> set[str]:
+    """The ``solver.type`` values: the ``type: Literal[...]`` of each member of the schema's
+    ``Solver`` union."""
+    tree = ast.parse((src / package / "schema.py").read_text())
+    members: set[str] = set()
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == "Solver" for t in node.targets
+        ):
+            members = {n.id for n in ast.walk(node.value) if isinstance(n, ast.Name)}
+    tags = set()
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef) and node.name in members:
+            for item in node.body:
+                is_type = isinstance(item, ast.AnnAssign) and getattr(item.target, "id", "")
+                if is_type == "type":
+                    tags |= {s for n in ast.walk(item.annotation) for s in _literal_strings(n)}
+    return tags
+
+
+def _names_a_solver(node: ast.AST) -> bool:
+    """Whether ``node`` reads like a solver's mapping: ``solver``, ``case.solver``,
+    ``solver_spec`` ..."""
+    name = node.id if isinstance(node, ast.Name) else getattr(node, "attr", "")
+    return "solver" in name.lower()
+
+
+def _is_solver_type(node: ast.AST) -> bool:
+    return isinstance(node, ast.Attribute) and node.attr == "type" and _names_a_solver(node.value)
+
+
+def _solver_classes(trees: dict[str, ast.Module], tags: set[str]) -> set[str]:
+    """Classes that stand for one solver: the schema's members of the union (a class with
+    ``type: Literal[tag]``) and the solver classes (a class with ``tag = "<tag>"``)."""
+    out = set()
+    for tree in trees.values():
+        for node in ast.walk(tree):
+            if not isinstance(node, ast.ClassDef):
+                continue
+            for item in node.body:
+                if isinstance(item, ast.Assign) and any(
+                    getattr(t, "id", "") == "tag" for t in item.targets
+                ):
+                    if _literal_strings(item.value) & tags:
+                        out.add(node.name)
+                if isinstance(item, ast.AnnAssign) and getattr(item.target, "id", "") == "type":
+                    found = {s for n in ast.walk(item.annotation) for s in _literal_strings(n)}
+                    if found and found <= tags:
+                        out.add(node.name)
+    return out
+
+
+def _branches(tree: ast.Module, tags: set[str], classes: set[str]) -> list[int]:
+    """Lines of ``tree`` that branch on which solver a case has."""
+    lines = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Compare):
+            operands = [node.left, *node.comparators]
+            typed = any(
+                isinstance(o, ast.Attribute) and o.attr in ("type", "tag") for o in operands
+            )
+            named = any(_is_solver_type(o) for o in operands)
+            tagged = any(_literal_strings(o) & tags for o in operands)
+            a_class = any(isinstance(o, ast.Name) and o.id in classes for o in operands)
+            if named or (typed and tagged) or (typed and a_class):
+                lines.append(node.lineno)
+        elif isinstance(node, ast.Match):
+            subject = node.subject
+            values = {
+                s
+                for case in node.cases
+                for p in ast.walk(case.pattern)
+                if isinstance(p, ast.MatchValue)
+                for s in _literal_strings(p.value)
+            }
+            typed = isinstance(subject, ast.Attribute) and subject.attr in ("type", "tag")
+            if _is_solver_type(subject) or (typed and values & tags):
+                lines.append(node.lineno)
+        elif isinstance(node, ast.Subscript) and _is_solver_type(node.slice):
+            lines.append(node.lineno)  # a table keyed by the solver's type
+        elif (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id in ("isinstance", "issubclass")
+            and len(node.args) == 2
+        ):
+            kinds = node.args[1]
+            named = kinds.elts if isinstance(kinds, ast.Tuple) else [kinds]
+            if any(isinstance(k, ast.Name) and k.id in classes for k in named):
+                lines.append(node.lineno)
+    return sorted(lines)
+
+
+def solver_type_branches(src: Path = SRC, package: str = PACKAGE, owners=SOLVER_TYPE_OWNERS):
+    """``file:line`` of every branch on the solver's type outside ``owners``: a comparison of
+    ``solver.type`` (any object named like a solver), or of any ``.type`` / ``.tag`` with a
+    solver's tag or class; a ``match`` on them; a table indexed by ``solver.type``; an
+    ``isinstance`` / ``issubclass`` test against a solver's schema or solver class."""
+    modules = _modules(src, package)
+    trees = {name: ast.parse(path.read_text()) for name, path in modules.items()}
+    tags = solver_tags(src, package)
+    classes = _solver_classes(trees, tags)
+    out = []
+    for name, tree in trees.items():
+        if name in owners:
+            continue
+        rel = modules[name].relative_to(src)
+        out += [f"{rel}:{line}" for line in _branches(tree, tags, classes)]
+    return out
+
+
+# -- parameters ----------------------------------------------------------------------------------
 def parameter_counts() -> dict[str, int]:
     """``module:function`` -> its parameter count, for every function over the limit."""
     over = {}
@@ -126,37 +332,159 @@ def parameter_counts() -> dict[str, int]:
     return over
 
 
-def _within_known(cycle: list[str]) -> bool:
-    return any(set(cycle) <= known for known in KNOWN_CYCLES)
-
-
+# -- the tree ------------------------------------------------------------------------------------
 def test_the_checks_see_the_package():
     graph = import_graph()
-    assert "perifrac.run.driver" in graph
     assert "perifrac.model" in graph["perifrac.run.driver"]
+    # under TYPE_CHECKING only (solvers/explicit.py), and inside a function (reference/fem.py)
+    assert "perifrac.model" in graph["perifrac.solvers.explicit"]
+    assert "perifrac.solvers.linear" in graph["perifrac.reference.fem"]
+
+
+def _documented_layers() -> list[tuple[str, tuple[str, ...]]]:
+    """The table of docs/architecture.md's "Layers, bottom up", as :data:`LAYERS`."""
+    text = DOCS.read_text()
+    table = text[text.index("## Layers, bottom up") :].split("\n\n")[1]
+    out = []
+    for row in table.splitlines()[2:]:  # the header and its rule
+        layer, modules = (c.strip() for c in row.strip("|").split("|")[:2])
+        names = []
+        for path in re.findall(r"`([\w/.]+)`", modules):
+            name = path.removesuffix("/").removesuffix(".py").replace("/", ".")
+            names.append(PACKAGE if name == "__init__" else f"{PACKAGE}.{name}")
+        out.append((layer, tuple(names)))
+    return out
+
+
+def test_the_documented_layers_are_the_checked_ones():
+    def rows(layers):
+        return [(layer, sorted(names)) for layer, names in layers]
+
+    assert rows(_documented_layers()) == rows(LAYERS)
+
+
+def test_every_module_has_a_layer():
+    assert [m for m in _modules() if layer_of(m) is None] == []
+
+
+def test_no_module_imports_a_higher_layer():
+    graph = import_graph()
+    upward = upward_imports(graph)
+    new = {
+        name: {t: line for t, line in targets.items() if t not in PENDING.get(name, ())}
+        for name, targets in upward.items()
+    }
+    assert _describe({k: v for k, v in new.items() if v}) == []
+
+
+def test_pending_imports_are_still_there():
+    """An upward import that is gone must leave PENDING."""
+    upward = upward_imports(import_graph())
+    gone = {
+        (name, target)
+        for name, targets in PENDING.items()
+        for target in targets
+        if target not in upward.get(name, {})
+    }
+    assert gone == set()
+
+
+def test_no_import_cycle():
+    """Within a layer too; the pending imports are left to their own test."""
+    assert cycles(_without_pending(import_graph())) == []
+
+
+def test_no_solver_type_branch_outside_the_schema_and_the_registry():
+    assert solver_type_branches() == []
+
+
+def test_the_solver_tags_are_read_from_the_schema():
+    assert solver_tags() == {"explicit", "damped", "adr", "static"}
+
+
+def test_no_function_over_the_parameter_limit():
+    assert parameter_counts() == {}
+
+
+# -- the checks on planted faults ----------------------------------------------------------------
+def _package(root: Path, files: dict[str, str]) -> Path:
+    """A package ``pkg`` under ``root`` with the given files (relative path -> source)."""
+    for rel, text in {"pkg/__init__.py": "", **files}.items():
+        path = root / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    return root
+
+
+#: a two-layer package for the planted faults
+PLANTED_LAYERS = [("low", ("pkg.low", "pkg.peer")), ("high", ("pkg.high",))]
+
+
+def test_a_planted_upward_import_is_caught(tmp_path):
+    src = _package(
+        tmp_path,
+        {
+            "pkg/high.py": "from pkg import low\n",
+            # one inside a function, one under TYPE_CHECKING: both count
+            "pkg/low.py": "def f():\n    from pkg.high import g\n",
+            "pkg/peer.py": (
+                "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from pkg import high\n"
+            ),
+        },
+    )
+    graph = import_graph(src, "pkg")
+    upward = upward_imports(graph, PLANTED_LAYERS, "pkg")
+    assert upward == {"pkg.low": {"pkg.high": 2}, "pkg.peer": {"pkg.high": 3}}
+    assert _describe(upward, src, PLANTED_LAYERS, "pkg") == [
+        "pkg/low.py:2 pkg.low (low) imports pkg.high (high)",
+        "pkg/peer.py:3 pkg.peer (low) imports pkg.high (high)",
+    ]
+
+
+def test_a_planted_cycle_is_caught(tmp_path):
+    src = _package(
+        tmp_path,
+        {
+            "pkg/low.py": "from pkg import peer\n",
+            "pkg/peer.py": "def f():\n    from . import low\n",
+            "pkg/high.py": "import pkg.low\n",
+        },
+    )
+    graph = import_graph(src, "pkg")
+    assert upward_imports(graph, PLANTED_LAYERS, "pkg") == {}  # one layer: allowed, but
+    assert cycles(graph) == [["pkg.low", "pkg.peer"]]
 
 
 def test_cycles_are_found():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 
-def test_no_new_import_cycle():
-    assert [c for c in cycles(import_graph()) if not _within_known(c)] == []
-
-
-def test_known_cycles_are_still_there():
-    """A known cycle that is gone must leave KNOWN_CYCLES."""
-    found = [set(c) for c in cycles(import_graph())]
-    for known in KNOWN_CYCLES:
-        assert any(c <= known and len(c) > 1 for c in found), sorted(known)
-
-
-def test_no_new_function_over_the_parameter_limit():
-    over = parameter_counts()
-    assert {k: v for k, v in over.items() if v > KNOWN_OVER.get(k, MAX_PARAMETERS)} == {}
-
-
-def test_known_overs_are_still_over():
-    """A function brought under the limit must leave KNOWN_OVER."""
-    over = parameter_counts()
-    assert [k for k in KNOWN_OVER if k not in over] == []
+def test_a_planted_solver_type_branch_is_caught(tmp_path):
+    schema = (
+        "from typing import Annotated, Literal\n"
+        "class Fast:\n"
+        '    type: Literal["fast"]\n'
+        "class Slow:\n"
+        '    type: Literal["slow"]\n'
+        "Solver = Annotated[Fast | Slow, 0]\n"
+    )
+    code = (
+        "def f(case, spec, bc, node):\n"
+        '    if case.solver.type == "fast":\n'  # 2: named a solver
+        "        pass\n"
+        '    if spec.type in ("slow", "x"):\n'  # 4: a solver's tag
+        "        pass\n"
+        "    match spec.type:\n"  # 6: a match on a tag
+        '        case "fast":\n'
+        "            pass\n"
+        "    table = {}[case.solver.type]\n"  # 9: a table keyed by it
+        "    if isinstance(spec, Slow):\n"  # 10: a solver's class
+        "        pass\n"
+        '    if bc.type == "force" or node.tag == spec:\n'  # not a solver's
+        "        pass\n"
+        "    return dict(solver=case.solver.type), table\n"  # a label, not a branch
+    )
+    src = _package(tmp_path, {"pkg/schema.py": schema, "pkg/use.py": code})
+    assert solver_tags(src, "pkg") == {"fast", "slow"}
+    found = solver_type_branches(src, "pkg", owners=("pkg.schema",))
+    assert found == [f"pkg/use.py:{n}" for n in (2, 4, 6, 9, 10)]
