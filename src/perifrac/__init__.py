@@ -13,6 +13,8 @@ before starting Python on a busy or shared machine, where spinning OpenMP thread
 models down many times over.
 """
 
+# first, before any module with a jitted function: Numba's cache keyed on the kernels' sources
+from perifrac import numba_cache  # noqa: F401  # isort: skip
 from perifrac.build import build_model
 from perifrac.case import load_case, override
 from perifrac.errors import CaseError, DivergenceError

@@ -36,7 +36,16 @@ PACKAGE = "perifrac"
 #: solvers (its FEM solves with ``solvers.linear``) and ``run/`` (the summary's Timoshenko
 #: deflection), while ``calibration/`` and ``verify/`` run cases and stay above ``run/``.
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
-    ("base", ("perifrac.errors", "perifrac.version", "perifrac.process", "perifrac.serial")),
+    (
+        "base",
+        (
+            "perifrac.errors",
+            "perifrac.version",
+            "perifrac.process",
+            "perifrac.serial",
+            "perifrac.numba_cache",
+        ),
+    ),
     ("input", ("perifrac.choices", "perifrac.schema", "perifrac.examples")),
     ("body", ("perifrac.geometry", "perifrac.bonds", "perifrac.conditions")),
     # below the material: a material may import a damage model, not the reverse
