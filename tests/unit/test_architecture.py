@@ -66,9 +66,6 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
 #: imports of a higher layer that are still there: importer -> the modules it imports.
 #: issue 28: the material-layer refactor removes these
 PENDING: dict[str, set[str]] = {
-    # material/breaking.py (LAMMPS's rule, to become perifrac/damage/lammps.py): the breaking
-    # pass of the kernels, and the Model type (TYPE_CHECKING; model.py imports it back)
-    "perifrac.material.breaking": {"perifrac.kernels.breaking", "perifrac.model"},
     # schema.py's ``material.kernel`` validator looks the name up in the material's kernel
     # registry (an open one: register_kernel); it moves with the material's tagged union
     "perifrac.schema": {"perifrac.material.kernels"},

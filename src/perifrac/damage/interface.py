@@ -146,9 +146,12 @@ class DamageModel(Protocol):
     """What a damage model supplies (:mod:`perifrac.damage`).
 
     A model whose history needs a pass after each central-difference step (LAMMPS's rule)
-    also has ``after_step(model, u, bond_state, history) -> int``, the bond entries it broke
-    (this rank's); the explicit solver then steps one kernel call at a time. A model without
-    one has ``after_step = None``.
+    also has ``after_step(x, bonds, u, bond_state, history, exchange) -> int``: on the
+    reference positions, the bonds (CSR) and the displacement the step's force was evaluated
+    at, it updates the bond states and the history in place, refreshes the ghost rows of the
+    per-particle history with ``exchange`` (a rank's halo) and returns the bond entries it
+    broke (this rank's); the explicit solver then steps one kernel call at a time. A model
+    without one has ``after_step = None``.
     """
 
     #: its name in the summary and ``info``

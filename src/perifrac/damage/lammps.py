@@ -18,19 +18,16 @@ rule's history (``s0_particle``), kept by the solver's state and its checkpoints
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numba as nb
 import numpy as np
 
 from perifrac.bonds.arrays import BROKEN, INTACT
+from perifrac.bonds.search import BondFamily
 from perifrac.damage.critical_stretch import CriticalStretchParams
 from perifrac.damage.interface import HistoryField
-
-if TYPE_CHECKING:
-    from perifrac.model import Model
 
 #: LAMMPS's s0 of a particle before its first step (atom_vec_peri.cpp: s0 = DBL_MAX)
 UNSET = float(np.finfo(np.float64).max)
@@ -132,25 +129,33 @@ class LammpsRule:
         return CriticalStretchParams(math.inf)
 
     def after_step(
-        self, model: Model, u: np.ndarray, bond_state: np.ndarray, history: dict
+        self,
+        x: np.ndarray,
+        bonds: BondFamily,
+        u: np.ndarray,
+        bond_state: np.ndarray,
+        history: dict[str, np.ndarray],
+        exchange: Callable[[np.ndarray], None],
     ) -> int:
-        """Judge every intact bond at ``u`` (the step's u^n, ghosts current) against the
-        limits of the last step and update them in place (their ghosts exchanged on a rank).
-        Returns this rank's broken entries."""
-        b = model.bonds
+        """Judge every intact bond at ``u`` (n, d), the step's u^n with its ghosts current, on
+        the reference positions ``x`` (n, d) and the bonds (CSR), against the limits of the
+        last step, and update the limits in ``history`` in place, their ghost rows refreshed
+        by ``exchange`` (a rank's halo; a no-op serially). Returns this rank's broken
+        entries."""
         s0 = history[LIMITS]
+        n = x.shape[0]
         total = lammps_breaking(
-            model.lattice.points,
+            x,
             u,
-            b.indptr,
-            b.indices,
-            b.lengths,
+            bonds.indptr,
+            bonds.indices,
+            bonds.lengths,
             bond_state,
             s0,
-            np.empty(model.n),
+            np.empty(n),
             self.s00,
             self.alpha,
-            np.zeros(model.n, dtype=np.int64),
+            np.zeros(n, dtype=np.int64),
         )
-        model.exchange(s0)
+        exchange(s0)
         return int(total)

@@ -346,7 +346,10 @@ def _stepwise(model: Model, state: CentralState, load, work, contact, path) -> i
                 rows, f, (state.u, state.u_prev, contact.u_old), state.step + k, path, state.dt
             )
         if after_step is not None:  # judged at u^n, where the step's force was
-            broke += after_step(model, state.u_prev, state.bond_state, state.history)
+            x, bonds = model.lattice.points, model.bonds
+            broke += after_step(
+                x, bonds, state.u_prev, state.bond_state, state.history, model.exchange
+            )
     return broke
 
 
