@@ -204,7 +204,9 @@ def main() -> int:
         row_pos = np.arange(b.indices.size) - np.repeat(b.indptr[:-1], np.diff(b.indptr))
         codes = (row_pos % 256).astype(np.uint8)
         kernels = [make(dim, v) for v in range(len(VARIANTS))]
-        params = model.material.params
+        p = model.material.params
+        # these loops' own params, the bond-based scalars as they were (s0 first)
+        params = (model.material.critical_stretch, p.horizon, p.half_dx, p.current_rule)
         call = (xf, uf, b.indptr, b.indices, b.length, b.cv, state, params, out, scratch, codes)
         ref = None
         checks = []

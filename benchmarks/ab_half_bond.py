@@ -201,7 +201,10 @@ def main() -> None:
     st = initial_state(model, DT)
     st.u[:] = 1e-9 * np.random.default_rng(0).standard_normal(st.u.shape)
     st.u_prev[:] = st.u
-    x, bonds, params = model.lattice.points, model.bonds.arrays, model.material.params
+    x, bonds = model.lattice.points, model.bonds.arrays
+    mat, damage = model.material.law(st.history)
+    # this loop's own params, the bond-based scalars as they were (s0 first)
+    params = (model.material.critical_stretch, mat.horizon, mat.half_dx, mat.current_rule)
     cond = model.conditions.arrays()
     coefs = (model.density / DT**2, 2.0 * model.density / DT**2, model.density / DT**2)
     lams = (0.0, 0.0, 0.0)
@@ -216,7 +219,8 @@ def main() -> None:
         u, un, state = st.u.copy(), st.u_prev.copy(), st.bond_state.copy()
         for _ in range(nsteps):
             if mode is None:
-                _step(x, u, un, bonds, state, params, cond, coefs, lams, out, model.workspace())
+                ws = model.workspace()
+                _step(x, u, un, bonds, state, mat, damage, cond, coefs, lams, out, ws)
             else:
                 half = (*topo, mode)
                 half_step(x, u, un, bonds, half, state, params, cond, coefs, lams, out, work)

@@ -35,6 +35,14 @@ if TYPE_CHECKING:
     from pydantic import BaseModel
 
 
+def _protocol_members() -> list[str]:
+    """The members :class:`~perifrac.material.interface.Material` asks of a material."""
+    names = set(Material.__annotations__) | {
+        k for k in vars(Material) if not k.startswith("_") and k != "mro"
+    }
+    return sorted(names)
+
+
 @dataclass(frozen=True)
 class Bonds(BondFamily):
     """The bond part: the neighbour search's CSR result with each entry's constants and its
@@ -156,13 +164,13 @@ class Model:
     blocks: BlockMap | None = None
 
     def __post_init__(self) -> None:
-        # a bond-based material carries byte codes of its bonds' constants (perifrac.bonds.codes)
-        code = getattr(self.material, "code", None)
-        if code is not None and code.size != self.bonds.n_entries:
-            raise ValueError(
-                f"the material's bond codes cover {code.size} entries, the bonds have "
-                f"{self.bonds.n_entries}: give the model material.on_bonds(bonds.arrays)"
+        if not isinstance(self.material, Material):
+            missing = [k for k in _protocol_members() if not hasattr(self.material, k)]
+            raise TypeError(
+                f"{type(self.material).__name__} is not a perifrac Material: it lacks "
+                f"{', '.join(missing)} (perifrac.material.interface.Material)"
             )
+        self.material.check_bonds(self.bonds.arrays)
 
     @property
     def n(self) -> int:

@@ -167,6 +167,59 @@ def _compile_without_cache() -> None:
     Dispatcher.enable_caching = enable_caching
 
 
+def _foreign(t) -> bool:
+    """Whether the Numba type ``t`` names a class from outside perifrac: a NamedTuple of a
+    material, a damage model or a bundle defined elsewhere (a user's script, the tests)."""
+    from numba.core import types
+
+    if isinstance(t, types.BaseNamedTuple):
+        module = getattr(t.instance_class, "__module__", "") or ""
+        return module.partition(".")[0] != "perifrac" or any(_foreign(e) for e in t.types)
+    if isinstance(t, types.BaseTuple):
+        return any(_foreign(e) for e in t.types)
+    return False
+
+
+def _keep_indexes_loadable() -> None:
+    """Keep every process able to read perifrac's cache indexes.
+
+    Numba keeps one index per cached function, a pickle of every signature compiled, and a
+    process that cannot import a class named there cannot read the index at all
+    (``ModuleNotFoundError`` when it loads the function). A perifrac kernel compiled for a
+    material defined outside perifrac (a user's, the tests' spring) is therefore not saved:
+    it compiles anew in each process that uses it. An index that still cannot be read (one
+    written before this rule, or naming a class since renamed) counts as empty, as an
+    obsolete one does, and is rewritten."""
+    import pickle
+
+    from numba.core import caching
+
+    save = caching.Cache.save_overload
+    if getattr(save, "perifrac_guard", False):
+        return
+
+    def save_overload(self, sig, data) -> None:
+        module = getattr(self._py_func, "__module__", "") or ""
+        args = getattr(sig, "args", sig)
+        if module.partition(".")[0] == "perifrac" and any(_foreign(t) for t in args):
+            return
+        save(self, sig, data)
+
+    load = caching.IndexDataCacheFile._load_index
+
+    def load_index(self) -> dict:
+        try:
+            return load(self)
+        except (ImportError, AttributeError, EOFError, pickle.UnpicklingError):
+            if "perifrac" in Path(self._index_path).parts:  # perifrac's folder or sources
+                return {}
+            raise
+
+    save_overload.perifrac_guard = True
+    caching.Cache.save_overload = save_overload
+    caching.IndexDataCacheFile._load_index = load_index
+
+
 def configure(tries: list[tuple[Path, Path | None, str]] | None = None) -> CacheChoice:
     """Point ``numba.config.CACHE_DIR`` at the keyed folder (see the module docstring).
 
@@ -200,3 +253,4 @@ def configure(tries: list[tuple[Path, Path | None, str]] | None = None) -> Cache
 
 #: where this process caches perifrac's kernels
 CACHE = configure()
+_keep_indexes_loadable()

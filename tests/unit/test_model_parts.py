@@ -3,6 +3,7 @@ script builds one, stepped by a solver to the same bits as the same body from a 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -19,7 +20,7 @@ from perifrac.material.constants import micromodulus_constant
 from perifrac.material.kernels import get_kernel
 from perifrac.model import Bonds, Model, Settings
 from perifrac.run.recorder import Recorder
-from perifrac.schema import ExplicitSolver
+from perifrac.schema import ExplicitSolver, StaticSolver
 from perifrac.solvers.registry import solver_class
 from tests.conftest import PAPER_MATERIAL, plate_case
 
@@ -112,3 +113,25 @@ def test_figures_outline_a_model_from_parts_by_its_lattice():
     assert bare.holes == [] and bare.cracks == []
     # from a case: the case's own outline, at the same dx and m
     assert (drawn.dx, drawn.m) == (bare.dx, bare.m)
+
+
+def test_the_static_solver_takes_a_model_from_parts():
+    """A model from parts has no case geometry (``settings.geometry`` None); the static
+    solver's support check used to read its perturbation and raise AttributeError (issue
+    28): held in x alone on its left side (the pins then take the free rigid motions, and
+    the check runs) and pulled in x at its right side, it solves as from a case."""
+    ours, theirs = plate_from_parts(), plate_from_case()
+    for model in (ours, theirs):
+        model.conditions.fixed[:, 1] = 0  # uy free: a rigid motion for the pins
+        right = select_boundary(model.lattice, "right", 1)
+        model.conditions.b_load[right, 0] = 1.0e9  # N/m^3, along x: the clamp holds it
+        model.conditions.velocity[:] = 0.0
+        model.settings = dataclasses.replace(
+            model.settings, solver=StaticSolver(type="static", increments=1)
+        )
+        cls = solver_class(model.settings.solver)
+        cls.check(model, model.stable_dt())  # as the run driver does before solving
+    a, b = _solve(ours), _solve(theirs)
+    assert a.extra["residual"] <= StaticSolver(type="static").beta  # paper Eq. (19)
+    assert np.abs(a.u[:, 0]).max() > 0.0  # it moved
+    assert np.array_equal(a.u, b.u)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -25,6 +24,7 @@ from perifrac.bonds.arrays import BROKEN, BondArrays
 from perifrac.bonds.codes import bond_codes
 from perifrac.bonds.volumes import RULE_CODE, reference_factors, volume_factor
 from perifrac.damage.interface import DamageModel, bond_fails, damaged_coef
+from perifrac.material.defaults import MaterialDefaults
 from perifrac.material.interface import first_pass, particle_force
 from perifrac.material.kernels import Kernel
 from perifrac.material.scratch import TERMS_PER_ENTRY, store_terms, sum_terms
@@ -346,7 +346,7 @@ def stiffness_coo(
 
 
 @dataclass(frozen=True)
-class BondBased:
+class BondBased(MaterialDefaults):
     """The paper's bond-based material (:class:`~perifrac.material.interface.Material`).
 
     Parameters
@@ -407,15 +407,6 @@ class BondBased:
             self.cv_table,
         )
 
-    def law(self, history: Mapping[str, np.ndarray]) -> tuple[BondParams, NamedTuple]:
-        """The kernels' ``law``: (:attr:`params`, the damage model's kernel parameters over a
-        state's damage ``history``)."""
-        return self.params, self.damage.kernel_params(history)
-
-    @property
-    def critical_stretch(self) -> float:
-        return self.damage.critical_stretch
-
     @property
     def poisson(self) -> float:
         return POISSON[self.dimension]
@@ -437,10 +428,6 @@ class BondBased:
         Poisson's ratio (fixed per dimension)."""
         out = {"c0": self.c0, **self.damage.summary()}
         return out | {"model": self.model, "poissons_ratio": self.poisson}
-
-    def split_params(self) -> None:
-        """None: the bond law has no first pass, so a rank's kernels run as they are."""
-        return None
 
     def bond_constants(
         self,
@@ -473,6 +460,14 @@ class BondBased:
         coded = bond_codes(bonds.length, bonds.cv)
         code, length_table, cv_table = (None, None, None) if coded is None else coded
         return dataclasses.replace(self, code=code, length_table=length_table, cv_table=cv_table)
+
+    def check_bonds(self, bonds: BondArrays) -> None:
+        """The byte codes (:meth:`on_bonds`) must be those of ``bonds``: as many entries."""
+        if self.code is not None and self.code.size != bonds.indices.size:
+            raise ValueError(
+                f"the material's bond codes cover {self.code.size} entries, the bonds have "
+                f"{bonds.indices.size}: give the model material.on_bonds(bonds.arrays)"
+            )
 
     def stability_sum(self, bonds: BondArrays, out: np.ndarray) -> None:
         stiffness_sum(bonds.indptr, bonds.length, bonds.cv, bonds.vfac, self.current_rule, out)

@@ -20,26 +20,31 @@ A rank of a parallel run needs its ghosts' share of that pass before the forces:
 pass alone (the backend's ``first_pass`` kernel), exchanges what the pass wrote
 (:meth:`Material.split_params`), then calls the force kernels with params that skip it.
 
-Numba keys a cached function on its own source file only: after editing a material's force,
-delete ``src/perifrac/kernels/__pycache__`` so that the integrators compile it anew.
+Numba keys a cached function on its own source file only; perifrac keys its cache folder on
+the sources of ``material/``, ``damage/``, ``kernels/`` and ``bonds/``
+(:mod:`perifrac.numba_cache`), so an edit of a material's force compiles the integrators
+anew.
 
 Everything else a solver needs from a material runs in Python, on the model's
 :class:`~perifrac.bonds.arrays.BondArrays`: the stability sum for the time step, the
-Gershgorin density of ADR, the tangent stiffness triplets of the static solver and the
-strain energy density of the outputs. A material whose tangent is costly to assemble (LPS,
-whose dilatation couples particles 2 delta apart) adds ``tangent_product(x, bonds, state, v)``
-(A v without the matrix, shape (n, d)) and ``preconditioner_coo(x, bonds, state)`` (the
-triplets of a bond-based matrix that bounds A, a sum over bonds): the static solver's
-``solver.lps_tangent: newton-krylov`` takes them, and refuses the key for a material without.
+Gershgorin density of ADR and the strain energy density of the outputs. The static solver
+takes the tangent stiffness triplets of an :class:`AssembledTangent`; a material whose tangent
+is costly to assemble (LPS, whose dilatation couples particles 2 delta apart) is a
+:class:`MatrixFreeTangent` (A v without the matrix, and the triplets of a bond-based matrix
+that bounds A, a sum over bonds), which ``solver.lps_tangent: newton-krylov`` takes; for any
+other the solver applies a J v by finite differences of the force
+(:mod:`perifrac.solvers.fd_tangent`).
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple, Protocol
+from collections.abc import Mapping
+from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
 from perifrac.bonds.arrays import BondArrays
+from perifrac.damage.interface import DamageModel
 
 
 def particle_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
@@ -96,27 +101,48 @@ def first_pass(params, damage, bonds, state, xf, uf, d):
     raise NotImplementedError("first_pass runs in Numba kernels only, via an overload")
 
 
+@runtime_checkable
 class Material(Protocol):
-    """What a material supplies: its kernel parameters, per-bond constants, elastic constants
-    and the bond sums the solvers need. Arrays are the model's (n particles, nb bond entries,
-    d dimensions)."""
+    """What a material supplies: its kernel parameters, its damage model, per-bond constants,
+    elastic constants, the bond sums the solvers need and what the outputs report of it.
+    Arrays are the model's (n particles, nb bond entries, d dimensions).
 
-    #: the scalars the force kernels take; its type selects the :func:`particle_force` overload
-    params: NamedTuple
-    #: workspace floats per bond entry of the force (:meth:`perifrac.model.Model.workspace`)
-    scratch_per_entry: int
-    #: ``plane_stress``, ``plane_strain`` or ``3d``: the setting of its elastic constants
-    dimension: str
-    #: whether the tangent stiffness is a sum of one term per bond entry, so that the
-    #: stiffness of some bonds is :meth:`stiffness_coo` with only those intact: the static
-    #: solver then corrects its factor for broken bonds by a low-rank update
-    additive_stiffness: bool
+    ``tests/unit/material/test_conformance.py`` runs every material (bond-based, LPS, blocks
+    and a test material of its own) through every solver, a checkpoint's round trip and two
+    MPI ranks, and checks ``isinstance(material, Material)``. A material that also supplies
+    its tangent stiffness is an :class:`AssembledTangent` (bond-based) or a
+    :class:`MatrixFreeTangent` (LPS); the static solver takes a matrix-free J v by finite
+    differences of the force from any other (:mod:`perifrac.solvers.fd_tangent`).
+    :class:`~perifrac.material.defaults.MaterialDefaults` gives a new material the members
+    that follow from the others.
+    """
+
     #: its name in ``material.model`` (``bond``, ``lps``), which summary.json reports
     model: str
+    #: ``plane_stress``, ``plane_strain`` or ``3d``: the setting of its elastic constants
+    dimension: str
+    #: workspace floats per bond entry of the force (:meth:`perifrac.model.Model.workspace`)
+    scratch_per_entry: int
+    #: whether the tangent stiffness is a sum of one term per bond entry, so that the
+    #: stiffness of some bonds is the material's with only those intact: the static solver
+    #: then corrects its factor for broken bonds by a low-rank update
+    additive_stiffness: bool
+    #: how its bonds fail and what they remember (:class:`perifrac.damage.interface.
+    #: DamageModel`)
+    damage: DamageModel
+
+    @property
+    def params(self) -> NamedTuple:
+        """The scalars and arrays its force kernels take (no damage model's: see
+        :meth:`law`); the type selects the :func:`particle_force` overload."""
+
+    def law(self, history: Mapping[str, np.ndarray]) -> tuple[NamedTuple, NamedTuple]:
+        """The kernels' ``law``: (:attr:`params`, the damage model's kernel parameters over a
+        solver state's damage ``history``)."""
 
     @property
     def critical_stretch(self) -> float:
-        """s0 (inf where bonds never break)."""
+        """The damage model's smallest stretch of failure (inf where bonds never break)."""
 
     @property
     def youngs_modulus(self) -> float:
@@ -125,6 +151,19 @@ class Material(Protocol):
     @property
     def poisson(self) -> float:
         """Poisson's ratio of the model."""
+
+    @property
+    def contact_modulus(self) -> float:
+        """The micro-modulus c of Silling's short-range contact force, N/m^6 (2D: per unit
+        thickness), which ``contact.stiffness`` multiplies (:mod:`perifrac.contact`)."""
+
+    def summary(self) -> dict:
+        """Its entries in summary.json: ``c0`` (None where it has none), the damage model's
+        (``critical_stretch`` ...), ``model``, ``poissons_ratio`` and its own."""
+
+    def info_lines(self, factor: float | None) -> list[tuple[str, str]]:
+        """``perifrac info``'s (label, text) lines; ``factor``: the toughness factor that a
+        calibrated critical stretch was divided by, None elsewhere."""
 
     def bond_constants(
         self,
@@ -138,9 +177,13 @@ class Material(Protocol):
         V_j and equivalent radii r_j (nb,)."""
 
     def on_bonds(self, bonds: BondArrays, exchange=None) -> Material:
-        """The material with the per-particle constants that need its bonds (LPS: the
-        weighted volume); ``exchange`` (a rank's halo, None serially) fills the ghost rows.
-        A material with none returns itself."""
+        """The material with what needs its bonds (LPS: the weighted volume; bond-based: the
+        byte codes of the bond constants); ``exchange`` (a rank's halo, None serially) fills
+        the ghost rows. A material with none returns itself."""
+
+    def check_bonds(self, bonds: BondArrays) -> None:
+        """Raise ValueError where what :meth:`on_bonds` made belongs to other bonds (a model
+        built from parts calls it)."""
 
     def split_params(self) -> tuple[NamedTuple, tuple[np.ndarray, ...]] | None:
         """For a rank of a parallel run, whose ghosts need the first pass's values before the
@@ -155,10 +198,31 @@ class Material(Protocol):
     def gershgorin_density(self, x: np.ndarray, bonds: BondArrays, out: np.ndarray) -> None:
         """ADR's fictitious density per degree of freedom, shape (n, d)."""
 
-    def stiffness_coo(self, x: np.ndarray, bonds: BondArrays, state: np.ndarray) -> tuple:
-        """(rows, cols, vals) of the tangent stiffness A = -dL/du, intact bonds only."""
-
     def strain_energy_density(
         self, x: np.ndarray, u: np.ndarray, bonds: BondArrays, state: np.ndarray, out: np.ndarray
     ) -> None:
         """W per particle at displacement u (n, d), shape (n,), J/m^3."""
+
+
+@runtime_checkable
+class AssembledTangent(Protocol):
+    """A material that assembles its tangent stiffness (bond-based): the static solver
+    factors it."""
+
+    def stiffness_coo(self, x: np.ndarray, bonds: BondArrays, state: np.ndarray) -> tuple:
+        """(rows, cols, vals) of the tangent stiffness A = -dL/du at the reference
+        configuration, intact bonds only, N/m^5."""
+
+
+@runtime_checkable
+class MatrixFreeTangent(Protocol):
+    """A material whose tangent is costly to assemble (LPS): ``solver.lps_tangent:
+    newton-krylov`` applies it without a matrix, preconditioned by a bond-based bound."""
+
+    def tangent_product(
+        self, x: np.ndarray, bonds: BondArrays, state: np.ndarray, v: np.ndarray
+    ) -> np.ndarray:
+        """A v without the matrix, shape (n, d), N/m^3."""
+
+    def preconditioner_coo(self, x: np.ndarray, bonds: BondArrays, state: np.ndarray) -> tuple:
+        """(rows, cols, vals) of a bond-based matrix that bounds A, a sum over bonds."""

@@ -47,7 +47,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -65,6 +65,7 @@ from perifrac.material.bond_based import gershgorin_density
 from perifrac.material.bond_based import stiffness_coo as bond_stiffness_coo
 from perifrac.material.calibration import lattice_offsets
 from perifrac.material.constants import pd_energy_factor
+from perifrac.material.defaults import MaterialDefaults
 from perifrac.material.interface import first_pass, particle_force
 from perifrac.material.kernels import get_kernel
 from perifrac.material.lps_tangent import tangent_product
@@ -497,7 +498,7 @@ def majorant_stiffness(bonds: BondArrays, params: LpsParams, d: int) -> np.ndarr
 
 
 @dataclass(frozen=True, eq=False)
-class Lps:
+class Lps(MaterialDefaults):
     """The linear peridynamic solid (:class:`~perifrac.material.interface.Material`).
 
     Parameters
@@ -556,19 +557,10 @@ class Lps:
         beta, gamma = force_constants(self.dimension, self.youngs_modulus, self.poissons_ratio)
         return LpsParams(beta, gamma, self.m_inv, self.theta, 1)
 
-    def law(self, history: Mapping[str, np.ndarray]) -> tuple[LpsParams, NamedTuple]:
-        """The kernels' ``law``: (:attr:`params`, the damage model's kernel parameters over a
-        state's damage ``history``)."""
-        return self.params, self.damage.kernel_params(history)
-
     def split_params(self) -> tuple[LpsParams, tuple[np.ndarray]]:
         """(params with the kernels' first pass off, (theta,)): a rank runs the dilatation
         pass itself, exchanges theta of its ghosts, then the force pass reads both."""
         return self.params._replace(first_pass=0), (self.theta,)
-
-    @property
-    def critical_stretch(self) -> float:
-        return self.damage.critical_stretch
 
     @property
     def poisson(self) -> float:
@@ -642,6 +634,16 @@ class Lps:
             exchange(m)
         m_inv = np.divide(1.0, m, out=np.zeros(n), where=m > 0.0)
         return dataclasses.replace(self, m_inv=m_inv, theta=np.zeros(n))
+
+    def check_bonds(self, bonds: BondArrays) -> None:
+        """The weighted volumes (:meth:`on_bonds`) must be those of ``bonds``' particles."""
+        n = bonds.indptr.size - 1
+        if self.m_inv is None or self.m_inv.size != n:
+            have = None if self.m_inv is None else self.m_inv.size
+            raise ValueError(
+                f"the material's weighted volumes cover {have} particles, the bonds {n}: "
+                "give the model material.on_bonds(bonds.arrays)"
+            )
 
     @property
     def kappa(self) -> float:

@@ -47,8 +47,9 @@ import scipy.sparse.linalg as spla
 
 from perifrac.bonds.arrays import BROKEN, INTACT
 from perifrac.errors import CaseError
+from perifrac.material.interface import AssembledTangent, MatrixFreeTangent
 from perifrac.schema import StaticSolver
-from perifrac.solvers import linear
+from perifrac.solvers import fd_tangent, linear
 from perifrac.solvers.quasi_static import QuasiStaticSolver
 from perifrac.solvers.state import Outcome, State, evaluate_force, rest_fields
 
@@ -91,6 +92,8 @@ LOOSE_FRACTION = 1e-12
 FORCING = 0.1
 #: ``solver.lps_tangent`` of an LPS material where the case leaves it out
 DEFAULT_LPS_TANGENT = "newton-krylov"
+#: the tangent of a material without one of its own (:mod:`perifrac.solvers.fd_tangent`)
+FINITE_DIFFERENCE = "finite-difference"
 #: the assembled LPS tangent couples particles 2 delta apart (perifrac.material.lps): its
 #: matrix and factor hold the pattern of a family of twice the horizon, not the bonds' family.
 #: Measured (benchmarks/README.md, "The static solver's LPS tangent"): 2319 MB peak for the
@@ -108,26 +111,41 @@ KRYLOV_MAXITER = 200
 
 
 def stiffness_matrix(
-    model: Model, bond_state: np.ndarray, preconditioner: bool = False
+    model: Model,
+    bond_state: np.ndarray,
+    preconditioner: bool = False,
+    history: dict[str, np.ndarray] | None = None,
 ) -> sp.csr_matrix:
     """A = -dL/du on all n d degrees of freedom, intact bonds only, CSR, N/m^5; for a body
     read from a mesh or a point file, V_i times row i's, N/m^2 (:func:`row_volumes`). With
-    ``preconditioner``, the material's bond-based majorant of A instead (LPS,
-    ``preconditioner_coo``)."""
-    coo = model.material.preconditioner_coo if preconditioner else model.material.stiffness_coo
-    rows, cols, vals = coo(model.lattice.points, model.bonds.arrays, bond_state)
+    ``preconditioner``, the preconditioner of the Krylov path instead: the material's
+    bond-based majorant of A (LPS, ``preconditioner_coo``), or for a material without a
+    tangent of its own A by differences on the bonds' pattern
+    (:func:`perifrac.solvers.fd_tangent.preconditioner_coo`, at the damage ``history``)."""
+    material = model.material
+    x, bonds = model.lattice.points, model.bonds.arrays
+    if preconditioner and isinstance(material, MatrixFreeTangent):
+        rows, cols, vals = material.preconditioner_coo(x, bonds, bond_state)
+    elif isinstance(material, AssembledTangent) and not preconditioner:
+        rows, cols, vals = material.stiffness_coo(x, bonds, bond_state)
+    else:
+        rows, cols, vals = fd_tangent.preconditioner_coo(model, bond_state, history)
     ndof = model.n * model.dim
     a = sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
     weights = row_volumes(model)
     return a if weights is None else sp.diags(weights) @ a
 
 
-def lps_tangent(spec: StaticSolver, material) -> str | None:
-    """``solver.lps_tangent`` of a material with a matrix-free tangent (LPS), the default
-    where the case leaves it out; None for any other material."""
-    if not hasattr(material, "tangent_product"):
+def tangent_kind(spec: StaticSolver, material) -> str | None:
+    """How the static solver takes the tangent of ``material``: ``solver.lps_tangent`` (the
+    default where the case leaves it out) for a material with a matrix-free tangent (LPS),
+    None (assembled) for one that assembles it (bond-based), ``finite-difference``
+    (:mod:`perifrac.solvers.fd_tangent`) for any other."""
+    if isinstance(material, MatrixFreeTangent):
+        return spec.lps_tangent or DEFAULT_LPS_TANGENT
+    if isinstance(material, AssembledTangent):
         return None
-    return spec.lps_tangent or DEFAULT_LPS_TANGENT
+    return FINITE_DIFFERENCE
 
 
 def row_volumes(model: Model) -> np.ndarray | None:
@@ -198,7 +216,9 @@ def check_supports(model: Model) -> None:
         return
     motions = modes @ free  # the rigid motions no condition holds, shape (n d, k)
     c = model.conditions
-    perturbed = model.settings.geometry.perturbation > 0.0
+    # a model built from parts has no case geometry: its lattice is taken as it is
+    geometry = model.settings.geometry
+    perturbed = geometry is not None and geometry.perturbation > 0.0
     for loads in (c.b_load, c.b_const):
         f = (loads * np.reshape(model.weights, (-1, 1))).ravel()
         work = motions.T @ f
@@ -316,7 +336,7 @@ class StaticSolve(QuasiStaticSolver):
         """Loads the rigid-body pins would carry (:func:`check_supports`), and a linear
         solver that is not installed."""
         spec = model.settings.solver
-        if spec.lps_tangent is not None and lps_tangent(spec, model.material) is None:
+        if spec.lps_tangent is not None and not isinstance(model.material, MatrixFreeTangent):
             raise CaseError(
                 "solver.lps_tangent",
                 spec.lps_tangent,
@@ -367,9 +387,13 @@ class StaticSolve(QuasiStaticSolver):
         weights = row_volumes(model)
         self.rhs_weights = None if weights is None else weights[self.free]
         self.method = linear.choose(self.spec.linear_solver, self.free.size)
-        self.tangent = lps_tangent(self.spec, model.material)
-        #: newton-krylov: the factor is the majorant's, A is applied without a matrix
-        self.krylov = self.tangent == "newton-krylov"
+        self.tangent = tangent_kind(self.spec, model.material)
+        #: newton-krylov: the factor is the majorant's, A is applied without a matrix;
+        #: finite-difference: A v by differences of the force, the factor of A on the bonds'
+        #: pattern by the same differences
+        self.krylov = self.tangent in ("newton-krylov", FINITE_DIFFERENCE)
+        #: the damage history the tangent is taken at (the state's, set by each solve)
+        self.history: dict[str, np.ndarray] | None = None
         self.krylov_iterations = 0
         self.loose_shift = 0.0  # the unit row's diagonal of loose particles (_assemble)
         self.factor: linear.Factor | None = None
@@ -386,7 +410,8 @@ class StaticSolve(QuasiStaticSolver):
         # broken bonds correct the factor by a low-rank update where the solve is direct and
         # the material's stiffness is a sum over bonds; else CG on the stale factor
         self.low_rank_limit = 0
-        additive = model.material.additive_stiffness or self.krylov  # the majorant is
+        # LPS's majorant is additive; the differences are the material's own tangent
+        additive = model.material.additive_stiffness or self.tangent == "newton-krylov"
         if self.method in linear.DIRECT and additive:
             self.low_rank_limit = min(LOW_RANK_MAX, LOW_RANK_BYTES // (8 * self.free.size or 1))
         self.correction: linear.LowRankCorrection | None = None
@@ -408,7 +433,8 @@ class StaticSolve(QuasiStaticSolver):
             "pin_reaction": self.pin_reaction,
         }
         if self.tangent is not None:
-            state.extra["solver_info"]["lps_tangent"] = self.tangent
+            key = "tangent" if self.tangent == FINITE_DIFFERENCE else "lps_tangent"
+            state.extra["solver_info"][key] = self.tangent
             state.extra["solver_info"]["krylov_iterations"] = self.krylov_iterations
         return status
 
@@ -421,7 +447,7 @@ class StaticSolve(QuasiStaticSolver):
         so unless a load acts on it (then Eq. 19 cannot be met, and the load fails) its
         position does not matter.
         """
-        a = stiffness_matrix(self.model, bond_state, self.krylov)
+        a = stiffness_matrix(self.model, bond_state, self.krylov, self.history)
         a = a[self.free][:, self.free].tocsr()
         diag = a.diagonal()
         self.loose = diag == 0.0
@@ -459,7 +485,7 @@ class StaticSolve(QuasiStaticSolver):
             return False
         newly = (self.factored_state != BROKEN) & (bond_state == BROKEN)
         lost = np.where(newly, INTACT, BROKEN).astype(np.uint8)
-        lost = stiffness_matrix(self.model, lost, self.krylov)
+        lost = stiffness_matrix(self.model, lost, self.krylov, self.history)
         lost = lost[self.free][:, self.free]
         lost.eliminate_zeros()
         if np.count_nonzero(np.diff(lost.indptr)) > self.low_rank_limit:
@@ -474,6 +500,7 @@ class StaticSolve(QuasiStaticSolver):
     def _solve(self, state: State, rhs: np.ndarray, rtol: float) -> np.ndarray:
         if self.rhs_weights is not None:  # the rows of A times V_i (row_volumes)
             rhs = rhs * self.rhs_weights
+        self.history = state.history
         x = self._solve_system(state, rhs, rtol)
         x[self.loose] = 0.0  # loose particles stay put (see _assemble)
         return x
@@ -527,9 +554,12 @@ class StaticSolve(QuasiStaticSolver):
 
         def product(v):
             full[self.free] = v
-            av = m.material.tangent_product(
-                m.lattice.points, m.bonds.arrays, bond_state, full.reshape(shape)
-            )
+            if self.tangent == FINITE_DIFFERENCE:
+                av = fd_tangent.tangent_product(m, bond_state, state.history, full.reshape(shape))
+            else:
+                av = m.material.tangent_product(
+                    m.lattice.points, m.bonds.arrays, bond_state, full.reshape(shape)
+                )
             av = av.reshape(-1)[self.free]
             if self.rhs_weights is not None:  # rows times V_i, as the matrix's (row_volumes)
                 av = av * self.rhs_weights

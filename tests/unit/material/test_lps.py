@@ -8,6 +8,7 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from perifrac.case import from_mapping
 from perifrac.errors import CaseError
 from perifrac.material.calibration import lattice_offsets
 from perifrac.material.lps import (
@@ -18,7 +19,7 @@ from perifrac.material.lps import (
     moduli,
 )
 from perifrac.solvers.state import evaluate_force
-from tests.conftest import plate_case
+from tests.conftest import PAPER_MATERIAL, plate_case
 
 DIMENSIONS = ["plane_stress", "plane_strain", "3d"]
 #: the bond-based Poisson's ratio per setting (perifrac.material.bond_based.POISSON)
@@ -243,3 +244,34 @@ def test_time_step_and_adr_density_bound_the_spectrum(build, dimension, nu):
     model.material.gershgorin_density(model.lattice.points, model.bonds.arrays, dens)
     scaled = sp.diags(1.0 / np.sqrt(dens.ravel())) @ a @ sp.diags(1.0 / np.sqrt(dens.ravel()))
     assert spla.eigsh(scaled, k=1, which="LA", return_eigenvectors=False)[0] <= 4.0
+
+
+def test_short_range_contact_takes_the_bulk_modulus_micromodulus():
+    """LPS with ``contact.short_range`` used to raise TypeError when the solver was built (the
+    contact read the model's c0, None for LPS; issue 28). Its micro-modulus is now the
+    constant-kernel bond-based c of the same bulk modulus: LAMMPS peri/lps's 18 K / (pi
+    delta^4) in 3D (pair_peri_lps.cpp), the constant kernel's c0 at the bond-based nu."""
+    from perifrac.damage.critical_stretch import CriticalStretch
+    from perifrac.material.constants import micromodulus_constant
+    from perifrac.material.kernels import get_kernel
+    from perifrac.material.lps import Lps
+    from perifrac.run import run_case
+
+    data = plate_case(material__model="lps", material__poissons_ratio=1.0 / 3.0)
+    data["contact"] = {"short_range": True}
+    result = run_case(from_mapping(data), None)
+    assert result.summary["status"] == "completed"
+    e, delta, dx = PAPER_MATERIAL["youngs_modulus"], 0.006, 0.002  # plate_case: m = 3
+    constant = get_kernel("constant")
+
+    def lps(dimension, nu, volume):
+        return Lps(
+            "constant", dimension, e, nu, CriticalStretch(math.inf), delta, dx, volume, "none"
+        )
+
+    plane = lps("plane_stress", 1.0 / 3.0, dx * dx)  # thickness 1 m
+    bond = micromodulus_constant(constant, "plane_stress", e, delta)
+    assert plane.contact_modulus == pytest.approx(bond, rel=1e-12)
+    solid = lps("3d", 0.3, dx**3)
+    kappa = e / (3.0 * (1.0 - 2.0 * 0.3))  # the bulk modulus
+    assert solid.contact_modulus == pytest.approx(18.0 * kappa / (math.pi * delta**4), rel=1e-12)

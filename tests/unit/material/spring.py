@@ -1,0 +1,94 @@
+"""A material of the tests' own: the linearised bond-based spring, f = c0 V_j (n . eta) /
+|xi| n on n = xi / |xi| (the paper's Eq. 3 linearised about the reference configuration, with
+the constant kernel), judged by any damage model. It supplies no tangent, so the static
+solver takes its finite-difference one. It is what a new material costs: its file, and the
+registry line of :func:`register`."""
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+from numba import types
+from numba.extending import overload
+
+from perifrac.bonds.arrays import BROKEN
+from perifrac.damage.interface import DamageModel, bond_fails, damaged_coef
+from perifrac.material.bond_based import POISSON, gershgorin_density
+from perifrac.material.defaults import MaterialDefaults
+from perifrac.material.interface import first_pass, particle_force
+
+
+class SpringParams(NamedTuple):
+    c0: float  # N/m^6 (2D: per unit thickness), the constant kernel's, docs/theory.md section 1
+
+
+@nb.njit(inline="always", cache=True)
+def _force(params, damage, bonds, state, i, xf, uf, d, allow_break):
+    f = np.zeros(3)
+    broke = 0
+    for k in range(bonds.indptr[i], bonds.indptr[i + 1]):
+        st, j, lref = state[k], bonds.indices[k], bonds.length[k]
+        xi, eta = np.zeros(3), np.zeros(3)
+        for a in range(d):
+            xi[a] = xf[d * j + a] - xf[d * i + a]
+            eta[a] = uf[d * j + a] - uf[d * i + a]
+        ell = np.sqrt(np.sum((xi + eta) ** 2))
+        dl2, den = ell * ell - lref * lref, lref * (ell + lref)
+        brk = bond_fails(damage, st, k, dl2, den, allow_break)
+        broke += brk
+        state[k] = BROKEN if brk else st
+        coef = params.c0 * bonds.cv[k] * np.sum(xi * eta) / lref**3
+        f += (0.0 if (st == BROKEN) | brk else damaged_coef(damage, k, dl2, den, coef)) * xi
+    return f[0], f[1], f[2], broke
+
+
+@overload(particle_force, inline="always")
+def _spring_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+    if isinstance(params, types.BaseNamedTuple) and params.instance_class is SpringParams:
+        return lambda params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t: _force(
+            params, damage, bonds, state, i, xf, uf, d, allow_break
+        )
+    return None
+
+
+@overload(first_pass, inline="always")
+def _no_first_pass(params, damage, bonds, state, xf, uf, d):
+    if isinstance(params, types.BaseNamedTuple) and params.instance_class is SpringParams:
+        return lambda params, damage, bonds, state, xf, uf, d: None
+    return None
+
+
+@dataclass(frozen=True, eq=False)
+class Spring(MaterialDefaults):
+    dimension: str
+    youngs_modulus: float  # Pa
+    c0: float  # N/m^6, the constant kernel's micro-modulus constant
+    damage: DamageModel
+    volume: float  # m^3, the lattice's particle volume
+    model = "spring"
+    scratch_per_entry = 0  # the loop sums in order itself
+    additive_stiffness = True  # one term per bond entry
+
+    params = property(lambda self: SpringParams(self.c0))
+    poisson = property(lambda self: POISSON[self.dimension])  # bond-based, linearised
+    contact_modulus = property(lambda self: self.c0)
+
+    def bond_constants(self, lengths, vectors, volumes=None, radii=None):
+        cv = np.full(lengths.size, self.volume) if volumes is None else np.asarray(volumes)
+        return cv, np.ones(lengths.size, dtype=np.float32)  # V_j; no partial volumes
+
+    def stability_sum(self, bonds, out):
+        rows = np.repeat(np.arange(out.size), np.diff(bonds.indptr))
+        out[:] = np.bincount(rows, self.c0 * bonds.cv / bonds.length, minlength=out.size)
+
+    def gershgorin_density(self, x, bonds, out):
+        b = bonds
+        gershgorin_density(x, b.indptr, b.indices, b.length, self.c0 * b.cv, out)
+
+    def strain_energy_density(self, x, u, bonds, state, out):
+        rows = np.repeat(np.arange(out.size), np.diff(bonds.indptr))
+        xi = x[bonds.indices] - x[rows]
+        e = np.sum(xi * (u[bonds.indices] - u[rows]), axis=1) / bonds.length
+        w = np.where(state == BROKEN, 0.0, 0.25 * self.c0 * bonds.cv * e * e / bonds.length)
+        out[:] = np.bincount(rows, w, minlength=out.size)
