@@ -32,7 +32,8 @@ from perifrac.bonds.volumes import volume_factor
 from perifrac.build import build_model
 from perifrac.case import from_mapping
 from perifrac.kernels.forces import _step
-from perifrac.solvers.state import initial_state, outputs
+from perifrac.solvers.state import initial_state
+from perifrac.solvers.stepping import outputs
 
 W = 4  # scratch floats per entry of this scheme's rows (terms and flag, interleaved)
 

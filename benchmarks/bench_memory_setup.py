@@ -19,7 +19,8 @@ import numpy as np
 from perifrac.bench import _case
 from perifrac.case import from_mapping
 from perifrac.build import build_model
-from perifrac.solvers.state import advance, initial_state
+from perifrac.solvers.state import initial_state
+from perifrac.solvers.stepping import advance
 dim = int(sys.argv[1])
 model = build_model(from_mapping(_case(dim, False)))
 state = initial_state(model, 1e-8)

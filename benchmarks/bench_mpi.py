@@ -45,7 +45,8 @@ def worker(steps: int, quick: bool) -> None:
     from perifrac.build import build_model
     from perifrac.case import from_mapping
     from perifrac.parallel.comm import world
-    from perifrac.solvers.state import advance, initial_state
+    from perifrac.solvers.state import initial_state
+    from perifrac.solvers.stepping import advance
 
     comm = world()
     case = from_mapping(_case(3, quick))

@@ -57,7 +57,8 @@ def measure(dim: int, threads: int, steps: int, quick: bool, material: str = "bo
 
     from perifrac.build import build_model
     from perifrac.case import from_mapping
-    from perifrac.solvers.state import advance, initial_state
+    from perifrac.solvers.state import initial_state
+    from perifrac.solvers.stepping import advance
 
     model = build_model(from_mapping(_case(dim, quick, material)))
     state = initial_state(model, DT)

@@ -3,7 +3,7 @@ force between particles without an intact bond (``contact.short_range``); docs/t
 section 5.
 
 Both are force densities on the particles, evaluated at u^n before each central-difference
-step and added to its external force density (:func:`perifrac.solvers.state.advance`); the
+step and added to its external force density (:func:`perifrac.solvers.stepping.advance`); the
 stepping kernel itself is unchanged.
 
 **Indenters.** A particle that penetrates an indenter by p = R - r > 0 feels the force density

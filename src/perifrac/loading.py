@@ -26,17 +26,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from perifrac.kernels.fields import damage_field
+from perifrac.solvers.forcing import Outcome, check_finite, count_broken
 from perifrac.solvers.pace import Pace, paced_advance
-from perifrac.solvers.state import (
-    CentralState,
-    Outcome,
-    State,
-    check_finite,
-    count_broken,
-    kept_arrays,
-    kept_scalars,
-    put_kept,
-)
+from perifrac.solvers.state import CentralState, State, kept_arrays, kept_scalars, put_kept
 
 if TYPE_CHECKING:
     from perifrac.model import Model

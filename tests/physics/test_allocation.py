@@ -15,7 +15,8 @@ SCRIPT = textwrap.dedent("""
     from numba.core.runtime import rtsys
     from perifrac.case import from_mapping
     from perifrac.build import build_model
-    from perifrac.solvers.state import advance, initial_state
+    from perifrac.solvers.state import initial_state
+    from perifrac.solvers.stepping import advance
     from tests.conftest import plate_case
 
     for dim in ("plane_stress", "3d"):

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from perifrac.material.bond_based import strain_energy_density
-from perifrac.solvers.state import advance, initial_state
+from perifrac.solvers.state import initial_state
+from perifrac.solvers.stepping import advance
 from tests.conftest import plate_case
 
 

@@ -9,7 +9,7 @@ from perifrac.build import build_model
 from perifrac.case import from_mapping
 from perifrac.errors import CaseError
 from perifrac.solvers.explicit import ExplicitDynamics
-from perifrac.solvers.state import advance
+from perifrac.solvers.stepping import advance
 from tests.conftest import plate_case
 
 S00 = 2.0e-4  # the critical stretch

@@ -8,7 +8,9 @@ import pytest
 from perifrac.case import load_case
 from perifrac.reference import fem
 from perifrac.run import run_case
-from perifrac.solvers.state import advance, evaluate_force, initial_state
+from perifrac.solvers.forcing import evaluate_force
+from perifrac.solvers.state import initial_state
+from perifrac.solvers.stepping import advance
 from tests.conftest import plate_case, with_hole_and_crack
 
 LPS = dict(material__model="lps", material__poissons_ratio=0.2)

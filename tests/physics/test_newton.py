@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
-from perifrac.solvers.state import advance, evaluate_force, initial_state
+from perifrac.solvers.forcing import evaluate_force
+from perifrac.solvers.state import initial_state
+from perifrac.solvers.stepping import advance
 from tests.conftest import plate_case, with_hole_and_crack
 
 RULES = ["paper-current", "paper-reference", "none"]

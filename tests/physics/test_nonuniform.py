@@ -10,8 +10,10 @@ import scipy.sparse as sp
 from perifrac.build import build_model
 from perifrac.case import from_mapping
 from perifrac.run import run_case
-from perifrac.solvers.state import advance, evaluate_force, initial_state
+from perifrac.solvers.forcing import evaluate_force
+from perifrac.solvers.state import initial_state
 from perifrac.solvers.static import stiffness_matrix
+from perifrac.solvers.stepping import advance
 from tests.conftest import plate_case
 
 #: the plate of plate_case, m, and its mesh's cell size (a third of dx: about 6 particles

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from perifrac.solvers.state import evaluate_force
+from perifrac.solvers.forcing import evaluate_force
 from tests.conftest import plate_case
 
 

@@ -17,7 +17,7 @@ from perifrac.geometry.lattice import integrate
 from perifrac.loading import load_reference
 from perifrac.output import writers
 from perifrac.run.observables import COMPONENTS, probes, reactions, total_load
-from perifrac.solvers.state import count_broken, current_force
+from perifrac.solvers.forcing import count_broken, current_force
 
 if TYPE_CHECKING:
     from perifrac.model import Model

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from perifrac.geometry.lattice import integrate
-from perifrac.solvers.state import current_force
+from perifrac.solvers.forcing import current_force
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -50,7 +50,7 @@ def reactions(
     model: Model, state: State, force: np.ndarray | None = None
 ) -> dict[str, np.ndarray]:
     """Force the supports exert on the body, per constrained set, shape (d,), N; ``force``
-    is L u at the state (:func:`~perifrac.solvers.state.current_force`), evaluated here
+    is L u at the state (:func:`~perifrac.solvers.forcing.current_force`), evaluated here
     where None."""
     m = model
     f = current_force(m, state) if force is None else force

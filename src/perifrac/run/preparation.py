@@ -16,8 +16,8 @@ from perifrac.parallel.comm import world
 from perifrac.resources import check_resources, check_work, work_parts
 from perifrac.run.history import column_names
 from perifrac.schema import Case
+from perifrac.solvers.forcing import resolve_dt
 from perifrac.solvers.registry import solver_class
-from perifrac.solvers.state import resolve_dt
 
 
 def prepare(

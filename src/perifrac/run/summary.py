@@ -18,9 +18,10 @@ from perifrac.reference.closed_forms import timoshenko_tip_deflection
 from perifrac.run.observables import COMPONENTS, total_load
 from perifrac.run.recorder import Recorder
 from perifrac.schema import Case
+from perifrac.solvers.forcing import count_broken
 from perifrac.solvers.load_path import load_path
 from perifrac.solvers.registry import solver_class
-from perifrac.solvers.state import State, count_broken
+from perifrac.solvers.state import State
 from perifrac.version import __version__
 
 

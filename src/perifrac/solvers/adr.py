@@ -12,15 +12,9 @@ from perifrac.kernels.adr import RelaxArrays
 from perifrac.kernels.sums import ACC_LIMBS
 from perifrac.schema import AdrSolver
 from perifrac.solvers.damped import Relaxation
-from perifrac.solvers.state import (
-    Outcome,
-    State,
-    judge_relaxation,
-    kept,
-    outputs,
-    rank_params,
-    rest_fields,
-)
+from perifrac.solvers.forcing import Outcome, judge_relaxation, rank_params
+from perifrac.solvers.state import State, kept, rest_fields
+from perifrac.solvers.stepping import outputs
 
 if TYPE_CHECKING:
     from perifrac.model import Model

@@ -10,15 +10,10 @@ import numpy as np
 
 from perifrac.errors import CaseError
 from perifrac.schema import AdrSolver, DampedSolver
+from perifrac.solvers.forcing import Outcome, judge_relaxation
 from perifrac.solvers.quasi_static import QuasiStaticSolver, step_factors
-from perifrac.solvers.state import (
-    CentralState,
-    Outcome,
-    State,
-    advance,
-    initial_state,
-    judge_relaxation,
-)
+from perifrac.solvers.state import CentralState, State, initial_state
+from perifrac.solvers.stepping import advance
 
 if TYPE_CHECKING:
     from perifrac.model import Model

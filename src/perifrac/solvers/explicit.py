@@ -10,10 +10,11 @@ import numpy as np
 from perifrac.contact import Contact, initial_rows
 from perifrac.errors import CaseError
 from perifrac.schema import ExplicitSolver
+from perifrac.solvers.forcing import check_finite
 from perifrac.solvers.interface import SolverBase, Work
 from perifrac.solvers.load_path import load_path
 from perifrac.solvers.pace import Pace, paced_advance
-from perifrac.solvers.state import CentralState, ContactState, check_finite, initial_state
+from perifrac.solvers.state import CentralState, ContactState, initial_state
 
 if TYPE_CHECKING:
     from perifrac.model import Model

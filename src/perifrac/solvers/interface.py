@@ -21,7 +21,8 @@ if TYPE_CHECKING:
     from pydantic import BaseModel
 
     from perifrac.model import Model
-    from perifrac.solvers.state import Outcome, State
+    from perifrac.solvers.forcing import Outcome
+    from perifrac.solvers.state import State
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,9 @@ import time
 from typing import TYPE_CHECKING
 
 from perifrac.errors import DivergenceError
-from perifrac.solvers.state import State, advance, check_finite
+from perifrac.solvers.forcing import check_finite
+from perifrac.solvers.state import State
+from perifrac.solvers.stepping import advance
 
 if TYPE_CHECKING:
     from perifrac.model import Model

@@ -1,5 +1,5 @@
-"""The evolving state of a run, and what every solver shares: the time step, the stepping
-kernel call and the divergence guard.
+"""The evolving state of a run: each solver's state dataclass and the fields a checkpoint
+keeps.
 
 Each solver owns its state dataclass (its ``init`` builds it): :class:`State` holds what every
 solver has, :class:`CentralState` adds u^{n-1} for central differences (explicit and damped),
@@ -7,28 +7,23 @@ solver has, :class:`CentralState` adds u^{n-1} for central differences (explicit
 their own. A field that a checkpoint holds names its key there in its metadata
 (:func:`kept`); :func:`kept_arrays`, :func:`kept_scalars` and :func:`put_kept` read and write a
 state by those fields, for the one checkpointer of :mod:`perifrac.run.checkpointer`.
+The central-difference driver is :mod:`perifrac.solvers.stepping`, the force evaluation and
+the guards :mod:`perifrac.solvers.forcing`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from perifrac.bonds.arrays import BROKEN
 from perifrac.damage.interface import new_history
-from perifrac.errors import CaseError, DivergenceError
-from perifrac.kernels.forces import Schedule, StepOutputs
-from perifrac.solvers.load_path import Ramp
 
 if TYPE_CHECKING:
     from perifrac.model import Model
 
-#: displacements larger than this multiple of the body's diagonal count as a blow-up
-BLOWUP_FACTOR = 1.0
 #: the metadata key of a field that a checkpoint holds; its value is the field's name there
 CHECKPOINT = "checkpoint"
 
@@ -205,20 +200,6 @@ def put_kept(
             setattr(state, name, scalars[k])
 
 
-def resolve_dt(model: Model, dt: float | None, safety: float, stable: float) -> float:
-    """The time step: ``safety * stable``, or ``dt`` checked against the stable bound
-    ``stable`` (:meth:`Model.stable_dt`, s)."""
-    if dt is None:
-        return safety * stable
-    if dt > stable:
-        raise CaseError(
-            "solver.dt",
-            dt,
-            f"must not exceed the stable time step {stable:.4g} s (Silling-Askari)",
-        )
-    return dt
-
-
 def rest_fields(model: Model, dt: float, load_factor: float = 0.0) -> dict:
     """The fields of :class:`State` for the undeformed body at ``load_factor``: fixed degrees
     of freedom at their prescribed value, the rest at zero."""
@@ -258,290 +239,3 @@ def initial_state(model: Model, dt: float, load_factor: float = 0.0) -> CentralS
     moving = c.u_fix_rate != 0.0
     u_prev[moving] -= dt * load_factor * c.u_fix_rate[moving]
     return CentralState(**rest_fields(model, dt, load_factor), u_prev=u_prev)
-
-
-def advance(
-    model: Model,
-    state: CentralState,
-    nsteps: int,
-    damping: float,
-    lam0: float = 0.0,
-    lam_rate: float = 0.0,
-    lam_max: float = math.inf,
-    *,
-    path=None,
-    contact=None,
-) -> int:
-    """Run ``nsteps`` central-difference steps in place; returns bond entries broken (in the
-    whole body, on every rank of a parallel run).
-
-    The load factor follows ``path`` (a :mod:`perifrac.solvers.load_path` path), or where it
-    is None the ramp min(lam0 + lam_rate t, lam_max). ``contact``, a
-    :class:`perifrac.contact.Contact` (its indenters in ``state.impactors``), adds its force
-    densities at u^n to the external ones of each step, one kernel call per step.
-
-    A serial run hands the whole loop to one Numba call. A rank of a parallel run must
-    refresh its ghosts before every step, so it makes one call per step, after its
-    partition's halo exchange (and, for a material with a first pass, that pass and its
-    exchange: :func:`rank_params`); ghost rows have no bonds, so the kernel gives them no
-    force, and after the last step the ghosts are refreshed once more, so that outputs and
-    reactions see current values.
-    """
-    path = Ramp(lam0, lam_rate, lam_max) if path is None else path
-    steps = np.arange(state.step, state.step + nsteps + 1)
-    factors = path.factors(steps, state.dt)
-    integrals = path.integrals(steps, state.dt)
-    work = model.workspace()
-    if contact is not None or model.material.damage.after_step is not None:
-        broke = _stepwise(model, state, (damping, factors, integrals), work, contact, path)
-    elif not model.distributed:
-        schedule = Schedule(model.density, state.dt, damping, factors, integrals)
-        broke = kernel_steps(model, state, nsteps, schedule, work)
-    else:
-        broke = 0
-        for k in range(nsteps):
-            model.exchange(state.u)
-            law = rank_params(model, state.u, state.bond_state, state.history)
-            one = Schedule(
-                model.density, state.dt, damping, factors[k : k + 2], integrals[k : k + 2]
-            )
-            broke += kernel_steps(model, state, 1, one, work, law)
-        model.exchange(state.u)
-        broke = model.comm.sum(broke)
-    state.step += nsteps
-    state.load_factor = float(factors[-1])
-    state.broken_entries += broke
-    return broke
-
-
-def _stepwise(model: Model, state: CentralState, load, work, contact, path) -> int:
-    """The steps of :func:`advance` one kernel call each, for contact or a damage model with
-    a pass after each step. With ``contact``, its force densities at u^n (and the indenters
-    at step n) join b_const, the step runs, then the indenters move to step n + 1
-    (:meth:`perifrac.contact.Contact.move`); the damage model's pass
-    (:meth:`~perifrac.damage.interface.DamageModel`'s ``after_step``: LAMMPS's rule) judges
-    the bonds at u^n, where the step's force was. ``load`` is (damping, the load factors,
-    their integrals) from the state's step on; returns the bond entries broken (this
-    rank's)."""
-    damping, factors, integrals = load
-    after_step = model.material.damage.after_step
-    cond = None if contact is None else model.conditions.arrays()._replace(b_const=contact.b)
-    rows = getattr(state, "impactors", None)
-    if rows is None:  # short-range contact alone: no indenter
-        rows = np.zeros((0, 2 * model.dim + 1))
-    broke = 0
-    for k in range(factors.size - 1):
-        law = None
-        if model.distributed:
-            model.exchange(state.u)
-            law = rank_params(model, state.u, state.bond_state, state.history)
-        if contact is not None:
-            f = contact.load(state.u, state.bond_state, rows)
-            contact.u_old[...] = state.u_prev  # u^{n-1}, which the step overwrites
-        one = Schedule(model.density, state.dt, damping, factors[k : k + 2], integrals[k : k + 2])
-        broke += kernel_steps(model, state, 1, one, work, law, cond)
-        # now state.u is u^{n+1} and state.u_prev u^n
-        if contact is not None:
-            contact.move(
-                rows, f, (state.u, state.u_prev, contact.u_old), state.step + k, path, state.dt
-            )
-        if after_step is not None:  # judged at u^n, where the step's force was
-            x, bonds = model.lattice.points, model.bonds
-            broke += after_step(
-                x, bonds, state.u_prev, state.bond_state, state.history, model.exchange
-            )
-    return broke
-
-
-def outputs(state: State) -> StepOutputs:
-    """The state's arrays that the stepping kernels write, as their bundle."""
-    return StepOutputs(state.force, state.resid2, state.ext2, state.nbroke)
-
-
-def rank_params(
-    model: Model, u: np.ndarray, bond_state: np.ndarray, history: dict[str, np.ndarray]
-) -> tuple[NamedTuple, NamedTuple]:
-    """The kernels' ``law`` (the material's params, its damage model's over the state's
-    ``history``) for a force pass on a rank of a parallel run, once the ghosts' ``u`` is
-    current.
-
-    A material with a first pass (LPS's dilatation) has that pass run here, over the rows
-    with bonds (the owned ones), and what it wrote exchanged with the ghosts, so that a force
-    near the cut reads the owners' values there, the serial bits; the params returned skip
-    the kernels' own pass (:meth:`~perifrac.material.interface.Material.split_params`). A
-    material without one (bond-based) gets its own law and nothing else happens.
-    """
-    material = model.material
-    law = material.law(history)
-    split = material.split_params()
-    if split is None:
-        return law
-    params, written = split
-    model.kernels.material_first_pass(model.lattice.points, u, model.bonds.arrays, bond_state, law)
-    for values in written:
-        model.exchange(values)
-    return params, law[1]
-
-
-def kernel_steps(
-    model: Model,
-    state: CentralState,
-    nsteps: int,
-    schedule: Schedule,
-    scratch,
-    law: tuple | None = None,
-    cond=None,
-) -> int:
-    """``nsteps`` steps in one Numba call, at the load factors of ``schedule`` (its arrays
-    start at the state's step), ``state.u`` and ``state.u_prev`` left in their roles;
-    ``state.step`` is not advanced. ``law`` is the material's over the state's history
-    unless given (a rank's, :func:`rank_params`), ``cond`` the model's condition arrays
-    unless given (with contact force densities in b_const)."""
-    law = model.material.law(state.history) if law is None else law
-    cond = model.conditions.arrays() if cond is None else cond
-    broke = model.kernels.central_difference_steps(
-        nsteps,
-        model.lattice.points,
-        state.u,
-        state.u_prev,
-        model.bonds.arrays,
-        state.bond_state,
-        law,
-        cond,
-        schedule,
-        outputs(state),
-        scratch,
-    )
-    if nsteps % 2:
-        state.u, state.u_prev = state.u_prev, state.u
-    return broke
-
-
-def check_finite(model: Model, state: State) -> None:
-    """Raise :class:`DivergenceError` on non-finite or runaway displacements (beyond
-    :data:`BLOWUP_FACTOR` body diagonals, of a particle that has an intact bond)."""
-    comm = model.comm
-    u = state.u[: model.n_owned]
-    bad = ~np.isfinite(u).all(axis=1)
-    reason = "displacement is NaN or inf"
-    if not comm.any(bad.any()):
-        span = float(np.linalg.norm(model.lattice.upper - model.lattice.lower))
-        bad = np.linalg.norm(u, axis=1) > BLOWUP_FACTOR * span
-        # a particle without an intact bond is a free fragment: its flight is no sign of
-        # divergence (an impact ejects such particles: LAMMPS's PERI example at 240 m/s)
-        indptr = model.bonds.indptr
-        for i in np.flatnonzero(bad):
-            if not np.any(state.bond_state[indptr[i] : indptr[i + 1]] != BROKEN):
-                bad[i] = False
-        reason = f"displacement exceeds {BLOWUP_FACTOR:g} x the body's diagonal ({span:.3g} m)"
-    if comm.any(bad.any()):
-        where = comm.concat(model.global_ids[np.flatnonzero(bad)].tolist())
-        raise DivergenceError(state.step, where, reason)
-
-
-def residual_norms(model: Model, state: State) -> tuple[float, float]:
-    """(||psi||, reference) of paper Eq. (19) over free degrees of freedom at the last step.
-
-    The reference is the external load ||F||; where no force acts on free degrees of freedom
-    (displacement-driven loading) it is the norm of the reaction force densities instead.
-    """
-    comm = model.comm  # ghost rows are inert: they add nothing to these sums
-    psi = math.sqrt(comm.sum(float(np.sum(state.resid2))))
-    ref = math.sqrt(comm.sum(float(np.sum(state.ext2))))
-    if ref == 0.0:
-        fixed = model.conditions.fixed.astype(bool)
-        ref = math.sqrt(comm.sum(float(np.sum(state.force[fixed] ** 2))))
-    return psi, ref
-
-
-def current_force(model: Model, state: State) -> np.ndarray:
-    """L u at the state's own u and bond states, shape (n, d), N/m^3: the solver's last force
-    where it was evaluated there (:attr:`State.force_of`), else evaluated now (no bond
-    breaks); the same bits either way, since the same kernel sees the same inputs."""
-    if state.force_of is not None:
-        u, bonds = state.force_of
-        if np.array_equal(u, state.u) and np.array_equal(bonds, state.bond_state):
-            return state.force
-    return evaluate_force(model, state.u, state.bond_state, state.history)
-
-
-def evaluate_force(
-    model: Model,
-    u: np.ndarray,
-    bond_state: np.ndarray,
-    history: dict[str, np.ndarray] | None = None,
-) -> np.ndarray:
-    """L u with the given bond states and damage ``history`` (None: the damage model's
-    history before the first step), shape (n, d), N/m^3 (no bond breaks, no history grows);
-    on a rank of a parallel run ``u``'s ghosts must be current (:func:`rank_params`)."""
-    u = np.ascontiguousarray(u, dtype=float)
-    out = np.zeros_like(u)
-    if history is None:
-        history = new_history(model.material.damage, model.n, model.bonds.n_entries)
-    if model.distributed:
-        law = rank_params(model, u, bond_state, history)
-    else:
-        law = model.material.law(history)
-    model.kernels.internal_force(
-        model.lattice.points,
-        u,
-        model.bonds.arrays,
-        bond_state,
-        law,
-        out,
-        model.workspace(),
-    )
-    return out
-
-
-@dataclass
-class Outcome:
-    """What a quasi-static solver reports after trying to reach equilibrium at one load.
-
-    Attributes
-    ----------
-    converged
-        Eq. (19) holds and no bond broke in the last check.
-    broken
-        Bonds (counted once) broken while equilibrating.
-    iterations
-        Steps (relaxation) or linear solves (static) spent.
-    reason
-        Why it stopped when it did not converge.
-    """
-
-    converged: bool
-    broken: int = 0
-    iterations: int = 0
-    reason: str = ""
-
-
-def count_broken(model: Model, state: State) -> int:
-    """Broken bonds in the whole body, counted once."""
-    return model.comm.sum(int(np.count_nonzero(state.bond_state == 0))) // 2
-
-
-def judge_relaxation(
-    model: Model, state: State, entries: int, broken: int, start: int, cap: int | None, recorder
-) -> Outcome | None:
-    """After a chunk of relaxation steps (damped or ADR) at one load: the divergence guard,
-    the Eq. (19) check and the failure rules; None when relaxation goes on.
-
-    Converged: Eq. (19) holds and no bond broke in the chunk. Failed: more than ``cap`` bonds
-    broke at this load, or ``solver.max_steps_per_increment`` steps are spent.
-    """
-    spec = model.settings.solver
-    check_finite(model, state)
-    psi, ref = residual_norms(model, state)
-    state.extra["residual"] = psi / ref if ref > 0 else 0.0
-    recorder.tick(state)
-    recorder.status(state, broken, f"{state.step} steps")
-    steps = state.step - start
-    if entries == 0 and (ref == 0.0 or psi <= spec.beta * ref):  # paper Eq. (19)
-        return Outcome(True, broken, steps)
-    if cap is not None and broken > cap:
-        return Outcome(False, broken, steps, "runaway breaking")
-    if steps >= spec.max_steps_per_increment:
-        why = "still breaking" if entries else "Eq. (19) not met"
-        return Outcome(False, broken, steps, f"step budget spent, {why}")
-    return None

@@ -49,8 +49,9 @@ from perifrac.bonds.arrays import BROKEN, INTACT
 from perifrac.errors import CaseError
 from perifrac.schema import StaticSolver
 from perifrac.solvers import linear
+from perifrac.solvers.forcing import Outcome, evaluate_force
 from perifrac.solvers.quasi_static import QuasiStaticSolver
-from perifrac.solvers.state import Outcome, State, evaluate_force, rest_fields
+from perifrac.solvers.state import State, rest_fields
 
 if TYPE_CHECKING:
     from pydantic import BaseModel

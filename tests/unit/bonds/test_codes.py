@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from perifrac.bonds.codes import MAX_CODES, bond_codes
-from perifrac.solvers.state import advance, initial_state
+from perifrac.solvers.state import initial_state
+from perifrac.solvers.stepping import advance
 from tests.conftest import plate_case
 
 

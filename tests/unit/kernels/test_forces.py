@@ -12,7 +12,9 @@ from perifrac.bonds.arrays import BROKEN, INTACT
 from perifrac.bonds.volumes import reference_factors
 from perifrac.kernels.forces import break_bonds
 from perifrac.material.scratch import ROW_PADDING, TERMS_PER_ENTRY
-from perifrac.solvers.state import advance, evaluate_force, initial_state
+from perifrac.solvers.forcing import evaluate_force
+from perifrac.solvers.state import initial_state
+from perifrac.solvers.stepping import advance
 from tests.conftest import plate_case
 
 S0 = 1e-3  # a critical stretch that the displacements below exceed on some bonds

@@ -17,7 +17,7 @@ from perifrac.errors import CaseError
 from perifrac.kernels.forces import break_bonds
 from perifrac.material.blocks import interface_constants
 from perifrac.material.bond_based import BondBased
-from perifrac.solvers.state import evaluate_force
+from perifrac.solvers.forcing import evaluate_force
 from tests.conftest import PAPER_MATERIAL, plate_case
 
 E, FT = PAPER_MATERIAL["youngs_modulus"], 1.6e6  # the paper's concrete (section 4)

@@ -17,7 +17,7 @@ from perifrac.material.lps import (
     isotropy_coefficient,
     moduli,
 )
-from perifrac.solvers.state import evaluate_force
+from perifrac.solvers.forcing import evaluate_force
 from tests.conftest import plate_case
 
 DIMENSIONS = ["plane_stress", "plane_strain", "3d"]

@@ -7,7 +7,7 @@ import pytest
 from perifrac.case import from_mapping, load_case
 from perifrac.errors import CaseError
 from perifrac.run import run_case
-from perifrac.solvers.state import evaluate_force
+from perifrac.solvers.forcing import evaluate_force
 from perifrac.solvers.static import DEFAULT_LPS_TANGENT, StaticSolve, stiffness_matrix
 from tests.conftest import end_loaded_plate
 

@@ -216,21 +216,21 @@ def test_a_failed_cg_refactors_and_the_next_change_tries_cg_again(monkeypatch):
 def test_reactions_reuse_the_equilibrium_force(monkeypatch):
     """The static solver's last residual force is L u of the state it leaves, so the
     reactions take it instead of evaluating the force again (issue 15), with the same bits."""
-    from perifrac.solvers import state as state_mod
+    from perifrac.solvers import forcing
 
     data = end_loaded_plate({"type": "static", "linear_solver": "splu"})
     result = run_case(from_mapping(data))
     model, st = result.model, result.state
-    fresh = state_mod.evaluate_force(model, st.u, st.bond_state)
+    fresh = forcing.evaluate_force(model, st.u, st.bond_state)
     calls = []
-    real = state_mod.evaluate_force
-    monkeypatch.setattr(state_mod, "evaluate_force", lambda *a: calls.append(1) or real(*a))
-    assert state_mod.current_force(model, st) is st.force
+    real = forcing.evaluate_force
+    monkeypatch.setattr(forcing, "evaluate_force", lambda *a: calls.append(1) or real(*a))
+    assert forcing.current_force(model, st) is st.force
     assert not calls  # reused, not evaluated
     np.testing.assert_array_equal(st.force, fresh)  # bit for bit what an evaluation gives
     st.u[0, 0] += 1e-9  # another displacement: the kept force no longer applies
     np.testing.assert_array_equal(
-        state_mod.current_force(model, st), real(model, st.u, st.bond_state)
+        forcing.current_force(model, st), real(model, st.u, st.bond_state)
     )
     assert calls == [1]
 

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from perifrac.solvers.state import count_broken
+from perifrac.solvers.forcing import count_broken
 from perifrac.verify.context import Context, load_state, read_frames
 
 
