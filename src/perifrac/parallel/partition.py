@@ -1,7 +1,7 @@
 """A rank's piece of the body, :class:`LocalModel`: its own particles, then the ghosts within
 a horizon of them.
 
-Every rank builds the per-particle part of the case (:func:`~perifrac.build.build_body`:
+Every rank builds the per-particle part of the case (:func:`~perifrac.build.body.build_body`:
 lattice, sets, conditions, probes; O(n) and cheap), splits it by
 :func:`~perifrac.parallel.decomposition.rcb`, and builds the bonds of its own particles only
 (:func:`~perifrac.bonds.search.find_bonds_of`), in global neighbour order. An owned
@@ -25,13 +25,9 @@ from typing import ClassVar
 import numpy as np
 
 from perifrac.bonds.search import BondFamily, find_bonds_of
-from perifrac.build import (
-    block_bonds,
-    build_body,
-    initial_bond_states,
-    neighbour_volumes,
-    settings,
-)
+from perifrac.build.assembly import initial_bond_states, neighbour_volumes, settings
+from perifrac.build.blocks import block_bonds
+from perifrac.build.body import build_body
 from perifrac.conditions import Conditions
 from perifrac.errors import CaseError
 from perifrac.geometry.lattice import Lattice

@@ -1,0 +1,103 @@
+"""The per-particle part of a case's model, before any bond exists: :class:`Body`."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from perifrac.build.blocks import block_set
+from perifrac.build.cracks import case_cracks
+from perifrac.build.lattice import case_lattice, imported_lattice
+from perifrac.build.materials.bond import bond_material
+from perifrac.build.materials.lps import lps_material
+from perifrac.build.probes import case_probes
+from perifrac.build.sets import named_sets
+from perifrac.conditions import Conditions, build_conditions
+from perifrac.contact import check_impactors
+from perifrac.damage.lammps import ALPHA, LammpsRule
+from perifrac.errors import CaseError
+from perifrac.gauges import check_gauges
+from perifrac.geometry.cracks import Crack
+from perifrac.geometry.files import read_body
+from perifrac.geometry.lattice import Lattice
+from perifrac.material.blocks import Blocks
+from perifrac.material.bond_based import BondBased
+from perifrac.material.lps import Lps
+from perifrac.resources import check_size
+from perifrac.schema import Case
+from perifrac.solvers.registry import solver_class
+
+
+@dataclass
+class Body:
+    """Everything of a case that lives per particle, before any bond exists: the lattice,
+    the pre-cracks, the material scalars, the named sets, the conditions and the probes.
+
+    :func:`build_model` adds the bonds of every particle; a rank of a parallel run
+    (:mod:`perifrac.parallel.partition`) adds those of its own particles only.
+    """
+
+    lattice: Lattice
+    cracks: tuple[Crack, ...]
+    horizon: float
+    volume: float
+    material: BondBased | Lps
+    sets: dict[str, np.ndarray]
+    conditions: Conditions
+    probes: dict[str, np.ndarray]
+    blocks: Blocks | None = None
+
+
+def build_body(case: Case) -> Body:
+    """The per-particle part of :func:`build_model`; raises :class:`CaseError` on bad input."""
+    check_size(case)  # before anything is allocated
+    d = case.dim
+    g = case.geometry
+    dx = case.discretization.dx
+    horizon = case.discretization.horizon_factor * dx
+    imported = read_body(g, d)
+    lattice = case_lattice(case) if imported is None else imported_lattice(case, imported)
+    cracks = case_cracks(case, lattice)
+    if case.compare and g.size is None:
+        raise CaseError(
+            "compare[0].closed_form",
+            case.compare[0].closed_form,
+            "the cantilever's closed form needs the geometry.size box",
+        )
+
+    m = case.material
+    thickness = g.thickness if d == 2 else 1.0
+    volume = dx**d * thickness
+    if m.model == "lps":
+        material = lps_material(case, horizon, volume)
+    else:
+        material = bond_material(case, horizon, volume)
+    groups = {} if imported is None else {k: v.copy() for k, v in imported.sets.items()}
+    sets = named_sets(case, lattice, groups)
+    weights = volume if lattice.volumes is None else lattice.volumes
+    blocks = block_set(case, sets, material, horizon, volume)
+    if m.breaking == "lammps":  # perifrac.damage.lammps: the rule's own pass breaks bonds
+        if blocks is not None:
+            raise CaseError(
+                "material.breaking",
+                m.breaking,
+                "takes one material (one s00 and alpha), not blocks",
+            )
+        rule = LammpsRule(material.critical_stretch, ALPHA if m.alpha is None else m.alpha)
+        material = dataclasses.replace(material, damage=rule)
+    conditions = build_conditions(
+        lattice, sets, case.boundary_conditions, case.initial_conditions, weights
+    )
+    period = solver_class(case.solver).pseudo_period
+    if period is not None:  # a quasi-static loading: velocities are displacement rates
+        conditions.fold_rates(period)
+    probes = case_probes(case, lattice)
+    check_gauges(case.gauges, lattice, sets, probes)
+    check_impactors(case.impactors, lattice, set(probes) | {g.name for g in case.gauges})
+    if lattice.volumes is not None and (case.impactors or case.contact.short_range):
+        key = "impactors" if case.impactors else "contact.short_range"
+        value = [s.name for s in case.impactors] if case.impactors else True
+        raise CaseError(key, value, "needs a lattice body (one particle volume), not a mesh's")
+    return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes, blocks)

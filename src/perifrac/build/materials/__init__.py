@@ -1,0 +1,1 @@
+"""One factory per material of a case file's ``material.model``."""
