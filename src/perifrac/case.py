@@ -30,7 +30,7 @@ from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
 from perifrac.errors import MISSING, CaseError, CaseWarning
 from perifrac.geometry.shapes import body_extent
-from perifrac.schema import Case
+from perifrac.schema import Case, MaterialSpec, material_schema
 
 
 def _union_tags(annotation: Any, discriminator: str | None = None) -> set[str]:
@@ -389,20 +389,25 @@ def _inner(tp: Any, part: str | int) -> Any:
     return None
 
 
-def allowed_keys(loc: tuple) -> list[str]:
-    """The keys the model at pydantic error location ``loc`` (its last part the key) allows."""
+def allowed_keys(loc: tuple, data: Any = None) -> list[str]:
+    """The keys the model at pydantic error location ``loc`` (its last part the key) allows;
+    the material's schema is the one its ``model`` in the raw mapping ``data`` names."""
     tp: Any = Case
+    node = data
     for part in loc[:-1]:
         tp = _inner(tp, part)
         if tp is None:
             return []
+        node = _lookup(node, (part,))
     tp = _unwrap(tp)
+    if tp is MaterialSpec:  # the tagged union of the material registry
+        tp = material_schema(node) or tp
     return list(tp.model_fields) if _is_model(tp) else []
 
 
-def _unknown_key(loc: tuple) -> str:
+def _unknown_key(loc: tuple, data: Any = None) -> str:
     """What an unknown key is told: the closest allowed key, if one is close."""
-    close = difflib.get_close_matches(str(loc[-1]), allowed_keys(loc), n=1)
+    close = difflib.get_close_matches(str(loc[-1]), allowed_keys(loc, data), n=1)
     hint = f"; did you mean {close[0]!r}?" if close else ""
     return f"unknown key{hint} (see docs/case-files.md)"
 
@@ -417,7 +422,7 @@ def from_mapping(data: dict) -> Case:
         key = _location(loc, data)
         kind = err["type"]
         if kind == "extra_forbidden":
-            raise CaseError(key, err.get("input"), _unknown_key(loc)) from None
+            raise CaseError(key, err.get("input"), _unknown_key(loc, data)) from None
         if kind == "missing":
             raise CaseError(key, MISSING, "is required") from None
         msg = err["msg"].removeprefix("Value error, ")

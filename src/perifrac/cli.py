@@ -316,8 +316,9 @@ def _print_info(case, model, dt, lead: bool = True) -> None:
     counts = _block_counts(model)  # a reduction too
     if not lead:
         return
-    mat = case.material
-    law = f"{mat.kernel} kernel" if mat.model == "bond" else f"lps, nu = {mat.poissons_ratio:g}"
+    from perifrac.build.registry import calibrated_factor, material_factory
+
+    law = material_factory(case.material).describe(case.material)
     print(f"case           {case.name} ({case.dimension}, {law})")
     print(f"particles      {model.n_global}")
     print(f"bonds          {model.entries_global // 2} ({model.entries_global} entries)")
@@ -345,8 +346,6 @@ def _print_info(case, model, dt, lead: bool = True) -> None:
             f"(min / median / max), {vol.sum():.6g} m^3 in all"
         )
     print(f"stable dt      {stable:.6g} s; this run: {dt:.6g} s")
-    from perifrac.material.toughness import calibrated_factor
-
     for label, text in model.material.info_lines(calibrated_factor(case)):
         note = ""
         if label == "s0" and model.blocks is not None:

@@ -19,6 +19,7 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
+from perifrac.build.registry import material_factory
 from perifrac.errors import CaseError
 from perifrac.geometry.files import read_body
 from perifrac.geometry.shapes import body_extent
@@ -98,7 +99,8 @@ def _matrix_entries(case: Case, n: float, entries: float) -> float:
     own, or those of a family reaching the solver's
     :meth:`~perifrac.solvers.interface.Solver.matrix_reach` horizons (the static solver's
     assembled LPS tangent: 2)."""
-    reach = solver_class(case.solver).matrix_reach(case.solver, case.material)
+    tangent = material_factory(case.material).tangent_reach
+    reach = solver_class(case.solver).matrix_reach(case.solver, tangent)
     if reach == 1.0:  # the bonds' own pattern (Solver.matrix_reach)
         return entries
     reach *= min(case.discretization.horizon_factor, 10.0)

@@ -13,9 +13,21 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Annotated, Literal
+import typing
+from typing import Annotated, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PlainValidator,
+    SerializeAsAny,
+    StrictBool,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from perifrac.choices import PARTIAL_VOLUME_RULES, SURFACE_CORRECTIONS
 
@@ -160,38 +172,59 @@ class CriticalStretch(Strict):
         return self
 
 
-class Material(Strict):
-    # bond: the paper's bond-based model (nu fixed by the dimension); lps: the linear
-    # peridynamic solid (perifrac.material.lps), any nu in its range
-    model: Literal["bond", "lps"] = "bond"
+class MaterialSpec(Strict):
+    """What the mapping of every material holds; each material's schema class keeps it and
+    adds its own keys (:class:`BondMaterial`, :class:`LpsMaterial`), registered under its
+    ``model`` (:func:`register_material_schema`)."""
+
+    #: the material's name in the registry (each schema class narrows it to its own)
+    model: str
     youngs_modulus: PositiveFloat
     density: PositiveFloat
-    # lps only: Poisson's ratio (required) and the influence function (default constant)
-    poissons_ratio: FiniteFloat | None = None
-    influence: Literal["constant", "quartic"] | None = None
-    # lps only: isotropic (default) corrects w so the lattice's fourth moment is isotropic
-    # (perifrac.material.lps.isotropy_coefficient); none keeps w
-    influence_correction: Literal["isotropic", "none"] | None = None
-    kernel: str = "quartic"
     partial_volume: Literal[PARTIAL_VOLUME_RULES] = "paper-current"  # type: ignore[valid-type]
     fracture_energy: PositiveFloat | None = None
     tensile_strength: PositiveFloat | None = None
     critical_stretch: CriticalStretch = CriticalStretch()
+    no_fail: list[str] = []
+
+    #: why this material refuses a key of another material, by key (the message's tail)
+    refuses: ClassVar[dict[str, str]] = {}
+
+    @model_validator(mode="after")
+    def _inputs_for_source(self):
+        src = self.critical_stretch.source
+        if src in ("paper", "energy", "calibrated") and self.fracture_energy is None:
+            raise ValueError(f"critical_stretch.source {src!r} needs material.fracture_energy")
+        if src == "strength" and self.tensile_strength is None:
+            raise ValueError("critical_stretch.source 'strength' needs material.tensile_strength")
+        return self
+
+
+class BondMaterial(MaterialSpec):
+    """The paper's bond-based model (nu fixed by the dimension), ``model: bond``, the
+    default."""
+
+    model: Literal["bond"] = "bond"
+    kernel: str = "quartic"
     # c0 from the continuum energy match (the paper), or scaled so the lattice's axial
     # modulus equals E (perifrac.material.calibration.lattice_calibration)
     calibration: Literal["continuum", "lattice"] = "continuum"
     # stiffen the bonds of particles near free surfaces and pre-crack faces so that each
     # stores the bulk's energy under uniaxial strains (perifrac.material.surface)
     surface_correction: Literal[SURFACE_CORRECTIONS] = "none"  # type: ignore[valid-type]
-    no_fail: list[str] = []
     # perifrac: a bond breaks once s >= s0 and adds no force from that step on (paper Eq. 6);
     # lammps: LAMMPS peri/pmb's rule, per-particle limits s0_i = s00 - alpha s with s00 the
-    # critical stretch (perifrac.kernels.breaking, docs/theory.md section 6); bond-based,
-    # explicit solver only
+    # critical stretch (perifrac.damage.lammps, docs/theory.md section 6); explicit solver
+    # only
     breaking: Literal["perifrac", "lammps"] = "perifrac"
     # lammps only: alpha of s0_i = s00 - alpha s_min; None: 0.25, the value of LAMMPS's
     # examples/peri decks
     alpha: FiniteFloat | None = None
+
+    refuses: ClassVar[dict[str, str]] = {
+        "poissons_ratio": "bond-based fixes nu per dimension (1/3 plane stress, 1/4 plane "
+        "strain and 3d)",
+    }
 
     @field_validator("kernel")
     @classmethod
@@ -202,14 +235,111 @@ class Material(Strict):
             raise ValueError(f"must be one of {sorted(KERNELS)}")
         return v
 
-    @model_validator(mode="after")
-    def _inputs_for_source(self):
-        src = self.critical_stretch.source
-        if src in ("paper", "energy", "calibrated") and self.fracture_energy is None:
-            raise ValueError(f"critical_stretch.source {src!r} needs material.fracture_energy")
-        if src == "strength" and self.tensile_strength is None:
-            raise ValueError("critical_stretch.source 'strength' needs material.tensile_strength")
-        return self
+
+class LpsMaterial(MaterialSpec):
+    """The linear peridynamic solid (perifrac.material.lps), ``model: lps``: any nu in its
+    range."""
+
+    model: Literal["lps"]
+    poissons_ratio: FiniteFloat
+    # the influence function w(|xi|); None: constant (perifrac.material.lps.DEFAULT_INFLUENCE)
+    influence: Literal["constant", "quartic"] | None = None
+    # isotropic (None: the default) corrects w so the lattice's fourth moment is isotropic
+    # (perifrac.material.lps.isotropy_coefficient); none keeps w
+    influence_correction: Literal["isotropic", "none"] | None = None
+
+    refuses: ClassVar[dict[str, str]] = {
+        "calibration": "lps takes continuum only: the lattice calibration scales the "
+        "bond-based c0, and LPS normalises by each particle's discrete weighted volume",
+        "surface_correction": "lps takes none only: its weighted volume and dilatation use "
+        "each particle's actual neighbourhood",
+        "breaking": "lps takes perifrac only (LAMMPS's rule is PMB's)",
+    }
+
+
+#: ``material.model`` where a case leaves it out
+DEFAULT_MODEL = "bond"
+#: ``material.model`` -> its schema class; :func:`register_material_schema` adds one (a
+#: material's factory registers both at once: :func:`perifrac.build.registry.register_material`)
+MATERIAL_SCHEMAS: dict[str, type[MaterialSpec]] = {}
+
+
+def register_material_schema(name: str, schema: type[MaterialSpec]) -> type[MaterialSpec]:
+    """Make ``schema`` the keys of ``material.model: name`` and return it; its ``model``
+    field must be ``Literal[name]``. Registering a name again with the same class does
+    nothing; with another class it raises ``ValueError``."""
+    if typing.get_args(schema.model_fields["model"].annotation) != (name,):
+        raise ValueError(f"{schema.__name__}.model must be Literal[{name!r}]")
+    known = MATERIAL_SCHEMAS.setdefault(name, schema)
+    if known is not schema:
+        raise ValueError(f"material.model {name!r} is {known.__name__} already")
+    return schema
+
+
+register_material_schema("bond", BondMaterial)
+register_material_schema("lps", LpsMaterial)
+
+
+def _material_error(key: str, value, message: str) -> ValidationError:
+    """A validation error at ``material.<key>`` (the case's location is added above)."""
+    error = PydanticCustomError("material_key", message)
+    return ValidationError.from_exception_data(
+        "Material", [InitErrorDetails(type=error, loc=(key,), input=value)]
+    )
+
+
+def _at_default(field, value) -> bool:
+    """Whether ``value`` is the default of a schema's ``field`` (of the same type)."""
+    default = field.get_default(call_default_factory=True)
+    return type(value) is type(default) and value == default
+
+
+def material_schema(value) -> type[MaterialSpec] | None:
+    """The schema class of a raw material mapping's ``model`` (None where none is
+    registered under it)."""
+    name = value.get("model", DEFAULT_MODEL) if isinstance(value, dict) else None
+    return MATERIAL_SCHEMAS.get(name) if isinstance(name, str) else None
+
+
+def validate_material(value) -> MaterialSpec:
+    """The ``material`` mapping validated by the schema its ``model`` names.
+
+    A key of another registered material is dropped where it holds that material's default
+    (so that a case changes its model with one ``--set material.model=...``: a bond-based
+    example's ``kernel: quartic`` means nothing to LPS) and refused otherwise, naming the
+    model it is for; a key of no material is left to the schema (an unknown key).
+    """
+    if isinstance(value, MaterialSpec):
+        if MATERIAL_SCHEMAS.get(value.model) is type(value):
+            return value
+        value = value.model_dump()
+    if not isinstance(value, dict):
+        raise PydanticCustomError(
+            "model_type", "must be a mapping of material keys (model, youngs_modulus, ...)"
+        )
+    schema = material_schema(value)
+    if schema is None:
+        names = ", ".join(sorted(MATERIAL_SCHEMAS))
+        raise _material_error("model", value["model"], f"must be a registered model: {names}")
+    keys = {}
+    for key, given in value.items():
+        owners = sorted(
+            name
+            for name, other in MATERIAL_SCHEMAS.items()
+            if other is not schema and key in other.model_fields
+        )
+        if key in schema.model_fields or not owners:
+            keys[key] = given
+        elif not any(_at_default(MATERIAL_SCHEMAS[o].model_fields[key], given) for o in owners):
+            why = schema.refuses.get(key)
+            tail = f"; {why}" if why else ""
+            raise _material_error(key, given, f"is for material.model: {', '.join(owners)}{tail}")
+    return schema.model_validate(keys)
+
+
+#: the case's ``material``: a tagged union keyed by ``model``, open to materials registered
+#: at run time (:data:`MATERIAL_SCHEMAS`); dumps keep every key of the material's own class
+Material = Annotated[SerializeAsAny[MaterialSpec], PlainValidator(validate_material)]
 
 
 #: the material keys a block may not set, and why (docs/case-files.md#blocks)

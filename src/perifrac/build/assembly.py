@@ -8,10 +8,10 @@ from perifrac.bonds.arrays import INTACT, UNBREAKABLE
 from perifrac.bonds.search import find_bonds
 from perifrac.build.blocks import block_bonds
 from perifrac.build.body import build_body
+from perifrac.build.registry import material_factory
 from perifrac.errors import CaseError
 from perifrac.geometry.imported import equivalent_radius
 from perifrac.geometry.lattice import Lattice
-from perifrac.material.surface import surface_factors
 from perifrac.model import Bonds, Model, Settings
 from perifrac.output.checkpoint import case_hash
 from perifrac.schema import Case
@@ -30,9 +30,11 @@ def build_model(case: Case) -> Model:
         cv, state0, material = block_bonds(
             body.blocks, found.rows(), found.indices, found.lengths, state0, xi, off
         )
-    if case.material.surface_correction == "energy":
-        m = case.discretization.horizon_factor
-        cv *= surface_factors(body.material, m, body.lattice.points, found)
+    factors = material_factory(case.material).surface_factors(
+        case, body.material, body.lattice.points, found
+    )
+    if factors is not None:
+        cv *= factors
     bonds = Bonds(found.indptr, found.indices, found.lengths, cv, vfac, state0)
     return Model(
         lattice=body.lattice,

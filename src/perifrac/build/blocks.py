@@ -3,37 +3,33 @@ and the constants and states of their bonds."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from pydantic import ValidationError
 
 from perifrac.bonds.arrays import UNBREAKABLE
-from perifrac.build.materials.bond import bond_material
 from perifrac.errors import CaseError
 from perifrac.material.blocks import BlockMap, Blocks
 from perifrac.material.bond_based import BondBased
-from perifrac.material.lps import Lps
 from perifrac.schema import Case, InterfaceSpec
+
+#: what makes a block's material: (case, horizon (m), particle volume (m^3)) -> material
+MakeMaterial = Callable[[Case, float, float], BondBased]
 
 
 def block_set(
     case: Case,
     sets: dict[str, np.ndarray],
-    material: BondBased | Lps,
+    material: BondBased,
     horizon: float,
     volume: float,
-) -> Blocks | None:
-    """The :class:`~perifrac.material.blocks.Blocks` of ``case`` (None without ``blocks``),
-    block 0 being ``material``; raises :class:`CaseError` on a block that names no set,
-    blocks that overlap, and keys a block cannot take."""  # fmt: skip
-    if not case.blocks:
-        if case.interface != InterfaceSpec():  # the default, however written
-            given = case.interface.model_dump(exclude_none=True)
-            raise CaseError("interface", given, "is for blocks: none given")
-        return None
-    if case.material.model != "bond":
-        raise CaseError(
-            "blocks", case.blocks[0].name, "are for material.model: bond (one bond-based body)"
-        )
+    make: MakeMaterial,
+) -> Blocks:
+    """The :class:`~perifrac.material.blocks.Blocks` of ``case`` (which has ``blocks``),
+    block 0 being ``material``, each other block's material ``make`` of the case with the
+    block's keys; raises :class:`CaseError` on a block that names no set, blocks that
+    overlap, and keys a block cannot take."""
     n = next(iter(sets.values())).size
     ids = np.zeros(n, dtype=np.int32)
     names, materials, breakable = ["(none)"], [material], [True]
@@ -56,11 +52,11 @@ def block_set(
             )
         ids[mask] = k + 1
         names.append(b.name)
-        materials.append(_block_material(case, k, horizon, volume))
+        materials.append(_block_material(case, k, (horizon, volume), make))
         breakable.append(b.breakable)
     given = None
     if case.interface.rule == "given":
-        given = _given_s0(case, materials, horizon, volume)
+        given = _given_s0(case, materials, (horizon, volume), make)
     modulus = np.array([mat.youngs_modulus for mat in materials])
     s0 = np.array([mat.critical_stretch for mat in materials])
     return Blocks(
@@ -73,10 +69,10 @@ def block_set(
 
 
 def _with_material(
-    case: Case, overrides: dict, key: str, horizon: float, volume: float
+    case: Case, overrides: dict, key: str, scale: tuple[float, float], make: MakeMaterial
 ) -> BondBased:
-    """The bond-based material of ``case`` with the material keys ``overrides`` (errors name
-    ``key``) at the case's horizon and particle volume."""
+    """The bond-based material ``make`` of ``case`` with the material keys ``overrides``
+    (errors name ``key``) at the case's horizon and particle volume, ``scale``."""
     m = case.material
     if "kernel" in overrides and m.surface_correction != "none":
         raise CaseError(
@@ -92,18 +88,22 @@ def _with_material(
         raise CaseError(key, overrides, msg) from None
     sub = case.model_copy(update={"material": mat})
     try:
-        return bond_material(sub, horizon, volume)
+        return make(sub, *scale)
     except CaseError as exc:
         raise CaseError(f"{key}.{exc.key}", exc.value, exc.allowed) from None
 
 
-def _block_material(case: Case, k: int, horizon: float, volume: float) -> BondBased:
+def _block_material(
+    case: Case, k: int, scale: tuple[float, float], make: MakeMaterial
+) -> BondBased:
     """The bond-based material of ``blocks[k]``."""
     over = case.blocks[k].material.overrides()
-    return _with_material(case, over, f"blocks[{k}].material", horizon, volume)
+    return _with_material(case, over, f"blocks[{k}].material", scale, make)
 
 
-def _given_s0(case: Case, materials: list[BondBased], horizon: float, volume: float) -> np.ndarray:
+def _given_s0(
+    case: Case, materials: list[BondBased], scale: tuple[float, float], make: MakeMaterial
+) -> np.ndarray:
     """s0 of the ``given`` interface between each pair of blocks, shape (nk, nk): the body's
     material with the interface's keys and, as E, the harmonic mean of the two blocks' (the
     series stiffness of its bonds)."""
@@ -115,7 +115,7 @@ def _given_s0(case: Case, materials: list[BondBased], horizon: float, volume: fl
             ea, eb = materials[a].youngs_modulus, materials[b].youngs_modulus
             keys = own | {"youngs_modulus": 2.0 * ea * eb / (ea + eb)}
             out[a, b] = out[b, a] = _with_material(
-                case, keys, "interface", horizon, volume
+                case, keys, "interface", scale, make
             ).critical_stretch
     return out
 
@@ -138,3 +138,10 @@ def block_bonds(
     state0 = state0.copy()
     state0[blocks.unbreakable(rows, cols)] = UNBREAKABLE
     return cv, state0, blocks.material(s0, state0 == UNBREAKABLE)
+
+
+def check_no_interface(case: Case) -> None:
+    """Refuse an ``interface`` other than the default in a case without blocks."""
+    if case.interface != InterfaceSpec():  # the default, however written
+        given = case.interface.model_dump(exclude_none=True)
+        raise CaseError("interface", given, "is for blocks: none given")

@@ -2,29 +2,25 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from perifrac.build.blocks import block_set
+from perifrac.build.blocks import check_no_interface
 from perifrac.build.cracks import case_cracks
 from perifrac.build.lattice import case_lattice, imported_lattice
-from perifrac.build.materials.bond import bond_material
-from perifrac.build.materials.lps import lps_material
 from perifrac.build.probes import case_probes
+from perifrac.build.registry import material_factory
 from perifrac.build.sets import named_sets
 from perifrac.conditions import Conditions, build_conditions
 from perifrac.contact import check_impactors
-from perifrac.damage.lammps import ALPHA, LammpsRule
 from perifrac.errors import CaseError
 from perifrac.gauges import check_gauges
 from perifrac.geometry.cracks import Crack
 from perifrac.geometry.files import read_body
 from perifrac.geometry.lattice import Lattice
 from perifrac.material.blocks import Blocks
-from perifrac.material.bond_based import BondBased
-from perifrac.material.lps import Lps
+from perifrac.material.interface import Material
 from perifrac.resources import check_size
 from perifrac.schema import Case
 from perifrac.solvers.registry import solver_class
@@ -43,7 +39,7 @@ class Body:
     cracks: tuple[Crack, ...]
     horizon: float
     volume: float
-    material: BondBased | Lps
+    material: Material
     sets: dict[str, np.ndarray]
     conditions: Conditions
     probes: dict[str, np.ndarray]
@@ -67,26 +63,18 @@ def build_body(case: Case) -> Body:
             "the cantilever's closed form needs the geometry.size box",
         )
 
-    m = case.material
     thickness = g.thickness if d == 2 else 1.0
     volume = dx**d * thickness
-    if m.model == "lps":
-        material = lps_material(case, horizon, volume)
-    else:
-        material = bond_material(case, horizon, volume)
+    factory = material_factory(case.material)
+    material = factory.build(case, horizon, volume)
     groups = {} if imported is None else {k: v.copy() for k, v in imported.sets.items()}
     sets = named_sets(case, lattice, groups)
     weights = volume if lattice.volumes is None else lattice.volumes
-    blocks = block_set(case, sets, material, horizon, volume)
-    if m.breaking == "lammps":  # perifrac.damage.lammps: the rule's own pass breaks bonds
-        if blocks is not None:
-            raise CaseError(
-                "material.breaking",
-                m.breaking,
-                "takes one material (one s00 and alpha), not blocks",
-            )
-        rule = LammpsRule(material.critical_stretch, ALPHA if m.alpha is None else m.alpha)
-        material = dataclasses.replace(material, damage=rule)
+    blocks = None
+    if case.blocks:
+        blocks = factory.blocks(case, sets, material, horizon, volume)
+    else:
+        check_no_interface(case)
     conditions = build_conditions(
         lattice, sets, case.boundary_conditions, case.initial_conditions, weights
     )

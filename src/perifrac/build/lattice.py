@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from perifrac.build.registry import material_factory
 from perifrac.errors import CaseError
 from perifrac.geometry.imported import ImportedBody
 from perifrac.geometry.lattice import (
@@ -93,7 +94,6 @@ def imported_lattice(case: Case, body: ImportedBody) -> Lattice:
         ("geometry.fictitious_layers", g.fictitious_layers, [], "extend the mesh instead"),
         ("geometry.holes", g.holes, [], "cut the holes in the mesh or point file"),
         ("geometry.perturbation", g.perturbation, 0.0, "the file places the particles"),
-        ("material.surface_correction", m.surface_correction, "none", "use none"),
     )
     for name, value, default, instead in needs_lattice:
         if value != default:
@@ -105,12 +105,7 @@ def imported_lattice(case: Case, body: ImportedBody) -> Lattice:
             f"with {key} use paper-reference (Eq. 21 with each particle's equivalent radius, "
             "on the reference lengths) or none; paper-current is for lattices",
         )
-    if m.calibration != "continuum":
-        raise CaseError(
-            "material.calibration",
-            m.calibration,
-            f"with {key} use continuum: the lattice calibration is a lattice's sum",
-        )
+    material_factory(m).check_off_lattice(case, key)
     lower, upper = body.bounds()
     return Lattice(  # copies: the reader keeps its body (perifrac.geometry.files)
         points=body.points.copy(),

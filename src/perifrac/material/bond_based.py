@@ -433,9 +433,9 @@ class BondBased:
         return [("c0", f"{self.c0:.6g}"), *self.damage.info_lines(factor, "Eq. 13/14")]
 
     def summary(self) -> dict:
-        """summary.json's entries of the material: c0, the damage model's, the model and its
-        Poisson's ratio (fixed per dimension)."""
-        out = {"c0": self.c0, **self.damage.summary()}
+        """summary.json's entries of the material: its kernel, c0, the damage model's, the
+        model and its Poisson's ratio (fixed per dimension)."""
+        out = {"kernel": self.kernel.name, "c0": self.c0, **self.damage.summary()}
         return out | {"model": self.model, "poissons_ratio": self.poisson}
 
     def split_params(self) -> None:

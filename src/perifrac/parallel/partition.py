@@ -28,10 +28,10 @@ from perifrac.bonds.search import BondFamily, find_bonds_of
 from perifrac.build.assembly import initial_bond_states, neighbour_volumes, settings
 from perifrac.build.blocks import block_bonds
 from perifrac.build.body import build_body
+from perifrac.build.registry import material_factory
 from perifrac.conditions import Conditions
 from perifrac.errors import CaseError
 from perifrac.geometry.lattice import Lattice
-from perifrac.material.surface import surface_factors
 from perifrac.model import Bonds, Model
 from perifrac.parallel.decomposition import bond_counts, rcb
 from perifrac.parallel.halo import Halo
@@ -183,9 +183,11 @@ def build_local_model(case: Case, comm) -> LocalModel:
             body.blocks, gids_rows, cols, bonds.lengths, state0, xi, off
         )
     points = np.ascontiguousarray(lat.points[gids])
-    if case.material.surface_correction == "energy":
-        m = case.discretization.horizon_factor
-        cv *= surface_factors(body.material, m, points, local_bonds, halo.exchange)
+    factors = material_factory(case.material).surface_factors(
+        case, body.material, points, local_bonds, halo.exchange
+    )
+    if factors is not None:
+        cv *= factors
 
     is_owned = np.zeros(n_local, dtype=bool)
     is_owned[: own.size] = True

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from perifrac.build.registry import calibrated_factor
 from perifrac.contact import impactor_units
 from perifrac.gauges import gauge_column, gauge_units
 from perifrac.geometry.lattice import integrate
 from perifrac.loading import load_reference
-from perifrac.material.toughness import calibrated_factor
 from perifrac.model import Model
 from perifrac.output import curves, overlay, plots, style, writers
 from perifrac.output.rundir import RunDir
@@ -77,7 +77,6 @@ def summarize(
         "n_bonds": model.entries_global // 2,
         "dx": model.lattice.dx,
         "horizon": model.horizon,
-        "kernel": case.material.kernel,
         "partial_volume": case.material.partial_volume,
         **model.material.summary(),
         "toughness_factor": calibrated_factor(case),

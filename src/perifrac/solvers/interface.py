@@ -118,11 +118,13 @@ class Solver(Protocol):
         :func:`perifrac.resources.work_parts` for the arguments)."""
 
     @classmethod
-    def matrix_reach(cls, spec: BaseModel, material: BaseModel) -> float:
+    def matrix_reach(cls, spec: BaseModel, tangent_reach: float) -> float:
         """How far apart, in horizons, the particles its matrix couples lie, for a case's
-        ``solver`` mapping ``spec`` and ``material`` mapping: 1 where the matrix has the
-        bonds' own pattern. :func:`perifrac.resources.estimate` counts the entries that
-        ``bytes_per_entry`` applies to over a family of that reach."""
+        ``solver`` mapping ``spec`` and a material whose assembled tangent couples particles
+        ``tangent_reach`` horizons apart (its factory's,
+        :attr:`perifrac.build.materials.base.MaterialFactory.tangent_reach`): 1 where the
+        matrix has the bonds' own pattern. :func:`perifrac.resources.estimate` counts the
+        entries that ``bytes_per_entry`` applies to over a family of that reach."""
 
 
 class TimeStepping(Solver, Protocol):
@@ -163,6 +165,6 @@ class SolverBase:
         """Accept every model."""
 
     @classmethod
-    def matrix_reach(cls, spec: BaseModel, material: BaseModel) -> float:
+    def matrix_reach(cls, spec: BaseModel, tangent_reach: float) -> float:
         """The bonds' own pattern."""
         return 1.0

@@ -54,8 +54,6 @@ from perifrac.solvers.quasi_static import QuasiStaticSolver
 from perifrac.solvers.state import State, rest_fields
 
 if TYPE_CHECKING:
-    from pydantic import BaseModel
-
     from perifrac.model import Model
 
 #: memory beyond the model's: matrix, condensed copy and Cholesky factor: measured 2958 MB
@@ -92,13 +90,6 @@ LOOSE_FRACTION = 1e-12
 FORCING = 0.1
 #: ``solver.lps_tangent`` of an LPS material where the case leaves it out
 DEFAULT_LPS_TANGENT = "newton-krylov"
-#: the assembled LPS tangent couples particles 2 delta apart (perifrac.material.lps): its
-#: matrix and factor hold the pattern of a family of twice the horizon, not the bonds' family.
-#: Measured (benchmarks/README.md, "The static solver's LPS tangent"): 2319 MB peak for the
-#: 2 mm mode I plate's search (40,000 particles), 795 MB at 4 mm and 777 MB for the 1 mm slab,
-#: where the bonds' family gave 744, 306 and 461 MB; the 2-delta family gives 2186, 667 and
-#: 1204 MB (the plate's search state adds about 100 MB under either tangent)
-LPS_TANGENT_REACH = 2.0
 #: most CG iterations of one ``newton-krylov`` solve: the majorant bounds the preconditioned
 #: condition number by max(r, 1/r), r = d^2 kappa / (a mu) (perifrac.material.lps_tangent),
 #: e.g. 1.2 at nu = 0.25 in plane stress and 5.8 in 3D at nu = 0.45 (r = 2 (1 + nu) / (5 (1 -
@@ -331,10 +322,12 @@ class StaticSolve(QuasiStaticSolver):
             raise CaseError("solver.linear_solver", spec.linear_solver, str(exc)) from None
 
     @classmethod
-    def matrix_reach(cls, spec: StaticSolver, material: BaseModel) -> float:
-        """:data:`LPS_TANGENT_REACH` for the assembled LPS tangent, else the bonds' pattern."""
-        if material.model == "lps" and (spec.lps_tangent or DEFAULT_LPS_TANGENT) == "assembled":
-            return LPS_TANGENT_REACH
+    def matrix_reach(cls, spec: StaticSolver, tangent_reach: float) -> float:
+        """The material's ``tangent_reach`` where its tangent is assembled (a material with a
+        matrix-free one, LPS, unless ``solver.lps_tangent: assembled``, factors the bonds'
+        pattern of its preconditioner), else the bonds' pattern."""
+        if (spec.lps_tangent or DEFAULT_LPS_TANGENT) == "assembled":
+            return tangent_reach
         return 1.0
 
     @classmethod

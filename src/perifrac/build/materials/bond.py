@@ -1,30 +1,35 @@
-"""The paper's bond-based material of a case (``material.model: bond``)."""
+"""The paper's bond-based material of a case (``material.model: bond``, the default) and its
+factory: the micro-modulus c0 of its kernel (calibrated to the lattice where asked), s0 of
+the critical-stretch source (over the toughness table's factor for ``calibrated``), LAMMPS
+``peri/pmb``'s breaking rule, material blocks and the surface correction."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
+import numpy as np
+
+from perifrac.bonds.search import BondFamily
+from perifrac.build.blocks import block_set
+from perifrac.build.materials.base import CALIBRATED, MaterialFactory
 from perifrac.damage.critical_stretch import CriticalStretch
+from perifrac.damage.lammps import ALPHA, LammpsRule
 from perifrac.errors import CaseError
+from perifrac.material.blocks import Blocks
 from perifrac.material.bond_based import BondBased
 from perifrac.material.calibration import lattice_calibration
 from perifrac.material.constants import critical_stretch, micromodulus_constant
 from perifrac.material.kernels import get_kernel
-from perifrac.schema import Case
+from perifrac.material.surface import surface_factors
+from perifrac.material.toughness import toughness_factor
+from perifrac.schema import BondMaterial, Case
 
 
 def bond_material(case: Case, horizon: float, volume: float) -> BondBased:
     """The paper's :class:`~perifrac.material.bond_based.BondBased` of ``case``; raises
     :class:`CaseError` on keys it does not take."""
     m = case.material
-    for key in ("poissons_ratio", "influence", "influence_correction"):
-        if getattr(m, key) is not None:
-            raise CaseError(
-                f"material.{key}",
-                getattr(m, key),
-                "is for material.model: lps; bond-based fixes nu per dimension (1/3 plane "
-                "stress, 1/4 plane strain and 3d)",
-            )
     if m.alpha is not None and m.breaking != "lammps":
         raise CaseError("material.alpha", m.alpha, "is for material.breaking: lammps")
     if m.breaking == "lammps" and m.critical_stretch.source == "none":
@@ -57,14 +62,13 @@ def bond_material(case: Case, horizon: float, volume: float) -> BondBased:
 
 
 def _s0(case: Case, kernel, horizon: float) -> float:
+    """s0 of the case's ``critical_stretch`` for ``kernel`` at ``horizon`` (m)."""
     m = case.material
     src = m.critical_stretch.source
     if src == "none":
         return math.inf
     if src == "calibrated":
-        from perifrac.material.toughness import calibrated_factor
-
-        factor = calibrated_factor(case)
+        factor = toughness(case)
         src = "paper"
     else:
         factor = 1.0
@@ -87,3 +91,95 @@ def _s0(case: Case, kernel, horizon: float) -> float:
         )
         / factor
     )
+
+
+def toughness(case: Case) -> float:
+    """The toughness table's factor of the bond-based ``case``
+    (:func:`perifrac.material.toughness.toughness_factor`); raises :class:`CaseError` where
+    the table has none."""
+    m = case.material
+    if m.calibration != "continuum" or m.surface_correction != "none":
+        raise CaseError(
+            CALIBRATED,
+            "calibrated",
+            "the toughness table holds the plain model: needs calibration: continuum and "
+            "surface_correction: none",
+        )
+    try:
+        return toughness_factor(
+            case.dimension, m.kernel, case.discretization.horizon_factor, m.partial_volume
+        )
+    except KeyError as exc:
+        cli = "python -m perifrac.calibration.kfield"
+        raise CaseError(CALIBRATED, "calibrated", f"{exc.args[0]} ({cli} adds one)") from None
+
+
+class BondFactory(MaterialFactory):
+    """The factory of ``material.model: bond``."""
+
+    schema = BondMaterial
+
+    def build(self, case: Case, horizon: float, volume: float) -> BondBased:
+        """:func:`bond_material`, its damage model LAMMPS's rule (:mod:`perifrac.damage.lammps`:
+        the rule's own pass breaks bonds) where ``material.breaking`` asks."""
+        m = case.material
+        if m.breaking == "lammps" and case.blocks:
+            raise CaseError(
+                "material.breaking",
+                m.breaking,
+                "takes one material (one s00 and alpha), not blocks",
+            )
+        material = bond_material(case, horizon, volume)
+        if m.breaking == "lammps":
+            rule = LammpsRule(material.critical_stretch, ALPHA if m.alpha is None else m.alpha)
+            material = dataclasses.replace(material, damage=rule)
+        return material
+
+    def describe(self, spec: BondMaterial) -> str:
+        return f"{spec.kernel} kernel"
+
+    def toughness_factor(self, case: Case) -> float:
+        return toughness(case)
+
+    def blocks(
+        self,
+        case: Case,
+        sets: dict[str, np.ndarray],
+        material: BondBased,
+        horizon: float,
+        volume: float,
+    ) -> Blocks:
+        """:func:`perifrac.build.blocks.block_set`, each block's material made by
+        :func:`bond_material`."""
+        return block_set(case, sets, material, horizon, volume, bond_material)
+
+    def check_off_lattice(self, case: Case, key: str) -> None:
+        """The surface correction and the lattice calibration are a lattice's."""
+        m = case.material
+        if m.surface_correction != "none":
+            raise CaseError(
+                "material.surface_correction",
+                m.surface_correction,
+                f"is for lattice bodies; with {key}: use none",
+            )
+        if m.calibration != "continuum":
+            raise CaseError(
+                "material.calibration",
+                m.calibration,
+                f"with {key} use continuum: the lattice calibration is a lattice's sum",
+            )
+
+    def surface_factors(
+        self,
+        case: Case,
+        material: BondBased,
+        points: np.ndarray,
+        family: BondFamily,
+        exchange=None,
+    ) -> np.ndarray | None:
+        """:func:`perifrac.material.surface.surface_factors` for ``surface_correction:
+        energy``."""
+        if case.material.surface_correction != "energy":
+            return None
+        m = case.discretization.horizon_factor
+        return surface_factors(material, m, points, family, exchange)

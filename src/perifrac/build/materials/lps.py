@@ -1,11 +1,14 @@
-"""The linear peridynamic solid of a case (``material.model: lps``)."""
+"""The linear peridynamic solid of a case (``material.model: lps``) and its factory: the
+influence function and its isotropy correction, s0 by the LPS energy integral (over the LPS
+toughness table's factor for ``calibrated``), and the reach of its assembled tangent."""
 
 from __future__ import annotations
 
 import math
 
+from perifrac.build.materials.base import CALIBRATED, MaterialFactory
 from perifrac.damage.critical_stretch import CriticalStretch
-from perifrac.errors import MISSING, CaseError
+from perifrac.errors import CaseError
 from perifrac.material.lps import (
     DEFAULT_CORRECTION,
     DEFAULT_INFLUENCE,
@@ -15,7 +18,16 @@ from perifrac.material.lps import (
     nu_in_range,
 )
 from perifrac.material.lps import critical_stretch as lps_critical_stretch
-from perifrac.schema import Case
+from perifrac.material.lps_toughness import lps_toughness_factor
+from perifrac.schema import Case, LpsMaterial
+
+#: the assembled LPS tangent couples particles 2 delta apart (perifrac.material.lps): its
+#: matrix and factor hold the pattern of a family of twice the horizon, not the bonds' family.
+#: Measured (benchmarks/README.md, "The static solver's LPS tangent"): 2319 MB peak for the
+#: 2 mm mode I plate's search (40,000 particles), 795 MB at 4 mm and 777 MB for the 1 mm slab,
+#: where the bonds' family gave 744, 306 and 461 MB; the 2-delta family gives 2186, 667 and
+#: 1204 MB (the plate's search state adds about 100 MB under either tangent)
+TANGENT_REACH = 2.0
 
 
 def lps_material(case: Case, horizon: float, volume: float) -> Lps:
@@ -23,33 +35,13 @@ def lps_material(case: Case, horizon: float, volume: float) -> Lps:
     :class:`CaseError` on keys it does not take."""
     m = case.material
     nu = m.poissons_ratio
-    if nu is None:
-        raise CaseError("material.poissons_ratio", MISSING, "is required for material.model: lps")
     if not nu_in_range(case.dimension, nu):
         raise CaseError(
             "material.poissons_ratio",
             nu,
             f"lps in {case.dimension} needs {nu_allowed(case.dimension)}",
         )
-    if m.calibration != "continuum":
-        raise CaseError(
-            "material.calibration",
-            m.calibration,
-            "lps takes continuum only: the lattice calibration scales the bond-based c0, and "
-            "LPS normalises by each particle's discrete weighted volume",
-        )
-    if m.surface_correction != "none":
-        raise CaseError(
-            "material.surface_correction",
-            m.surface_correction,
-            "lps takes none only: its weighted volume and dilatation use each particle's "
-            "actual neighbourhood",
-        )
     src = m.critical_stretch.source
-    if m.breaking != "perifrac":
-        raise CaseError(
-            "material.breaking", m.breaking, "lps takes perifrac only (LAMMPS's rule is PMB's)"
-        )
     influence = m.influence or DEFAULT_INFLUENCE
     isotropy = _isotropy(case, influence)
     if src == "none":
@@ -63,9 +55,7 @@ def lps_material(case: Case, horizon: float, volume: float) -> Lps:
             influence, case.dimension, m.youngs_modulus, nu, horizon, m.fracture_energy
         )
         if src == "calibrated":  # over the LPS table's factor (perifrac.material.lps_toughness)
-            from perifrac.material.toughness import calibrated_factor
-
-            s0 /= calibrated_factor(case)
+            s0 /= toughness(case)
     return Lps(
         influence=influence,
         dimension=case.dimension,
@@ -97,3 +87,38 @@ def _isotropy(case: Case, influence: str) -> float:
             f"factor on every bond): use none",
         )
     return c
+
+
+def toughness(case: Case) -> float:
+    """The LPS toughness table's factor of ``case``
+    (:func:`perifrac.material.lps_toughness.lps_toughness_factor`, by nu, the influence
+    function and its correction); raises :class:`CaseError` where the table has none."""
+    m = case.material
+    try:
+        return lps_toughness_factor(
+            case.dimension,
+            m.poissons_ratio,
+            m.influence or DEFAULT_INFLUENCE,
+            m.influence_correction or DEFAULT_CORRECTION,
+            case.discretization.horizon_factor,
+            m.partial_volume,
+        )
+    except KeyError as exc:
+        cli = "python -m perifrac.calibration.kfield --model lps"
+        raise CaseError(CALIBRATED, "calibrated", f"{exc.args[0]} ({cli} adds one)") from None
+
+
+class LpsFactory(MaterialFactory):
+    """The factory of ``material.model: lps``."""
+
+    schema = LpsMaterial
+    tangent_reach = TANGENT_REACH
+
+    def build(self, case: Case, horizon: float, volume: float) -> Lps:
+        return lps_material(case, horizon, volume)
+
+    def describe(self, spec: LpsMaterial) -> str:
+        return f"lps, nu = {spec.poissons_ratio:g}"
+
+    def toughness_factor(self, case: Case) -> float:
+        return toughness(case)

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from perifrac.build.registry import calibrated_factor
 from perifrac.errors import CaseError
-from perifrac.material.toughness import calibrated_factor
 from perifrac.output import style
 from perifrac.reference.closed_forms import senb_critical_load
 from perifrac.verify.context import Context
