@@ -1,17 +1,19 @@
-"""The bonds, material and :class:`~perifrac.model.Model` of a case: :func:`build_model`."""
+"""The bonds, material and :class:`~perifrac.model.Model` of a case: :func:`build_model`,
+and the assembly it shares with a rank's model (:func:`assemble`, :func:`model_keywords`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from perifrac.bonds.arrays import INTACT, UNBREAKABLE
-from perifrac.bonds.search import find_bonds
+from perifrac.bonds.search import BondFamily, find_bonds
 from perifrac.build.blocks import block_bonds
-from perifrac.build.body import build_body
+from perifrac.build.body import Body, build_body
 from perifrac.build.registry import material_factory
 from perifrac.errors import CaseError
 from perifrac.geometry.imported import equivalent_radius
 from perifrac.geometry.lattice import Lattice
+from perifrac.material.interface import Material
 from perifrac.model import Bonds, Model, Settings
 from perifrac.output.checkpoint import case_hash
 from perifrac.schema import Case
@@ -21,34 +23,74 @@ def build_model(case: Case) -> Model:
     """Discretise and validate a case; raises :class:`CaseError` on bad input."""
     body = build_body(case)
     found = find_bonds(body.lattice.points, body.horizon, body.cracks)
-    xi = body.lattice.points[found.indices] - body.lattice.points[found.rows()]
-    off = neighbour_volumes(case, body.lattice, found.rows(), found.indices)
-    cv, vfac = body.material.bond_constants(found.lengths, xi, **off)
-    state0 = initial_bond_states(case, body.sets, found.rows(), found.indices)
-    material = body.material
-    if body.blocks is not None:
-        cv, state0, material = block_bonds(
-            body.blocks, found.rows(), found.indices, found.lengths, state0, xi, off
-        )
-    factors = material_factory(case.material).surface_factors(
-        case, body.material, body.lattice.points, found
-    )
-    if factors is not None:
-        cv *= factors
-    bonds = Bonds(found.indptr, found.indices, found.lengths, cv, vfac, state0)
+    bonds, material = assemble(case, body, found, found.rows(), found.indices, body.lattice.points)
     return Model(
+        **model_keywords(case, body, bonds, material),
         lattice=body.lattice,
-        volume=body.volume,
-        horizon=body.horizon,
-        density=case.material.density,
-        bonds=bonds,
-        material=material.on_bonds(bonds.arrays),
         conditions=body.conditions,
-        settings=settings(case),
         sets=body.sets,
         probes=body.probes,
         blocks=None if body.blocks is None else body.blocks.map,
     )
+
+
+def assemble(
+    case: Case,
+    body: Body,
+    family: BondFamily,
+    rows: np.ndarray,
+    cols: np.ndarray,
+    points: np.ndarray,
+    exchange=None,
+) -> tuple[Bonds, Material]:
+    """The :class:`~perifrac.model.Bonds` of ``family`` and the material on them, for the
+    serial model and for a rank's (:func:`perifrac.parallel.partition.build_local_model`).
+
+    Parameters
+    ----------
+    family
+        The bonds in the model's own numbering (a rank's: its owned rows, then ghosts).
+    rows, cols
+        Global particle index of each entry's two ends, shape (nb,): the bonds' vectors xi,
+        constants and initial states are computed from the body's global points and sets,
+        so that an entry gets the same bits whichever rank holds it.
+    points
+        The model's particle positions, shape (n, d), m (the surface correction's).
+    exchange
+        A rank's halo exchange (None serially), which fills the ghosts' rows of what the
+        material and the surface correction compute per particle.
+    """
+    lattice = body.lattice
+    xi = lattice.points[cols] - lattice.points[rows]
+    off = neighbour_volumes(case, lattice, rows, cols)
+    cv, vfac = body.material.bond_constants(family.lengths, xi, **off)
+    state0 = initial_bond_states(case, body.sets, rows, cols)
+    material = body.material
+    if body.blocks is not None:
+        cv, state0, material = block_bonds(
+            body.blocks, rows, cols, family.lengths, state0, xi, off
+        )
+    factors = material_factory(case.material).surface_factors(
+        case, body.material, points, family, exchange
+    )
+    if factors is not None:
+        cv *= factors
+    bonds = Bonds(family.indptr, family.indices, family.lengths, cv, vfac, state0)
+    return bonds, material.on_bonds(bonds.arrays, exchange)
+
+
+def model_keywords(case: Case, body: Body, bonds: Bonds, material: Material) -> dict:
+    """The keywords of :class:`~perifrac.model.Model` that the serial model and a rank's
+    share: the particle volume, horizon and density, ``bonds`` and ``material`` (of
+    :func:`assemble`) and the settings."""
+    return {
+        "volume": body.volume,
+        "horizon": body.horizon,
+        "density": case.material.density,
+        "bonds": bonds,
+        "material": material,
+        "settings": settings(case),
+    }
 
 
 def settings(case: Case) -> Settings:

@@ -25,14 +25,12 @@ from typing import ClassVar
 import numpy as np
 
 from perifrac.bonds.search import BondFamily, find_bonds_of
-from perifrac.build.assembly import initial_bond_states, neighbour_volumes, settings
-from perifrac.build.blocks import block_bonds
+from perifrac.build.assembly import assemble, model_keywords
 from perifrac.build.body import build_body
-from perifrac.build.registry import material_factory
 from perifrac.conditions import Conditions
 from perifrac.errors import CaseError
 from perifrac.geometry.lattice import Lattice
-from perifrac.model import Bonds, Model
+from perifrac.model import Model
 from perifrac.parallel.decomposition import bond_counts, rcb
 from perifrac.parallel.halo import Halo
 from perifrac.schema import Case
@@ -169,25 +167,10 @@ def build_local_model(case: Case, comm) -> LocalModel:
 
     n_local = gids.size
     indptr = np.concatenate([bonds.indptr, np.full(ghosts.size, bonds.indptr[-1])])
-    local_bonds = BondFamily(
-        indptr=indptr, indices=local[cols].astype(np.int32), lengths=bonds.lengths
-    )
-    # xi as build_model takes it, from the global points: the same bits on every rank
-    xi = lat.points[cols] - lat.points[gids_rows]
-    off = neighbour_volumes(case, lat, gids_rows, cols)
-    cv, vfac = body.material.bond_constants(bonds.lengths, xi, **off)
-    state0 = initial_bond_states(case, body.sets, gids_rows, cols)
-    material = body.material
-    if body.blocks is not None:
-        cv, state0, material = block_bonds(
-            body.blocks, gids_rows, cols, bonds.lengths, state0, xi, off
-        )
+    family = BondFamily(indptr=indptr, indices=local[cols].astype(np.int32), lengths=bonds.lengths)
     points = np.ascontiguousarray(lat.points[gids])
-    factors = material_factory(case.material).surface_factors(
-        case, body.material, points, local_bonds, halo.exchange
-    )
-    if factors is not None:
-        cv *= factors
+    # from the global points and sets: the same bits on every rank, and as build_model's
+    local_bonds, material = assemble(case, body, family, gids_rows, cols, points, halo.exchange)
 
     is_owned = np.zeros(n_local, dtype=bool)
     is_owned[: own.size] = True
@@ -212,16 +195,10 @@ def build_local_model(case: Case, comm) -> LocalModel:
         entries_global=int(comm.sum(int(bonds.n_entries))),
     )
     assert n_local == lattice.n
-    local = Bonds(local_bonds.indptr, local_bonds.indices, local_bonds.lengths, cv, vfac, state0)
     return LocalModel(
+        **model_keywords(case, body, local_bonds, material),
         lattice=lattice,
-        volume=body.volume,
-        horizon=body.horizon,
-        density=case.material.density,
-        bonds=local,
-        material=material.on_bonds(local.arrays, halo.exchange),
         conditions=conditions,
-        settings=settings(case),
         sets=sets,
         probes=probes,
         partition=part,
