@@ -75,6 +75,12 @@ PENDING: dict[str, set[str]] = {
 #: registry that maps a tag to its class
 SOLVER_TYPE_OWNERS = ("perifrac.schema", "perifrac.solvers.registry")
 
+#: the modules that may branch on ``material.model``: the schema's tagged union, the material
+#: registry and the factories (a name covers a package's modules)
+MATERIAL_MODEL_OWNERS = ("perifrac.schema", "perifrac.build.registry", "perifrac.build.materials")
+#: the built-in ``material.model`` names (perifrac.schema.MATERIAL_SCHEMAS)
+MATERIAL_MODELS = {"bond", "lps"}
+
 #: the most parameters a function may take, ``self`` and ``cls`` not counted (issue 15's rule:
 #: a kernel that needs more takes a named bundle of arrays)
 MAX_PARAMETERS = 12
@@ -322,6 +328,49 @@ def solver_type_branches(src: Path = SRC, package: str = PACKAGE, owners=SOLVER_
     return out
 
 
+# -- material.model ------------------------------------------------------------------------------
+def _is_material_model(node: ast.AST) -> bool:
+    """Whether ``node`` reads like a material's ``model``: ``case.material.model``,
+    ``material.model``, ``m.model``, ``mat.model``, ``spec.model``."""
+    if not (isinstance(node, ast.Attribute) and node.attr == "model"):
+        return False
+    value = node.value
+    name = value.id if isinstance(value, ast.Name) else getattr(value, "attr", "")
+    return "material" in name.lower() or name in ("m", "mat", "spec")
+
+
+def _material_branches(tree: ast.Module, models: set[str]) -> list[int]:
+    """Lines of ``tree`` that branch on which material a case has: a comparison of a
+    material's ``model`` with a model's name, a ``match`` on it, a table indexed by it."""
+    lines = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Compare):
+            operands = [node.left, *node.comparators]
+            named = any(_is_material_model(o) for o in operands)
+            if named and any(_literal_strings(o) & models for o in operands):
+                lines.append(node.lineno)
+        elif isinstance(node, ast.Match) and _is_material_model(node.subject):
+            lines.append(node.lineno)
+        elif isinstance(node, ast.Subscript) and _is_material_model(node.slice):
+            lines.append(node.lineno)
+    return sorted(lines)
+
+
+def material_model_branches(
+    src: Path = SRC, package: str = PACKAGE, owners=MATERIAL_MODEL_OWNERS, models=MATERIAL_MODELS
+) -> list[str]:
+    """``file:line`` of every branch on a case's ``material.model`` outside ``owners``."""
+    out = []
+    for name, path in _modules(src, package).items():
+        if any(name == o or name.startswith(o + ".") for o in owners):
+            continue
+        rel = path.relative_to(src)
+        out += [
+            f"{rel}:{line}" for line in _material_branches(ast.parse(path.read_text()), models)
+        ]
+    return out
+
+
 # -- parameters ----------------------------------------------------------------------------------
 def parameter_counts() -> dict[str, int]:
     """``module:function`` -> its parameter count, for every function over the limit."""
@@ -402,6 +451,10 @@ def test_no_import_cycle():
 
 def test_no_solver_type_branch_outside_the_schema_and_the_registry():
     assert solver_type_branches() == []
+
+
+def test_no_material_model_branch_outside_the_schema_the_registry_and_the_factories():
+    assert material_model_branches() == []
 
 
 def test_the_solver_tags_are_read_from_the_schema():
@@ -494,3 +547,23 @@ def test_a_planted_solver_type_branch_is_caught(tmp_path):
     assert solver_tags(src, "pkg") == {"fast", "slow"}
     found = solver_type_branches(src, "pkg", owners=("pkg.schema",))
     assert found == [f"pkg/use.py:{n}" for n in (2, 4, 6, 9, 10)]
+
+
+def test_a_planted_material_model_branch_is_caught(tmp_path):
+    code = (
+        "def f(case, m, p, mats):\n"
+        '    if case.material.model == "lps":\n'  # 2: the case's material
+        "        pass\n"
+        '    if m.model != "bond":\n'  # 4: a material mapping
+        "        pass\n"
+        "    match case.material.model:\n"  # 6: a match on it
+        '        case "bond":\n'
+        "            pass\n"
+        "    law = mats[case.material.model]\n"  # 9: a table keyed by it
+        '    if p.model == "lps" or case.material.youngs_modulus == 1.0:\n'  # not a material's
+        "        pass\n"
+        "    return law\n"
+    )
+    src = _package(tmp_path, {"pkg/use.py": code, "pkg/registry.py": code})
+    found = material_model_branches(src, "pkg", owners=("pkg.registry",))
+    assert found == [f"pkg/use.py:{n}" for n in (2, 4, 6, 9)]
