@@ -5,7 +5,7 @@ material that neither assembles its tangent
 
 The analytic tangents are A = -dL/du at the reference configuration with the given bond
 states (:func:`perifrac.material.bond_based.stiffness_coo`); so is this one, by central
-differences of the force (each an evaluation of L, :func:`perifrac.solvers.state.
+differences of the force (each an evaluation of L, :func:`perifrac.solvers.forcing.
 evaluate_force`, at the state's bond states and damage history):
 
     A v = -(L(h v) - L(-h v)) / (2 h),
@@ -32,7 +32,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize._numdiff import approx_derivative, group_columns
 
-from perifrac.solvers.state import evaluate_force
+from perifrac.solvers.forcing import evaluate_force
 
 if TYPE_CHECKING:
     from perifrac.model import Model

@@ -22,7 +22,7 @@ from perifrac.material.interface import AssembledTangent, Material, MatrixFreeTa
 from perifrac.material.kernels import get_kernel
 from perifrac.output import checkpoint
 from perifrac.run import prepare, run_case
-from perifrac.solvers.state import evaluate_force
+from perifrac.solvers.forcing import evaluate_force
 from tests.robustness.conftest import ADR, DAMPED, EXPLICIT, notched_bar
 from tests.robustness.test_checkpoint import _patch_safe_points, _same_outputs
 from tests.unit.material.spring import Spring
