@@ -16,6 +16,7 @@ from perifrac.case import load_case
 from perifrac.cli import main
 from perifrac.parallel.comm import world
 from perifrac.parallel.partition import build_local_model
+from tests.unit.material import spring  # noqa: F401  (material.model: spring, its conformance)
 
 
 def weighted_volume(case: str, out: str) -> int:

@@ -102,12 +102,16 @@ def residual_norms(model: Model, state: State) -> tuple[float, float]:
 
 
 def current_force(model: Model, state: State) -> np.ndarray:
-    """L u at the state's own u and bond states, shape (n, d), N/m^3: the solver's last force
-    where it was evaluated there (:attr:`State.force_of`), else evaluated now (no bond
-    breaks); the same bits either way, since the same kernel sees the same inputs."""
+    """L u at the state's own u, bond states and damage history, shape (n, d), N/m^3: the
+    solver's last force where it was evaluated there (:attr:`State.force_of`), else evaluated
+    now (no bond breaks); the same bits either way, since the same kernel sees the same
+    inputs."""
     if state.force_of is not None:
-        u, bonds = state.force_of
-        if np.array_equal(u, state.u) and np.array_equal(bonds, state.bond_state):
+        u, bonds, history = state.force_of
+        same = np.array_equal(u, state.u) and np.array_equal(bonds, state.bond_state)
+        if same and history.keys() == state.history.keys():
+            same = all(np.array_equal(v, state.history[k]) for k, v in history.items())
+        if same:
             return state.force
     return evaluate_force(model, state.u, state.bond_state, state.history)
 

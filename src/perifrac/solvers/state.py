@@ -67,11 +67,12 @@ class State:
         per particle); empty for a model that keeps none. Each is a kept array, under its
         field's name.
     force_of
-        (u, bond states) at which ``force`` is L u, where a solver evaluated it at the very
-        state it leaves (the static solver at equilibrium), so that the reactions need no
-        force of their own (:func:`current_force`); None where the last force belongs to
-        another displacement: a central-difference or ADR step evaluates L u^n and moves on
-        to u^{n+1}. Not kept by checkpoints.
+        (u, bond states, damage history) at which ``force`` is L u, where a solver evaluated
+        it at the very state it leaves (the static solver at equilibrium), so that the
+        reactions need no force of their own (:func:`~perifrac.solvers.forcing.
+        current_force`); None where the last force belongs to another displacement: a
+        central-difference or ADR step evaluates L u^n and moves on to u^{n+1}. Not kept by
+        checkpoints.
     """
 
     u: np.ndarray = kept("u")
@@ -86,7 +87,7 @@ class State:
     broken_entries: int = kept("broken_entries", default=0)
     extra: dict = kept("extra", default_factory=dict)
     history: dict[str, np.ndarray] = field(default_factory=dict)
-    force_of: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    force_of: tuple[np.ndarray, np.ndarray, dict] | None = field(default=None, repr=False)
 
     @property
     def time(self) -> float:

@@ -623,6 +623,8 @@ class StaticSolve(QuasiStaticSolver):
                 solves += 1
                 state.step += 1  # a StaticState counts linear solves
                 recorder.status(state, broken, f"{state.step} solves")
+            # the history the last residual's force saw (the judgement may grow it)
+            seen = {k: v.copy() for k, v in state.history.items()}
             entries = m.kernels.break_bonds(
                 lat.points,
                 state.u,
@@ -634,7 +636,7 @@ class StaticSolve(QuasiStaticSolver):
             )
             recorder.tick(state)
             if entries == 0:  # the last residual's force is L u of this very state
-                state.force_of = (state.u.copy(), state.bond_state.copy())
+                state.force_of = (state.u.copy(), state.bond_state.copy(), seen)
                 return Outcome(True, broken, solves)
             broken += entries // 2
             breaking_rounds += 1

@@ -1,11 +1,12 @@
 """A material of the tests' own: the linearised bond-based spring, f = c0 V_j (n . eta) /
 |xi| n on n = xi / |xi| (the paper's Eq. 3 linearised about the reference configuration, with
-the constant kernel), judged by any damage model. It supplies no tangent, so the static
-solver takes its finite-difference one. It is what a new material costs: its file, and the
-registry line of :func:`register`."""
+the constant kernel), judged by the critical stretch. It supplies no tangent, so the static
+solver takes its finite-difference one. It is what a new material costs: this file, whose
+last line registers it as ``material.model: spring``."""
 
+import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numba as nb
 import numpy as np
@@ -13,10 +14,16 @@ from numba import types
 from numba.extending import overload
 
 from perifrac.bonds.arrays import BROKEN
+from perifrac.build.materials.base import MaterialFactory
+from perifrac.build.registry import register_material
+from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.damage.interface import DamageModel, bond_fails, damaged_coef
 from perifrac.material.bond_based import POISSON, gershgorin_density
+from perifrac.material.constants import critical_stretch, micromodulus_constant
 from perifrac.material.defaults import MaterialDefaults
 from perifrac.material.interface import first_pass, particle_force
+from perifrac.material.kernels import get_kernel
+from perifrac.schema import MaterialSpec
 
 
 class SpringParams(NamedTuple):
@@ -92,3 +99,26 @@ class Spring(MaterialDefaults):
         e = np.sum(xi * (u[bonds.indices] - u[rows]), axis=1) / bonds.length
         w = np.where(state == BROKEN, 0.0, 0.25 * self.c0 * bonds.cv * e * e / bonds.length)
         out[:] = np.bincount(rows, w, minlength=out.size)
+
+
+class SpringSpec(MaterialSpec):
+    model: Literal["spring"]
+
+
+class SpringFactory(MaterialFactory):
+    schema = SpringSpec
+
+    def build(self, case, horizon, volume):
+        m, kernel = case.material, get_kernel("constant")
+        c0 = micromodulus_constant(kernel, case.dimension, m.youngs_modulus, horizon)
+        cs = m.critical_stretch
+        s0 = math.inf if cs.source == "none" else critical_stretch(
+            cs.source, kernel=kernel, dimension=case.dimension, youngs_modulus=m.youngs_modulus,
+            horizon=horizon, fracture_energy=m.fracture_energy,
+            tensile_strength=m.tensile_strength, value=cs.value)  # fmt: skip
+        thickness = case.geometry.thickness if case.dim == 2 else 1.0
+        damage = CriticalStretch(s0)
+        return Spring(case.dimension, m.youngs_modulus, c0 / thickness, damage, volume)
+
+
+register_material("spring", SpringSpec, SpringFactory())

@@ -3,29 +3,35 @@ blocks (s0 per bond entry) and the tests' own linearised spring (tests/unit/mate
 spring.py, which supplies no tangent: the static solver takes its finite-difference one).
 
 Each runs the notched bar of the robustness tests (tests/robustness/conftest.py: clamped on
-the left, pulled on the right, a bond breaking at s = 1e-3) under every solver, and a
-checkpoint's round trip: an explicit run interrupted at a safe point and resumed gives the
-uninterrupted run's outputs bit for bit. The quasi-static solvers reach one equilibrium."""
+the left, pulled on the right, a bond breaking at s = 1e-3) under every solver, a
+checkpoint's round trip (an explicit run interrupted at a safe point and resumed gives the
+uninterrupted run's outputs bit for bit) and two MPI ranks (the serial run's bits). The
+quasi-static solvers reach one equilibrium."""
 
 import dataclasses
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from perifrac.build import build_model
 from perifrac.case import from_mapping
 from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.damage.interface import DamageModel
 from perifrac.errors import Interrupted
-from perifrac.material.constants import micromodulus_constant
 from perifrac.material.interface import AssembledTangent, Material, MatrixFreeTangent
-from perifrac.material.kernels import get_kernel
 from perifrac.output import checkpoint
 from perifrac.run import prepare, run_case
 from perifrac.solvers.forcing import evaluate_force
+from tests.parallel.test_mpi import HAVE_MPI4PY, MPIEXEC, ROOT, SRC, _fields
 from tests.robustness.conftest import ADR, DAMPED, EXPLICIT, notched_bar
 from tests.robustness.test_checkpoint import _patch_safe_points, _same_outputs
-from tests.unit.material.spring import Spring
+from tests.unit.material import spring  # noqa: F401  (registers material.model: spring)
 
 #: the bar's spacing, m: 25 x 5 particles, twice the robustness tests' 2 mm (a fast test)
 DX = 0.004
@@ -53,6 +59,8 @@ def _data(material: str, solver: dict) -> dict:
     data = notched_bar(solver, dx=DX, ux=None if solver["type"] == "explicit" else UX)
     if material == "lps":
         data["material"] |= {"model": "lps", "poissons_ratio": 0.25}
+    if material == "spring":  # registered by tests/unit/material/spring.py
+        data["material"] |= {"model": "spring"}
     if material == "blocks":
         data["sets"]["right_half"] = {"box": {"lower": [0.05, 0.0], "upper": [0.1, 0.02]}}
         data["blocks"] = [BLOCK]
@@ -60,27 +68,9 @@ def _data(material: str, solver: dict) -> dict:
     return data
 
 
-def spring_model(model):
-    """``model`` with the spring for its material: the constant kernel's c0 of its E (paper
-    Eq. 12 with g = 1, per unit thickness in 2D), its damage model, its bonds' constants."""
-    old = model.material
-    thickness = model.volume / model.lattice.dx**2
-    c0 = micromodulus_constant(
-        get_kernel("constant"), old.dimension, old.youngs_modulus, model.horizon
-    )
-    spring = Spring(old.dimension, old.youngs_modulus, c0 / thickness, old.damage, model.volume)
-    b = model.bonds
-    cv, vfac = spring.bond_constants(b.lengths, None)
-    bonds = dataclasses.replace(b, cv=cv, vfac=vfac)
-    return dataclasses.replace(model, bonds=bonds, material=spring.on_bonds(bonds.arrays))
-
-
 def _prepared(material: str, solver: dict):
-    case = from_mapping(_data("bond" if material == "spring" else material, solver))
+    case = from_mapping(_data(material, solver))
     model, dt = prepare(case)
-    if material == "spring":
-        model = spring_model(model)
-        dt = 0.8 * model.stable_dt()  # the explicit solvers' default safety (solver.safety)
     return case, model, dt
 
 
@@ -186,3 +176,44 @@ def test_checkpoint_round_trip(tmp_path, monkeypatch, material):
     ck = checkpoint.load(part)
     run_case(case, part, prepared=(model, dt), resume=ck)
     _same_outputs(whole, part)
+
+
+#: the explicit run on two ranks: half of EXPLICIT's ramp, ux = 1.5e-4 m, a strain of 1.5 s0
+#: (the notch breaks)
+SHORT = {
+    "type": "explicit",
+    "duration": 1.0e-3,
+    "load_factor": {"type": "ramp", "duration": 2.0e-3},
+}
+
+
+@pytest.mark.skipif(
+    not (HAVE_MPI4PY and Path(MPIEXEC).is_file()),
+    reason="needs mpi4py and mpiexec (pip install 'perifrac[mpi]')",
+)
+def test_two_ranks_give_the_serial_bits(tmp_path):
+    """Every material's explicit run on 2 ranks (one launch of tests/parallel/mpi_driver.py)
+    gives the serial run's displacement and damage bit for bit."""
+    cmds = []
+    for material in MATERIALS:
+        data = _data(material, SHORT)
+        path = tmp_path / f"{material}.yaml"
+        path.write_text(yaml.safe_dump(data))
+        run_case(from_mapping(data), tmp_path / material / "serial")
+        cmds += ["run", str(path), "--out", str(tmp_path / material / "mpi"), "--quiet", "--"]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
+    driver = str(Path(ROOT) / "tests" / "parallel" / "mpi_driver.py")
+    out = subprocess.run(
+        [MPIEXEC, "-n", "2", sys.executable, driver, *cmds],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert json.loads(out.stdout.strip().splitlines()[-1])["codes"] == [0] * len(MATERIALS)
+    for material in MATERIALS:
+        serial, mpi = _fields(tmp_path / material / "serial"), _fields(tmp_path / material / "mpi")
+        for key in ("displacement", "damage"):
+            assert np.array_equal(serial[key], mpi[key]), (material, key)
+        assert serial["damage"].max() > 0.0, material  # bonds broke
