@@ -146,12 +146,13 @@ class DamageModel(Protocol):
     """What a damage model supplies (:mod:`perifrac.damage`).
 
     A model whose history needs a pass after each central-difference step (LAMMPS's rule)
-    also has ``after_step(x, bonds, u, bond_state, history, exchange) -> int``: on the
-    reference positions, the bonds (CSR) and the displacement the step's force was evaluated
-    at, it updates the bond states and the history in place, refreshes the ghost rows of the
-    per-particle history with ``exchange`` (a rank's halo) and returns the bond entries it
-    broke (this rank's); the explicit solver then steps one kernel call at a time. A model
-    without one has ``after_step = None``.
+    also has ``after_step(x, bonds, u, bond_state, history) -> int``: on the reference
+    positions, the bonds (CSR) and the displacement the step's force was evaluated at, it
+    updates the bond states and the history in place and returns the bond entries it broke
+    (this rank's); the explicit solver then steps one kernel call at a time. A model without
+    one has ``after_step = None``. On a rank of a parallel run, the ghost rows of every
+    per-particle history field are refreshed from their owners before each force pass
+    (:func:`perifrac.solvers.forcing.rank_params`): a model writes its owned rows only.
     """
 
     #: its name in the summary and ``info``

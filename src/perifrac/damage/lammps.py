@@ -18,7 +18,7 @@ rule's history (``s0_particle``), kept by the solver's state and its checkpoints
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numba as nb
@@ -135,13 +135,12 @@ class LammpsRule:
         u: np.ndarray,
         bond_state: np.ndarray,
         history: dict[str, np.ndarray],
-        exchange: Callable[[np.ndarray], None],
     ) -> int:
         """Judge every intact bond at ``u`` (n, d), the step's u^n with its ghosts current, on
         the reference positions ``x`` (n, d) and the bonds (CSR), against the limits of the
-        last step, and update the limits in ``history`` in place, their ghost rows refreshed
-        by ``exchange`` (a rank's halo; a no-op serially). Returns this rank's broken
-        entries."""
+        last step (their ghost rows current: a rank refreshes every per-particle history
+        before each force pass, :func:`perifrac.solvers.forcing.rank_params`), and update
+        the limits in ``history`` in place. Returns this rank's broken entries."""
         s0 = history[LIMITS]
         n = x.shape[0]
         total = lammps_breaking(
@@ -157,5 +156,4 @@ class LammpsRule:
             self.alpha,
             np.zeros(n, dtype=np.int64),
         )
-        exchange(s0)
         return int(total)

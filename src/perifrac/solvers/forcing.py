@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from perifrac.bonds.arrays import BROKEN
-from perifrac.damage.interface import new_history
+from perifrac.damage.interface import new_history, particle_fields
 from perifrac.errors import CaseError, DivergenceError
 
 if TYPE_CHECKING:
@@ -50,9 +50,13 @@ def rank_params(
     with bonds (the owned ones), and what it wrote exchanged with the ghosts, so that a force
     near the cut reads the owners' values there, the serial bits; the params returned skip
     the kernels' own pass (:meth:`~perifrac.material.interface.Material.split_params`). A
-    material without one (bond-based) gets its own law and nothing else happens.
+    material without one (bond-based) gets its own law. The ghost rows of every per-particle
+    field of the damage history are refreshed from their owners first (a damage model writes
+    its owned rows only; the per-bond fields have no ghost rows).
     """
     material = model.material
+    for name in particle_fields(material.damage):
+        model.exchange(history[name])
     law = material.law(history)
     split = material.split_params()
     if split is None:

@@ -107,9 +107,7 @@ def _stepwise(model: Model, state: CentralState, load, work, contact, path) -> i
             )
         if after_step is not None:  # judged at u^n, where the step's force was
             x, bonds = model.lattice.points, model.bonds
-            broke += after_step(
-                x, bonds, state.u_prev, state.bond_state, state.history, model.exchange
-            )
+            broke += after_step(x, bonds, state.u_prev, state.bond_state, state.history)
     return broke
 
 
