@@ -29,7 +29,7 @@ from pydantic import (
 )
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
-from perifrac.choices import PARTIAL_VOLUME_RULES, SURFACE_CORRECTIONS
+from perifrac.choices import KERNEL_NAMES, PARTIAL_VOLUME_RULES, SURFACE_CORRECTIONS
 
 PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False, strict=True)]
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False, strict=True)]
@@ -229,10 +229,8 @@ class BondMaterial(MaterialSpec):
     @field_validator("kernel")
     @classmethod
     def _known_kernel(cls, v: str) -> str:
-        from perifrac.material.kernels import KERNELS
-
-        if v not in KERNELS:
-            raise ValueError(f"must be one of {sorted(KERNELS)}")
+        if v not in KERNEL_NAMES:
+            raise ValueError(f"must be one of {sorted(KERNEL_NAMES)}")
         return v
 
 

@@ -10,8 +10,7 @@
   ask the solver class (``perifrac.solvers.interface.Solver``).
 - No function takes more than :data:`MAX_PARAMETERS` parameters.
 
-What is left to fix is listed in :data:`PENDING`, which may only shrink: a fixed entry must be
-removed from it (a test says so).
+Nothing is exempt (issue 28 emptied the list of upward imports left to fix).
 """
 
 from __future__ import annotations
@@ -62,14 +61,6 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("references", ("perifrac.calibration", "perifrac.verify")),
     ("front ends", ("perifrac.cli", "perifrac.bench", "perifrac")),
 ]
-
-#: imports of a higher layer that are still there: importer -> the modules it imports.
-#: issue 28: the material-layer refactor removes these
-PENDING: dict[str, set[str]] = {
-    # schema.py's ``material.kernel`` validator looks the name up in the material's kernel
-    # registry (an open one: register_kernel); it moves with the material's tagged union
-    "perifrac.schema": {"perifrac.material.kernels"},
-}
 
 #: the modules that may branch on ``solver.type``: the schema's tagged union, and the
 #: registry that maps a tag to its class
@@ -198,13 +189,6 @@ def cycles(graph) -> list[list[str]]:
         if v not in index:
             visit(v)
     return found
-
-
-def _without_pending(graph: dict[str, dict[str, int]]) -> dict[str, dict[str, int]]:
-    return {
-        name: {t: line for t, line in edges.items() if t not in PENDING.get(name, ())}
-        for name, edges in graph.items()
-    }
 
 
 # -- solver.type ---------------------------------------------------------------------------------
@@ -423,30 +407,13 @@ def test_every_module_has_a_layer():
 
 
 def test_no_module_imports_a_higher_layer():
-    graph = import_graph()
-    upward = upward_imports(graph)
-    new = {
-        name: {t: line for t, line in targets.items() if t not in PENDING.get(name, ())}
-        for name, targets in upward.items()
-    }
-    assert _describe({k: v for k, v in new.items() if v}) == []
-
-
-def test_pending_imports_are_still_there():
-    """An upward import that is gone must leave PENDING."""
     upward = upward_imports(import_graph())
-    gone = {
-        (name, target)
-        for name, targets in PENDING.items()
-        for target in targets
-        if target not in upward.get(name, {})
-    }
-    assert gone == set()
+    assert _describe({k: v for k, v in upward.items() if v}) == []
 
 
 def test_no_import_cycle():
-    """Within a layer too; the pending imports are left to their own test."""
-    assert cycles(_without_pending(import_graph())) == []
+    """Within a layer too."""
+    assert cycles(import_graph()) == []
 
 
 def test_no_solver_type_branch_outside_the_schema_and_the_registry():

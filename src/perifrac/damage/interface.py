@@ -58,8 +58,8 @@ class _NoHistory(Mapping):
     def __getitem__(self, key: str) -> np.ndarray:
         raise KeyError(
             f"damage history {key!r}: this damage model keeps a history, so its kernel "
-            "parameters come from a solver's state (material.kernel_params(state.history)), "
-            "not from material.params"
+            "parameters come from a solver's state (material.law(state.history)), not from "
+            "material.params"
         )
 
     def __iter__(self):

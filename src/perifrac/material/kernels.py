@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from perifrac.choices import register_kernel_name
+
 
 @dataclass(frozen=True)
 class Kernel:
@@ -41,8 +43,10 @@ KERNELS: dict[str, Kernel] = {}
 
 
 def register_kernel(kernel: Kernel) -> Kernel:
-    """Add a kernel to the registry under its name and return it."""
+    """Add a kernel to the registry under its name, and its name to those ``material.kernel``
+    takes (:data:`perifrac.choices.KERNEL_NAMES`), and return it."""
     KERNELS[kernel.name] = kernel
+    register_kernel_name(kernel.name)
     return kernel
 
 

@@ -112,3 +112,24 @@ def test_paper_source_refused_in_3d():
             horizon=DELTA,
             fracture_energy=G0,
         )
+
+
+def test_the_schema_takes_every_registered_kernel_and_no_other():
+    """``material.kernel``'s names (perifrac.choices, the input layer) are the kernel
+    registry's, also for a kernel registered later (register_kernel adds its name)."""
+    from perifrac.case import from_mapping
+    from perifrac.choices import KERNEL_NAMES
+    from perifrac.errors import CaseError
+    from perifrac.material.kernels import KERNELS, Kernel, register_kernel
+    from tests.conftest import plate_case
+
+    assert KERNEL_NAMES == set(KERNELS)
+    with pytest.raises((CaseError, ValueError), match="must be one of"):
+        from_mapping(plate_case(material__kernel="cubic"))
+    try:
+        register_kernel(Kernel("cubic", lambda x: (1.0 - x) ** 3))  # any shape on [0, 1]
+        assert KERNEL_NAMES == set(KERNELS)
+        assert from_mapping(plate_case(material__kernel="cubic")).material.kernel == "cubic"
+    finally:
+        KERNELS.pop("cubic", None)
+        KERNEL_NAMES.discard("cubic")
