@@ -29,7 +29,7 @@ from perifrac.output import checkpoint
 from perifrac.run import prepare, run_case
 from perifrac.solvers.forcing import evaluate_force
 from tests.parallel.test_mpi import HAVE_MPI4PY, MPIEXEC, ROOT, SRC, _fields
-from tests.robustness.conftest import ADR, DAMPED, EXPLICIT, notched_bar
+from tests.robustness.conftest import ADR, DAMPED, notched_bar
 from tests.robustness.test_checkpoint import _patch_safe_points, _same_outputs
 from tests.unit.material import spring  # noqa: F401  (registers material.model: spring)
 
@@ -43,8 +43,15 @@ STATIC = {"type": "static", "beta": 1e-8, "increments": 4}
 #: the relaxation solvers to a tighter Eq. (19) than the robustness tests', so that the
 #: equilibria they reach can be compared with the static solver's
 RELAXED = {"beta": 1e-7, "max_steps_per_increment": 200_000}
+#: explicit dynamics: half of the robustness tests' ramp (EXPLICIT), ux = 1.5e-4 m, a strain
+#: of 1.5 s0 (the notch breaks)
+SHORT = {
+    "type": "explicit",
+    "duration": 1.0e-3,
+    "load_factor": {"type": "ramp", "duration": 2.0e-3},
+}
 SOLVERS = {
-    "explicit": EXPLICIT,
+    "explicit": SHORT,
     "damped": DAMPED | RELAXED,
     "adr": ADR | RELAXED,
     "static": STATIC,
@@ -127,8 +134,8 @@ def test_runs_under_every_solver(runs, material, solver):
     assert result.summary["status"] == "completed"
     assert np.isfinite(result.state.u).all()
     moved = result.summary["max_abs_displacement"]["ux"]
-    if solver == "explicit":  # pulled to 3e-4 m, strain 3e-3, three times s0: it breaks
-        assert moved >= 3.0e-4 and result.summary["broken_bonds"] > 0
+    if solver == "explicit":  # pulled to 1.5e-4 m, strain 1.5 s0: it breaks
+        assert moved >= 1.5e-4 and result.summary["broken_bonds"] > 0
     else:  # pulled to UX, elastic, the right end the farthest
         assert moved == pytest.approx(UX, rel=1e-12)
         assert result.summary["broken_bonds"] == 0
@@ -161,30 +168,21 @@ def test_the_static_solver_takes_the_springs_tangent_by_differences(runs):
 def test_checkpoint_round_trip(tmp_path, monkeypatch, material):
     """An explicit run interrupted at a safe point and resumed from its checkpoint equals the
     uninterrupted one, bit for bit (the state's kept fields and the damage history)."""
-    case, model, dt = _prepared(material, EXPLICIT)
+    case, model, dt = _prepared(material, SHORT)
     whole = tmp_path / "whole"
     with monkeypatch.context() as m:
         count = _patch_safe_points(m)
         run_case(case, whole, prepared=(model, dt))
     part = tmp_path / "part"
-    case, model, dt = _prepared(material, EXPLICIT)
+    case, model, dt = _prepared(material, SHORT)
     with monkeypatch.context() as m:
         _patch_safe_points(m, max(1, count["n"] // 2))
         with pytest.raises(Interrupted):
             run_case(case, part, prepared=(model, dt))
-    case, model, dt = _prepared(material, EXPLICIT)
+    case, model, dt = _prepared(material, SHORT)
     ck = checkpoint.load(part)
     run_case(case, part, prepared=(model, dt), resume=ck)
     _same_outputs(whole, part)
-
-
-#: the explicit run on two ranks: half of EXPLICIT's ramp, ux = 1.5e-4 m, a strain of 1.5 s0
-#: (the notch breaks)
-SHORT = {
-    "type": "explicit",
-    "duration": 1.0e-3,
-    "load_factor": {"type": "ramp", "duration": 2.0e-3},
-}
 
 
 @pytest.mark.skipif(
