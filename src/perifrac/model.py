@@ -11,9 +11,10 @@ them and are the same code serially and on a rank.
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cache, cached_property
 from typing import TYPE_CHECKING, ClassVar
 
 import numba
@@ -35,12 +36,23 @@ if TYPE_CHECKING:
     from pydantic import BaseModel
 
 
-def _protocol_members() -> list[str]:
+@cache
+def _protocol_members() -> tuple[str, ...]:
     """The members :class:`~perifrac.material.interface.Material` asks of a material."""
     names = set(Material.__annotations__) | {
         k for k in vars(Material) if not k.startswith("_") and k != "mro"
     }
-    return sorted(names)
+    return tuple(sorted(names))
+
+
+def _missing_members(material) -> list[str]:
+    """The members of the material protocol that ``material`` lacks, looked up without
+    evaluating them (``isinstance`` on the Protocol would compute every property: the
+    contact modulus's integral, the kernel parameters)."""
+    absent = object()
+    return [
+        k for k in _protocol_members() if inspect.getattr_static(material, k, absent) is absent
+    ]
 
 
 @dataclass(frozen=True)
@@ -164,8 +176,8 @@ class Model:
     blocks: BlockMap | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.material, Material):
-            missing = [k for k in _protocol_members() if not hasattr(self.material, k)]
+        missing = _missing_members(self.material)
+        if missing:
             raise TypeError(
                 f"{type(self.material).__name__} is not a perifrac Material: it lacks "
                 f"{', '.join(missing)} (perifrac.material.interface.Material)"

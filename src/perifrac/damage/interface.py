@@ -177,22 +177,24 @@ class DamageModel(Protocol):
         case calibrates s0 (None elsewhere), ``plain`` the rule the uncalibrated s0 is from."""
 
 
-def new_history(damage: DamageModel, n: int, entries: int) -> dict[str, np.ndarray]:
-    """The history arrays of ``damage`` before the first step: shape (entries,) per bond,
-    (n,) per particle."""
+def history_shapes(damage: DamageModel, n: int, entries: int) -> dict[str, tuple[int]]:
+    """The shape of each history array of ``damage`` (what a checkpoint must hold): (entries,)
+    per bond, (n,) per particle; raises ValueError on a field of another kind or dtype."""
     out = {}
     for f in damage.fields:
         if f.per not in PER:
             raise ValueError(f"history field {f.name!r}: per must be one of {PER}, not {f.per!r}")
         if np.dtype(f.dtype) != np.float64:
             raise ValueError(f"history field {f.name!r}: dtype must be float64, not {f.dtype}")
-        out[f.name] = np.full(entries if f.per == "bond" else n, f.initial, dtype=f.dtype)
+        out[f.name] = (entries,) if f.per == "bond" else (n,)
     return out
 
 
-def history_shapes(damage: DamageModel, n: int, entries: int) -> dict[str, tuple[int]]:
-    """The shape of each history array of ``damage`` (what a checkpoint must hold)."""
-    return {f.name: ((entries,) if f.per == "bond" else (n,)) for f in damage.fields}
+def new_history(damage: DamageModel, n: int, entries: int) -> dict[str, np.ndarray]:
+    """The history arrays of ``damage`` before the first step, shaped by
+    :func:`history_shapes`."""
+    shapes = history_shapes(damage, n, entries)
+    return {f.name: np.full(shapes[f.name], f.initial, dtype=f.dtype) for f in damage.fields}
 
 
 def particle_fields(damage: DamageModel) -> tuple[str, ...]:

@@ -426,8 +426,7 @@ class BondBased(MaterialDefaults):
     def summary(self) -> dict:
         """summary.json's entries of the material: its kernel, c0, the damage model's, the
         model and its Poisson's ratio (fixed per dimension)."""
-        out = {"kernel": self.kernel.name, "c0": self.c0, **self.damage.summary()}
-        return out | {"model": self.model, "poissons_ratio": self.poisson}
+        return {"kernel": self.kernel.name} | super().summary() | {"c0": self.c0}
 
     def bond_constants(
         self,

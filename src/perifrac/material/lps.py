@@ -590,11 +590,7 @@ class Lps(MaterialDefaults):
         damage model's, the model, nu, the influence function and its correction, and c of
         the direction factor 1 + c h(n) on w."""
         correction = "isotropic" if self.isotropy != 0.0 else "none"
-        return {
-            "c0": None,
-            **self.damage.summary(),
-            "model": self.model,
-            "poissons_ratio": self.poisson,
+        return super().summary() | {
             "kernel": None,
             "influence": self.influence,
             "influence_correction": correction,

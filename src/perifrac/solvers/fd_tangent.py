@@ -55,37 +55,40 @@ def tangent_product(
     return -(plus - minus) / (2.0 * h)
 
 
-def bond_pattern(model: Model) -> sp.csr_matrix:
-    """The pattern of the bonds' blocks, (n d, n d), bool: particle i's d x d block with itself
-    and with each neighbour j."""
+def sparsity(model: Model) -> tuple[sp.csr_matrix, np.ndarray]:
+    """(pattern, column groups) of the bonds' blocks, for :func:`preconditioner_coo`: the
+    pattern (n d, n d), bool, holds particle i's d x d block with itself and with each
+    neighbour j; the groups are scipy's (``group_columns``: columns of one group share no
+    row). It depends on the bonds alone, so a solver computes it once."""
     n, d = model.n, model.dim
     b = model.bonds
     rows = np.concatenate([np.repeat(np.arange(n), np.diff(b.indptr)), np.arange(n)])
     cols = np.concatenate([b.indices.astype(np.int64), np.arange(n)])
     a = np.arange(d)
-    r = (rows[:, None, None] * d + a[None, :, None]) + 0 * a[None, None, :]
-    c = (cols[:, None, None] * d + a[None, None, :]) + 0 * a[None, :, None]
-    ones = np.ones(r.size, dtype=bool)
-    return sp.csr_matrix((ones, (r.ravel(), c.ravel())), shape=(n * d, n * d))
+    blocks = (rows.size, d, d)
+    r = np.broadcast_to(rows[:, None, None] * d + a[None, :, None], blocks).ravel()
+    c = np.broadcast_to(cols[:, None, None] * d + a[None, None, :], blocks).ravel()
+    pattern = sp.csr_matrix((np.ones(r.size, dtype=bool), (r, c)), shape=(n * d, n * d))
+    return pattern, group_columns(pattern)
 
 
 def preconditioner_coo(
-    model: Model, bond_state: np.ndarray, history: dict[str, np.ndarray], groups=None
+    model: Model,
+    bond_state: np.ndarray,
+    history: dict[str, np.ndarray],
+    pattern: tuple[sp.csr_matrix, np.ndarray],
 ) -> tuple:
     """(rows, cols, vals) of A on the bonds' pattern by grouped central differences,
-    symmetrised ((A + A^T) / 2: the factor must be of a symmetric matrix), N/m^5; ``groups``
-    the column groups of :func:`bond_pattern` (computed where None)."""
+    symmetrised ((A + A^T) / 2: the factor must be of a symmetric matrix), N/m^5;
+    ``pattern`` is :func:`sparsity`'s."""
     n, d = model.n, model.dim
-    pattern = bond_pattern(model)
-    if groups is None:
-        groups = group_columns(pattern)
 
     def minus_force(w: np.ndarray) -> np.ndarray:
         return -evaluate_force(model, w.reshape(n, d), bond_state, history).ravel()
 
     h = STEP * model.lattice.dx
     jac = approx_derivative(
-        minus_force, np.zeros(n * d), method="3-point", abs_step=h, sparsity=(pattern, groups)
+        minus_force, np.zeros(n * d), method="3-point", abs_step=h, sparsity=pattern
     )
     jac = sp.csr_matrix(jac)
     sym = (0.5 * (jac + jac.T)).tocoo()

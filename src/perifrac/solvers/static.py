@@ -106,14 +106,15 @@ def stiffness_matrix(
     model: Model,
     bond_state: np.ndarray,
     preconditioner: bool = False,
-    history: dict[str, np.ndarray] | None = None,
+    differences: tuple | None = None,
 ) -> sp.csr_matrix:
     """A = -dL/du on all n d degrees of freedom, intact bonds only, CSR, N/m^5; for a body
     read from a mesh or a point file, V_i times row i's, N/m^2 (:func:`row_volumes`). With
     ``preconditioner``, the preconditioner of the Krylov path instead: the material's
     bond-based majorant of A (LPS, ``preconditioner_coo``), or for a material without a
     tangent of its own A by differences on the bonds' pattern
-    (:func:`perifrac.solvers.fd_tangent.preconditioner_coo`, at the damage ``history``)."""
+    (:func:`perifrac.solvers.fd_tangent.preconditioner_coo`; ``differences`` is (the damage
+    history, :func:`perifrac.solvers.fd_tangent.sparsity` of the model))."""
     material = model.material
     x, bonds = model.lattice.points, model.bonds.arrays
     if preconditioner and isinstance(material, MatrixFreeTangent):
@@ -121,7 +122,8 @@ def stiffness_matrix(
     elif isinstance(material, AssembledTangent) and not preconditioner:
         rows, cols, vals = material.stiffness_coo(x, bonds, bond_state)
     else:
-        rows, cols, vals = fd_tangent.preconditioner_coo(model, bond_state, history)
+        history, pattern = differences
+        rows, cols, vals = fd_tangent.preconditioner_coo(model, bond_state, history, pattern)
     ndof = model.n * model.dim
     a = sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
     weights = row_volumes(model)
@@ -388,6 +390,9 @@ class StaticSolve(QuasiStaticSolver):
         self.krylov = self.tangent in ("newton-krylov", FINITE_DIFFERENCE)
         #: the damage history the tangent is taken at (the state's, set by each solve)
         self.history: dict[str, np.ndarray] | None = None
+        #: the bonds' pattern and its column groups, for the finite-difference tangent
+        fd = self.tangent == FINITE_DIFFERENCE
+        self.fd_sparsity = fd_tangent.sparsity(model) if fd else None
         self.krylov_iterations = 0
         self.loose_shift = 0.0  # the unit row's diagonal of loose particles (_assemble)
         self.factor: linear.Factor | None = None
@@ -441,7 +446,7 @@ class StaticSolve(QuasiStaticSolver):
         so unless a load acts on it (then Eq. 19 cannot be met, and the load fails) its
         position does not matter.
         """
-        a = stiffness_matrix(self.model, bond_state, self.krylov, self.history)
+        a = stiffness_matrix(self.model, bond_state, self.krylov, self._differences())
         a = a[self.free][:, self.free].tocsr()
         diag = a.diagonal()
         self.loose = diag == 0.0
@@ -449,6 +454,11 @@ class StaticSolve(QuasiStaticSolver):
             self.loose_shift = diag[~self.loose].mean()
             a = (a + sp.diags(np.where(self.loose, self.loose_shift, 0.0))).tocsr()
         return a
+
+    def _differences(self) -> tuple | None:
+        """(the damage history, the bonds' sparsity) of the finite-difference tangent, None
+        for a material with a tangent of its own."""
+        return None if self.fd_sparsity is None else (self.history, self.fd_sparsity)
 
     def _matrix_for(self, bond_state: np.ndarray) -> sp.csr_matrix:
         """A for these bond states, assembled once per change of them."""
@@ -479,7 +489,7 @@ class StaticSolve(QuasiStaticSolver):
             return False
         newly = (self.factored_state != BROKEN) & (bond_state == BROKEN)
         lost = np.where(newly, INTACT, BROKEN).astype(np.uint8)
-        lost = stiffness_matrix(self.model, lost, self.krylov, self.history)
+        lost = stiffness_matrix(self.model, lost, self.krylov, self._differences())
         lost = lost[self.free][:, self.free]
         lost.eliminate_zeros()
         if np.count_nonzero(np.diff(lost.indptr)) > self.low_rank_limit:

@@ -85,6 +85,7 @@ def _stepwise(model: Model, state: CentralState, load, work, contact, path) -> i
     rank's)."""
     damping, factors, integrals = load
     after_step = model.material.damage.after_step
+    x, bonds = model.lattice.points, model.bonds
     cond = None if contact is None else model.conditions.arrays()._replace(b_const=contact.b)
     rows = getattr(state, "impactors", None)
     if rows is None:  # short-range contact alone: no indenter
@@ -106,7 +107,6 @@ def _stepwise(model: Model, state: CentralState, load, work, contact, path) -> i
                 rows, f, (state.u, state.u_prev, contact.u_old), state.step + k, path, state.dt
             )
         if after_step is not None:  # judged at u^n, where the step's force was
-            x, bonds = model.lattice.points, model.bonds
             broke += after_step(x, bonds, state.u_prev, state.bond_state, state.history)
     return broke
 
