@@ -25,8 +25,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from perifrac.kernels.fields import damage_field
-from perifrac.solvers.forcing import Outcome, check_finite, count_broken
+from perifrac.solvers.forcing import Outcome, check_finite, count_broken, particle_damage
 from perifrac.solvers.pace import Pace, paced_advance
 from perifrac.solvers.state import CentralState, State, kept_arrays, kept_scalars, put_kept
 
@@ -135,7 +134,7 @@ def _keep(saved: State, recorder) -> dict:
 def _damaged_region(model: Model, state: State) -> dict:
     """Where the damage is: centroid and bounding box (m) of the particles with a broken bond."""
     comm = model.comm
-    dmg = damage_field(model.bonds.indptr, state.bond_state, model.bond_weights)[: model.n_owned]
+    dmg = particle_damage(model, state)[: model.n_owned]
     pts = model.lattice.points[: model.n_owned][dmg > 0]
     count = comm.sum(int(pts.shape[0]))
     d = model.dim

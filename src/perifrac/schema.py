@@ -172,6 +172,62 @@ class CriticalStretch(Strict):
         return self
 
 
+class DamageSpec(Strict):
+    """How bonds lose their force (perifrac.damage): ``brittle``, the paper's Eq. (6) with
+    s0 of ``material.critical_stretch``; or a softening law (perifrac.damage.softening), linear
+    up to the elastic-limit stretch s_y, then softening to zero at s_c. A softening law's s_y
+    is calibrated so that the lattice's uniaxial stress-strain curve peaks at
+    ``material.tensile_strength`` and its s_c so that a bond dissipates the energy that makes
+    ``material.fracture_energy`` per unit crack area, unless given here."""
+
+    law: Literal["brittle", "bilinear", "trilinear", "exponential"] = "brittle"
+    elastic_limit: PositiveFloat | None = None
+    critical_stretch: PositiveFloat | None = None
+    # trilinear: the knee's force over the peak force and its place in the softening branch,
+    # (s_k - s_y) / (s_c - s_y); None: Petersson's (1/3, 2/9)
+    knee: tuple[PositiveFloat, PositiveFloat] | None = None
+    # exponential: the decay k of exp(-k x); None: Hordijk's 6.93
+    decay: PositiveFloat | None = None
+
+    @model_validator(mode="after")
+    def _law_keys(self):
+        given = [k for k in ("elastic_limit", "critical_stretch", "knee", "decay")
+                 if getattr(self, k) is not None]  # fmt: skip
+        if self.law == "brittle" and given:
+            raise ValueError(
+                f"{', '.join(given)} is for a softening law (bilinear, trilinear, exponential); "
+                "the brittle law's s0 is material.critical_stretch"
+            )
+        if self.knee is not None and self.law != "trilinear":
+            raise ValueError(f"knee is for law trilinear (got law {self.law!r})")
+        if self.decay is not None and self.law != "exponential":
+            raise ValueError(f"decay is for law exponential (got law {self.law!r})")
+        if self.knee is not None:
+            beta, gamma = self.knee
+            if not (beta < 1.0 and gamma < 1.0 and beta + gamma <= 1.0):
+                raise ValueError(
+                    f"knee {list(self.knee)}: needs force fraction < 1, place < 1 and their sum "
+                    "<= 1 (a convex softening branch)"
+                )
+        if (
+            self.elastic_limit is not None
+            and self.critical_stretch is not None
+            and not (
+                self.critical_stretch > self.elastic_limit
+                or (self.law == "bilinear" and self.critical_stretch == self.elastic_limit)
+            )
+        ):
+            raise ValueError(
+                f"critical_stretch {self.critical_stretch} must exceed elastic_limit "
+                f"{self.elastic_limit} (bilinear takes them equal: the brittle rule)"
+            )
+        return self
+
+    @property
+    def softening(self) -> bool:
+        return self.law != "brittle"
+
+
 class MaterialSpec(Strict):
     """What the mapping of every material holds; each material's schema class keeps it and
     adds its own keys (:class:`BondMaterial`, :class:`LpsMaterial`), registered under its
@@ -185,6 +241,7 @@ class MaterialSpec(Strict):
     fracture_energy: PositiveFloat | None = None
     tensile_strength: PositiveFloat | None = None
     critical_stretch: CriticalStretch = CriticalStretch()
+    damage: DamageSpec = DamageSpec()
     no_fail: list[str] = []
 
     #: why this material refuses a key of another material, by key (the message's tail)
@@ -192,11 +249,31 @@ class MaterialSpec(Strict):
 
     @model_validator(mode="after")
     def _inputs_for_source(self):
+        if self.damage.softening:
+            return self._softening_inputs()
         src = self.critical_stretch.source
         if src in ("paper", "energy", "calibrated") and self.fracture_energy is None:
             raise ValueError(f"critical_stretch.source {src!r} needs material.fracture_energy")
         if src == "strength" and self.tensile_strength is None:
             raise ValueError("critical_stretch.source 'strength' needs material.tensile_strength")
+        return self
+
+    def _softening_inputs(self):
+        d = self.damage
+        if self.critical_stretch != CriticalStretch():
+            raise ValueError(
+                f"critical_stretch is the brittle law's s0; damage.law {d.law!r} takes "
+                "tensile_strength and fracture_energy (or damage.elastic_limit and "
+                "damage.critical_stretch)"
+            )
+        if d.elastic_limit is None and self.tensile_strength is None:
+            raise ValueError(
+                f"damage.law {d.law!r} needs material.tensile_strength (or damage.elastic_limit)"
+            )
+        if d.critical_stretch is None and self.fracture_energy is None:
+            raise ValueError(
+                f"damage.law {d.law!r} needs material.fracture_energy (or damage.critical_stretch)"
+            )
         return self
 
 

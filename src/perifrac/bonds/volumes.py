@@ -35,6 +35,15 @@ def volume_factor(length: float, horizon: float, half_dx: float) -> float:
     return 0.0
 
 
+def current_factors(ell: np.ndarray, horizon: float, dx: float) -> np.ndarray:
+    """:func:`volume_factor` of the current lengths ``ell`` (shape (nb,), m), elementwise in
+    numpy (the homogeneous calibrations of :mod:`perifrac.material.softening`)."""
+    half = 0.5 * dx
+    inner = np.minimum(1.0, (horizon - ell) / (2.0 * half) + 0.5)
+    out = np.where(ell <= horizon * (1.0 + HORIZON_TOLERANCE), inner, 0.0)
+    return np.where(ell <= horizon - half, 1.0, out)
+
+
 def reference_factors(
     lengths: np.ndarray,
     horizon: float,

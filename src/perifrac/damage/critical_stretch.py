@@ -36,25 +36,25 @@ def _is_mine(damage) -> bool:
 
 
 @overload(bond_fails, inline="always")
-def _overload_bond_fails(damage, st, k, dl2, den, allow_break):
+def _overload_bond_fails(damage, memory, st, k, dl2, den, allow_break):
     """s >= s0 (dl2 >= s0 den, den > 0), an intact entry and breaking allowed: paper
     Eq. (6)."""
     if not _is_mine(damage):
         return None
 
-    def impl(damage, st, k, dl2, den, allow_break):
+    def impl(damage, memory, st, k, dl2, den, allow_break):
         return (allow_break != 0) & (st == INTACT) & (dl2 >= entry_value(damage.s0, k) * den)
 
     return impl
 
 
 @overload(damaged_coef, inline="always")
-def _overload_damaged_coef(damage, k, dl2, den, coef):
+def _overload_damaged_coef(damage, memory, k, dl2, den, coef):
     """An entry not broken carries its whole force: the coefficient as it is."""
     if not _is_mine(damage):
         return None
 
-    def impl(damage, k, dl2, den, coef):
+    def impl(damage, memory, k, dl2, den, coef):
         return coef
 
     return impl

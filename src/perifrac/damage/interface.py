@@ -72,8 +72,24 @@ class _NoHistory(Mapping):
 #: no state's history (:class:`_NoHistory`)
 EMPTY_HISTORY: Mapping[str, np.ndarray] = _NoHistory()
 
+#: the force loop's memory of a damage model that writes no per-bond history there
+NO_MEMORY = np.zeros(0)
 
-def bond_fails(damage, st, k, dl2, den, allow_break):
+
+def loop_memory(damage: DamageModel, history: Mapping[str, np.ndarray]) -> np.ndarray:
+    """The per-bond history array that the force loop of ``damage`` writes, shape (nb,)
+    (its ``memory`` field of ``history``), or :data:`NO_MEMORY` where it writes none.
+
+    The loop's kernels take it as an argument of its own, beside the bond states, never as
+    a field of the damage parameters: a parallel loop (numba 0.68 parfor) loses the stores
+    into an array it reaches through a tuple argument (tests/unit/damage/test_softening.py
+    keeps the case), while the stores into an array argument land, as the bond states' do.
+    """
+    name = getattr(damage, "memory", None)
+    return NO_MEMORY if name is None else history[name]
+
+
+def bond_fails(damage, memory, st, k, dl2, den, allow_break):
     """Whether bond entry k fails now (a bool); a stub for Numba that each damage model
     overloads for the type of ``damage``, its kernel parameters.
 
@@ -96,7 +112,7 @@ def bond_fails(damage, st, k, dl2, den, allow_break):
     raise NotImplementedError("bond_fails runs in Numba kernels only, via an overload")
 
 
-def damaged_coef(damage, k, dl2, den, coef):
+def damaged_coef(damage, memory, k, dl2, den, coef):
     """The force coefficient of entry k, not broken, from its undamaged ``coef``; a stub for
     Numba like :func:`bond_fails`."""
     raise NotImplementedError("damaged_coef runs in Numba kernels only, via an overload")

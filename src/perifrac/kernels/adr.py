@@ -50,7 +50,7 @@ class RelaxArrays(NamedTuple):
 
 
 @nb.njit(parallel=True, cache=True)
-def _forces(x, u, bonds, state, params, damage, cond, lam, relax, out, scratch):
+def _forces(x, u, bonds, state, params, damage, memory, cond, lam, relax, out, scratch):
     n, d = x.shape
     xf = x.reshape(-1)
     uf = u.reshape(-1)
@@ -69,7 +69,7 @@ def _forces(x, u, bonds, state, params, damage, cond, lam, relax, out, scratch):
     first_pass(params, damage, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         f0, f1, f2, broke = particle_force(
-            params, damage, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
+            params, damage, bonds, state, memory, i, xf, uf, d, 1, scratch, nb.get_thread_id()
         )
         nbroke[i] = broke
         force[i, 0] = f0
@@ -164,8 +164,8 @@ def adr_forces(x, u, bonds, state, law, cond, lam, relax, out, scratch, n_owned,
         Exact accumulators, shape (3, ACC_LIMBS), int64: on return rows 0 and 1 hold the
         normalised sums of u K1 u and u u, and acc[2, 0] the bond entries broken.
     """
-    params, damage = law
-    _forces(x, u, bonds, state, params, damage, cond, lam, relax, out, scratch)
+    params, damage, memory = law
+    _forces(x, u, bonds, state, params, damage, memory, cond, lam, relax, out, scratch)
     accumulate(relax.num, relax.den, n_owned, acc)
     acc[2] = 0
     broke = 0

@@ -12,11 +12,30 @@ import numpy as np
 from perifrac.kernels.forces import damage, deformation_gradient
 
 
-def damage_field(indptr: np.ndarray, bond_state: np.ndarray, vfac: np.ndarray) -> np.ndarray:
+def damage_field(
+    indptr: np.ndarray,
+    bond_state: np.ndarray,
+    vfac: np.ndarray,
+    bond_damage: np.ndarray | None = None,
+) -> np.ndarray:
     """Damage of every particle, paper Eq. (5), shape (n,), in [0, 1]; ``vfac`` holds the
-    partial-volume factors V_ij / V, shape (nb,)."""
+    partial-volume factors V_ij / V, shape (nb,).
+
+    With ``bond_damage`` (D per bond entry, (nb,), 1 where broken: a softening law's,
+    :meth:`perifrac.damage.softening.Softening.bond_damage`) each bond counts by its D, so
+    that partial damage shows: phi_i = sum_j D_ij V_ij / sum_j V_ij; without, D is 1 on the
+    broken bonds and 0 elsewhere, Eq. (5) itself.
+    """
     out = np.empty(indptr.size - 1)
-    damage(indptr, bond_state, vfac, out)
+    if bond_damage is None:
+        damage(indptr, bond_state, vfac, out)
+        return out
+    rows = np.repeat(np.arange(out.size), np.diff(indptr))
+    w = vfac.astype(np.float64)
+    total = np.bincount(rows, weights=w, minlength=out.size)
+    lost = np.bincount(rows, weights=w * bond_damage, minlength=out.size)
+    np.divide(lost, total, out=out, where=total > 0.0)
+    out[total <= 0.0] = 0.0
     return out
 
 

@@ -67,13 +67,13 @@ def material_first_pass(x, u, bonds, state, law):
     kernel with params that skip the pass
     (:meth:`~perifrac.material.interface.Material.split_params`).
     """
-    params, damage = law
+    params, damage, memory = law
     d = x.shape[1]
     first_pass(params, damage, bonds, state, x.reshape(-1), u.reshape(-1), d)
 
 
 @nb.njit(parallel=True, cache=True)
-def _internal_force(x, u, bonds, state, params, damage, out, scratch):
+def _internal_force(x, u, bonds, state, params, damage, memory, out, scratch):
     """:func:`internal_force` over the law's two halves, flat (module docstring)."""
     n, d = x.shape
     xf = x.reshape(-1)
@@ -81,7 +81,7 @@ def _internal_force(x, u, bonds, state, params, damage, out, scratch):
     first_pass(params, damage, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         f0, f1, f2, _ = particle_force(
-            params, damage, bonds, state, i, xf, uf, d, 0, scratch, nb.get_thread_id()
+            params, damage, bonds, state, memory, i, xf, uf, d, 0, scratch, nb.get_thread_id()
         )
         out[i, 0] = f0
         out[i, 1] = f1
@@ -97,23 +97,22 @@ def internal_force(x, u, bonds, state, law, out, scratch):
     (the material's kernel parameters, its damage model's) and ``scratch`` the workspace of
     :meth:`perifrac.model.Model.workspace`.
     """
-    params, damage = law
-    _internal_force(x, u, bonds, state, params, damage, out, scratch)
+    params, damage, memory = law
+    _internal_force(x, u, bonds, state, params, damage, memory, out, scratch)
 
 
 @nb.njit(parallel=True, cache=True)
-def _step(x, u, u_new, bonds, state, params, damage, cond, coefs, lams, out, scratch):
+def _step(x, u, u_new, bonds, state, params, damage, memory, cond, coefs, out, scratch):
     """One step of Eq. (25); ``u_new`` holds u^{n-1} on entry and u^{n+1} on return.
 
-    ``coefs`` are (rho/dt^2 + C/(2 dt), 2 rho/dt^2, rho/dt^2 - C/(2 dt)) and ``lams`` the load
-    factors (lam^n, lam^{n+1}) and the integral Lambda^{n+1} of lambda up to t_{n+1};
+    ``coefs`` are (rho/dt^2 + C/(2 dt), 2 rho/dt^2, rho/dt^2 - C/(2 dt)), the load factors
+    (lam^n, lam^{n+1}) and the integral Lambda^{n+1} of lambda up to t_{n+1}, one flat tuple;
     ``out.nbroke`` receives the bond entries each particle broke.
     """
     n, d = x.shape
     xf = x.reshape(-1)
     uf = u.reshape(-1)
-    a_new, a_cur, a_old = coefs
-    lam, lam_next, lam_int_next = lams
+    a_new, a_cur, a_old, lam, lam_next, lam_int_next = coefs
     b_load = cond.b_load
     b_const = cond.b_const
     fixed = cond.fixed
@@ -127,7 +126,7 @@ def _step(x, u, u_new, bonds, state, params, damage, cond, coefs, lams, out, scr
     first_pass(params, damage, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         f0, f1, f2, broke = particle_force(
-            params, damage, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
+            params, damage, bonds, state, memory, i, xf, uf, d, 1, scratch, nb.get_thread_id()
         )
         nbroke[i] = broke
         force[i, 0] = f0
@@ -190,7 +189,7 @@ def central_difference_steps(
         Bond entries broken during these steps (each bond counts twice).
     """
     rho, dt, damping, factors, integrals = schedule
-    params, damage = law
+    params, damage, memory = law
     coefs = (
         rho / (dt * dt) + damping / (2.0 * dt),
         2.0 * rho / (dt * dt),
@@ -199,10 +198,10 @@ def central_difference_steps(
     nbroke = out.nbroke
     total_broken = 0
     for k in range(nsteps):
-        lams = (factors[k], factors[k + 1], integrals[k + 1])
+        step = coefs + (factors[k], factors[k + 1], integrals[k + 1])
         # u^n is read, u^{n-1} is overwritten by u^{n+1}: the buffers swap roles each step
         cur, new = (u, u_prev) if k % 2 == 0 else (u_prev, u)
-        _step(x, cur, new, bonds, state, params, damage, cond, coefs, lams, out, scratch)
+        _step(x, cur, new, bonds, state, params, damage, memory, cond, step, out, scratch)
         for i in range(nbroke.size):
             total_broken += nbroke[i]
     return total_broken
@@ -258,7 +257,7 @@ def deformation_gradient(x, u, indptr, indices, vfac, state, out):
 
 
 @nb.njit(parallel=True, cache=True)
-def _break_bonds(x, u, bonds, state, params, damage, nbroke, scratch):
+def _break_bonds(x, u, bonds, state, params, damage, memory, nbroke, scratch):
     """:func:`break_bonds` over the law's two halves, flat (module docstring)."""
     n, d = x.shape
     xf = x.reshape(-1)
@@ -266,7 +265,7 @@ def _break_bonds(x, u, bonds, state, params, damage, nbroke, scratch):
     first_pass(params, damage, bonds, state, xf, uf, d)
     for i in nb.prange(n):
         _, _, _, broke = particle_force(
-            params, damage, bonds, state, i, xf, uf, d, 1, scratch, nb.get_thread_id()
+            params, damage, bonds, state, memory, i, xf, uf, d, 1, scratch, nb.get_thread_id()
         )
         nbroke[i] = broke
     total = 0
@@ -285,5 +284,5 @@ def break_bonds(x, u, bonds, state, law, nbroke, scratch):
     parameters, its damage model's), ``nbroke`` a workspace, (n,), and ``scratch`` that of
     :meth:`perifrac.model.Model.workspace`.
     """
-    params, damage = law
-    return _break_bonds(x, u, bonds, state, params, damage, nbroke, scratch)
+    params, damage, memory = law
+    return _break_bonds(x, u, bonds, state, params, damage, memory, nbroke, scratch)

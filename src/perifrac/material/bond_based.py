@@ -22,7 +22,7 @@ from numba.extending import overload
 
 from perifrac.bonds.arrays import BROKEN, BondArrays
 from perifrac.bonds.codes import bond_codes
-from perifrac.bonds.volumes import RULE_CODE, reference_factors, volume_factor
+from perifrac.bonds.volumes import RULE_CODE, current_factors, reference_factors, volume_factor
 from perifrac.damage.interface import DamageModel, bond_fails, damaged_coef
 from perifrac.material.defaults import MaterialDefaults
 from perifrac.material.interface import first_pass, particle_force
@@ -92,7 +92,7 @@ def _overload_coded_value(code, table, values, k):
 
 
 @nb.njit(inline="always", cache=True)
-def _particle_force_d(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _particle_force_d(params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t):
     """:func:`~perifrac.material.interface.particle_force` for a dimension d that is a
     constant once inlined, for :class:`BondParams` whatever their damage model.
 
@@ -150,40 +150,44 @@ def _particle_force_d(params, damage, bonds, state, i, xf, uf, d, allow_break, s
         lref = coded_value(code, length_table, length, k)
         # s = (l - |xi|) / |xi| = dl2 / den, without cancellation, paper Eq. (4)
         den = lref * (ell + lref)
-        brk = bond_fails(damage, st, k, dl2, den, allow_break)  # brittle: paper Eq. (6)
+        brk = bond_fails(damage, memory, st, k, dl2, den, allow_break)  # brittle: paper Eq. (6)
         broke += brk
         state[k] = BROKEN if brk else st  # broken for good
         coef = coded_value(code, cv_table, cv, k) * dl2 / (den * ell)
         if current_rule:
             coef *= volume_factor(ell, horizon, half_dx)
-        coef = 0.0 if (st == BROKEN) | brk else damaged_coef(damage, k, dl2, den, coef)
+        coef = 0.0 if (st == BROKEN) | brk else damaged_coef(damage, memory, k, dl2, den, coef)
         store_terms(scratch, t, k - k0, row, coef, y0, y1, y2, d)
     f0, f1, f2 = sum_terms(scratch, t, row, d)
     return f0, f1, f2, broke
 
 
 @nb.njit(inline="always", cache=True)
-def bond_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def bond_force(params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t):
     """The bond-based :func:`~perifrac.material.interface.particle_force`, d made a
     constant for each branch."""
     if d == 2:
         f0, f1, f2, broke = _particle_force_d(
-            params, damage, bonds, state, i, xf, uf, 2, allow_break, scratch, t
+            params, damage, bonds, state, memory, i, xf, uf, 2, allow_break, scratch, t
         )
     else:
         f0, f1, f2, broke = _particle_force_d(
-            params, damage, bonds, state, i, xf, uf, 3, allow_break, scratch, t
+            params, damage, bonds, state, memory, i, xf, uf, 3, allow_break, scratch, t
         )
     return f0, f1, f2, broke
 
 
 @overload(particle_force, inline="always")
-def _overload_particle_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _overload_particle_force(
+    params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t
+):
     """The bond law for :class:`BondParams`; other parameter types are left to others."""
     if isinstance(params, types.BaseNamedTuple) and params.instance_class is BondParams:
 
-        def impl(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
-            return bond_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t)
+        def impl(params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t):
+            return bond_force(
+                params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t
+            )
 
         return impl
     return None
@@ -219,8 +223,12 @@ def stiffness_sum(indptr, length, cv, vfac, current_rule, out):
 
 
 @nb.njit(parallel=True, cache=True)
-def strain_energy_density(x, u, indptr, indices, length, cv, vfac, current_rule, state, out):
-    """W_i = sum_j (1/4) c s^2 |xi| V_ij (J/m^3) on intact bonds, shape (n,).
+def strain_energy_density(
+    x, u, indptr, indices, length, cv, vfac, current_rule, state, out, secant=None
+):
+    """W_i = sum_j (1/4) c g s^2 |xi| V_ij (J/m^3) on intact bonds, shape (n,); g = 1, or
+    the entry's ``secant`` factor (nb,) of a softening law where it is stretched (s > 0):
+    the elastic energy of a bond on its secant.
 
     Uses the reference partial volumes, the potential of the ``paper-reference`` and ``none``
     rules; under ``paper-current`` the bond force has no exact potential.
@@ -234,7 +242,10 @@ def strain_energy_density(x, u, indptr, indices, length, cv, vfac, current_rule,
             y0, y1, y2, dl2 = _bond(x, u, i, indices[k], d)
             ell = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
             s = dl2 / (length[k] * (ell + length[k]))
-            acc += 0.25 * _cv_ref(cv, vfac, current_rule, k) * s * s * length[k]
+            term = 0.25 * _cv_ref(cv, vfac, current_rule, k) * s * s * length[k]
+            if secant is not None and s > 0.0:
+                term *= secant[k]
+            acc += term
         out[i] = acc
 
 
@@ -468,6 +479,26 @@ class BondBased(MaterialDefaults):
                 f"{bonds.indices.size}: give the model material.on_bonds(bonds.arrays)"
             )
 
+    def bond_moduli(self, bonds: BondArrays) -> np.ndarray:
+        """c V_ij per bond entry at the reference configuration (cv, times Eq. 21's factor
+        where ``paper-current`` leaves it out of cv), shape (nb,): a bond of stretch s holds
+        the energy (1/2) V_i c V_ij |xi| s^2 from its two entries."""
+        cv = bonds.cv
+        return cv * bonds.vfac if self.current_rule else cv
+
+    def pair_forces(self, fam, y: np.ndarray, ell: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """The undamaged force magnitudes (N/m^3 on the particle) of an interior family's
+        bonds (:class:`perifrac.material.softening.Family`) deformed to ``y`` (k, d), of
+        lengths ``ell`` and stretches ``s`` (k,): cv s, times Eq. (21) on the current length
+        under ``paper-current``, as the force loop has them."""
+        f = fam.cv * s
+        if self.current_rule:
+            f = f * current_factors(ell, self.horizon, self.dx)
+        return f
+
+    #: under a homogeneous deformation the pairwise law is the same
+    homogeneous_forces = pair_forces
+
     def stability_sum(self, bonds: BondArrays, out: np.ndarray) -> None:
         stiffness_sum(bonds.indptr, bonds.length, bonds.cv, bonds.vfac, self.current_rule, out)
 
@@ -481,9 +512,31 @@ class BondBased(MaterialDefaults):
         )
 
     def strain_energy_density(
-        self, x: np.ndarray, u: np.ndarray, bonds: BondArrays, state: np.ndarray, out: np.ndarray
+        self,
+        x: np.ndarray,
+        u: np.ndarray,
+        bonds: BondArrays,
+        state: np.ndarray,
+        out: np.ndarray,
+        history=None,
     ) -> None:
+        """W per particle; a softening law's bonds on their secants, 1 - D of ``history``
+        (a solver state's damage history; None: undamaged)."""
         b = bonds
+        secant = None
+        per_bond = getattr(self.damage, "bond_damage", None)
+        if history is not None and per_bond is not None:
+            secant = 1.0 - per_bond(history, state)
         strain_energy_density(
-            x, u, b.indptr, b.indices, b.length, b.cv, b.vfac, self.current_rule, state, out
+            x,
+            u,
+            b.indptr,
+            b.indices,
+            b.length,
+            b.cv,
+            b.vfac,
+            self.current_rule,
+            state,
+            out,
+            secant,
         )

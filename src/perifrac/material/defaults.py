@@ -11,25 +11,34 @@ to split for a rank (``split_params`` is None).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import NamedTuple
 
 import numpy as np
 
 from perifrac.bonds.arrays import BondArrays
+from perifrac.damage.interface import loop_memory
 
 
 class MaterialDefaults:
     """Defaults of the material protocol; a material overrides what it does otherwise."""
 
-    def law(self, history: Mapping[str, np.ndarray]) -> tuple[NamedTuple, NamedTuple]:
+    def law(self, history: Mapping[str, np.ndarray]) -> tuple:
         """The kernels' ``law``: (``params``, the damage model's kernel parameters over a
-        state's damage ``history``)."""
-        return self.params, self.damage.kernel_params(history)
+        state's damage ``history``, the loop's memory,
+        :func:`~perifrac.damage.interface.loop_memory`)."""
+        damage = self.damage
+        return self.params, damage.kernel_params(history), loop_memory(damage, history)
 
     @property
     def critical_stretch(self) -> float:
         """The damage model's (inf where bonds never break)."""
         return self.damage.critical_stretch
+
+    @property
+    def onset_stretch(self) -> float:
+        """The stretch up to which every bond is elastic: the damage model's ``onset_stretch``
+        (a softening law's s_y), else its critical stretch."""
+        damage = self.damage
+        return getattr(damage, "onset_stretch", damage.critical_stretch)
 
     def summary(self) -> dict:
         """summary.json's entries: no c0, the damage model's, the model and its Poisson's

@@ -47,7 +47,7 @@ from perifrac.bonds.arrays import BondArrays
 from perifrac.damage.interface import DamageModel
 
 
-def particle_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def particle_force(params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t):
     """Internal force density on particle i (N/m^3) and the bond entries it broke.
 
     A stub for Numba: a material overloads it for the type of its ``params``; in Python it
@@ -145,6 +145,11 @@ class Material(Protocol):
         """The damage model's smallest stretch of failure (inf where bonds never break)."""
 
     @property
+    def onset_stretch(self) -> float:
+        """The stretch up to which every bond is elastic (a softening law's s_y; the critical
+        stretch of a brittle rule): the quasi-static solvers bound their increments by it."""
+
+    @property
     def youngs_modulus(self) -> float:
         """E, Pa."""
 
@@ -199,9 +204,16 @@ class Material(Protocol):
         """ADR's fictitious density per degree of freedom, shape (n, d)."""
 
     def strain_energy_density(
-        self, x: np.ndarray, u: np.ndarray, bonds: BondArrays, state: np.ndarray, out: np.ndarray
+        self,
+        x: np.ndarray,
+        u: np.ndarray,
+        bonds: BondArrays,
+        state: np.ndarray,
+        out: np.ndarray,
+        history=None,
     ) -> None:
-        """W per particle at displacement u (n, d), shape (n,), J/m^3."""
+        """W per particle at displacement u (n, d), shape (n,), J/m^3; ``history`` the
+        state's damage history (None: none)."""
 
 
 @runtime_checkable

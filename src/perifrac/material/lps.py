@@ -332,7 +332,7 @@ def _overload_first_pass(params, damage, bonds, state, xf, uf, d):
 
 
 @nb.njit(inline="always", cache=True)
-def _particle_force_d(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _particle_force_d(params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t):
     """The LPS :func:`~perifrac.material.interface.particle_force` for a constant d, laid
     out as the bond-based one (terms to the thread's scratch row, summed in entry order)."""
     indptr = bonds.indptr
@@ -358,40 +358,42 @@ def _particle_force_d(params, damage, bonds, state, i, xf, uf, d, allow_break, s
         lref = length[k]
         y0, y1, y2, ell, dl2 = _extension(xf, uf, p, ud * np.uint64(j), d, lref)
         den = lref * (ell + lref)
-        brk = bond_fails(damage, st, k, dl2, den, allow_break)  # brittle: paper Eq. (6)
+        brk = bond_fails(damage, memory, st, k, dl2, den, allow_break)  # brittle: paper Eq. (6)
         broke += brk
         state[k] = BROKEN if brk else st  # broken for good
         mj = m_inv[j]
         e = dl2 / (ell + lref)
         scal = cv[k] * (beta * lref * (ti + theta[j] * mj) + gamma * e * (mi + mj))
         coef = scal / ell
-        coef = 0.0 if (st == BROKEN) | brk else damaged_coef(damage, k, dl2, den, coef)
+        coef = 0.0 if (st == BROKEN) | brk else damaged_coef(damage, memory, k, dl2, den, coef)
         store_terms(scratch, t, k - k0, row, coef, y0, y1, y2, d)
     f0, f1, f2 = sum_terms(scratch, t, row, d)
     return f0, f1, f2, broke
 
 
 @nb.njit(inline="always", cache=True)
-def _particle_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _particle_force(params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t):
     if d == 2:
         f0, f1, f2, broke = _particle_force_d(
-            params, damage, bonds, state, i, xf, uf, 2, allow_break, scratch, t
+            params, damage, bonds, state, memory, i, xf, uf, 2, allow_break, scratch, t
         )
     else:
         f0, f1, f2, broke = _particle_force_d(
-            params, damage, bonds, state, i, xf, uf, 3, allow_break, scratch, t
+            params, damage, bonds, state, memory, i, xf, uf, 3, allow_break, scratch, t
         )
     return f0, f1, f2, broke
 
 
 @overload(particle_force, inline="always")
-def _overload_particle_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _overload_particle_force(
+    params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t
+):
     """The LPS force for :class:`LpsParams`; other parameter types are left to others."""
     if isinstance(params, types.BaseNamedTuple) and params.instance_class is LpsParams:
 
-        def impl(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+        def impl(params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t):
             return _particle_force(
-                params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t
+                params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t
             )
 
         return impl
@@ -641,6 +643,18 @@ class Lps(MaterialDefaults):
                 "give the model material.on_bonds(bonds.arrays)"
             )
 
+    def homogeneous_forces(self, fam, y: np.ndarray, ell: np.ndarray, s: np.ndarray):
+        """The undamaged force magnitudes (N/m^3 on the particle) of an interior family's
+        bonds (:class:`perifrac.material.softening.Family`) under a homogeneous deformation,
+        where every particle has the same m and theta: cv (2 beta |xi| theta + 2 gamma e) / m,
+        theta = (d / m) sum cv |xi| e over the family (module docstring)."""
+        d = spatial_dim(self.dimension)
+        beta, gamma = force_constants(self.dimension, self.youngs_modulus, self.poissons_ratio)
+        m = float(np.sum(fam.cv * fam.length**2))
+        e = ell - fam.length
+        theta = d / m * float(np.sum(fam.cv * fam.length * e))
+        return fam.cv * (2.0 * beta * fam.length * theta + 2.0 * gamma * e) / m
+
     @property
     def kappa(self) -> float:
         """The bulk modulus of the setting, Pa."""
@@ -686,7 +700,16 @@ class Lps(MaterialDefaults):
         )
 
     def strain_energy_density(
-        self, x: np.ndarray, u: np.ndarray, bonds: BondArrays, state: np.ndarray, out: np.ndarray
+        self,
+        x: np.ndarray,
+        u: np.ndarray,
+        bonds: BondArrays,
+        state: np.ndarray,
+        out: np.ndarray,
+        history=None,
     ) -> None:
+        """W per particle over the bonds not broken; a softening law's partial damage is not
+        in it (the LPS energy is not a sum over bonds: its dilatation couples them), so under
+        one it is the undamaged energy of the deformation."""
         _, gamma = force_constants(self.dimension, self.youngs_modulus, self.poissons_ratio)
         strain_energy_density(x, u, bonds, state, self.m_inv, self.kappa, gamma, out)

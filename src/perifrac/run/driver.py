@@ -16,7 +16,6 @@ import numpy as np
 import yaml
 
 from perifrac.errors import CaseError, DivergenceError, Interrupted
-from perifrac.kernels.fields import damage_field
 from perifrac.model import Model
 from perifrac.output import checkpoint, overlay, writers
 from perifrac.output.rundir import RunDir, check_out
@@ -28,6 +27,7 @@ from perifrac.run.preparation import prepare
 from perifrac.run.recorder import Recorder
 from perifrac.run.summary import curve_inputs, summarize, write_outputs
 from perifrac.schema import Case
+from perifrac.solvers.forcing import particle_damage
 from perifrac.solvers.registry import solver_class
 from perifrac.solvers.state import State
 
@@ -71,10 +71,11 @@ class RunResult:
 
     @property
     def damage(self) -> np.ndarray:
-        """Damage of each particle in the final state, paper Eq. (5), shape (n,), in [0, 1]
+        """Damage of each particle in the final state, paper Eq. (5) (a softening law's partial
+        damage counted, :func:`~perifrac.solvers.forcing.particle_damage`), shape (n,), in [0, 1]
         (in a parallel run: this rank's owned particles, rows 0 .. n_owned - 1)."""
         m = self.model
-        return damage_field(m.bonds.indptr, self.state.bond_state, m.bond_weights)[: m.n_owned]
+        return particle_damage(m, self.state)[: m.n_owned]
 
 
 def solve(model: Model, state: State, recorder: Recorder) -> str:
@@ -191,7 +192,7 @@ def _run_in(
         status = "interrupted"
     finally:
         recorder.close()
-    dmg = damage_field(model.bonds.indptr, state.bond_state, model.bond_weights)
+    dmg = particle_damage(model, state)
     if status != "interrupted" and (not recorder.frames or recorder.frames[-1][0] != state.time):
         recorder.write_frame(state, dmg)
     summary = summarize(case, model, state, dmg, status, time.perf_counter() - t0, recorder, error)

@@ -17,7 +17,12 @@ from perifrac.geometry.lattice import integrate
 from perifrac.loading import load_reference
 from perifrac.output import writers
 from perifrac.run.observables import COMPONENTS, probes, reactions, total_load
-from perifrac.solvers.forcing import count_broken, current_force
+from perifrac.solvers.forcing import (
+    count_broken,
+    current_force,
+    dissipated_energy,
+    softening_count,
+)
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -43,12 +48,25 @@ def column_names(model: Model) -> list[str]:
     names = ["step", "time", "load_factor", "load"]
     names += [f"applied_load_{c}" for c in comps]
     names += ["residual", "broken_bonds", "max_damage", "strain_energy", "kinetic_energy"]
+    names += softening_columns(model)
     names += [f"{p}_u{c}" for p in model.probes for c in comps]
     names += [f"reaction_{s}_{c}" for s in model.conditions.supports for c in comps]
     names += [col for g in model.settings.gauges for col in gauge_columns(g, model.dim)]
     return names + [
         col for s in model.settings.impactors for col in impactor_columns(s, model.dim)
     ]
+
+
+def softening_columns(model: Model) -> list[str]:
+    """The columns of a damage model with partial damage (a softening law): the bonds
+    softening, and the energy dissipated where the material is pairwise."""
+    damage = model.material.damage
+    if getattr(damage, "bond_damage", None) is None:
+        return []
+    names = ["softening_bonds"]
+    if getattr(model.material, "bond_moduli", None) is not None:
+        names.append("dissipated_energy")
+    return names
 
 
 class History:
@@ -62,6 +80,7 @@ class History:
         self.last_tick = 0  # the step of the last row ``output.history_every`` asked for
         self.load_ref, self.load_unit = load_reference(model)
         self.gauges = Gauges(model)
+        self.softening = softening_columns(model)
         self.contact = Contact(model, short_range=False) if model.settings.impactors else None
         self._streamed = -math.inf
 
@@ -91,7 +110,7 @@ class History:
         row["max_damage"] = m.comm.max(float(dmg.max()) if dmg.size else 0.0)
         w = np.empty(m.n)
         m.material.strain_energy_density(
-            m.lattice.points, state.u, m.bonds.arrays, state.bond_state, w
+            m.lattice.points, state.u, m.bonds.arrays, state.bond_state, w, state.history
         )
         v = state.velocity[: m.n_owned]
         if m.lattice.volumes is None:  # a lattice: sums times V, their bits kept
@@ -101,6 +120,11 @@ class History:
             row["strain_energy"] = m.comm.sum(float(integrate(w[: m.n_owned], m.weights)))
             vv = np.sum(v * v, axis=1)
             row["kinetic_energy"] = m.comm.sum(float(0.5 * m.density * integrate(vv, m.weights)))
+        for name in self.softening:
+            if name == "softening_bonds":
+                row[name] = softening_count(m, state)
+            else:
+                row[name] = dissipated_energy(m, state)
         for name, comps in probes(m, state.u).items():
             for comp, val in comps.items():
                 row[f"{name}_{comp}"] = val

@@ -7,12 +7,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from perifrac.errors import Interrupted
-from perifrac.kernels.fields import damage_field
 from perifrac.run.checkpointer import Checkpointer
 from perifrac.run.frames import FrameWriter
 from perifrac.run.history import History
 from perifrac.run.observables import probes, reactions
 from perifrac.run.progress import Progress
+from perifrac.solvers.forcing import particle_damage
 
 if TYPE_CHECKING:
     import numpy as np
@@ -123,7 +123,7 @@ class Recorder:
     def sample(self, state: State, frame: bool = False) -> None:
         """A history row of ``state`` and, with ``frame``, a VTK frame."""
         m = self.model
-        dmg = damage_field(m.bonds.indptr, state.bond_state, m.bond_weights)
+        dmg = particle_damage(m, state)
         self.history.add(state, dmg)
         if frame:
             self.write_frame(state, dmg)
@@ -131,7 +131,7 @@ class Recorder:
 
     def snapshot(self, state: State, since: float) -> None:
         """A VTK frame and a damage map at ``since`` seconds after the failing load."""
-        dmg = damage_field(self.model.bonds.indptr, state.bond_state, self.model.bond_weights)
+        dmg = particle_damage(self.model, state)
         self.sample(state)
         self.write_frame(state, dmg)
         self.frame_writer.plot_damage(dmg, since)

@@ -63,8 +63,10 @@ class AdaptiveRelaxation(Relaxation):
     def increment_bound(self, state: State) -> float:
         """Prescribed displacements move in steps of at most s0 dx (the displacement analogue
         of Eq. 17): ADR restarts from rest at each load, so a larger jump of a boundary layer
-        would stretch its nearest bonds past s0 before the body follows."""
-        s0 = self.model.material.critical_stretch
+        would stretch its nearest bonds past s0 (a softening law: past s_y, the onset of its
+        damage, :attr:`~perifrac.material.interface.Material.onset_stretch`) before the body
+        follows."""
+        s0 = self.model.material.onset_stretch
         if not math.isfinite(s0):
             return math.inf
         c = self.model.conditions

@@ -24,9 +24,10 @@ def increment_bound(model: Model, dt: float) -> float:
 
     Eq. (17): dlambda |F| < 2 rho s0 dx / dt^2, with |F| the largest force density. For a
     prescribed displacement the analogue dlambda |u| < s0 dx keeps a suddenly moved layer from
-    breaking its nearest bonds.
+    breaking its nearest bonds. s0 is the material's onset stretch: a softening law's s_y, so
+    that no load step damages a bond by its jump alone.
     """
-    s0 = model.material.critical_stretch
+    s0 = model.material.onset_stretch
     if not math.isfinite(s0):
         return math.inf
     c = model.conditions

@@ -16,6 +16,7 @@ import numpy as np
 from perifrac.bonds.arrays import BROKEN
 from perifrac.damage.interface import new_history, particle_fields
 from perifrac.errors import CaseError, DivergenceError
+from perifrac.kernels.fields import damage_field
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -65,7 +66,7 @@ def rank_params(
     model.kernels.material_first_pass(model.lattice.points, u, model.bonds.arrays, bond_state, law)
     for values in written:
         model.exchange(values)
-    return params, law[1]
+    return params, law[1], law[2]
 
 
 def check_finite(model: Model, state: State) -> None:
@@ -169,6 +170,50 @@ class Outcome:
     broken: int = 0
     iterations: int = 0
     reason: str = ""
+
+
+def particle_damage(model: Model, state: State) -> np.ndarray:
+    """Damage of every particle of ``state``, shape (n,): paper Eq. (5), each bond counted by
+    its own damage where the damage model has one (a softening law's partial damage,
+    :func:`perifrac.kernels.fields.damage_field`)."""
+    damage = model.material.damage
+    per_bond = getattr(damage, "bond_damage", None)
+    weights = model.bond_weights
+    indptr = model.bonds.indptr
+    if per_bond is None:
+        return damage_field(indptr, state.bond_state, weights)
+    return damage_field(
+        indptr, state.bond_state, weights, per_bond(state.history, state.bond_state)
+    )
+
+
+def softening_count(model: Model, state: State) -> int | None:
+    """Bonds softening (damaged, not broken) in the whole body, counted once; None where the
+    damage model has no partial damage."""
+    damage = model.material.damage
+    if getattr(damage, "bond_damage", None) is None:
+        return None
+    d = damage.bond_damage(state.history, state.bond_state)
+    return model.comm.sum(int(np.count_nonzero((d > 0.0) & (d < 1.0)))) // 2
+
+
+def dissipated_energy(model: Model, state: State) -> float | None:
+    """The energy the bonds have dissipated, J (2D: through the thickness), in the whole body:
+    sum over entries of (1/2) V_i cv |xi| d(m), d of the damage model
+    (:meth:`~perifrac.damage.softening.Softening.dissipated_stretch_energy`), each bond's two
+    entries half each; None where the damage model or the material (a non-pairwise one, LPS)
+    has none."""
+    damage = model.material.damage
+    per_bond = getattr(damage, "dissipated_stretch_energy", None)
+    moduli = getattr(model.material, "bond_moduli", None)
+    if per_bond is None or moduli is None:
+        return None
+    b = model.bonds.arrays
+    d = per_bond(state.history, state.bond_state)
+    vol = model.particle_volumes()[model.bonds.rows()]
+    own = int(b.indptr[model.n_owned])  # the entries of this rank's rows
+    total = 0.5 * np.sum((vol * moduli(b) * b.length * d)[:own])
+    return model.comm.sum(float(total))
 
 
 def count_broken(model: Model, state: State) -> int:

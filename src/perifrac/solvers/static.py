@@ -327,9 +327,17 @@ class StaticSolve(QuasiStaticSolver):
 
     @classmethod
     def check(cls, model: Model, dt: float) -> None:
-        """Loads the rigid-body pins would carry (:func:`check_supports`), and a linear
-        solver that is not installed."""
+        """Softening bonds (not taken yet), loads the rigid-body pins would carry
+        (:func:`check_supports`), and a linear solver that is not installed."""
         spec = model.settings.solver
+        damage = model.material.damage
+        if getattr(damage, "softening", False):
+            raise CaseError(
+                "solver.type",
+                "static",
+                f"does not take softening bonds yet ({damage.name}; path following through the "
+                "peak is the next step): use adr, damped or explicit",
+            )
         if spec.lps_tangent is not None and not isinstance(model.material, MatrixFreeTangent):
             raise CaseError(
                 "solver.lps_tangent",

@@ -31,7 +31,7 @@ class SpringParams(NamedTuple):
 
 
 @nb.njit(inline="always", cache=True)
-def _force(params, damage, bonds, state, i, xf, uf, d, allow_break):
+def _force(params, damage, bonds, state, memory, i, xf, uf, d, allow_break):
     f = np.zeros(3)
     broke = 0
     for k in range(bonds.indptr[i], bonds.indptr[i + 1]):
@@ -42,20 +42,24 @@ def _force(params, damage, bonds, state, i, xf, uf, d, allow_break):
             eta[a] = uf[d * j + a] - uf[d * i + a]
         ell = np.sqrt(np.sum((xi + eta) ** 2))
         dl2, den = ell * ell - lref * lref, lref * (ell + lref)
-        brk = bond_fails(damage, st, k, dl2, den, allow_break)
+        brk = bond_fails(damage, memory, st, k, dl2, den, allow_break)
         broke += brk
         state[k] = BROKEN if brk else st
         coef = params.c0 * bonds.cv[k] * np.sum(xi * eta) / lref**3
-        f += (0.0 if (st == BROKEN) | brk else damaged_coef(damage, k, dl2, den, coef)) * xi
+        f += (
+            0.0 if (st == BROKEN) | brk else damaged_coef(damage, memory, k, dl2, den, coef)
+        ) * xi
     return f[0], f[1], f[2], broke
 
 
 @overload(particle_force, inline="always")
-def _spring_force(params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t):
+def _spring_force(params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t):
     if isinstance(params, types.BaseNamedTuple) and params.instance_class is SpringParams:
-        return lambda params, damage, bonds, state, i, xf, uf, d, allow_break, scratch, t: _force(
-            params, damage, bonds, state, i, xf, uf, d, allow_break
-        )
+
+        def impl(params, damage, bonds, state, memory, i, xf, uf, d, allow_break, scratch, t):
+            return _force(params, damage, bonds, state, memory, i, xf, uf, d, allow_break)
+
+        return impl
     return None
 
 
@@ -93,7 +97,7 @@ class Spring(MaterialDefaults):
         b = bonds
         gershgorin_density(x, b.indptr, b.indices, b.length, self.c0 * b.cv, out)
 
-    def strain_energy_density(self, x, u, bonds, state, out):
+    def strain_energy_density(self, x, u, bonds, state, out, history=None):
         rows = np.repeat(np.arange(out.size), np.diff(bonds.indptr))
         xi = x[bonds.indices] - x[rows]
         e = np.sum(xi * (u[bonds.indices] - u[rows]), axis=1) / bonds.length

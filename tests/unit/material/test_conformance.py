@@ -68,6 +68,12 @@ def _data(material: str, solver: dict) -> dict:
         data["material"] |= {"model": "lps", "poissons_ratio": 0.25}
     if material == "spring":  # registered by tests/unit/material/spring.py
         data["material"] |= {"model": "spring"}
+    if material in SOFTENING:  # bilinear softening, s_y half of notched_bar's s0 (= s_c)
+        data["material"].pop("critical_stretch")
+        data["material"]["damage"] = {"law": "bilinear", "elastic_limit": 5.0e-4,
+                                      "critical_stretch": 1.0e-3}  # fmt: skip
+        if material == "lps_softening":
+            data["material"] |= {"model": "lps", "poissons_ratio": 0.25}
     if material == "blocks":
         data["sets"]["right_half"] = {"box": {"lower": [0.05, 0.0], "upper": [0.1, 0.02]}}
         data["blocks"] = [BLOCK]
@@ -81,19 +87,26 @@ def _prepared(material: str, solver: dict):
     return case, model, dt
 
 
-MATERIALS = ["bond", "lps", "blocks", "spring"]
+#: the softening law (issue 29) on the bond-based model and on LPS: the static solver does not
+#: take it yet (it refuses), so these run the other solvers
+SOFTENING = ("softening", "lps_softening")
+MATERIALS = ["bond", "lps", "blocks", "spring", *SOFTENING]
+
+
+def _solvers(material: str) -> list[str]:
+    return [s for s in SOLVERS if not (s == "static" and material in SOFTENING)]
 
 
 @pytest.mark.parametrize("material", MATERIALS)
 def test_meets_the_protocol(material):
-    _, model, _ = _prepared(material, STATIC)
+    _, model, _ = _prepared(material, ADR if material in SOFTENING else STATIC)
     mat = model.material
     assert isinstance(mat, Material)
     assert isinstance(mat.damage, DamageModel)
     # LPS assembles its tangent (solver.lps_tangent: assembled) and applies it without a
     # matrix (newton-krylov); the spring does neither
     assert isinstance(mat, AssembledTangent) == (material != "spring")
-    assert isinstance(mat, MatrixFreeTangent) == (material == "lps")
+    assert isinstance(mat, MatrixFreeTangent) == (material in ("lps", "lps_softening"))
     if material == "blocks":
         assert isinstance(mat.damage, CriticalStretch) and mat.damage.per_entry
     assert mat.summary()["model"] == mat.model
@@ -109,7 +122,7 @@ def test_a_non_material_is_refused_by_name():
 @pytest.mark.parametrize("material", MATERIALS)
 def test_forces_balance(material):
     """Newton's third law: the internal forces of a random displacement sum to zero."""
-    _, model, _ = _prepared(material, STATIC)
+    _, model, _ = _prepared(material, ADR if material in SOFTENING else STATIC)
     rng = np.random.default_rng(7)
     u = 1e-6 * rng.standard_normal((model.n, model.dim))  # m, about 1e-3 dx
     f = evaluate_force(model, u, model.bonds.state0) * model.volume
@@ -121,8 +134,8 @@ def runs():
     """Every material under every solver, no outputs."""
     out = {}
     for material in MATERIALS:
-        for name, solver in SOLVERS.items():
-            case, model, dt = _prepared(material, solver)
+        for name in _solvers(material):
+            case, model, dt = _prepared(material, SOLVERS[name])
             out[material, name] = run_case(case, None, prepared=(model, dt))
     return out
 
@@ -130,6 +143,8 @@ def runs():
 @pytest.mark.parametrize("material", MATERIALS)
 @pytest.mark.parametrize("solver", list(SOLVERS))
 def test_runs_under_every_solver(runs, material, solver):
+    if solver not in _solvers(material):
+        pytest.skip("the static solver refuses softening bonds (tests/unit/damage)")
     result = runs[material, solver]
     assert result.summary["status"] == "completed"
     assert np.isfinite(result.state.u).all()
@@ -147,7 +162,7 @@ def test_quasi_static_solvers_reach_one_equilibrium(runs, material):
     their displacement agrees with it to 1e-5 of its largest (beta 1e-7 on the forces, times
     the bar's condition, ~(L / dx)^2 = 625 for a 25-particle bar, bounds it by 6e-5;
     measured: 9e-7 at most, ADR on the bond-based bar)."""
-    ref = runs[material, "static"].state.u
+    ref = runs[material, "adr" if material in SOFTENING else "static"].state.u
     scale = np.abs(ref).max()
     for solver in ("damped", "adr"):
         u = runs[material, solver].state.u

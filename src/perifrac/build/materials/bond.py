@@ -13,6 +13,7 @@ import numpy as np
 from perifrac.bonds.search import BondFamily
 from perifrac.build.blocks import block_set
 from perifrac.build.materials.base import CALIBRATED, MaterialFactory
+from perifrac.build.materials.softening import softening_damage
 from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.damage.lammps import ALPHA, LammpsRule
 from perifrac.errors import CaseError
@@ -40,7 +41,7 @@ def bond_material(case: Case, horizon: float, volume: float) -> BondBased:
     thickness = case.geometry.thickness if case.dim == 2 else 1.0
     # 2D constants are per unit thickness (docs/theory.md section 1)
     c0 = micromodulus_constant(kernel, case.dimension, m.youngs_modulus, horizon) / thickness
-    s0 = _s0(case, kernel, horizon)
+    s0 = 1.0 if m.damage.softening else _s0(case, kernel, horizon)  # softening: its own
     if m.calibration == "lattice":
         factor = lattice_calibration(
             kernel, case.dimension, case.discretization.horizon_factor, m.partial_volume
@@ -48,7 +49,7 @@ def bond_material(case: Case, horizon: float, volume: float) -> BondBased:
         c0 *= factor
         if m.critical_stretch.source in ("paper", "energy"):
             s0 /= math.sqrt(factor)  # G0 is proportional to c0 s0^2: keep the fracture energy
-    return BondBased(
+    material = BondBased(
         kernel=kernel,
         dimension=case.dimension,
         youngs_modulus=m.youngs_modulus,
@@ -59,6 +60,9 @@ def bond_material(case: Case, horizon: float, volume: float) -> BondBased:
         volume=volume,
         partial_volume=m.partial_volume,
     )
+    if m.damage.softening:
+        material = dataclasses.replace(material, damage=softening_damage(case, material))
+    return material
 
 
 def _s0(case: Case, kernel, horizon: float) -> float:
@@ -128,6 +132,12 @@ class BondFactory(MaterialFactory):
                 "material.breaking",
                 m.breaking,
                 "takes one material (one s00 and alpha), not blocks",
+            )
+        if m.breaking == "lammps" and m.damage.softening:
+            raise CaseError(
+                "material.breaking",
+                m.breaking,
+                f"is LAMMPS's brittle rule; damage.law {m.damage.law} takes breaking: perifrac",
             )
         material = bond_material(case, horizon, volume)
         if m.breaking == "lammps":

@@ -4,9 +4,11 @@ toughness table's factor for ``calibrated``), and the reach of its assembled tan
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from perifrac.build.materials.base import CALIBRATED, MaterialFactory
+from perifrac.build.materials.softening import softening_damage
 from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.errors import CaseError
 from perifrac.material.lps import (
@@ -44,7 +46,9 @@ def lps_material(case: Case, horizon: float, volume: float) -> Lps:
     src = m.critical_stretch.source
     influence = m.influence or DEFAULT_INFLUENCE
     isotropy = _isotropy(case, influence)
-    if src == "none":
+    if m.damage.softening:
+        s0 = 1.0  # a placeholder: the softening law replaces the damage model below
+    elif src == "none":
         s0 = math.inf
     elif src == "value":
         s0 = m.critical_stretch.value
@@ -56,7 +60,7 @@ def lps_material(case: Case, horizon: float, volume: float) -> Lps:
         )
         if src == "calibrated":  # over the LPS table's factor (perifrac.material.lps_toughness)
             s0 /= toughness(case)
-    return Lps(
+    material = Lps(
         influence=influence,
         dimension=case.dimension,
         youngs_modulus=m.youngs_modulus,
@@ -68,6 +72,15 @@ def lps_material(case: Case, horizon: float, volume: float) -> Lps:
         partial_volume=m.partial_volume,
         isotropy=isotropy,
     )
+    if m.damage.softening:
+
+        def energy(_family) -> float:  # the LPS energy construction's s0 of G0
+            return lps_critical_stretch(
+                influence, case.dimension, m.youngs_modulus, nu, horizon, m.fracture_energy
+            )
+
+        material = dataclasses.replace(material, damage=softening_damage(case, material, energy))
+    return material
 
 
 def _isotropy(case: Case, influence: str) -> float:
