@@ -32,6 +32,14 @@ MATERIAL = {
 #: nu = 0.25, the bond-based model's own nu in plane strain and 3D, so the two describe the
 #: same solid in 3D
 LPS = {"model": "lps", "poissons_ratio": 0.25}
+#: the bond-based model with a softening law (issue 29) measured beside the brittle one: the
+#: bilinear law with stretches no bond reaches (its loop is branch-free, so the work is that of
+#: a softening bond whatever the stretch)
+SOFTENING = {
+    "youngs_modulus": 22e9,
+    "density": 2400.0,
+    "damage": {"law": "bilinear", "elastic_limit": 0.5, "critical_stretch": 1.0},
+}
 DT = 1e-8  # s, the paper's time step at dx = 1 mm
 HORIZON_3D = 3.015  # in dx: LAMMPS's usual m for the simple-cubic PMB examples
 
@@ -45,14 +53,17 @@ def _case(dim: int, quick: bool, material: str = "bond") -> dict:
         "dimension": "plane_stress" if dim == 2 else "3d",
         "geometry": {"size": size},
         "discretization": {"dx": 0.001, "horizon_factor": 3 if dim == 2 else HORIZON_3D},
-        "material": MATERIAL if material == "bond" else {**MATERIAL, **LPS},
+        "material": {"bond": MATERIAL, "lps": {**MATERIAL, **LPS}, "softening": SOFTENING}[
+            material
+        ],
         "solver": {"type": "explicit", "steps": 1},
         "output": {"vtk": False, "plots": False},
     }
 
 
 def measure(dim: int, threads: int, steps: int, quick: bool, material: str = "bond") -> dict:
-    """One perifrac measurement, of the bond-based model or (``material="lps"``) of LPS."""
+    """One perifrac measurement, of the bond-based model, of LPS (``material="lps"``) or of
+    the bond-based model with softening bonds (``"softening"``)."""
     import numba
 
     from perifrac.build import build_model
@@ -79,6 +90,7 @@ def measure(dim: int, threads: int, steps: int, quick: bool, material: str = "bo
         "benchmark": "explicit_step",
         "code": "perifrac",
         "model": model.material.model,
+        "damage": model.material.damage.name,
         "dimension": model.material.dimension,
         "threads": threads,
         "n_particles": model.n,
@@ -189,6 +201,11 @@ def run_all(quick: bool = False) -> list[dict]:
             lps["machine"] = machine
             lps["ratio_vs_bond"] = lps["bond_entries_per_s"] / rec["bond_entries_per_s"]
             records.append(lps)
+            # softening bonds on the same particles: the cost of the history per entry
+            soft = measure(dim, threads, steps, quick, "softening")
+            soft["machine"] = machine
+            soft["ratio_vs_bond"] = soft["bond_entries_per_s"] / rec["bond_entries_per_s"]
+            records.append(soft)
     for peer in peers.values():
         if peer is not None:
             peer["machine"] = machine

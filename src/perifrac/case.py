@@ -503,16 +503,24 @@ FILE_KEYS = ("mesh", "points")
 
 
 def resolve_files(data: dict, folder: Path) -> None:
-    """Make the relative paths of ``geometry.mesh`` and ``geometry.points`` in a raw case
-    mapping relative to ``folder`` (the case file's), in place; other values are left to
-    the schema's checks."""
+    """Make the relative paths of ``geometry.mesh``, ``geometry.points`` and
+    ``output.reference_curve.file`` in a raw case mapping relative to ``folder`` (the case
+    file's), in place; other values are left to the schema's checks."""
+    output = data.get("output")
+    reference = output.get("reference_curve") if isinstance(output, dict) else None
+    if isinstance(reference, dict):
+        _resolve(reference, "file", folder)
     geometry = data.get("geometry")
     if not isinstance(geometry, dict):
         return
     for key in FILE_KEYS:
-        value = geometry.get(key)
-        if isinstance(value, str) and value and not Path(value).is_absolute():
-            geometry[key] = os.path.normpath(str(folder / value))
+        _resolve(geometry, key, folder)
+
+
+def _resolve(mapping: dict, key: str, folder: Path) -> None:
+    value = mapping.get(key)
+    if isinstance(value, str) and value and not Path(value).is_absolute():
+        mapping[key] = os.path.normpath(str(folder / value))
 
 
 def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] | str = ()) -> Case:

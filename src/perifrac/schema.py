@@ -932,6 +932,17 @@ class LoadCurve(Strict):
     y: str
 
 
+class ReferenceCurve(Strict):
+    """A measured or computed curve that ``load_curve.png`` draws beside the run's: a CSV file
+    of two columns (x, y; lines starting with ``#`` and a header line of names skipped), read
+    relative to the case file, each column times its scale into the plot's SI units (m, N)."""
+
+    file: str
+    label: str = "reference"
+    x_scale: PositiveFloat = 1.0
+    y_scale: PositiveFloat = 1.0
+
+
 class Output(Strict):
     history_every: Annotated[int, Field(ge=1, strict=True)] | None = None
     vtk: StrictBool = True
@@ -942,6 +953,8 @@ class Output(Strict):
     deformation_scale: PositiveFloat | Literal["auto"] = "auto"
     #: the columns load_curve.png plots; None: the load-displacement pair the case names
     load_curve: LoadCurve | None = None
+    #: a curve drawn beside the run's in load_curve.png (an experiment's, a reference model's)
+    reference_curve: ReferenceCurve | None = None
 
 
 class RunOptions(Strict):

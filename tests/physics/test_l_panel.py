@@ -1,6 +1,7 @@
-"""The L-shaped panel of Winkler et al. (2001), examples/l_panel.yaml: the crack starts at the
-re-entrant corner and runs towards the left edge, the no-fail grips keep every bond, and the
-peak load is reported against the experiment's range, over it as the bond-based model is.
+"""The L-shaped panel of Winkler et al. (2001) with brittle bonds
+(examples/l_panel_brittle.yaml): the crack starts at the re-entrant corner and runs towards
+the left edge, the no-fail grips keep every bond, and the peak load is reported against the
+experiment's range, over it as the bond-based model is.
 
 Experiment: peak loads of about 6.0 to 8.2 kN over the tests; series A's mean curve peaks at
 7.22 kN (Winkler's thesis, Abb. 7.12). Measured here, peak = the failing load of the
@@ -19,7 +20,7 @@ from perifrac.case import load_case
 from perifrac.kernels.fields import damage_field
 from perifrac.run import run_case
 
-EXAMPLE = "examples/l_panel.yaml"
+EXAMPLE = "examples/l_panel_brittle.yaml"
 CORNER = np.array([0.25, 0.25])  # the re-entrant corner, m
 EXPERIMENT = (6.0, 8.2)  # kN, the tests' peak loads (the example's header)
 # a particle counts as cracked above a third of its bonds broken (the damage maps' threshold,

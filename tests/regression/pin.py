@@ -102,8 +102,8 @@ CASES: dict[str, tuple[str, list[str]]] = {
         ],
     ),
     "aggregate_mortar-static": ("aggregate_mortar", ["discretization.dx=0.002"]),
-    "l_panel-static": (
-        "l_panel",
+    "l_panel-static": (  # the brittle panel (examples/l_panel.yaml softens since issue 29)
+        "l_panel_brittle",
         [
             "discretization.dx=0.01",
             "solver.post_failure.duration=5.0e-5",

@@ -51,3 +51,34 @@ def test_example_matches_its_pin(name):
         assert got == want
     else:
         _close(got["summary"], want["summary"])
+
+
+def test_bilinear_softening_at_s_y_equal_to_s_c_is_the_brittle_pin():
+    """The bilinear law with s_y = s_c = the brittle case's s0 (its pin's critical stretch)
+    gives the brittle run's fields bit for bit (issue 29): every bond not broken has g = 1
+    exactly (perifrac.damage.softening). The explicit branching plate breaks some 1e3
+    bonds in its window, so the breaking and the forces after it are compared."""
+    name = "dynamic_branching-explicit"
+    want = PIN["cases"][name]
+    s0 = want["summary"]["critical_stretch"]
+    example, overrides = CASES[name]
+    law = f"{{law: bilinear, elastic_limit: {s0!r}, critical_stretch: {s0!r}}}"
+    from perifrac.case import load_case
+    from perifrac.run import run_case
+
+    case = load_case(
+        f"examples/{example}.yaml",
+        [*overrides, "material.critical_stretch={source: energy}", f"material.damage={law}"],
+    )
+    result = run_case(case, None)
+    assert result.model.material.damage.name == "softening-bilinear"
+    got = _fields_digest(result)
+    assert result.summary["broken_bonds"] == want["summary"]["broken_bonds"] > 0
+    if host_cpu() == PIN["cpu"]:
+        assert got == want["fields"]
+
+
+def _fields_digest(result) -> str:
+    from tests.regression.pin import _digest
+
+    return _digest(result.state.u, result.state.bond_state)

@@ -166,6 +166,37 @@ def test_signal_then_resume(tmp_path, uninterrupted, sig):
     _same_outputs(whole, part)
 
 
+def test_kill_then_resume_with_softening_bonds(tmp_path):
+    """SIGKILL of a run with softening bonds (issue 29): the last periodic checkpoint holds
+    each bond's largest stretch, and `perifrac resume` gives the uninterrupted run's outputs
+    bit for bit."""
+    data = notched_bar(dict(EXPLICIT, duration=1.0e-2))
+    data["material"].pop("critical_stretch")  # the brittle law's key: softening takes its own
+    # bilinear softening from half of notched_bar's s0 (1e-3) to it
+    data["material"]["damage"] = {"law": "bilinear", "elastic_limit": 5.0e-4,
+                                  "critical_stretch": 1.0e-3}  # fmt: skip
+    data["run"] = {"checkpoint_every": 100}
+    data["output"]["history_every"] = 100
+    case = tmp_path / "bar.yaml"
+    case.write_text(yaml.safe_dump(data))
+    whole = tmp_path / "whole"
+    subprocess.run(_cli("run", str(case), "--out", str(whole), "--quiet"), check=True)
+    part = tmp_path / "part"
+    proc = subprocess.Popen(
+        _cli("run", str(case), "--out", str(part), "--quiet"), stderr=subprocess.PIPE, text=True
+    )
+    deadline = time.monotonic() + 60
+    while not (part / checkpoint.NAME).exists() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=120)
+    if proc.returncode == 0:
+        pytest.skip("the run finished before the signal arrived")
+    assert "max_stretch" in checkpoint.load(part).arrays  # the history, kept
+    subprocess.run(_cli("resume", str(part), "--quiet"), check=True, env=dict(os.environ))
+    _same_outputs(whole, part)
+
+
 # -- checkpoints tied to their case (issue 19 items 4 and 13) ----------------------------------
 
 #: a short explicit bar run: 1136 steps at dt = 0.44 us, a few safe points

@@ -101,9 +101,9 @@ def _captured(monkeypatch):
     seen = []
     real = plots.plot_load_curve
 
-    def capture(path, load, probe, probe_label, load_label, title):
+    def capture(path, load, probe, probe_label, load_label, title, reference=None):
         seen.append((probe, load, probe_label, load_label))
-        real(path, load, probe, probe_label, load_label, title)
+        real(path, load, probe, probe_label, load_label, title, reference)
 
     monkeypatch.setattr(plots, "plot_load_curve", capture)
     return seen

@@ -40,13 +40,17 @@ def test_bench_quick_json(tmp_path, capsys):
     ours = [r for r in records if r["code"] == "perifrac"]
     assert {(r["dimension"], r["threads"]) for r in ours} >= {("plane_stress", 1), ("3d", 1)}
     # LPS beside the bond-based model, on the same particles (issue 16)
+    # and softening bonds (issue 29)
     lps = [r for r in ours if r["model"] == "lps"]
+    soft = [r for r in ours if r["damage"].startswith("softening")]
     assert {(r["dimension"], r["threads"]) for r in lps} >= {("plane_stress", 1), ("3d", 1)}
-    for r in lps:
+    assert {(r["dimension"], r["threads"]) for r in soft} >= {("plane_stress", 1), ("3d", 1)}
+    for r in lps + soft:
         bond = next(
             b
             for b in ours
             if b["model"] == "bond"
+            and b["damage"] == "critical-stretch"
             and (b["dimension"], b["threads"]) == (r["dimension"], r["threads"])
         )
         assert (

@@ -104,19 +104,20 @@ def _block_material(
 def _given_s0(
     case: Case, materials: list[BondBased], scale: tuple[float, float], make: MakeMaterial
 ) -> np.ndarray:
-    """s0 of the ``given`` interface between each pair of blocks, shape (nk, nk): the body's
+    """The stretches of the ``given`` interface between each pair of blocks, shape (nk, nk, p)
+    (p = 1: s0; 2: a softening law's s_y and s_c): the body's
     material with the interface's keys and, as E, the harmonic mean of the two blocks' (the
     series stiffness of its bonds)."""
     own = case.interface.model_dump(exclude_none=True, exclude={"rule"})
     nk = len(materials)
-    out = np.full((nk, nk), np.nan)
+    out = np.full((nk, nk, len(materials[0].damage.entry_stretches)), np.nan)
     for a in range(nk):
         for b in range(a + 1, nk):
             ea, eb = materials[a].youngs_modulus, materials[b].youngs_modulus
             keys = own | {"youngs_modulus": 2.0 * ea * eb / (ea + eb)}
             out[a, b] = out[b, a] = _with_material(
                 case, keys, "interface", scale, make
-            ).critical_stretch
+            ).damage.entry_stretches
     return out
 
 

@@ -91,6 +91,21 @@ class CriticalStretch:
         """Whether s0 is one per bond entry (material blocks)."""
         return isinstance(self.s0, np.ndarray)
 
+    @property
+    def entry_stretches(self) -> tuple[float]:
+        """(s0,): what a bond entry of material blocks takes of it."""
+        return (self.critical_stretch,)
+
+    def over_entries(self, stretches: np.ndarray, unbreakable: np.ndarray) -> CriticalStretch:
+        """This rule over bond entries of s0 ``stretches[0]`` (shape (1, nb)): one s0 where
+        the breakable entries share one (or there are none), else one per entry (inf on the
+        unbreakable ones; the smallest breakable one is the critical stretch)."""
+        s0 = stretches[0]
+        values = np.unique(s0[~unbreakable])
+        if values.size <= 1:
+            return CriticalStretch(float(values[0]) if values.size else self.critical_stretch)
+        return CriticalStretch(np.where(unbreakable, np.inf, s0), float(values.min()))
+
     def kernel_params(self, history: Mapping[str, np.ndarray]) -> CriticalStretchParams:
         return CriticalStretchParams(self.s0)
 

@@ -23,11 +23,13 @@ once inlined into a parallel loop (NumbaIRAssumptionWarning, numba 0.68), so the
 in the material's loop.
 
 The damage parameters reach the kernels as an argument of their own, beside the
-material's (``law = (params, damage)`` in the backend's kernels, flat arguments in the
-parallel loops), never as a field of the material's params: Numba's parfor lowering passes a
-parallel loop's inputs to its gufunc one by one and refuses a tuple that holds a tuple
-("scalar type ... given for non scalar argument", numba 0.68), so the kernels' bundles stay
-flat.
+material's (``law = (params, damage, memory)`` in the backend's kernels, flat arguments in
+the parallel loops), never as a field of the material's params: Numba's parfor lowering
+passes a parallel loop's inputs to its gufunc one by one and refuses a tuple that holds a
+tuple ("scalar type ... given for non scalar argument", numba 0.68), so the kernels' bundles
+stay flat. The parameters are read-only there: the one per-bond history array a loop writes
+is its ``memory`` (:func:`loop_memory`), an array argument of its own, since the stores into
+an array reached through a tuple argument are lost in a parallel loop.
 
 The history of a damage model lives in the solver's state (``State.history``, a dict of
 arrays by field name), never in the model: the state's kept fields are what a checkpoint
@@ -82,8 +84,9 @@ def loop_memory(damage: DamageModel, history: Mapping[str, np.ndarray]) -> np.nd
 
     The loop's kernels take it as an argument of its own, beside the bond states, never as
     a field of the damage parameters: a parallel loop (numba 0.68 parfor) loses the stores
-    into an array it reaches through a tuple argument (tests/unit/damage/test_softening.py
-    keeps the case), while the stores into an array argument land, as the bond states' do.
+    into an array it reaches through a tuple argument, while the stores into an array
+    argument land, as the bond states' do (tests/unit/damage/test_softening.py runs the seam
+    in a parallel loop).
     """
     name = getattr(damage, "memory", None)
     return NO_MEMORY if name is None else history[name]

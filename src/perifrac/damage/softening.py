@@ -279,6 +279,26 @@ class Softening:
         increment bounds keep a moved layer's nearest bonds below it)."""
         return _smallest(self.elastic_limit)
 
+    @property
+    def entry_stretches(self) -> tuple[float, float]:
+        """(s_y, s_c): what a bond entry of material blocks takes of it."""
+        return (self.onset_stretch, self.critical_stretch)
+
+    def over_entries(self, stretches: np.ndarray, unbreakable: np.ndarray) -> Softening:
+        """This law over bond entries of s_y ``stretches[0]`` and s_c ``stretches[1]``
+        (shape (2, nb)): one pair where the breakable entries share one, else one per entry
+        (the unbreakable entries, which never soften, take the first breakable pair)."""
+        sy, sc = stretches
+        pairs = np.unique(stretches[:, ~unbreakable], axis=1)
+        same = {"knee": self.knee, "decay": self.decay, "sources": self.sources}
+        if pairs.shape[1] <= 1:
+            one = pairs[:, 0] if pairs.shape[1] else self.entry_stretches
+            return Softening(self.law, float(one[0]), float(one[1]), **same)
+        fill = pairs[:, 0]
+        sy = np.where(unbreakable, fill[0], sy)
+        sc = np.where(unbreakable, fill[1], sc)
+        return Softening(self.law, sy, sc, **same)
+
     def kernel_params(self, history: Mapping[str, np.ndarray]) -> NamedTuple:
         sy, sc = self.elastic_limit, self.critical
         with np.errstate(divide="ignore", invalid="ignore"):

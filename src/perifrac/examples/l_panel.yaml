@@ -1,21 +1,27 @@
 # The L-shaped concrete panel of Winkler, Hofstetter and Niederwieser (2001, "Experimental
 # verification of a constitutive model for concrete cracking", Proc. IMechE Part L 215,
-# 75-86; B. Winkler, PhD thesis, Univ. Innsbruck, 2001): a 500 x 500 mm panel, 100 mm thick,
-# with the lower right 250 x 250 mm square cut away. The lower edge of the leg is held; the
-# load pushes the arm up on its lower face 30 mm from its right end, so the arm bends about
-# the leg and a crack starts at the re-entrant corner (250, 250) mm and runs up into the arm.
+# 75-86; B. Winkler, PhD thesis, Univ. Innsbruck, 2001) with softening bonds: a 500 x 500 mm
+# panel, 100 mm thick, with the lower right 250 x 250 mm square cut away. The lower edge of
+# the leg is held; the load point on the arm's lower face, 30 mm from its right end, is pushed
+# up at a set speed (displacement control, as in the test), so the arm bends about the leg
+# and a crack starts at the re-entrant corner (250, 250) mm and curves up into the arm.
 #
-# Material as the benchmark takes it: E = 25.85 GPa, nu = 0.18 (bond-based plane stress fixes
-# nu = 1/3), ft = 2.7 MPa, Gf = 65 J/m^2. Experiment: peak loads of about 6.0 to 8.2 kN over
-# the tests; test series A's mean curve peaks at 7.22 kN at 0.21 mm (Winkler's thesis,
-# Abb. 7.12, as digitised in github.com/PSAAPGroupLinder/lShapedPanelBenchmark).
+# Material as the benchmark takes it: E = 25.85 GPa, ft = 2.7 MPa, Gf = 65 J/m^2 (bond-based
+# plane stress fixes nu = 1/3; `material.model: lps` takes the benchmark's nu = 0.18). The
+# bilinear softening law honours both ft and Gf (docs/theory.md section 7): s_y is calibrated
+# so that the lattice's uniaxial stress-strain curve peaks at ft, s_c so that the bonds across
+# a plane dissipate Gf. The brittle bond honours one or the other, and its peak is 12.0 kN
+# (s0 from Gf) or 4.1 kN (s0 = ft / E): examples/l_panel_brittle.yaml.
 #
-# The grips are no-fail blocks (breakable: false): a 20 mm band over the held edge and the
-# 50 x 30 mm corner of the arm under the load, so no bond breaks under the concentrated
-# reactions. The critical-load search of the static solver gives the peak of this
-# force-controlled loading: the first load at which the crack runs. Measured (see
-# docs/case-files.md#blocks and tests/physics/test_l_panel.py):
-#   dx = 10 mm (the fast test)  : see the test's docstring
+# Experiment: test series A's mean curve peaks at 7.22 kN at 0.21 mm (the tests' peaks 6.0 to
+# 8.2 kN); load_curve.png draws the mean curve (l_panel_winkler_series_a.csv) beside the run's.
+# Explicit dynamics, loaded slowly: the load point reaches 0.02 m/s over a 2 ms ramp and moves
+# 0.78 mm in 40 ms, twenty times the 2 ms the peak takes at the panel's lowest frequencies
+# (a quasi-static test; the kinetic energy stays below 0.3 % of the work done).
+# The grips are no-fail zones: a 20 mm band over the held edge and the 50 x 30 mm corner of the
+# arm under the load, so no bond breaks under the concentrated reactions.
+# Measured (tests/physics/test_l_panel_softening.py, perifrac verify l_panel):
+#   dx = 10 mm: peak 7.59 kN at 0.15 mm;  dx = 5 mm (the file): 7.80 kN at 0.15 mm
 name: l_panel
 dimension: plane_stress          # a 100 mm panel loaded in its plane
 geometry:
@@ -23,7 +29,7 @@ geometry:
   thickness: 0.1                 # 100 mm
   fictitious_layers: [bottom]    # the held edge: the leg's lower edge, x in [0, 250] mm
 discretization:
-  dx: 0.005                      # 7.5k particles; the fast test runs 10 mm
+  dx: 0.005                      # 7.6k particles, about a minute on 2 cores
   horizon_factor: 3
 material:
   youngs_modulus: 25.85e9
@@ -32,10 +38,8 @@ material:
   partial_volume: paper-current  # paper Eq. (21)
   fracture_energy: 65.0
   tensile_strength: 2.7e6
-  critical_stretch:
-    # the toughness-calibrated s0: the paper's Eq. (13) over the K-field factor
-    # (docs/theory.md), which brings the bond-based model's crack-tip toughness to sqrt(E G0)
-    source: calibrated
+  damage: {law: bilinear}        # s_y from ft, s_c from Gf, both on the lattice
+  no_fail: [grip_support, grip_load]
 sets:
   clamp: {fictitious: bottom}
   # the load on the arm's lower face, 20 mm wide, centred 30 mm from the right end: the
@@ -43,26 +47,17 @@ sets:
   load: {box: {lower: [0.46, 0.25], upper: [0.48, 0.256]}}
   grip_support: {box: {lower: [0.0, 0.0], upper: [0.25, 0.02]}}
   grip_load: {box: {lower: [0.45, 0.25], upper: [0.5, 0.28]}}
-blocks:
-  - {name: support, set: grip_support, breakable: false}
-  - {name: loading, set: grip_load, breakable: false}
 boundary_conditions:
   - {type: displacement, set: clamp, ux: 0.0, uy: 0.0, scale: none}
-  - {type: force, set: load, total: [0.0, 1000.0]}   # 1 kN upward per unit load factor
+  - {type: velocity, set: load, vx: 0.0, vy: 0.02}   # 20 mm/s upward once ramped
 solver:
-  type: static
-  beta: 5.0e-7                   # paper section 4 (Eq. 19)
-  max_breaking_solves: 30        # as the mode I plate: still breaking after 30 re-solves runs
-  load_control:
-    coarse: 1.0                  # x 1 kN
-    fine: 0.1                    # x 1 kN
-    max: 60.0
-    unit: kN
-    reference: 1.0
-  post_failure:
-    # the crack running at the failing load, explicit dynamics: 300 us take a crack at a
-    # few hundred m/s across the 250 mm from the corner to the left edge
-    duration: 3.0e-4
-    snapshots: [1.0e-4, 3.0e-4]
+  type: explicit
+  duration: 0.04                 # 40 ms: the load point at 0.78 mm
+  load_factor: {type: ramp, duration: 0.002}
 output:
-  vtk_frames: 4
+  vtk_frames: 8
+  history_every: 100
+  reference_curve:
+    file: l_panel_winkler_series_a.csv
+    label: "Winkler et al. (2001), series A mean"
+    x_scale: 1.0e-3              # mm -> m

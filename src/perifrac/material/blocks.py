@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.material.bond_based import BondBased
 
 #: the rules of ``interface.rule``
@@ -68,7 +67,9 @@ def interface_constants(
     s0: tuple[np.ndarray, np.ndarray],
     given_s0: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(cv, s0) of bonds between two blocks a and b, elementwise, each shape (m,).
+    """(cv, s0) of bonds between two blocks a and b, elementwise: cv shape (m,), s0 the
+    damage model's stretches, shape (p, m) (p = 1: the brittle s0; p = 2: a softening law's
+    s_y and s_c, :meth:`~perifrac.damage.softening.Softening.entry_stretches`).
 
     Parameters
     ----------
@@ -77,14 +78,18 @@ def interface_constants(
     cv
         (cv_a, cv_b): c V of each bond as block a's and as block b's constants would give it.
     s0
-        (s0_a, s0_b): the blocks' critical stretches of each bond (inf: never breaks).
+        (s0_a, s0_b): the blocks' stretches of each bond, each (p, m) or (m,) (inf: never
+        breaks); ``weaker`` compares the bond force at the first (the brittle s0, a
+        softening law's s_y: its peak) and takes every stretch of the weaker end.
     given_s0
-        The interface's own s0 of each bond, for ``given``.
+        The interface's own stretches of each bond, for ``given``.
     """
     (ca, cb), (sa, sb) = cv, s0
     if rule == "weaker":
+        first_a = sa if sa.ndim == 1 else sa[0]
+        first_b = sb if sb.ndim == 1 else sb[0]
         with np.errstate(invalid="ignore"):
-            a_weaker = ca * sa <= cb * sb  # the bond force at breaking; inf only if s0 is
+            a_weaker = ca * first_a <= cb * first_b  # the bond force at s0; inf only if s0 is
         return np.where(a_weaker, ca, cb), np.where(a_weaker, sa, sb)
     # two half-bonds in series; 0 where both are 0 (a kernel that vanishes at the horizon)
     total = ca + cb
@@ -110,8 +115,8 @@ class Blocks:
     rule
         The interface rule (:data:`INTERFACE_RULES`).
     given_s0
-        s0 of the bonds between blocks a and b under the rule ``given``, shape (nk, nk)
-        (None for the other rules).
+        The stretches of the bonds between blocks a and b under the rule ``given``, shape
+        (nk, nk, p) (None for the other rules).
     """
 
     map: BlockMap
@@ -147,26 +152,28 @@ class Blocks:
             return mat.bond_constants(lengths[where], vectors[where], **off)[0]
 
         cv = np.empty(lengths.size)
-        s0 = np.empty(lengths.size)
+        p = len(_stretches(self.materials[0]))
+        s0 = np.empty((p, lengths.size))
         for k, mat in enumerate(self.materials):
             inside = (a == k) & (b == k)
             cv[inside] = of(mat, inside)
-            s0[inside] = mat.critical_stretch
+            s0[:, inside] = np.asarray(_stretches(mat))[:, None]
         for ka in range(len(self.materials)):
             for kb in range(ka + 1, len(self.materials)):
                 pair = ((a == ka) & (b == kb)) | ((a == kb) & (b == ka))
                 if not pair.any():
                     continue
                 ma, mb = self.materials[ka], self.materials[kb]
-                ell = lengths[pair]
-                given = None if self.given_s0 is None else np.full(ell.size, self.given_s0[ka, kb])
-                cv[pair], s0[pair] = interface_constants(
+                m = int(pair.sum())
+
+                def full(values, m=m):
+                    return np.repeat(np.asarray(values, dtype=float)[:, None], m, axis=1)
+
+                given = None if self.given_s0 is None else full(self.given_s0[ka, kb])
+                cv[pair], s0[:, pair] = interface_constants(
                     self.rule,
                     (of(ma, pair), of(mb, pair)),
-                    (
-                        np.full(ell.size, ma.critical_stretch),
-                        np.full(ell.size, mb.critical_stretch),
-                    ),
+                    (full(_stretches(ma)), full(_stretches(mb))),
                     given,
                 )
         return cv, s0
@@ -178,17 +185,18 @@ class Blocks:
         return ~self.breakable[ids[rows]] | ~self.breakable[ids[cols]]
 
     def material(self, s0: np.ndarray, unbreakable: np.ndarray) -> BondBased:
-        """The body's material for bond entries of critical stretches ``s0`` (nb,): block 0's
-        with their one s0 where the breakable entries share one (or there are none), else
-        with s0 per entry (inf on the unbreakable entries; the smallest of the breakable
-        ones is the damage model's critical stretch)."""
+        """The body's material for bond entries of stretches ``s0`` ((p, nb), as
+        :meth:`bond_constants` gives them): block 0's with its damage model over them
+        (:meth:`~perifrac.damage.critical_stretch.CriticalStretch.over_entries`: one value
+        where the breakable entries share one, else one per entry)."""
         base = self.materials[0]
-        values = np.unique(s0[~unbreakable])
-        if values.size <= 1:
-            one = float(values[0]) if values.size else base.critical_stretch
-            return dataclasses.replace(base, damage=CriticalStretch(one))
-        entry = CriticalStretch(np.where(unbreakable, np.inf, s0), float(values.min()))
-        return dataclasses.replace(base, damage=entry)
+        return dataclasses.replace(base, damage=base.damage.over_entries(s0, unbreakable))
+
+
+def _stretches(material: BondBased) -> tuple[float, ...]:
+    """The stretches of a block's damage model that a bond entry takes (the brittle s0; a
+    softening law's s_y and s_c)."""
+    return material.damage.entry_stretches
 
 
 def block_counts(blocks: BlockMap, rows: np.ndarray, cols: np.ndarray, owned: int) -> np.ndarray:

@@ -278,14 +278,18 @@ def plot_displacement(
 
 def plot_load_curve(
     path: Path, load: np.ndarray, probe: np.ndarray, probe_label: str, load_label: str,
-    title: str,
+    title: str, reference: tuple[np.ndarray, np.ndarray, str] | None = None,
 ) -> None:  # fmt: skip
-    """Applied load against a probe displacement, each axis in a prefixed SI unit."""
+    """Applied load against a probe displacement, each axis in a prefixed SI unit; with
+    ``reference`` (x, y in the same SI units, its label) that curve beside it."""
     plt = style.pyplot()
     fx, xlabel = scaled_axis(probe_label, probe)
     fy, ylabel = scaled_axis(load_label, load)
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     ax.plot(probe * fx, load * fy, "o-", ms=3, label="perifrac")
+    if reference is not None:
+        rx, ry, rlabel = reference
+        ax.plot(rx * fx, ry * fy, "k--", lw=1.5, label=rlabel)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)

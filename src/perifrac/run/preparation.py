@@ -15,6 +15,7 @@ from perifrac.model import Model
 from perifrac.parallel.comm import world
 from perifrac.resources import check_resources, check_work, work_parts
 from perifrac.run.history import column_names
+from perifrac.run.summary import read_reference
 from perifrac.schema import Case
 from perifrac.solvers.forcing import resolve_dt
 from perifrac.solvers.registry import solver_class
@@ -90,7 +91,11 @@ def _check_duration(case: Case, model: Model, dt: float, stable: float, force: b
 
 
 def _check_load_curve(model: Model) -> None:
-    """``output.load_curve`` must name history columns (or scalar gauges) of this model."""
+    """``output.load_curve`` must name history columns (or scalar gauges) of this model, and
+    ``output.reference_curve`` a readable CSV of two columns."""
+    reference = model.settings.output.reference_curve
+    if reference is not None:
+        read_reference(reference.file)
     pair = model.settings.output.load_curve
     if pair is None:
         return

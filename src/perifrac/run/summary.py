@@ -3,10 +3,13 @@ written at its end (history, series, plots)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from perifrac.build.registry import calibrated_factor
 from perifrac.contact import impactor_units
+from perifrac.errors import CaseError
 from perifrac.gauges import gauge_column, gauge_units
 from perifrac.geometry.lattice import integrate
 from perifrac.loading import load_reference
@@ -230,5 +233,42 @@ def _plot_history(
         curve.displacement_label,
         curve.load_label,
         f"{scene.label()}: {title}",
+        reference_curve(model.settings.output.reference_curve),
     )
     return None
+
+
+def reference_curve(spec) -> tuple[np.ndarray, np.ndarray, str] | None:
+    """The curve of ``output.reference_curve`` (x, y in SI units, its label), or None."""
+    if spec is None:
+        return None
+    xy = read_reference(spec.file)
+    return xy[:, 0] * spec.x_scale, xy[:, 1] * spec.y_scale, spec.label
+
+
+def read_reference(path: str) -> np.ndarray:
+    """The two columns of a reference CSV (``#`` comments and a header of names skipped),
+    shape (k, 2); raises :class:`CaseError` on a file that is not one."""
+    key = "output.reference_curve.file"
+    try:
+        lines = Path(path).read_text().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CaseError(key, path, f"must be a readable CSV file ({exc})") from None
+    rows = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
+    if rows and not _numeric(rows[0]):
+        rows = rows[1:]  # a header of column names
+    try:
+        xy = np.array([[float(v) for v in ln.split(",")[:2]] for ln in rows])
+    except ValueError:
+        xy = np.empty((0, 0))
+    if xy.ndim != 2 or xy.shape[0] < 2 or xy.shape[1] != 2 or not np.isfinite(xy).all():
+        raise CaseError(key, path, "must hold two finite numeric columns x, y in 2 rows or more")
+    return xy
+
+
+def _numeric(line: str) -> bool:
+    try:
+        [float(v) for v in line.split(",")[:2]]
+    except ValueError:
+        return False
+    return True

@@ -14,7 +14,7 @@ import meshio
 import numpy as np
 
 from perifrac import examples
-from perifrac.case import from_mapping, read_yaml
+from perifrac.case import from_mapping, read_yaml, resolve_files
 from perifrac.errors import CaseError
 from perifrac.output.writers import jsonable
 from perifrac.run import RunResult, run_case
@@ -56,7 +56,9 @@ class Context:
     def case(self, name: str, changes: dict | None = None) -> Case:
         """The example ``name`` with dotted-key ``changes`` (e.g. {"discretization.dx": 0.01});
         in fast mode with ``output.plots`` off."""
-        data = read_yaml(examples.path(name))  # package data (perifrac.examples)
+        path = examples.path(name)
+        data = read_yaml(path)  # package data (perifrac.examples)
+        resolve_files(data, path.parent)  # its files (a mesh, a reference curve) beside it
         if self.fast:  # no PNGs of each run, about half the time: the report draws its own
             _assign(data, "output.plots", False)
         for key, value in (changes or {}).items():

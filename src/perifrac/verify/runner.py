@@ -21,6 +21,7 @@ from perifrac.verify.studies import (
     lps,
     plates,
     slab,
+    softening,
 )
 
 #: the example case files and the studies each one runs (issue 4's table)
@@ -49,7 +50,9 @@ CASES: dict[str, list[Callable[[Context], list[Record]]]] = {
     "dynamic_branching": [branching.run],
     "senb": [fracture.senb],
     "brazilian_disc": [disc.run],
-    "l_panel": [blocks.l_panel],
+    "l_panel_brittle": [blocks.l_panel],
+    "l_panel": [softening.l_panel],
+    "softening_bar": [softening.bar],
     "aggregate_mortar": [blocks.aggregate],
 }
 

@@ -12,9 +12,9 @@ from perifrac.bonds.arrays import BROKEN
 from perifrac.verify.context import Context
 from perifrac.verify.records import Record
 
-L_PANEL = "l_panel"
+L_PANEL = "l_panel_brittle"
 AGGREGATE = "aggregate_mortar"
-#: the re-entrant corner of the L-shaped panel, m (examples/l_panel.yaml)
+#: the re-entrant corner of the L-shaped panel, m (examples/l_panel_brittle.yaml)
 CORNER = (0.25, 0.25)
 #: the peak load of test series A's mean curve, kN (Winkler's thesis, Abb. 7.12; the tests'
 #: peaks range over about 6.0 to 8.2 kN)
