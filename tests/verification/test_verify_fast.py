@@ -29,7 +29,7 @@ from perifrac.verify import CASES  # noqa: E402
 from perifrac.verify.context import Context  # noqa: E402
 from perifrac.verify.records import Record  # noqa: E402
 from perifrac.verify.report import write_report  # noqa: E402
-from perifrac.verify.studies import fracture, lps  # noqa: E402
+from perifrac.verify.studies import fracture, lps, softening  # noqa: E402
 from tests.figure_checks import check_figures, recording  # noqa: E402
 
 #: the mode I plate's fast grid (plates.py, "fast: 40 x 40 particles"), on which the suite runs
@@ -45,10 +45,12 @@ def _on_the_plate_grid(ctx: Context) -> list[Record]:
 @pytest.fixture(scope="module", autouse=True)
 def _without_lps():
     """The module's verify runs without the LPS studies (perifrac.verify.studies.lps, a
-    minute here): tests/verification/test_verify_lps.py checks them, marked slow."""
+    minute here, and the softening L-panel's LPS run, another): tests/verification/
+    test_verify_lps.py checks them, marked slow."""
     with pytest.MonkeyPatch.context() as mp:
         for case, studies in CASES.items():
-            mp.setitem(CASES, case, [s for s in studies if s.__module__ != lps.__name__])
+            mp.setitem(CASES, case, [s for s in studies if s.__module__ != lps.__name__
+                                     and s is not softening.l_panel_lps])  # fmt: skip
         yield
 
 
@@ -254,6 +256,23 @@ def test_branching(report):
     speed = rec[("dynamic_branching", "max crack-front speed")]
     assert speed["ours"] < speed["reference"]  # below the Rayleigh speed
     assert np.isfinite(speed["ours"])
+
+
+def test_softening(report):
+    """Softening bonds (issue 29) at the fast grids: the bond-based L-panel at 10 mm within
+    10 % of the experiment's 7.22 kN (measured +5.1 %), the crack from the corner to the left
+    edge; the bar's peak within 2 % of ft at 2.5 mm (measured 0.991 ft). The bar's energy is
+    recorded, not bounded here: 1.29 G0 (docs/verification.md, "Softening bonds")."""
+    _, _, records = report
+    peak = records["l_panel", "peak load (bond)"]
+    assert abs(peak["rel_error"]) < 0.10
+    corner = records["l_panel", "cracked particle nearest the re-entrant corner (bond)"]
+    assert corner["ours"] < 0.03  # within a horizon (3 dx) of the corner
+    reach = next(r for (c, q), r in records.items() if c == "l_panel" and "reach" in q)
+    assert reach["ours"] < 0.02  # to the left edge
+    bar = records["softening_bar", "peak nominal stress, m = 3"]
+    assert abs(bar["rel_error"]) < 0.02
+    assert ("softening_bar", "dissipated energy over G0 times the section, m = 3") in records
 
 
 def test_rerun_of_one_case_keeps_the_others(report):

@@ -297,3 +297,25 @@ def plot_load_curve(
     ax.set_title(title, fontsize=style.SUPTITLE_SIZE)
     fig.tight_layout()
     style.save(fig, path)
+
+
+def plot_traction_separation(
+    path: Path, opening: np.ndarray, traction: np.ndarray, title: str
+) -> None:
+    """A softening law's cohesive curve: the traction across a lattice plane against its
+    opening (:func:`perifrac.material.softening.traction_separation`), its area (the
+    fracture energy) in the legend; each axis in a prefixed SI unit."""
+    plt = style.pyplot()
+    fx, xlabel = scaled_axis("opening w (m)", opening)
+    fy, ylabel = scaled_axis("traction (Pa)", traction)
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    area = float(np.trapezoid(traction, opening))
+    ax.plot(opening * fx, traction * fy, "-", lw=2,
+            label=f"bonds across a plane: area {area:.4g} J/m^2")  # fmt: skip
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=style.TICK_SIZE + 1)
+    ax.set_title(title, fontsize=style.SUPTITLE_SIZE)
+    fig.tight_layout()
+    style.save(fig, path)

@@ -13,6 +13,7 @@ from perifrac.errors import CaseError
 from perifrac.gauges import gauge_column, gauge_units
 from perifrac.geometry.lattice import integrate
 from perifrac.loading import load_reference
+from perifrac.material import softening
 from perifrac.model import Model
 from perifrac.output import curves, overlay, plots, style, writers
 from perifrac.output.rundir import RunDir
@@ -150,11 +151,37 @@ def write_outputs(
             when,
             model.settings.output.deformation_scale,
         )
+        _plot_cohesive(run, model, summary)
         skipped = _plot_history(run, model, recorder.rows, curve, state.dt)
         if skipped is not None:
             summary["load_curve"] = f"not plotted: {skipped}"
             recorder.note(f"load_curve.png not plotted: {skipped}")
     writers.write_summary(run.path("summary.json"), summary)
+
+
+#: openings of the cohesive curve, in units of the opening that breaks the flattest bond,
+#: s_c m^2 dx (a bond one row across stretches by about w dx / |xi|^2), and how many
+COHESIVE_END = 1.1
+COHESIVE_POINTS = 400
+
+
+def _plot_cohesive(run: RunDir, model: Model, summary: dict) -> None:
+    """``traction_separation.png`` of a softening law on a pairwise material (bond-based):
+    its cohesive curve across a lattice plane; its area goes to summary.json."""
+    material, damage = model.material, model.material.damage
+    if not getattr(damage, "softening", False) or not hasattr(material, "pair_forces"):
+        return
+    m = model.horizon / model.lattice.dx
+    fam = softening.family(material, model.dim, m)
+    w = np.linspace(0.0, COHESIVE_END * damage.critical_stretch * m * m * material.dx,
+                    COHESIVE_POINTS)  # fmt: skip
+    t = softening.traction_separation(material, fam, damage, m, w)
+    summary["cohesive_energy"] = float(np.trapezoid(t, w))
+    summary["cohesive_strength"] = float(t.max())
+    plots.plot_traction_separation(
+        run.path("traction_separation.png"), w, t,
+        f"{overlay.model_scene(model).label()}: {damage.law} bonds, traction-separation",
+    )  # fmt: skip
 
 
 def moment(model: Model, state: State) -> str:

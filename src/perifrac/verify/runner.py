@@ -51,7 +51,7 @@ CASES: dict[str, list[Callable[[Context], list[Record]]]] = {
     "senb": [fracture.senb],
     "brazilian_disc": [disc.run],
     "l_panel_brittle": [blocks.l_panel],
-    "l_panel": [softening.l_panel],
+    "l_panel": [softening.l_panel, softening.l_panel_lps],
     "softening_bar": [softening.bar],
     "aggregate_mortar": [blocks.aggregate],
 }

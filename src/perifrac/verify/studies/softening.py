@@ -84,12 +84,22 @@ def _bar_records(case, res, dx: float, m: float, wall: float) -> list[Record]:
 
 
 def l_panel(ctx: Context) -> list[Record]:
-    """The peak load against the experiment, bond-based and LPS (nu = 0.18), at 10 mm (fast)
-    or 5 and 2.5 mm (full), and where the crack starts and runs."""
+    """The bond-based panel: :func:`_panel`."""
+    return _panel(ctx, "bond")
+
+
+def l_panel_lps(ctx: Context) -> list[Record]:
+    """LPS at the benchmark's nu = 0.18: :func:`_panel`."""
+    return _panel(ctx, "lps")
+
+
+def _panel(ctx: Context, model: str) -> list[Record]:
+    """The peak load against the experiment at 10 mm (fast) or 5 and 2.5 mm (full), and where
+    the crack starts and runs."""
     spacings = [10.0e-3] if ctx.fast else [5.0e-3, 2.5e-3]
     records = []
     peaks: dict[str, list[float]] = {}
-    for model in ("bond", "lps"):
+    for _ in (model,):
         for dx in spacings:
             changes = {"discretization.dx": dx}
             if model == "lps":
