@@ -149,6 +149,17 @@ def test_signal_then_resume(tmp_path, uninterrupted, sig):
     checkpoint. Either way `perifrac resume` finishes the run with the same outputs."""
     case, whole = uninterrupted
     part = tmp_path / "part"
+    proc, err = _signalled(case, part, sig)
+    assert proc.returncode == (130 if sig == signal.SIGINT else -signal.SIGKILL)
+    if sig == signal.SIGINT:
+        assert "perifrac resume" in err
+    subprocess.run(_cli("resume", str(part), "--quiet"), check=True, env=dict(os.environ))
+    _same_outputs(whole, part)
+
+
+def _signalled(case, part, sig):
+    """`perifrac run case --out part` sent ``sig`` once its first checkpoint exists; returns
+    the process and its stderr (skips the test where the run finished first)."""
     proc = subprocess.Popen(
         _cli("run", str(case), "--out", str(part), "--quiet"), stderr=subprocess.PIPE, text=True
     )
@@ -159,11 +170,7 @@ def test_signal_then_resume(tmp_path, uninterrupted, sig):
     _, err = proc.communicate(timeout=120)
     if proc.returncode == 0:
         pytest.skip("the run finished before the signal arrived")
-    assert proc.returncode == (130 if sig == signal.SIGINT else -signal.SIGKILL)
-    if sig == signal.SIGINT:
-        assert "perifrac resume" in err
-    subprocess.run(_cli("resume", str(part), "--quiet"), check=True, env=dict(os.environ))
-    _same_outputs(whole, part)
+    return proc, err
 
 
 def test_kill_then_resume_with_softening_bonds(tmp_path):
@@ -182,16 +189,8 @@ def test_kill_then_resume_with_softening_bonds(tmp_path):
     whole = tmp_path / "whole"
     subprocess.run(_cli("run", str(case), "--out", str(whole), "--quiet"), check=True)
     part = tmp_path / "part"
-    proc = subprocess.Popen(
-        _cli("run", str(case), "--out", str(part), "--quiet"), stderr=subprocess.PIPE, text=True
-    )
-    deadline = time.monotonic() + 60
-    while not (part / checkpoint.NAME).exists() and time.monotonic() < deadline:
-        time.sleep(0.01)
-    proc.send_signal(signal.SIGKILL)
-    proc.communicate(timeout=120)
-    if proc.returncode == 0:
-        pytest.skip("the run finished before the signal arrived")
+    proc, _ = _signalled(case, part, signal.SIGKILL)
+    assert proc.returncode == -signal.SIGKILL
     assert "max_stretch" in checkpoint.load(part).arrays  # the history, kept
     subprocess.run(_cli("resume", str(part), "--quiet"), check=True, env=dict(os.environ))
     _same_outputs(whole, part)

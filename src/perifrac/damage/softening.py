@@ -184,7 +184,8 @@ class Softening:
     decay
         Exponential's k.
     sources
-        Where s_y and s_c come from, for ``perifrac info`` (``("calibrated from ft", ...)``).
+        Where s_y and s_c come from, for ``perifrac info`` (``"uniaxial peak at ft"``,
+        ``"from G0"`` or ``"given"``).
     """
 
     law: str

@@ -290,8 +290,13 @@ def plot_load_curve(
     if reference is not None:
         rx, ry, rlabel = reference
         ax.plot(rx * fx, ry * fy, "k--", lw=1.5, label=rlabel)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
+    _finish_curve(fig, ax, (xlabel, ylabel), title, path)
+
+
+def _finish_curve(fig, ax, labels: tuple[str, str], title: str, path: Path) -> None:
+    """Axis labels, grid, legend and title of a one-panel curve plot, then save it."""
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
     ax.grid(alpha=0.3)
     ax.legend(fontsize=style.TICK_SIZE + 1)
     ax.set_title(title, fontsize=style.SUPTITLE_SIZE)
@@ -312,10 +317,4 @@ def plot_traction_separation(
     area = float(np.trapezoid(traction, opening))
     ax.plot(opening * fx, traction * fy, "-", lw=2,
             label=f"bonds across a plane: area {area:.4g} J/m^2")  # fmt: skip
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=style.TICK_SIZE + 1)
-    ax.set_title(title, fontsize=style.SUPTITLE_SIZE)
-    fig.tight_layout()
-    style.save(fig, path)
+    _finish_curve(fig, ax, (xlabel, ylabel), title, path)
