@@ -41,8 +41,16 @@ def _block(law: str, m: float, dx: float) -> dict:
     }
 
 
-@pytest.mark.parametrize("law", ["bilinear", "trilinear", "exponential"])
-@pytest.mark.parametrize("m", [3.0, 4.0])
+#: the bilinear law at m = 3 in the default suite; the other laws and m = 4 (each law's kernel
+#: a compilation of its own, some 18 s) in make verify
+CASES = [
+    pytest.param(law, m, marks=() if (law, m) == ("bilinear", 3.0) else pytest.mark.slow)
+    for law in ("bilinear", "trilinear", "exponential")
+    for m in (3.0, 4.0)
+]
+
+
+@pytest.mark.parametrize(("law", "m"), CASES)
 def test_a_block_pulled_apart_across_one_plane_dissipates_g0(law, m):
     """The upper half moves up rigidly by w, in steps to full separation, each a pass of the
     force kernel with breaking on (the history grows as in a run); the energy that the bonds

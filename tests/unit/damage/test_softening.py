@@ -242,27 +242,32 @@ def test_a_case_calibrates_both_stretches():
     assert math.isfinite(law.critical)
 
 
-def test_a_3d_body_softens_and_its_forces_balance():
-    """3D: a small block of the bond-based model and of LPS with the bilinear law, pulled
-    past s_y: bonds soften (the history grows, the damage field counts it) and the internal
-    forces still sum to zero (Newton's third law, each bond's two entries the same g)."""
+@pytest.mark.parametrize(
+    "extra",
+    [{}, pytest.param({"model": "lps", "poissons_ratio": 0.2}, marks=pytest.mark.slow)],
+    ids=["bond", "lps"],
+)
+def test_a_3d_body_softens_and_its_forces_balance(extra):
+    """3D: a small block of the bond-based model (and, slow, of LPS) with the bilinear law,
+    pulled past s_y: bonds soften (the history grows, the damage field counts it) and the
+    internal forces still sum to zero (Newton's third law, each bond's two entries the same
+    g)."""
     from perifrac.run import run_case
     from perifrac.solvers.forcing import evaluate_force, particle_damage
 
-    for extra in ({}, {"model": "lps", "poissons_ratio": 0.2}):
-        data = _case({"law": "bilinear", "elastic_limit": 1e-4, "critical_stretch": 2e-3},
-                     **extra)  # fmt: skip
-        data["dimension"] = "3d"
-        data["geometry"] = {"size": [0.06, 0.02, 0.02]}
-        data["boundary_conditions"][1]["ux"] = 3e-5  # strain 5e-4, five times s_y
-        # explicit dynamics over 200 steps, the pull ramped in (about 4 wave transits)
-        data["solver"] = {"type": "explicit", "steps": 200,
-                          "load_factor": {"type": "ramp", "duration": 1.0e-4}}  # fmt: skip
-        data["output"] = {"vtk": False, "plots": False}
-        result = run_case(from_mapping(data), None)
-        state, model = result.state, result.model
-        assert state.history[MAX_STRETCH].max() > 1e-4  # past s_y
-        dmg = particle_damage(model, state)
-        assert 0.0 < dmg.max() < 1.0  # partial damage, nothing broken through
-        f = evaluate_force(model, state.u, state.bond_state, state.history) * model.volume
-        assert np.abs(f.sum(axis=0)).max() <= 1e-10 * np.abs(f).sum()
+    data = _case({"law": "bilinear", "elastic_limit": 1e-4, "critical_stretch": 2e-3},
+                 **extra)  # fmt: skip
+    data["dimension"] = "3d"
+    data["geometry"] = {"size": [0.06, 0.02, 0.02]}
+    data["boundary_conditions"][1]["ux"] = 3e-5  # strain 5e-4, five times s_y
+    # explicit dynamics over 200 steps, the pull ramped in (about 4 wave transits)
+    data["solver"] = {"type": "explicit", "steps": 200,
+                      "load_factor": {"type": "ramp", "duration": 1.0e-4}}  # fmt: skip
+    data["output"] = {"vtk": False, "plots": False}
+    result = run_case(from_mapping(data), None)
+    state, model = result.state, result.model
+    assert state.history[MAX_STRETCH].max() > 1e-4  # past s_y
+    dmg = particle_damage(model, state)
+    assert 0.0 < dmg.max() < 1.0  # partial damage, nothing broken through
+    f = evaluate_force(model, state.u, state.bond_state, state.history) * model.volume
+    assert np.abs(f.sum(axis=0)).max() <= 1e-10 * np.abs(f).sum()

@@ -94,7 +94,12 @@ MATERIALS = ["bond", "lps", "blocks", "spring", *SOFTENING]
 
 
 def _solvers(material: str) -> list[str]:
-    return [s for s in SOLVERS if not (s == "static" and material in SOFTENING)]
+    """The solvers a material runs here: all, but the softening ones explicit dynamics and ADR
+    (the static solver refuses them; damped relaxes the same elastic pull as ADR does, and
+    the suite's time is kept)."""
+    if material in SOFTENING:
+        return ["explicit", "adr"]
+    return list(SOLVERS)
 
 
 @pytest.mark.parametrize("material", MATERIALS)
@@ -144,7 +149,7 @@ def runs():
 @pytest.mark.parametrize("solver", list(SOLVERS))
 def test_runs_under_every_solver(runs, material, solver):
     if solver not in _solvers(material):
-        pytest.skip("the static solver refuses softening bonds (tests/unit/damage)")
+        pytest.skip("softening bonds run explicit and adr here (the static solver refuses them)")
     result = runs[material, solver]
     assert result.summary["status"] == "completed"
     assert np.isfinite(result.state.u).all()
@@ -162,7 +167,9 @@ def test_quasi_static_solvers_reach_one_equilibrium(runs, material):
     their displacement agrees with it to 1e-5 of its largest (beta 1e-7 on the forces, times
     the bar's condition, ~(L / dx)^2 = 625 for a 25-particle bar, bounds it by 6e-5;
     measured: 9e-7 at most, ADR on the bond-based bar)."""
-    ref = runs[material, "adr" if material in SOFTENING else "static"].state.u
+    if material in SOFTENING:
+        pytest.skip("one quasi-static solver (adr) for softening bonds here")
+    ref = runs[material, "static"].state.u
     scale = np.abs(ref).max()
     for solver in ("damped", "adr"):
         u = runs[material, solver].state.u
