@@ -152,12 +152,12 @@ class Blocks:
             return mat.bond_constants(lengths[where], vectors[where], **off)[0]
 
         cv = np.empty(lengths.size)
-        p = len(_stretches(self.materials[0]))
+        p = len(self.materials[0].damage.entry_stretches)
         s0 = np.empty((p, lengths.size))
         for k, mat in enumerate(self.materials):
             inside = (a == k) & (b == k)
             cv[inside] = of(mat, inside)
-            s0[:, inside] = np.asarray(_stretches(mat))[:, None]
+            s0[:, inside] = np.asarray(mat.damage.entry_stretches)[:, None]
         for ka in range(len(self.materials)):
             for kb in range(ka + 1, len(self.materials)):
                 pair = ((a == ka) & (b == kb)) | ((a == kb) & (b == ka))
@@ -173,7 +173,7 @@ class Blocks:
                 cv[pair], s0[:, pair] = interface_constants(
                     self.rule,
                     (of(ma, pair), of(mb, pair)),
-                    (full(_stretches(ma)), full(_stretches(mb))),
+                    (full(ma.damage.entry_stretches), full(mb.damage.entry_stretches)),
                     given,
                 )
         return cv, s0
@@ -191,12 +191,6 @@ class Blocks:
         where the breakable entries share one, else one per entry)."""
         base = self.materials[0]
         return dataclasses.replace(base, damage=base.damage.over_entries(s0, unbreakable))
-
-
-def _stretches(material: BondBased) -> tuple[float, ...]:
-    """The stretches of a block's damage model that a bond entry takes (the brittle s0; a
-    softening law's s_y and s_c)."""
-    return material.damage.entry_stretches
 
 
 def block_counts(blocks: BlockMap, rows: np.ndarray, cols: np.ndarray, owned: int) -> np.ndarray:

@@ -197,9 +197,9 @@ def softening_count(model: Model, state: State) -> int | None:
     return model.comm.sum(int(np.count_nonzero((d > 0.0) & (d < 1.0)))) // 2
 
 
-def dissipated_energy(model: Model, state: State) -> float | None:
-    """The energy the bonds have dissipated, J (2D: through the thickness), in the whole body:
-    sum over entries of (1/2) V_i cv |xi| d(m), d of the damage model
+def bond_dissipation(model: Model, state: State) -> np.ndarray | None:
+    """The energy each bond entry has dissipated, J (2D: through the thickness), shape (nb,):
+    (1/2) V_i cv |xi| d(m), d of the damage model
     (:meth:`~perifrac.damage.softening.Softening.dissipated_stretch_energy`), each bond's two
     entries half each; None where the damage model or the material (a non-pairwise one, LPS)
     has none."""
@@ -211,9 +211,17 @@ def dissipated_energy(model: Model, state: State) -> float | None:
     b = model.bonds.arrays
     d = per_bond(state.history, state.bond_state)
     vol = model.particle_volumes()[model.bonds.rows()]
-    own = int(b.indptr[model.n_owned])  # the entries of this rank's rows
-    total = 0.5 * np.sum((vol * moduli(b) * b.length * d)[:own])
-    return model.comm.sum(float(total))
+    return 0.5 * vol * moduli(b) * b.length * d
+
+
+def dissipated_energy(model: Model, state: State) -> float | None:
+    """The energy the bonds have dissipated in the whole body, J: :func:`bond_dissipation`
+    summed over this rank's entries and the ranks; None where there is none."""
+    energy = bond_dissipation(model, state)
+    if energy is None:
+        return None
+    own = int(model.bonds.indptr[model.n_owned])  # the entries of this rank's rows
+    return model.comm.sum(float(np.sum(energy[:own])))
 
 
 def count_broken(model: Model, state: State) -> int:

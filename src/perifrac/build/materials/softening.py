@@ -39,7 +39,6 @@ def softening_damage(
     ``material.damage`` gives it."""
     m = case.material
     d = m.damage
-    opts = {"knee": d.knee, "decay": d.decay}
     inputs = (m.tensile_strength, m.fracture_energy, d.elastic_limit, d.critical_stretch)
     key = _key(material, d.law, inputs, d.knee, d.decay, case.discretization.horizon_factor)
     if key in _MADE:
@@ -62,7 +61,8 @@ def softening_damage(
             s0,
             elastic_limit=d.elastic_limit,
             critical=d.critical_stretch,
-            **{k: v for k, v in opts.items() if v is not None},
+            knee=d.knee,
+            decay=d.decay,
         )
     except ValueError as exc:
         raise CaseError("material.damage", d.law, str(exc)) from None

@@ -9,6 +9,7 @@ import math
 import numpy as np
 
 from perifrac.bonds.arrays import BROKEN
+from perifrac.solvers.forcing import bond_dissipation
 from perifrac.verify.context import Context
 from perifrac.verify.records import Record
 
@@ -48,15 +49,7 @@ def _bar_records(case, res, dx: float, m: float, wall: float) -> list[Record]:
     peak = float(np.max(res.history["reaction_right_x"])) / area
     state, model = res.state, res.model
     broken = state.bond_state == BROKEN
-    law = model.material.damage
-    d = law.dissipated_stretch_energy(state.history, state.bond_state)
-    e = (
-        0.5
-        * model.particle_volumes()[model.bonds.rows()]
-        * model.material.bond_moduli(model.bonds.arrays)
-        * model.bonds.arrays.length
-        * d
-    )
+    e = bond_dissipation(model, state)  # per entry, half a bond each: e.sum() is the total
     g0 = mat.fracture_energy * area
     common = dict(case=BAR, paper=None, dx=dx, solver=case.solver.type, wall_time_s=wall)
     return [
