@@ -269,6 +269,10 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
 #: a path step that converged in at most this many corrections lets the next gauge step grow
 #: back (doubled, up to ``control.increment``)
 EASY_STEP = 4
+#: the last halvings of a gauge step, whose solves are the patient secant iteration (the
+#: others: Newton, giving up after PATH_ITERATIONS; perifrac.solvers.static): a step that
+#: halvings do not untangle still converges (the L-panel just past its peak)
+PATIENT_HALVINGS = 3
 
 
 def drive_load(model: Model, state: State) -> float:
@@ -288,6 +292,16 @@ def _external_force(model: Model, state: State) -> np.ndarray:
     """The external forces on every degree of freedom at an equilibrium, -V L u (loads on the
     free ones, reactions on the held ones), N."""
     return -state.force * np.reshape(model.weights, (-1, 1))
+
+
+def softening_advance(model: Model, before: State, after: State) -> float:
+    """The furthest any bond went along its softening branch from ``before`` to ``after``:
+    the largest change of (m - s_y) / (s_c - s_y) (0 elastic, 1 broken;
+    :meth:`~perifrac.damage.softening.Softening.progress`), over the whole body."""
+    law = model.material.damage
+    x0 = law.progress(before.history, before.bond_state)
+    x1 = law.progress(after.history, after.bond_state)
+    return model.comm.max(float(np.max(x1 - x0, initial=0.0)))
 
 
 #: the checkpoint's array of the path's last step (its predictor)
@@ -330,7 +344,9 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
             du, dlam, dg_last = previous
             state.u += (dg / dg_last) * du
             state.load_factor += (dg / dg_last) * dlam
-        out = solver.equilibrate_gauge(state, gauge, value + dg, recorder)
+        # quick to give up on a step that may still be halved, patient with the last ones
+        patient = halvings >= GAUGE_HALVINGS - PATIENT_HALVINGS
+        out = solver.equilibrate_gauge(state, gauge, value + dg, recorder, patient)
         if not out.converged:
             state.restore(saved)
             halvings += 1
@@ -344,13 +360,23 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
                 return "not_converged"
             step *= 0.5
             continue
+        advance = softening_advance(model, saved, state)
+        if advance > spec.softening_increment and halvings < GAUGE_HALVINGS:
+            state.restore(saved)  # too coarse a step of the path: its bonds' history
+            halvings += 1
+            recorder.note(
+                f"  gauge {value + dg:.6g} m: a bond went {advance:.3g} of its softening "
+                f"branch (more than {spec.softening_increment:g}); the step halved"
+            )
+            step *= 0.5
+            continue
         force1 = _external_force(model, state)
         work = 0.5 * float(np.sum((force0 + force1) * (state.u - saved.u)))
         state.extra["external_work"] += work
         force0 = force1
         value = gauge.value(state.u)
         steps += 1
-        if out.iterations <= EASY_STEP and halvings:
+        if out.iterations <= EASY_STEP and advance <= 0.5 * spec.softening_increment and halvings:
             halvings -= 1
             step = min(2.0 * step, spec.increment)
         load = drive_load(model, state)

@@ -851,6 +851,7 @@ class GaugeControl(Strict):
     increment: PositiveFloat
     max: PositiveFloat
     load_fraction: Annotated[float, Field(gt=0.0, lt=1.0, strict=True)] | None = None
+    softening_increment: Annotated[float, Field(gt=0.0, le=1.0, strict=True)] = 0.1
 
     @model_validator(mode="after")
     def _order(self):

@@ -103,7 +103,7 @@ def test_the_petersson_beam_peaks_with_its_cohesive_reference():
     traction-separation curve the same bonds carry across a lattice plane (from its peak on:
     the reference's crack is rigid until ft): the peak within 3 % (the issue's bound;
     measured 831 N against 843.8 N, -1.5 %), and the PD curve within 5 % of the peak of the
-    reference's up to the path's end, a CMOD of 0.2 mm."""
+    reference's up to the path's end, a CMOD of 1 mm (measured 1.9 %)."""
     from perifrac.case import load_case
     from perifrac.material.softening import family, traction_separation
     from perifrac.reference.cohesive import NotchedBeam, cohesive_beam
@@ -137,3 +137,54 @@ def test_a_long_path_fits_the_step_bound_its_checkpoints_are_checked_against():
     data["solver"]["control"] |= {"increment": 1e-6, "max": 1e-3}
     model, dt = prepare(from_mapping(data))
     assert step_bound(model, dt) >= 1000 * (model.settings.solver.max_iterations + 1)
+
+
+def _long_bar(solver: dict) -> dict:
+    """tests.conftest.softening_notched_bar made long: 2.0 x 0.1 m, 100 mm thick, dx = 10 mm,
+    a 30 mm edge notch at mid-length; the right grip pulled along x (0.1 mm at lambda = 1).
+    Its elastic length stores more than the notch's ligament can take while softening, so
+    the end displacement snaps back after the peak (the bar's recovery, about 35 um per
+    metre per 9 kN of load lost, against some 20 um of opening over the law's first branch:
+    the estimate the case was chosen by)."""
+    data = softening_notched_bar()
+    data["geometry"] |= {
+        "size": [2.0, 0.1],
+        "cracks": [{"points": [[1.0, 0.0], [1.0, 0.03]]}],
+    }
+    data["discretization"] = {"dx": 0.01, "horizon_factor": 3}
+    data["gauges"] = [
+        {"name": "cmod", "type": "distance", "points": [[0.995, 0.005], [1.005, 0.005]]}
+    ]
+    data["material"]["no_fail"] = ["left", "right"]
+    data["solver"] = solver
+    return data
+
+
+@pytest.mark.slow
+def test_a_snap_back_is_traced_on_the_gauge_where_displacement_control_stops():
+    """The long notched bar: on the CMOD (2 um steps to 100 um) the end displacement rises to
+    its peak and falls back while the load keeps falling (a snap-back; measured: 96.8 um at
+    the peak, down to 81.5 um at 5.6 kN); under displacement control (50 increments to
+    0.1 mm) the static solver follows the same curve to the peak and then finds no
+    equilibrium nearby: the path jumps, and the run stops as not converged at the first
+    increment past the snap-back's turning point (measured: 96 um held, 98 um not)."""
+    control = {"type": "gauge", "gauge": "cmod", "increment": 2e-6, "max": 1e-4}
+    path = run_case(from_mapping(_long_bar({"type": "static", "control": control})), None)
+    assert path.state.extra.get("stop_reason") is None
+    u_end = path.history["load_factor"] * 1e-4
+    load = path.history["reaction_right_x"]
+    k = int(np.argmax(load))
+    turn = int(np.argmin(u_end[k:])) + k
+    assert u_end[turn] < 0.9 * u_end[k]  # the end comes back by more than a tenth
+    assert load[turn] < 0.6 * load[k]
+    assert np.all(np.diff(path.history["gauge:cmod"]) > 0.0)
+
+    steps = run_case(from_mapping(_long_bar({"type": "static", "increments": 50})), None)
+    assert steps.summary["status"] == "not_converged"
+    ok = steps.history["residual"] <= 5e-7  # the default beta (paper Eq. 19): loads held
+    assert not ok[-1]  # the last row is the load that failed
+    held = steps.history["load_factor"][ok] * 1e-4
+    assert u_end[k] - 2e-6 <= held.max() <= u_end[k:turn].max()  # up to the turning point
+    # where both hold, the two controls find the same equilibria
+    on_path = np.interp(held, u_end[: k + 1], load[: k + 1])
+    assert np.allclose(steps.history["reaction_right_x"][ok], on_path, rtol=0.02, atol=50.0)

@@ -312,6 +312,16 @@ class Softening:
                                    beta / (1.0 - gamma) * gap)  # fmt: skip
         return ExponentialParams(sy, sc, gap, self.decay, math.exp(-self.decay))
 
+    def progress(self, history: Mapping[str, np.ndarray], bond_state: np.ndarray) -> np.ndarray:
+        """x = (m - s_y) / (s_c - s_y) per bond entry, clipped to [0, 1]: how far each has
+        gone along its softening branch (0 elastic, 1 broken), shape (nb,)."""
+        m = history[MAX_STRETCH]
+        sy = np.broadcast_to(np.asarray(self.elastic_limit, dtype=float), m.shape)
+        sc = np.broadcast_to(np.asarray(self.critical, dtype=float), m.shape)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = np.where(sc > sy, (m - sy) / (sc - sy), np.where(m > sy, 1.0, 0.0))
+        return np.where(bond_state == BROKEN, 1.0, np.clip(x, 0.0, 1.0))
+
     def bond_damage(self, history: Mapping[str, np.ndarray], bond_state: np.ndarray):
         """D per bond entry: 1 broken, 1 - g(m) softening, 0 elastic, shape (nb,)."""
         m = history[MAX_STRETCH]

@@ -11,9 +11,14 @@
 # Reference: perifrac.reference.cohesive (Hillerborg's fictitious crack on the symmetry plane,
 # P2 elements), run with the traction-separation curve that these bonds carry across a plane
 # (perifrac.material.softening.traction_separation, from its peak on).
+# The load's particles may soften and break: kept whole (no_fail), their bonds across the
+# symmetry plane held the crack shut at the top (75 N left at a CMOD of 1 mm, against the
+# reference's 17.6 N).
 # Measured (2-core AMD EPYC, 2 threads; tests/physics/test_static_softening.py, slow):
 #   dx = 10 mm (the file): peak 831 N at a CMOD of 99 um; the cohesive reference 843.8 N at
-#   100 um (h = W / 128): -1.5 %; 29 steps to a CMOD of 0.2 mm in about 2 minutes.
+#   100 um (h = W / 128): -1.5 %; the curve to a CMOD of 1 mm within 1.9 % of the
+#   reference's peak (largest gap 16 N at 0.42 mm); about 110 steps in 40-90 s. The same
+#   curve at increments of 5 and 2.5 um (to 0.03 N), so the path is converged in its steps.
 name: petersson_beam
 dimension: plane_stress
 geometry:
@@ -32,7 +37,7 @@ material:
   fracture_energy: 124.0
   tensile_strength: 3.33e6
   damage: {law: bilinear}        # s_y from ft, s_c from G0, both on the lattice
-  no_fail: [load, left, right]   # the point supports and the load keep their bonds
+  no_fail: [left, right]         # the point supports keep their bonds
 sets:
   load: {box: {lower: [0.985, 0.19], upper: [1.015, 0.2]}}   # three particles on top
   left: {box: {lower: [0.0, 0.0], upper: [0.01, 0.01]}}
@@ -45,6 +50,6 @@ boundary_conditions:
   - {type: displacement, set: load, uy: -1.0e-3}   # 1 mm down at lambda = 1
 solver:
   type: static
-  control: {type: gauge, gauge: cmod, increment: 1.0e-5, max: 2.0e-4}
+  control: {type: gauge, gauge: cmod, increment: 1.0e-5, max: 1.0e-3}
 output:
   vtk_frames: 8

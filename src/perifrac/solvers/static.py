@@ -314,6 +314,18 @@ GAUGE_FLOOR = 1e-9
 #: step lengths a Newton step with the softening tangent tries, in turn, before the secant
 #: step (:meth:`StaticSolve._equilibrate_secant`)
 LINE_SEARCH = (1.0, 0.5, 0.25, 0.125)
+#: corrections a gauge step may take before it counts as not converged (and the path halves
+#: it), where max_iterations is larger: Newton on the bordered system converges in 2-5 where
+#: it converges at all (examples/petersson_beam.yaml), and a step that takes more is caught
+#: on the kinks of the bonds' laws (bonds switching between loading and unloading), which a
+#: smaller step avoids; at max_iterations = 50 such steps cost 5 times the path's converged
+#: ones (measured: 500 of 579 corrections to a CMOD of 0.14 mm)
+PATH_ITERATIONS = 12
+#: the secant iteration's corrections per max_iterations, on a gauge step's last halvings
+#: (StaticSolve.equilibrate_gauge): it converges linearly (0.86 per correction near the
+#: notched bar's peak, measured), so it gets several times Newton's budget; the L-panel
+#: just past its peak took 88 corrections (examples/l_panel_static.yaml)
+SECANT_PATIENCE = 8
 
 
 @dataclass(kw_only=True)
@@ -838,19 +850,31 @@ class StaticSolve(QuasiStaticSolver):
         i, j = self._entry_rows, m.bonds.arrays.indices
         return np.linalg.norm(x[j] - x[i], axis=1) / m.bonds.arrays.length - 1.0
 
-    def equilibrate_gauge(self, state: StaticState, gauge, target: float, recorder) -> Outcome:
+    def equilibrate_gauge(
+        self, state: StaticState, gauge, target: float, recorder, patient: bool = True
+    ) -> Outcome:
         """Equilibrium where the control ``gauge`` (:class:`perifrac.gauges.ControlGauge`)
-        reads ``target``, the load factor an unknown: :meth:`_equilibrate_secant`. Each step
-        starts from a fresh factorisation (of its first tangent), so that a step's iterates
-        depend on its starting state alone: a run resumed from a checkpoint at a step's start
-        repeats them bit for bit."""
+        reads ``target``, the load factor an unknown: :meth:`_equilibrate_secant`. Unless
+        ``patient`` (a step that may still be halved), Newton in at most
+        :data:`PATH_ITERATIONS` corrections; where ``patient``, the secant iteration alone
+        in :data:`SECANT_PATIENCE` times ``solver.max_iterations`` (it converges linearly,
+        and it gets through the states where Newton's tangent cycles between the bonds'
+        branches: the L-panel's, examples/l_panel_static.yaml, just past its peak). Each step
+        starts from a fresh factorisation, so that a step's iterates depend on its starting
+        state alone: a run resumed from a checkpoint at a step's start repeats them bit for
+        bit."""
         self.factor = None
-        return self._equilibrate_secant(state, state.load_factor, recorder, None, (gauge, target))
+        iterations = self.spec.max_iterations
+        iterations = SECANT_PATIENCE * iterations if patient else min(iterations, PATH_ITERATIONS)
+        return self._equilibrate_secant(
+            state, state.load_factor, recorder, None, (gauge, target), iterations, not patient
+        )
 
     def _load_derivative(self, state: State, lam: float, judged: tuple, r: np.ndarray):
         """dR/dlambda on the unknowns, R = L u + b at the bonds ``judged``: the loads'
         pattern and the forces of the displacement drive moved by :data:`LOAD_STEP` (a
-        difference of the force kernel; the bond states held, so it is the secant's)."""
+        difference of the force kernel; the bond states held, so it is the secant's: the
+        bordered Newton step adds :meth:`_drive_coupling` for the tangent's)."""
         c = self.model.conditions
         fixed = c.fixed.astype(bool)
         saved = state.u[fixed].copy()
@@ -859,8 +883,28 @@ class StaticSolve(QuasiStaticSolver):
         state.u[fixed] = saved
         return (moved - r)[self.free] / LOAD_STEP
 
+    def _drive_coupling(self, change: np.ndarray, drive: np.ndarray) -> np.ndarray:
+        """D[free, fixed] times the drive's pattern ``drive`` (n, d), D the stiffness of the
+        bond entries' weight ``change``: what turns dR/dlambda on the secants (the
+        difference of :meth:`_load_derivative`, bond states held) into dR/dlambda on the
+        weights of the tangent, for the bonds between a driven particle and a free one that
+        soften (a bond of the load point loading past s_y: on its secant the bordered
+        system's load column is off by the difference, and Newton converges only linearly;
+        measured on examples/petersson_beam.yaml, a factor 0.3 per iteration)."""
+        if not np.any(change):
+            return np.zeros(self.free.size)
+        d = stiffness_matrix(self.model, self._weighted(change), scale=change)
+        return d[self.free] @ drive.reshape(-1)
+
     def _equilibrate_secant(
-        self, state: StaticState, lam: float, recorder, cap: int | None, control=None
+        self,
+        state: StaticState,
+        lam: float,
+        recorder,
+        cap: int | None,
+        control=None,
+        iterations: int | None = None,
+        tangent: bool = True,
     ) -> Outcome:
         """Equilibrium at ``lam`` with softening bonds, or, with ``control`` (a gauge and its
         target), where the gauge reads its target, lambda an unknown.
@@ -878,7 +922,8 @@ class StaticSolve(QuasiStaticSolver):
         A b = dR/dlambda: du = a + dlambda b, dlambda from the linearised gauge. The judged
         states become the state's once Eq. (19) holds (and the gauge reads its target to
         beta of the step): the damage of a converged load is that of its own displacement,
-        and it never decreases.
+        and it never decreases. ``iterations`` caps the corrections (``solver.max_iterations``
+        where None); without ``tangent``, every correction is a secant step.
         """
         m = self.model
         c = m.conditions
@@ -913,6 +958,8 @@ class StaticSolve(QuasiStaticSolver):
             if control is None:
                 return self._secant_solve(weights, r[self.free], secant), 0.0
             q = self._load_derivative(state, state.load_factor, judged, r)
+            if secant is not None:  # the drive's bonds on their tangents, as A's
+                q = q - self._drive_coupling(weights - secant, drive)
             du, b = self._secant_solve(weights, np.stack([r[self.free], q], axis=1), secant).T
             grad = gauge.gradient(state.u)
             g_free = grad.reshape(-1)[self.free]
@@ -923,7 +970,8 @@ class StaticSolve(QuasiStaticSolver):
             return du + dlam * b, dlam
 
         judged, r, merit, gap = evaluate()
-        for it in range(spec.max_iterations + 1):
+        limit = spec.max_iterations if iterations is None else iterations
+        for it in range(limit + 1):
             bond_state, history = judged
             broken = int(np.count_nonzero(bond_state != state.bond_state)) // 2
             state.extra["residual"] = merit
@@ -937,7 +985,7 @@ class StaticSolve(QuasiStaticSolver):
                 return Outcome(True, broken, solves)
             if cap is not None and broken > cap:
                 return Outcome(False, broken, solves, "runaway breaking")
-            if it == spec.max_iterations:
+            if it == limit:
                 return Outcome(False, broken, solves, "Eq. (19) not met by the Newton iteration")
             u0, lam0 = flat[self.free].copy(), state.load_factor
             stretch = self._stretches(state.u)
@@ -945,6 +993,8 @@ class StaticSolve(QuasiStaticSolver):
             secant = self._secant_weights(stretch, bond_state, history)
             accepted = False
             try:
+                if not tangent:  # the secant iteration alone
+                    raise ArithmeticError("no tangent step")
                 du, dlam = correction(newton, judged, r, gap, secant)
                 solves += 1
             except (RuntimeError, ArithmeticError):
