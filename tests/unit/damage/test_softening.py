@@ -20,6 +20,7 @@ from perifrac.damage.softening import (
     Softening,
 )
 from perifrac.errors import CaseError
+from perifrac.schema import GaugeControl
 
 SY, SC = 1.0e-4, 2.0e-3  # a law's s_y and s_c for the unit tests (any s_c > s_y will do)
 
@@ -321,3 +322,20 @@ def test_path_following_needs_a_softening_law_and_a_distance_gauge():
         "coarse": 0.1, "fine": 0.01, "max": 1.0}}  # fmt: skip
     with pytest.raises(CaseError, match="excludes load_control"):
         from_mapping(data)
+
+
+def test_progress_is_the_place_on_the_softening_branch():
+    """(m - s_y) / (s_c - s_y), clipped to [0, 1], and 1 for a broken bond: the measure of
+    the path's accuracy rule (solver.control.softening_increment)."""
+    law = Softening("bilinear", 1e-4, 1e-3)
+    m = np.array([0.0, 1e-4, 5.5e-4, 1e-3, 2e-3, 2e-4])
+    state = np.array([INTACT, INTACT, INTACT, INTACT, INTACT, BROKEN], dtype=np.uint8)
+    x = law.progress({MAX_STRETCH: m}, state)
+    assert np.allclose(x, [0.0, 0.0, 0.5, 1.0, 1.0, 1.0])
+
+
+def test_a_softening_increment_outside_its_range_is_refused():
+    control = {"type": "gauge", "gauge": "g", "increment": 1e-6, "max": 1e-5}
+    for bad in (0.0, 1.5):
+        with pytest.raises(ValueError, match="softening_increment"):
+            GaugeControl(**(control | {"softening_increment": bad}))
