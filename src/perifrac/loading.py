@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from perifrac.bonds.arrays import BROKEN
 from perifrac.solvers.forcing import (
     Outcome,
     check_finite,
@@ -294,6 +295,28 @@ def _external_force(model: Model, state: State) -> np.ndarray:
     return -state.force * np.reshape(model.weights, (-1, 1))
 
 
+def separated(model: Model, state: State) -> bool:
+    """True where no chain of unbroken bonds joins a particle of the displacement drive
+    (fixed, moved by lambda) to a support (fixed, not moved by lambda): the body has come
+    apart between them, and the path's load can only fall to zero. False where the case has
+    no drive or no support (one process)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    c = model.conditions
+    fixed = c.fixed.astype(bool).any(axis=1)
+    driven = fixed & np.any(c.u_fix_load != 0.0, axis=1)
+    support = fixed & ~driven
+    if not (driven.any() and support.any()):
+        return False
+    b = model.bonds.arrays
+    keep = state.bond_state != BROKEN
+    rows = model.bonds.rows()[keep]
+    graph = csr_matrix((np.ones(rows.size), (rows, b.indices[keep])), shape=(model.n, model.n))
+    _, labels = connected_components(graph, directed=False)
+    return not np.intersect1d(labels[driven], labels[support]).size
+
+
 def softening_advance(model: Model, before: State, after: State) -> float:
     """The furthest any bond went along its softening branch from ``before`` to ``after``:
     the largest change of (m - s_y) / (s_c - s_y) (0 elastic, 1 broken;
@@ -394,6 +417,13 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
             state.extra["stop_reason"] = (
                 f"the load fell below {spec.load_fraction:g} of its peak {peak:.6g}"
             )
+            break
+        if separated(model, state):
+            state.extra["stop_reason"] = (
+                f"the body separated at {value:.6g} m: no chain of unbroken bonds joins the "
+                "displacement drive to the supports"
+            )
+            recorder.sample(state, frame=True)
             break
         previous = (state.u - saved.u, state.load_factor - saved.load_factor, dg)
         if value < spec.max * (1.0 - 1e-12):  # not after the last: a signal then completes it

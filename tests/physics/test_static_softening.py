@@ -188,3 +188,23 @@ def test_a_snap_back_is_traced_on_the_gauge_where_displacement_control_stops():
     # where both hold, the two controls find the same equilibria
     on_path = np.interp(held, u_end[: k + 1], load[: k + 1])
     assert np.allclose(steps.history["reaction_right_x"][ok], on_path, rtol=0.02, atol=50.0)
+
+
+def test_a_body_cut_between_its_drive_and_its_supports_is_separated():
+    """loading.separated, the path's third stop rule: the notched bar whole, with the bonds
+    across its notch's plane broken only below the top row (still joined), and with all of
+    them broken (separated)."""
+    from perifrac.bonds.arrays import BROKEN
+    from perifrac.loading import separated
+
+    model, dt = prepare(from_mapping(softening_notched_bar()))
+    state = StaticSolve.init(model, dt)
+    assert not separated(model, state)
+    x = model.lattice.points
+    i, j = model.bonds.rows(), model.bonds.arrays.indices
+    across = (x[i, 0] - 0.075) * (x[j, 0] - 0.075) < 0.0  # the notch's plane, x = 75 mm
+    top = (x[i, 1] > 0.02) & (x[j, 1] > 0.02)  # the bonds between the top rows
+    state.bond_state[across & ~top] = BROKEN
+    assert not separated(model, state)
+    state.bond_state[across] = BROKEN
+    assert separated(model, state)
