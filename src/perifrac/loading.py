@@ -405,7 +405,8 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
         load = drive_load(model, state)
         peak = max(peak, abs(load))
         fallen = spec.load_fraction is not None and abs(load) < spec.load_fraction * peak
-        last = fallen or value >= spec.max * (1.0 - 1e-12)
+        apart = not fallen and separated(model, state)
+        last = fallen or apart or value >= spec.max * (1.0 - 1e-12)
         recorder.sample(state, frame=steps % stride == 0 or last)
         recorder.progress(min(total, round(value / spec.increment)))
         recorder.note(
@@ -418,12 +419,11 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
                 f"the load fell below {spec.load_fraction:g} of its peak {peak:.6g}"
             )
             break
-        if separated(model, state):
+        if apart:
             state.extra["stop_reason"] = (
                 f"the body separated at {value:.6g} m: no chain of unbroken bonds joins the "
                 "displacement drive to the supports"
             )
-            recorder.sample(state, frame=True)
             break
         previous = (state.u - saved.u, state.load_factor - saved.load_factor, dg)
         if value < spec.max * (1.0 - 1e-12):  # not after the last: a signal then completes it

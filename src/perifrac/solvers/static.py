@@ -477,6 +477,12 @@ class StaticSolve(QuasiStaticSolver):
         #: the counts of a resumed run's earlier part (published at its checkpoint; solve)
         self._counted: dict = {}
         self._entry_rows = model.bonds.rows() if self.softening else None
+        #: the bond entries with an end on the displacement drive (_drive_coupling)
+        self._drive_entries = None
+        if self.softening:
+            c = model.conditions
+            moved = np.any(c.fixed.astype(bool) & (c.u_fix_load != 0.0), axis=1)
+            self._drive_entries = moved[self._entry_rows] | moved[model.bonds.arrays.indices]
 
     def increment_bound(self, state: State) -> float:
         return math.inf
@@ -891,6 +897,7 @@ class StaticSolve(QuasiStaticSolver):
         soften (a bond of the load point loading past s_y: on its secant the bordered
         system's load column is off by the difference, and Newton converges only linearly;
         measured on examples/petersson_beam.yaml, a factor 0.3 per iteration)."""
+        change = np.where(self._drive_entries, change, 0.0)  # the others leave it alone
         if not np.any(change):
             return np.zeros(self.free.size)
         d = stiffness_matrix(self.model, self._weighted(change), scale=change)
@@ -989,16 +996,16 @@ class StaticSolve(QuasiStaticSolver):
                 return Outcome(False, broken, solves, "Eq. (19) not met by the Newton iteration")
             u0, lam0 = flat[self.free].copy(), state.load_factor
             stretch = self._stretches(state.u)
-            newton = m.material.damage.tangent_weights(stretch, before, bond_state)
             secant = self._secant_weights(stretch, bond_state, history)
             accepted = False
-            try:
-                if not tangent:  # the secant iteration alone
-                    raise ArithmeticError("no tangent step")
-                du, dlam = correction(newton, judged, r, gap, secant)
-                solves += 1
-            except (RuntimeError, ArithmeticError):
-                du = None
+            du = None
+            if tangent:  # else the secant iteration alone
+                newton = m.material.damage.tangent_weights(stretch, before, bond_state)
+                try:
+                    du, dlam = correction(newton, judged, r, gap, secant)
+                    solves += 1
+                except (RuntimeError, ArithmeticError):
+                    du = None
             if du is not None and np.all(np.isfinite(du)) and math.isfinite(dlam):
                 for alpha in LINE_SEARCH:
                     move(u0, lam0, du, dlam, alpha)
