@@ -355,6 +355,7 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
         if resume["dg"]:
             previous = (recorder.resume_arrays[PATH_STEP].copy(), resume["dlam"], resume["dg"])
         state.force[:] = evaluate_force(model, state.u, state.bond_state, state.history)
+        solver.resume_path(recorder.resume_arrays)
     total = math.ceil(spec.max / spec.increment)
     recorder.start(total, (1.0, ""))
     recorder.progress(min(total, round(value / spec.increment)))
@@ -430,10 +431,12 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
             recorder.loop["path"] = {"step": step, "peak": peak, "halvings": halvings,
                                      "steps": steps, "dlam": previous[1], "dg": dg}  # fmt: skip
             recorder.arrays[PATH_STEP] = previous[0]
+            recorder.arrays.update(solver.path_arrays())  # its factor's weights
             solver.publish(state)  # its counts so far, for a resumed run's summary
             recorder.safe_point(state)
     recorder.loop.pop("path", None)
-    recorder.arrays.pop(PATH_STEP, None)
+    for key in (PATH_STEP, *solver.path_arrays()):
+        recorder.arrays.pop(key, None)
     state.extra["path"] = {"steps": steps, "gauge": value, "peak_load": peak}
     return "completed"
 

@@ -834,6 +834,9 @@ class LoadControl(Strict):
 
 #: the most gauge increments a path may take (as MAX_LOAD_INCREMENTS bounds the search's)
 MAX_GAUGE_INCREMENTS = MAX_LOAD_INCREMENTS
+#: ``solver.control.type`` of the static solver: path following on a gauge, the critical-load
+#: search, step loading of a displacement drive (:meth:`StaticSolver._control_types`)
+CONTROL_TYPES = ("gauge", "load", "displacement")
 #: halvings of ``control.increment`` a step may take before the path stops
 GAUGE_HALVINGS = 10
 
@@ -949,8 +952,39 @@ class StaticSolver(QuasiStatic):
     lps_tangent: Literal["assembled", "newton-krylov"] | None = None
     max_iterations: Annotated[int, Field(ge=1, le=10_000, strict=True)] = 50
     max_breaking_solves: Annotated[int, Field(ge=1, le=1_000_000, strict=True)] = 200
-    #: path following on a gauge (softening bonds); left out: step loading or the search
+    #: path following on a gauge (softening bonds); left out: step loading or the search.
+    #: ``{type: load, ...}`` and ``{type: displacement, ...}`` spell those two here
+    #: (:meth:`_control_types`)
     control: GaugeControl | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _control_types(cls, data):
+        """``control: {type: load, coarse, fine, max, ...}`` is the critical-load search
+        (``load_control``'s keys), ``control: {type: displacement, increments, load_factor}``
+        step loading of the case's drive (``increments``, ``load_factor``): the same
+        loadings, put under the keys where they live (one spelling of each at a time)."""
+        control = data.get("control") if isinstance(data, dict) else None
+        kind = control.get("type") if isinstance(control, dict) else None
+        if kind not in CONTROL_TYPES[1:]:
+            if isinstance(control, dict) and kind != CONTROL_TYPES[0]:
+                raise ValueError(
+                    f"control.type: got {kind!r}; allowed: {', '.join(CONTROL_TYPES)}"
+                )
+            return data
+        data = {k: v for k, v in data.items() if k != "control"}
+        rest = {k: v for k, v in control.items() if k != "type"}
+        moved = {"load_control": rest} if kind == "load" else rest
+        for key in moved:
+            if kind == "displacement" and key not in ("increments", "load_factor"):
+                raise ValueError(
+                    f"control.{key}: control of type displacement takes increments and load_factor"
+                )
+            if key in data:
+                raise ValueError(
+                    f"control (type {kind}) and {key} give the same loading twice; keep one"
+                )
+        return data | moved
 
     @model_validator(mode="after")
     def _one_loading(self):

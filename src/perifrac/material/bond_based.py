@@ -364,6 +364,38 @@ def stiffness_coo(
     return rows, cols, vals
 
 
+def entry_stiffness_coo(
+    x: np.ndarray,
+    owners: np.ndarray,
+    bonds: BondArrays,
+    current_rule: bool,
+    entries: np.ndarray,
+    scale: np.ndarray,
+):
+    """(rows, cols, vals) of the part of :func:`stiffness_coo` that the bond ``entries``
+    (indices into the entry arrays, sorted) carry, each times its ``scale`` (nb,): entry
+    k = (i, j) adds k e e^T to the block (i, i) and -k e e^T to (i, j). Triplets may repeat
+    (several entries of one row add to its diagonal block); a sparse matrix sums them.
+    The cost is that of the entries, not of the body: a low-rank correction's D
+    (:meth:`perifrac.solvers.static.StaticSolve._correct_weights`)."""
+    d = x.shape[1]
+    i = owners[entries].astype(np.int64)
+    j = bonds.indices[entries].astype(np.int64)
+    length = bonds.length[entries]
+    coef = bonds.cv[entries] * (bonds.vfac[entries] if current_rule else 1.0)
+    e = (x[j] - x[i]) / length[:, None]
+    block = (coef * scale[entries] / length)[:, None, None] * e[:, :, None] * e[:, None, :]
+    shape = block.shape
+    a = np.arange(d)
+    r = np.broadcast_to((i * d)[:, None, None] + a[None, :, None], shape)
+    ci = np.broadcast_to((i * d)[:, None, None] + a[None, None, :], shape)
+    cj = np.broadcast_to((j * d)[:, None, None] + a[None, None, :], shape)
+    rows = np.concatenate([r.ravel(), r.ravel()])
+    cols = np.concatenate([ci.ravel(), cj.ravel()])
+    vals = np.concatenate([block.ravel(), -block.ravel()])
+    return rows, cols, vals
+
+
 @dataclass(frozen=True)
 class BondBased(MaterialDefaults):
     """The paper's bond-based material (:class:`~perifrac.material.interface.Material`).
@@ -520,6 +552,16 @@ class BondBased(MaterialDefaults):
         return stiffness_coo(
             x, b.indptr, b.indices, b.length, b.cv, b.vfac, self.current_rule, state, scale
         )
+
+    def entry_stiffness_coo(
+        self,
+        x: np.ndarray,
+        owners: np.ndarray,
+        bonds: BondArrays,
+        entries: np.ndarray,
+        scale: np.ndarray,
+    ) -> tuple:
+        return entry_stiffness_coo(x, owners, bonds, self.current_rule, entries, scale)
 
     def strain_energy_density(
         self,

@@ -13,6 +13,7 @@ from perifrac.output import checkpoint
 from perifrac.run.frames import FRAME
 from perifrac.solvers.registry import solver_class
 from perifrac.solvers.state import CentralState, kept_arrays
+from perifrac.solvers.static import FACTOR_WEIGHTS
 from perifrac.version import __version__
 
 #: the loops a checkpoint may hold positions of (the solvers' ``recorder.loop`` keys)
@@ -137,6 +138,7 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
         required=required_arrays(model, dt, loop),
         shapes={
             "impactors": (len(model.settings.impactors), 2 * model.dim + 1),
+            FACTOR_WEIGHTS: (model.bonds.n_entries,),
             **history,
             **{f"saved_{k}": v for k, v in history.items()},  # the search's last stable one
         },

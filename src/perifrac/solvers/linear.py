@@ -69,15 +69,20 @@ class Factor:
 
 
 class PardisoFactor(Factor):
+    """PARDISO's Cholesky factor of a symmetric positive definite A, or with ``indefinite``
+    its LDL^T with Bunch-Kaufman pivoting (mtype -2) of a symmetric one that need not be
+    definite (a softening tangent past a limit point)."""
+
     name = "pardiso"
 
-    def __init__(self, a: sp.csr_matrix):
+    def __init__(self, a: sp.csr_matrix, indefinite: bool = False):
         import pypardiso
 
         self._upper = sp.triu(a, format="csr")
         self._upper.sort_indices()
+        mtype = -2 if indefinite else 2  # real symmetric indefinite, or positive definite
         with _known_mkl():
-            self._solver = pypardiso.PyPardisoSolver(mtype=2, size_limit_storage=0)  # SPD
+            self._solver = pypardiso.PyPardisoSolver(mtype=mtype, size_limit_storage=0)
         _remember_mkl(self._solver.libmkl)
         _reproducible_mkl(self._solver.libmkl)
         # conditional numerical reproducibility: the factorisation is partitioned for a fixed
@@ -190,10 +195,15 @@ class AmgFactor(Factor):
         return x
 
 
-def factor(name: str, a: sp.csr_matrix, near_null: np.ndarray | None = None) -> Factor:
-    """Factor A with the named solver (``auto`` resolved already)."""
+def factor(
+    name: str, a: sp.csr_matrix, near_null: np.ndarray | None = None, indefinite: bool = False
+) -> Factor:
+    """Factor A with the named solver (``auto`` resolved already); ``indefinite``: A is
+    symmetric but need not be positive definite (a solver of :data:`INDEFINITE` only)."""
+    if indefinite and name not in INDEFINITE:
+        raise RuntimeError(f"{name} factors positive definite matrices only")
     if name == "pardiso":
-        return PardisoFactor(a)
+        return PardisoFactor(a, indefinite)
     if name == "cholmod":
         return CholmodFactor(a)
     if name == "amg-cg":
@@ -204,6 +214,8 @@ def factor(name: str, a: sp.csr_matrix, near_null: np.ndarray | None = None) -> 
 #: solvers whose factor solves many right-hand sides at once, exactly: a low-rank correction
 #: (:class:`LowRankCorrection`) can sit on them
 DIRECT = ("pardiso", "cholmod", "splu")
+#: direct solvers that factor a symmetric indefinite matrix too (PARDISO's LDL^T, SuperLU's LU)
+INDEFINITE = ("pardiso", "splu")
 
 
 class LowRankCorrection:
@@ -266,6 +278,59 @@ class LowRankCorrection:
             return y
         w = sla.lu_solve(self._lu, y[self.rows])
         return y - self.z @ (self.s @ w)
+
+
+#: PARDISO solves several right-hand sides in blocks of this many columns, each column's result
+#: then its own alone (measured with MKL 2025: a block's columns equal to the bit those of any
+#: other block holding them, at any position; a short batch, 1-7 columns, takes another path
+#: and differs in the last bits): :class:`CanonicalCorrection` solves its columns in batches
+#: padded to a multiple of it
+SOLVE_BLOCK = 8
+
+
+class CanonicalCorrection(LowRankCorrection):
+    """A :class:`LowRankCorrection` whose numbers depend on the factor and the current D
+    alone, not on the order in which its rows came: its rows are sorted, and each column of Z
+    is solved in a batch padded to :data:`SOLVE_BLOCK` columns and kept (up to ``keep``
+    columns) while its row may come back. Two corrections of the same factor updated to the
+    same D then solve to the bit alike, however they got there: a path that keeps a factor
+    over its steps resumes from a checkpoint bit for bit (the factor made again from its
+    weights, the correction from D).
+    """
+
+    def __init__(self, base: Factor, n: int, keep: int):
+        super().__init__(base, n)
+        self.keep = keep
+        self._columns: dict[int, np.ndarray] = {}
+
+    def update(self, d: sp.csr_matrix) -> None:
+        d = d.tocsr()
+        d.eliminate_zeros()
+        rows = np.flatnonzero(np.diff(d.indptr))
+        if not np.array_equal(rows, self.rows):
+            self._solve_columns(rows)
+            z = np.empty((self.n, rows.size), order="F")
+            for k, row in enumerate(rows):
+                z[:, k] = self._columns[int(row)]
+            self.z, self.rows = z, rows
+        self.s = d[rows][:, rows].toarray()
+        q = rows.size
+        self._lu = sla.lu_factor(np.eye(q) + self.z[rows] @ self.s) if q else None
+
+    def _solve_columns(self, rows: np.ndarray) -> None:
+        """Z's columns of ``rows`` not kept yet: A0^{-1} e_row, in padded batches."""
+        new = [int(r) for r in rows if int(r) not in self._columns]
+        if len(self._columns) + len(new) > self.keep:  # forget those not in use now
+            used = set(rows.tolist())
+            self._columns = {r: c for r, c in self._columns.items() if r in used}
+        for start in range(0, len(new), SOLVE_BLOCK * 16):
+            chunk = new[start : start + SOLVE_BLOCK * 16]
+            width = -(-len(chunk) // SOLVE_BLOCK) * SOLVE_BLOCK
+            e = np.zeros((self.n, width), order="F")
+            e[chunk, np.arange(len(chunk))] = 1.0
+            z = np.asarray(self.base.solve(e)).reshape(self.n, width)
+            for k, row in enumerate(chunk):
+                self._columns[row] = z[:, k].copy()
 
 
 def preconditioned_cg(

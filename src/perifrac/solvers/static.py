@@ -81,6 +81,9 @@ STALE_ITERATIONS = 8
 #: refactoring saves none of them: the limits only bound the product's time and the memory
 #: (512 MiB: 209 columns at dx = 1 mm, 320k unknowns)
 LOW_RANK_MAX = 512
+#: the checkpoint's array of a path's factor: its bond entries' weights
+#: (:meth:`StaticSolve.path_arrays`)
+FACTOR_WEIGHTS = "path_factor_weights"
 LOW_RANK_BYTES = 512 * 2**20
 #: a diagonal entry that the broken bonds take below this fraction of its value at the
 #: factorisation marks an unknown coming loose: the matrix is then factored anew, which treats
@@ -682,7 +685,7 @@ class StaticSolve(QuasiStaticSolver):
 
     def equilibrate(self, state: StaticState, lam: float, recorder, cap: int | None) -> Outcome:
         """Solve at load factor ``lam``, breaking bonds until none breaks or it runs away."""
-        if self.softening:  # a fresh factor per load, as per gauge step (equilibrate_gauge)
+        if self.softening:  # a fresh factor per load (a path keeps its own: equilibrate_gauge)
             self.factor = None
             return self._equilibrate_secant(state, lam, recorder, cap)
         m = self.model
@@ -784,16 +787,19 @@ class StaticSolve(QuasiStaticSolver):
         return np.where(weights != 0.0, INTACT, BROKEN).astype(np.uint8)
 
     def _refactor_weights(self, weights: np.ndarray) -> None:
+        """Factor the matrix of the bond entries' ``weights``: symmetric indefinite where one
+        is negative (a tangent on the softening branch; raises RuntimeError where the solver
+        factors definite matrices only)."""
         a = self._assemble(self._weighted(weights), weights)
         self.matrix = a
-        self.factor = linear.factor(self.method, a, self._near_null)
+        indefinite = bool(np.any(weights < 0.0))
+        self.factor = linear.factor(self.method, a, self._near_null, indefinite)
         self.factorisations += 1
         self.factored_weights = weights.copy()
         self.corrected_weights = weights.copy()
         self.matrix_diag = a.diagonal()
-        self.correction = (
-            linear.LowRankCorrection(self.factor, self.free.size) if self.low_rank_limit else None
-        )
+        n, limit = self.free.size, self.low_rank_limit
+        self.correction = linear.CanonicalCorrection(self.factor, n, 2 * limit) if limit else None
 
     def _correct_weights(self, weights: np.ndarray) -> bool:
         """The low-rank correction of the factor up to ``weights``: D = the stiffness of the
@@ -805,8 +811,7 @@ class StaticSolve(QuasiStaticSolver):
         if np.array_equal(self.corrected_weights, weights):
             return True
         change = weights - self.factored_weights
-        d = stiffness_matrix(self.model, self._weighted(change), scale=change)
-        d = d[self.free][:, self.free]
+        d = self._change_matrix(change)[self.free][:, self.free]
         d.eliminate_zeros()
         if np.count_nonzero(np.diff(d.indptr)) > self.low_rank_limit:
             return False
@@ -822,23 +827,18 @@ class StaticSolve(QuasiStaticSolver):
     def _secant_solve(
         self, weights: np.ndarray, rhs: np.ndarray, secant: np.ndarray | None = None
     ) -> np.ndarray:
-        """A(weights) du = rhs exactly: the factor, corrected by the low rank of the entries
-        whose weight changed where that spans few unknowns; else the matrix of ``secant``
-        (the bonds' secant weights, symmetric positive definite; ``weights`` themselves where
-        None) factored anew and corrected from there. The tangent's weights (negative on
-        the softening branch) are never factored themselves: where the structure's tangent
-        is indefinite (past a limit point of the load factor) a Cholesky factor of it does
-        not exist, and its low-rank correction from the secant's does. Raises
-        ArithmeticError where even that spans too many unknowns."""
+        """A(weights) du = rhs exactly: the factor (kept from solve to solve and from step to
+        step), corrected by the low rank of the entries whose weight changed since it was
+        made where that spans few unknowns; else a new factor (:meth:`_factor_for`). A
+        tangent's weights (negative on the softening branch) are factored as a symmetric
+        indefinite matrix (past a limit point of the load factor the structure's tangent is
+        indefinite, and a Cholesky factor of it does not exist); ``secant`` (the bonds'
+        secant weights, symmetric positive definite) is the fallback where the solver cannot.
+        Raises ArithmeticError where even that fails."""
         if self.rhs_weights is not None:  # the rows of A times V_i (row_volumes)
             rhs = rhs * (self.rhs_weights if rhs.ndim == 1 else self.rhs_weights[:, None])
         if self.factor is None or not self._correct_weights(weights):
-            self._refactor_weights(weights if secant is None else secant)
-            if not self._correct_weights(weights):
-                raise ArithmeticError(
-                    "the tangent differs from the secant over more unknowns than the "
-                    "low-rank correction spans"
-                )
+            self._factor_for(weights, secant)
         if self.correction is not None and self.correction.rank:
             self.low_rank_solves += 1
         solver = self.correction if self.correction is not None else self.factor
@@ -848,6 +848,26 @@ class StaticSolve(QuasiStaticSolver):
             x = np.asarray(solver.solve(rhs)).reshape(rhs.shape)
         x[self.loose] = 0.0  # loose particles stay put (see _assemble)
         return x
+
+    def _factor_for(self, weights: np.ndarray, secant: np.ndarray | None) -> None:
+        """A new factor for ``weights``: of themselves where they are a secant's (``secant``
+        None) or the solver factors a symmetric indefinite matrix (:data:`linear.INDEFINITE`);
+        else, or where that factorisation fails, of ``secant`` (symmetric positive definite)
+        corrected by the low rank of the entries where the two differ. Raises
+        ArithmeticError where that spans more unknowns than the correction may."""
+        if secant is None or self.method in linear.INDEFINITE:
+            try:
+                self._refactor_weights(weights)
+                return
+            except RuntimeError:
+                if secant is None:
+                    raise
+        self._refactor_weights(secant)
+        if not self._correct_weights(weights):
+            raise ArithmeticError(
+                "the tangent differs from the secant over more unknowns than the low-rank "
+                "correction spans"
+            )
 
     def _stretches(self, u: np.ndarray) -> np.ndarray:
         """Each bond entry's stretch at ``u``, shape (nb,)."""
@@ -865,16 +885,33 @@ class StaticSolve(QuasiStaticSolver):
         :data:`PATH_ITERATIONS` corrections; where ``patient``, the secant iteration alone
         in :data:`SECANT_PATIENCE` times ``solver.max_iterations`` (it converges linearly,
         and it gets through the states where Newton's tangent cycles between the bonds'
-        branches: the L-panel's, examples/l_panel_static.yaml, just past its peak). Each step
-        starts from a fresh factorisation, so that a step's iterates depend on its starting
-        state alone: a run resumed from a checkpoint at a step's start repeats them bit for
-        bit."""
-        self.factor = None
+        branches: the L-panel's, examples/l_panel_static.yaml, just past its peak). The
+        factor is kept from step to step, corrected for the entries whose weight changed
+        since (:meth:`_secant_solve`), and made anew only where that correction spans too
+        many unknowns; its weights go into the checkpoint (:meth:`path_arrays`), and the
+        correction's numbers depend on the factor and the weights alone
+        (:class:`~perifrac.solvers.linear.CanonicalCorrection`), so a run resumed at a step's
+        start repeats its iterates bit for bit."""
         iterations = self.spec.max_iterations
         iterations = SECANT_PATIENCE * iterations if patient else min(iterations, PATH_ITERATIONS)
         return self._equilibrate_secant(
             state, state.load_factor, recorder, None, (gauge, target), iterations, not patient
         )
+
+    def path_arrays(self) -> dict[str, np.ndarray]:
+        """What a path's checkpoint keeps of the solver: the bond entries' weights of its
+        factor (:data:`FACTOR_WEIGHTS`), where it has one."""
+        if self.factor is None or self.factored_weights is None:
+            return {}
+        return {FACTOR_WEIGHTS: self.factored_weights}
+
+    def resume_path(self, arrays: dict[str, np.ndarray]) -> None:
+        """Make the factor of a checkpoint's :meth:`path_arrays` again: the same matrix, so
+        the same factor, and the path goes on as it would have."""
+        weights = arrays.get(FACTOR_WEIGHTS)
+        if weights is not None:
+            self._refactor_weights(np.asarray(weights, dtype=np.float64))
+            self.factorisations -= 1  # made again: the run's earlier part counted it
 
     def _load_derivative(self, state: State, lam: float, judged: tuple, r: np.ndarray):
         """dR/dlambda on the unknowns, R = L u + b at the bonds ``judged``: the loads'
@@ -900,8 +937,24 @@ class StaticSolve(QuasiStaticSolver):
         change = np.where(self._drive_entries, change, 0.0)  # the others leave it alone
         if not np.any(change):
             return np.zeros(self.free.size)
-        d = stiffness_matrix(self.model, self._weighted(change), scale=change)
-        return d[self.free] @ drive.reshape(-1)
+        return self._change_matrix(change)[self.free] @ drive.reshape(-1)
+
+    def _change_matrix(self, change: np.ndarray) -> sp.csr_matrix:
+        """D = the stiffness of the bond entries times ``change`` (nb,) on all n d degrees of
+        freedom (:func:`stiffness_matrix`'s, the entries of change 0 left out): assembled from
+        the changed entries alone where the material can (``entry_stiffness_coo``), at the
+        cost of those entries, not of the body's."""
+        m = self.model
+        subset = getattr(m.material, "entry_stiffness_coo", None)
+        if subset is None:
+            return stiffness_matrix(m, self._weighted(change), scale=change)
+        entries = np.flatnonzero(change)
+        owners = m.bonds.rows() if self._entry_rows is None else self._entry_rows
+        rows, cols, vals = subset(m.lattice.points, owners, m.bonds.arrays, entries, change)
+        ndof = m.n * m.dim
+        a = sp.csr_matrix((vals, (rows, cols)), shape=(ndof, ndof))
+        weights = row_volumes(m)
+        return a if weights is None else sp.diags(weights) @ a
 
     def _equilibrate_secant(
         self,

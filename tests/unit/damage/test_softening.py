@@ -339,3 +339,34 @@ def test_a_softening_increment_outside_its_range_is_refused():
     for bad in (0.0, 1.5):
         with pytest.raises(ValueError, match="softening_increment"):
             GaugeControl(**(control | {"softening_increment": bad}))
+
+
+def test_the_control_types_spell_the_search_and_step_loading():
+    """solver.control: {type: load | displacement | gauge} (issue 30): type load is the
+    critical-load search (load_control's keys), type displacement step loading of the drive
+    (increments, load_factor); the same resolved case either way, each spelling once, and an
+    unknown type or key refused in one line naming what is allowed."""
+    search = {"coarse": 0.1, "fine": 0.01, "max": 1.0}
+    for spelled, plain in (
+        ({"type": "load", **search}, {"load_control": search}),
+        ({"type": "displacement", "increments": 20}, {"increments": 20}),
+    ):
+        a = from_mapping(
+            _case({"law": "bilinear"}) | {"solver": {"type": "static", "control": spelled}}
+        )
+        b = from_mapping(_case({"law": "bilinear"}) | {"solver": {"type": "static", **plain}})
+        assert a.model_dump() == b.model_dump()
+    for control, extra, match in (
+        ({"type": "loadd"}, {}, "control.type: got 'loadd'; allowed: gauge, load, displacement"),
+        (
+            {"type": "displacement", "coarse": 0.1},
+            {},
+            "control.coarse: control of type displacement takes increments and load_factor",
+        ),  # fmt: skip
+        ({"type": "load", **search}, {"load_control": search}, "the same loading twice"),
+        ({"type": "displacement", "increments": 5}, {"increments": 5}, "the same loading twice"),
+    ):
+        data = _case({"law": "bilinear"}) | {"solver": {"type": "static", "control": control,
+                                                        **extra}}  # fmt: skip
+        with pytest.raises(CaseError, match=match):
+            from_mapping(data)

@@ -235,22 +235,34 @@ def test_reactions_reuse_the_equilibrium_force(monkeypatch):
     assert calls == [1]
 
 
+def _spring_chain(name: str, n: int):
+    """(A0, spring): a chain of n unknowns with unit springs and unit grounding, CSR, and
+    spring(i, j, k) = k a a^T, a = e_i - e_j (a spring between unknowns i and j); skips the
+    test where the solver ``name`` is not installed."""
+    if not linear.available(name):
+        pytest.skip(f"{name} not installed")
+    lap = sp.diags(
+        [-np.ones(n - 1), 2.0 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1], format="csr"
+    ) + sp.identity(n, format="csr")
+
+    def spring(i, j, k):
+        a = sp.csr_matrix(([1.0, -1.0], ([i, j], [0, 0])), shape=(n, 1))
+        return k * (a @ a.T)
+
+    return lap.tocsr(), spring
+
+
 @pytest.mark.parametrize("name", ["splu", "pardiso"])
 def test_low_rank_correction_solves_the_corrected_matrix(name):
     """Woodbury's identity on a factor of A0 solves (A0 + D) x = b for a D of few nonzero rows,
     singular itself (a bond's rank-one stiffness), grown in two updates."""
-    if not linear.available(name):
-        pytest.skip(f"{name} not installed")
     n = 300
     rng = np.random.default_rng(3)
-    lap = sp.diags(
-        [-np.ones(n - 1), 2.0 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1], format="csr"
-    ) + sp.identity(n, format="csr")
-    fix = linear.LowRankCorrection(linear.factor(name, lap.tocsr()), n)
+    lap, spring = _spring_chain(name, n)
+    fix = linear.LowRankCorrection(linear.factor(name, lap), n)
 
-    def bond(i, j, k):  # -k a a^T, a = e_i - e_j: a broken spring between unknowns i and j
-        a = sp.csr_matrix(([1.0, -1.0], ([i, j], [0, 0])), shape=(n, 1))
-        return -k * (a @ a.T)
+    def bond(i, j, k):  # a broken spring between unknowns i and j
+        return spring(i, j, -k)
 
     d = bond(10, 11, 0.5) + bond(40, 41, 0.7)
     fix.update(d)
@@ -299,6 +311,66 @@ def test_scaled_stiffness_is_the_sum_of_the_scaled_bonds():
     full = plain[i * d : (i + 1) * d][:, j * d : (j + 1) * d].toarray()
     np.testing.assert_allclose(one[i * d : (i + 1) * d][:, j * d : (j + 1) * d].toarray(),
                                0.3 * full, rtol=1e-12)  # fmt: skip
+
+
+def test_changed_entries_assemble_what_the_whole_body_does():
+    """The low-rank correction's D from the changed entries alone
+    (``entry_stiffness_coo``, issue 30's factor kept over a path) equals the whole body's
+    matrix of the same weights (the others 0) to round-off."""
+    from perifrac.run import prepare
+    from perifrac.solvers.static import StaticSolve, stiffness_matrix
+
+    model, _ = prepare(from_mapping(end_loaded_plate({"type": "static"})))
+    solver = StaticSolve(model)
+    nb = model.bonds.n_entries
+    rng = np.random.default_rng(11)
+    change = np.zeros(nb)
+    picked = rng.choice(nb, 40, replace=False)
+    change[picked] = rng.uniform(-1.0, 0.5, picked.size)
+    fast = solver._change_matrix(change)
+    whole = stiffness_matrix(model, solver._weighted(change), scale=change)
+    assert fast.shape == whole.shape
+    assert abs(fast - whole).max() <= 1e-13 * abs(whole).max()
+
+
+@pytest.mark.parametrize("name", ["splu", "pardiso"])
+def test_canonical_correction_solves_alike_however_it_got_there(name):
+    """Two corrections of one factor brought to the same D along different updates (rows come
+    in another order, some come and go) solve to the bit alike, and solve (A0 + D) x = b: a
+    path that keeps its factor over its steps resumes from a checkpoint bit for bit."""
+    n = 400
+    rng = np.random.default_rng(5)
+    lap, bond = _spring_chain(name, n)
+    base = linear.factor(name, lap)
+
+    pairs = [(int(i), int(i) + 1) for i in rng.choice(n - 1, 30, replace=False)]
+    final = sum(bond(i, j, -0.4) for i, j in pairs)
+    one = linear.CanonicalCorrection(base, n, keep=64)
+    one.update(final)
+    other = linear.CanonicalCorrection(base, n, keep=64)
+    for k in range(0, len(pairs), 7):  # a few rows at a time, in another order
+        other.update(sum(bond(i, j, -0.4) for i, j in pairs[::-1][: k + 7]) + bond(3, 300, 0.2))
+    other.update(final)
+    b = rng.standard_normal((n, 2))
+    x = one.solve(b)
+    assert np.array_equal(x, other.solve(b))
+    np.testing.assert_allclose((lap + final) @ x, b, rtol=0, atol=1e-10)
+
+
+def test_an_indefinite_tangent_is_factored_where_the_solver_can():
+    """A symmetric indefinite matrix (a softening tangent past a limit point): PARDISO's
+    LDL^T and SuperLU solve it; CHOLMOD, a Cholesky factor only, refuses it."""
+    n = 50
+    a = sp.diags([np.linspace(-1.0, 3.0, n), 0.1 * np.ones(n - 1), 0.1 * np.ones(n - 1)],
+                 [0, -1, 1], format="csr")  # fmt: skip
+    assert np.linalg.eigvalsh(a.toarray()).min() < 0.0  # indefinite
+    b = np.random.default_rng(2).standard_normal(n)
+    for name in linear.INDEFINITE:
+        if linear.available(name):
+            x = linear.factor(name, a, indefinite=True).solve(b)
+            np.testing.assert_allclose(a @ x, b, rtol=0, atol=1e-9)
+    with pytest.raises(RuntimeError, match="positive definite"):
+        linear.factor("cholmod", a, indefinite=True)
 
 
 def test_a_bond_intact_again_refactors_instead_of_correcting():
