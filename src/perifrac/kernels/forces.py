@@ -208,6 +208,22 @@ def central_difference_steps(
 
 
 @nb.njit(parallel=True, cache=True)
+def entry_stretches(x, u, indptr, indices, length, out):
+    """Each bond entry's stretch |xi + eta| / |xi| - 1 at the displacements ``u``, shape (nb,)
+    (the static path's tangent weights; numpy's fancy indexing took 21 ms a call at 450k
+    entries, a fifth of a path's correction)."""
+    n, d = x.shape
+    for i in nb.prange(n):
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            sq = 0.0
+            for a in range(d):
+                c = (x[j, a] + u[j, a]) - (x[i, a] + u[i, a])
+                sq += c * c
+            out[k] = np.sqrt(sq) / length[k] - 1.0
+
+
+@nb.njit(parallel=True, cache=True)
 def damage(indptr, state, vfac, out):
     """Damage phi_i = 1 - sum of intact V_ij / sum of all V_ij, paper Eq. (5); shape (n,).
 

@@ -48,6 +48,7 @@ import scipy.sparse.linalg as spla
 from perifrac.bonds.arrays import BROKEN, INTACT
 from perifrac.damage.softening import MAX_STRETCH
 from perifrac.errors import CaseError
+from perifrac.kernels.forces import entry_stretches
 from perifrac.material.interface import AssembledTangent, MatrixFreeTangent
 from perifrac.schema import StaticSolver
 from perifrac.solvers import fd_tangent, linear
@@ -871,10 +872,10 @@ class StaticSolve(QuasiStaticSolver):
 
     def _stretches(self, u: np.ndarray) -> np.ndarray:
         """Each bond entry's stretch at ``u``, shape (nb,)."""
-        m = self.model
-        x = m.lattice.points + u
-        i, j = self._entry_rows, m.bonds.arrays.indices
-        return np.linalg.norm(x[j] - x[i], axis=1) / m.bonds.arrays.length - 1.0
+        b = self.model.bonds.arrays
+        out = np.empty(b.indices.size)
+        entry_stretches(self.model.lattice.points, u, b.indptr, b.indices, b.length, out)
+        return out
 
     def equilibrate_gauge(
         self, state: StaticState, gauge, target: float, recorder, patient: bool = True

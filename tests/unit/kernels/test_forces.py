@@ -111,3 +111,20 @@ def test_workspace_shape(build):
     degree = np.diff(model.bonds.indptr).max()
     assert ws.shape[1] == TERMS_PER_ENTRY * degree + ROW_PADDING
     assert ROW_PADDING * ws.itemsize >= 64  # a cache line: two rows never share one
+
+
+@pytest.mark.parametrize("dimension", ["plane_stress", "3d"])
+def test_entry_stretches_match_numpy(build, dimension):
+    """The static path's stretches per bond entry (kernels.forces.entry_stretches) are numpy's
+    |xi + eta| / |xi| - 1, bit for bit (the path's iterates before the kernel)."""
+    from perifrac.kernels.forces import entry_stretches
+
+    model = _model(build, dimension, "paper-current")
+    u = _displacement(model, seed=2)
+    b = model.bonds.arrays
+    x = model.lattice.points + u
+    rows = model.bonds.rows()
+    expect = np.linalg.norm(x[b.indices] - x[rows], axis=1) / b.length - 1.0
+    got = np.empty(b.indices.size)
+    entry_stretches(model.lattice.points, u, b.indptr, b.indices, b.length, got)
+    assert np.array_equal(got, expect)
