@@ -7,10 +7,11 @@
 # crack from the corner opens; displacement control of the same panel stops before the peak
 # (docs/solvers.md, "Softening bonds and path following").
 # Measured (2-core AMD EPYC, 2 threads; tests/physics/test_static_softening.py, slow):
-#   dx = 10 mm (the file): peak 7.73 kN at a load-point displacement of 0.158 mm, explicit
-#   dynamics of the same panel 7.59 kN at 0.15 mm (+1.9 %); 2.98 kN at 0.283 mm; 41 steps,
-#   2 to 3 minutes; the energy balance within 0.12 %. The finer spacings of
-#   examples/l_panel.yaml are too slow for this solver yet.
+#   dx = 10 mm (the file): peak 7.63 kN at a load-point displacement of 0.152 mm, explicit
+#   dynamics of the same panel 7.59 kN at 0.15 mm (+0.5 %); 2.42 kN at 0.279 mm; 88 steps
+#   (356 corrections, 1 factorisation) in 28 s; the energy balance within 0.04 %. The finer
+#   spacings of examples/l_panel.yaml are not measured on this path; the Petersson beam at
+#   2.5 mm stalls before its peak (docs/solvers.md, "Still open").
 name: l_panel_static
 dimension: plane_stress          # a 100 mm panel loaded in its plane
 geometry:
