@@ -82,10 +82,10 @@ STALE_ITERATIONS = 8
 #: refactoring saves none of them: the limits only bound the product's time and the memory
 #: (512 MiB: 209 columns at dx = 1 mm, 320k unknowns)
 LOW_RANK_MAX = 512
+LOW_RANK_BYTES = 512 * 2**20
 #: the checkpoint's array of a path's factor: its bond entries' weights
 #: (:meth:`StaticSolve.path_arrays`)
 FACTOR_WEIGHTS = "path_factor_weights"
-LOW_RANK_BYTES = 512 * 2**20
 #: a diagonal entry that the broken bonds take below this fraction of its value at the
 #: factorisation marks an unknown coming loose: the matrix is then factored anew, which treats
 #: loose particles (_assemble), where the correction would be singular
@@ -800,7 +800,8 @@ class StaticSolve(QuasiStaticSolver):
         self.corrected_weights = weights.copy()
         self.matrix_diag = a.diagonal()
         n, limit = self.free.size, self.low_rank_limit
-        self.correction = linear.CanonicalCorrection(self.factor, n, 2 * limit) if limit else None
+        # its solved columns beside Z: at most as many again as Z's (LOW_RANK_BYTES)
+        self.correction = linear.CanonicalCorrection(self.factor, n, limit) if limit else None
 
     def _correct_weights(self, weights: np.ndarray) -> bool:
         """The low-rank correction of the factor up to ``weights``: D = the stiffness of the
