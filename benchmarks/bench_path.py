@@ -15,24 +15,16 @@ import argparse
 import json
 import os
 import platform
-import subprocess
-import sys
-import tempfile
 from pathlib import Path
+
+from runs import summary_of
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "examples" / "petersson_beam.yaml"
 
 
 def run(dx: float, extra: list[str]) -> dict:
-    with tempfile.TemporaryDirectory() as tmp:
-        args = [sys.executable, "-m", "perifrac.cli", "run", str(CASE), "--quiet", "--force",
-                "--out", tmp, "--set", f"discretization.dx={dx}",
-                "--set", "output={vtk: false, plots: false}"]  # fmt: skip
-        for e in extra:
-            args += ["--set", e]
-        subprocess.run(args, check=False, cwd=ROOT, env=dict(os.environ))
-        return json.loads((Path(tmp) / "summary.json").read_text())
+    return summary_of(CASE, [f"discretization.dx={dx}", *extra], force=True)
 
 
 def main() -> None:
