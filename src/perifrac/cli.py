@@ -414,6 +414,11 @@ def _print_summary(s: dict, out: Path) -> None:
             f"  s0 {s['critical_stretch']:.5g}: calibrated, the paper's Eq. 13/14 over the "
             f"toughness factor {s['toughness_factor']:.4g} (K-field problem)"
         )
+    for g in s.get("grown_tips", ()):
+        print(
+            f"  crack {g['crack']} grown {1e3 * g['grown']:.4g} mm (asked {1e3 * g['length']:.4g}"
+            f" mm): {g['bonds']} bonds in {g['events']} events, {g['wall_s']:.3g} s"
+        )
     cl = s.get("critical_load")
     if cl:
         unit = cl["unit"]

@@ -156,6 +156,9 @@ class Model:
     blocks
         Which material block each particle belongs to (:mod:`perifrac.material.blocks`);
         None for a body of one material.
+    growth
+        What growing each grown pre-crack tip did (:class:`perifrac.build.growth.Growth`);
+        empty where every tip is cut.
     """
 
     #: whether rows beyond ``n_owned`` are ghosts that ``exchange`` refreshes (a rank of a
@@ -174,6 +177,7 @@ class Model:
     probes: dict[str, np.ndarray] = field(default_factory=dict)
     kernels: Backend = NUMBA
     blocks: BlockMap | None = None
+    growth: tuple = ()
 
     def __post_init__(self) -> None:
         missing = _missing_members(self.material)

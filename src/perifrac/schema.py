@@ -48,9 +48,23 @@ class HoleSpec(Strict):
 
 
 class CrackSpec(Strict):
-    """Two end points (2D segment) or three corners p0, p1, p2 (3D parallelogram)."""
+    """Two end points (2D segment) or three corners p0, p1, p2 (3D parallelogram).
+
+    ``tip``: ``cut`` (the paper's: every bond across the crack is left out) or ``grown``: the
+    last ``growth`` metres before the tip (the second point in 2D; the edge through p1 along
+    p2 - p0 in 3D) are broken bond by bond in the specimen itself, as a crack that has
+    propagated there (:mod:`perifrac.build.growth`; default growth: two horizons).
+    """
 
     points: list[Vector]
+    tip: Literal["cut", "grown"] = "cut"
+    growth: PositiveFloat | None = None
+
+    @model_validator(mode="after")
+    def _growth_of_grown(self):
+        if self.growth is not None and self.tip != "grown":
+            raise ValueError("growth is the length of a grown tip: give it with tip: grown")
+        return self
 
 
 class Box(Strict):

@@ -42,6 +42,11 @@ def _on_the_plate_grid(ctx: Context) -> list[Record]:
     return fracture.mode1_plate(dataclasses.replace(ctx, dx=PLATE_DX))
 
 
+def _other_notch_on_the_plate_grid(ctx: Context) -> list[Record]:
+    """:func:`fracture.other_notch` at PLATE_DX."""
+    return fracture.other_notch(dataclasses.replace(ctx, dx=PLATE_DX))
+
+
 @pytest.fixture(scope="module", autouse=True)
 def _without_lps():
     """The module's verify runs without the LPS studies (perifrac.verify.studies.lps, a
@@ -60,6 +65,8 @@ def report(tmp_path_factory):
     studies = [
         _on_the_plate_grid if s is fracture.mode1_plate else s for s in CASES["mode1_plate"]
     ]
+    # the other notch's study on the same grid (it honours a context's dx too)
+    studies = [_other_notch_on_the_plate_grid if s is fracture.other_notch else s for s in studies]
     assert studies != CASES["mode1_plate"]  # the study is there, and replaced
     with pytest.MonkeyPatch.context() as mp:
         FIGURES.clear()
@@ -488,6 +495,20 @@ def test_predictive_fracture_records(report):
     _, _, rec = report
     _check_predictive(rec, "mode1_plate", "critical stress, s0 {}, this plate's W", PLATE_DX)
     _check_predictive(rec, "senb", "critical load, s0 {}", 4.0e-3)
+    # grown tips (issue 31): recorded beside the cut's, each with a value and its reference
+    for case, quantity in (
+        ("mode1_plate", "critical stress, s0 calibrated, grown tip, this plate's W"),
+        ("mode1_plate", "critical stress, s0 calibrated, grown tip, a = 120 mm, this plate's W"),
+        ("senb", "critical load, s0 calibrated, grown tip"),
+        ("senb", "critical load, s0 calibrated, grown tip, the example's supports (FEM)"),
+    ):
+        r = rec[(case, quantity)]
+        assert r["ours"] is not None and r["reference"] > 0.0
+        assert "toughness factor" in r["note"]
+    # the SENB's FEM of its own support boxes lies above ASTM's point supports (measured 10 %)
+    fem = rec[("senb", "critical load, s0 paper, the example's supports (FEM)")]
+    astm = rec[("senb", "critical load, s0 paper")]
+    assert fem["reference"] > 1.05 * astm["reference"]
 
 
 @pytest.mark.slow

@@ -9,6 +9,7 @@ from perifrac.bonds.arrays import INTACT, UNBREAKABLE
 from perifrac.bonds.search import BondFamily, find_bonds
 from perifrac.build.blocks import block_bonds
 from perifrac.build.body import Body, build_body
+from perifrac.build.growth import grow_tips
 from perifrac.build.registry import material_factory
 from perifrac.errors import CaseError
 from perifrac.geometry.imported import equivalent_radius
@@ -19,12 +20,14 @@ from perifrac.output.checkpoint import case_hash
 from perifrac.schema import Case
 
 
-def build_model(case: Case) -> Model:
-    """Discretise and validate a case; raises :class:`CaseError` on bad input."""
+def build_model(case: Case, grow: bool = True) -> Model:
+    """Discretise and validate a case; raises :class:`CaseError` on bad input. ``grow``: grow
+    the grown pre-crack tips under the case's loads (False: a caller that puts loads of its
+    own on the model grows them after, :func:`perifrac.build.growth.grow_tips`)."""
     body = build_body(case)
     found = find_bonds(body.lattice.points, body.horizon, body.cracks)
     bonds, material = assemble(case, body, found, found.rows(), found.indices, body.lattice.points)
-    return Model(
+    model = Model(
         **model_keywords(case, body, bonds, material),
         lattice=body.lattice,
         conditions=body.conditions,
@@ -32,6 +35,9 @@ def build_model(case: Case) -> Model:
         probes=body.probes,
         blocks=None if body.blocks is None else body.blocks.map,
     )
+    if grow:  # the grown tips' bonds broken in state0
+        model.growth = grow_tips(model, body.tips)
+    return model
 
 
 def assemble(

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from perifrac.build.blocks import check_no_interface
-from perifrac.build.cracks import case_cracks
+from perifrac.build.cracks import GrownTip, case_cracks
 from perifrac.build.lattice import case_lattice, imported_lattice
 from perifrac.build.probes import case_probes
 from perifrac.build.registry import material_factory
@@ -44,6 +44,8 @@ class Body:
     conditions: Conditions
     probes: dict[str, np.ndarray]
     blocks: Blocks | None = None
+    #: the pre-cracks whose tips :func:`perifrac.build.growth.grow_tips` grows
+    tips: tuple[GrownTip, ...] = ()
 
 
 def build_body(case: Case) -> Body:
@@ -55,7 +57,7 @@ def build_body(case: Case) -> Body:
     horizon = case.discretization.horizon_factor * dx
     imported = read_body(g, d)
     lattice = case_lattice(case) if imported is None else imported_lattice(case, imported)
-    cracks = case_cracks(case, lattice)
+    cracks, tips = case_cracks(case, lattice)
     if case.compare and g.size is None:
         raise CaseError(
             "compare[0].closed_form",
@@ -88,4 +90,4 @@ def build_body(case: Case) -> Body:
         key = "impactors" if case.impactors else "contact.short_range"
         value = [s.name for s in case.impactors] if case.impactors else True
         raise CaseError(key, value, "needs a lattice body (one particle volume), not a mesh's")
-    return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes, blocks)
+    return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes, blocks, tips)

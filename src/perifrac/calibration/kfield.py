@@ -140,11 +140,40 @@ class KFieldProblem:
     poissons_ratio: float | None = None
     influence: str | None = None
     influence_correction: str | None = None
+    #: the crack's angle to the lattice's x axis, degrees (0 to 45)
+    angle: float = 0.0
+    #: the pre-crack's tip: ``cut`` or ``grown`` (perifrac.build.growth), grown over
+    #: ``growth`` horizons (None: the default, perifrac.build.cracks.GROWTH_HORIZONS)
+    tip: str = "cut"
+    growth: float | None = None
+
+    @property
+    def tip_point(self) -> np.ndarray:
+        """The crack tip, m: the centre of the square, moved a quarter dx across the crack
+        line where it is not along the lattice (the line through the centre at 45 degrees
+        would run through particles)."""
+        return np.array([0.0, 0.0 if self.angle == 0.0 else 0.25 * self.dx])
+
+    def crack_points(self, half: float) -> list[list[float]]:
+        """The pre-crack from the square's left side to the tip along the crack's angle."""
+        if not 0.0 <= self.angle <= 45.0:
+            raise ValueError(f"angle must lie in [0, 45] degrees, got {self.angle}")
+        tip = self.tip_point
+        start = tip - (half + tip[0]) * np.array([1.0, math.tan(math.radians(self.angle))])
+        return [[float(v) for v in start], [float(v) for v in tip]]
 
     @property
     def effective_modulus(self) -> float:
         """E' of K_ref = sqrt(E' G0): the model's own nu (bond-based: fixed per dimension)."""
         return effective_modulus(self.dimension, YOUNGS, self.poissons_ratio)
+
+    def crack_spec(self, half: float) -> dict:
+        spec = {"points": self.crack_points(half)}
+        if self.tip == "grown":
+            spec["tip"] = "grown"
+            if self.growth is not None:
+                spec["growth"] = self.growth * self.horizon_factor * self.dx
+        return spec
 
     def case(self) -> dict:
         """The case mapping (the K-field goes on afterwards, see :func:`build`)."""
@@ -166,7 +195,7 @@ class KFieldProblem:
             "geometry": {
                 "origin": [-half, -half],
                 "size": [2.0 * half, 2.0 * half],
-                "cracks": [{"points": [[-half, 0.0], [0.0, 0.0]]}],
+                "cracks": [self.crack_spec(half)],
             },
             "discretization": {"dx": self.dx, "horizon_factor": self.horizon_factor},
             "material": {
@@ -201,6 +230,8 @@ class KFieldResult:
     particles: int
     s0: float
     wall_s: float
+    #: what growing a grown tip did (perifrac.build.growth.Growth.summary); None for a cut
+    growth: dict | None = None
 
     def as_dict(self) -> dict:
         out = asdict(self)
@@ -211,19 +242,36 @@ class KFieldResult:
 def build(problem: KFieldProblem):
     """The prepared model and dt, loaded on its outer rows by the tractions of the K-field at
     K = K_ref per unit load factor (balanced, :func:`balanced`)."""
+    from perifrac.build.cracks import case_cracks
+    from perifrac.build.growth import grow_tips
     from perifrac.case import from_mapping
-    from perifrac.geometry.regions import select_boundary
     from perifrac.run import prepare
 
     case = from_mapping(problem.case())
-    model, dt = prepare(case)
+    model, dt = prepare(case, grow=False)
     if problem.stretch_divisor != 1.0:
         s0 = model.material.critical_stretch / problem.stretch_divisor
         model.material = replace(model.material, damage=CriticalStretch(s0))
+    model.conditions.b_load[:] = kfield_load(problem, model.lattice)
+    model.growth = grow_tips(model, case_cracks(case, model.lattice)[1])  # under the K-field
+    return case, model, dt
+
+
+def kfield_load(problem: KFieldProblem, lat, tip: np.ndarray | None = None) -> np.ndarray:
+    """The body force (n, 2) of the K-field's tractions at K = K_ref on the square's outer
+    rows, about ``tip`` (default the problem's) along the crack's angle, balanced."""
+    from perifrac.geometry.regions import select_boundary
+
     k_ref = math.sqrt(problem.effective_modulus * FRACTURE_ENERGY)
-    lat = model.lattice
-    sigma = williams_stress(lat.points, problem.mode, k_ref)
-    xx, yy, xy = sigma.T
+    tip = problem.tip_point if tip is None else tip
+    angle = math.radians(problem.angle)
+    rot = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+    local = williams_stress((lat.points - tip) @ rot, problem.mode, k_ref)
+    tensors = np.empty((lat.n, 2, 2))
+    tensors[:, 0, 0], tensors[:, 1, 1] = local[:, 0], local[:, 1]
+    tensors[:, 0, 1] = tensors[:, 1, 0] = local[:, 2]
+    tensors = rot @ tensors @ rot.T  # sigma in the lattice's axes
+    xx, yy, xy = tensors[:, 0, 0], tensors[:, 1, 1], tensors[:, 0, 1]
     force = np.zeros_like(lat.points)  # per particle, N / m^3 times volume later
     for side, normal in (
         ("left", (-1, 0)),
@@ -237,8 +285,7 @@ def build(problem: KFieldProblem):
         # it: a body force t / dx on a row one dx deep
         force[rows, 0] += (xx[rows] * nx + xy[rows] * ny) / lat.dx
         force[rows, 1] += (xy[rows] * nx + yy[rows] * ny) / lat.dx
-    model.conditions.b_load[:] = balanced(force, lat.points)
-    return case, model, dt
+    return balanced(force, lat.points)
 
 
 def solve(problem: KFieldProblem) -> KFieldResult:
@@ -259,7 +306,64 @@ def solve(problem: KFieldProblem) -> KFieldResult:
         model.n,
         model.material.critical_stretch,
         time.perf_counter() - t0,
+        model.growth[0].summary() if model.growth else None,
     )
+
+
+#: how far the R-curve grows the crack past its tip, in horizons
+R_CURVE_HORIZONS = 3.0
+
+
+def r_curve(problem: KFieldProblem, horizons: float = R_CURVE_HORIZONS) -> dict:
+    """K / K_ref against crack extension from the problem's tip (cut or grown), by the linear
+    stage of :mod:`perifrac.build.growth` with the K-field about the crack's current tip.
+
+    The crack grows event by event along its line for ``horizons`` horizons past the tip;
+    before each event the K-field's tractions are put about the tip moved by the extension so
+    far (the fracture energy of the broken bonds over G0's), so that the load factor of each
+    event is the K at which it breaks, whatever the extension. The saw teeth
+    (:func:`perifrac.build.growth.teeth`) are the R-curve a running crack meets.
+
+    Returns
+    -------
+    ``{"events": (n, 2) [extension / delta, K / K_ref], "teeth": (k, 2), "arrest": K / K_ref
+    of the first event, "wall_s"}``.
+    """
+    import time
+
+    from perifrac.build.cracks import GrownTip
+    from perifrac.build.growth import LinearStage, teeth
+    from perifrac.geometry.cracks import Crack
+
+    t0 = time.perf_counter()
+    case, model, dt = build(problem)
+    half = -float(case.geometry.origin[0])
+    crack = Crack(tuple(tuple(p) for p in problem.crack_points(half)))
+    delta, dx = model.horizon, model.lattice.dx
+    length = horizons * delta
+    ahead = GrownTip(
+        0,
+        length,
+        crack.along(1.0, 1.0 + length / crack.length),
+        crack.along(1.0, 1.0 + (length + delta + dx) / crack.length),
+    )
+    stage = LinearStage(model, (ahead,))
+    tip = problem.tip_point
+    direction = (tip - np.asarray(crack.points[0])) / crack.length
+
+    def load_at(grown: float) -> np.ndarray:
+        force = kfield_load(problem, model.lattice, tip + grown * direction)
+        return force.ravel()[stage.solver.free]
+
+    series, _ = stage.advance(ahead, lambda grown, _c: grown >= length, load_at)
+    events = np.column_stack([series[:, 1] / delta, series[:, 2]])
+    tooth = teeth(series, dx)
+    return {
+        "events": events,
+        "teeth": events[tooth],
+        "arrest": float(events[0, 1]) if events.size else None,
+        "wall_s": time.perf_counter() - t0,
+    }
 
 
 def _entry(result: KFieldResult) -> dict:
@@ -279,6 +383,8 @@ def _entry(result: KFieldResult) -> dict:
         "horizon_factor": p.horizon_factor,
         "partial_volume": p.partial_volume,
         "mode": p.mode,
+        "tip": p.tip,
+        "angle": p.angle,
         "factor": result.critical,
         "first_damage": result.first_damage,
         "last_stable": result.last_stable,
@@ -288,6 +394,9 @@ def _entry(result: KFieldResult) -> dict:
         "particles": result.particles,
         "wall_s": round(result.wall_s, 1),
     }
+    if result.growth is not None:
+        g = result.growth
+        entry["growth"] = {k: g[k] for k in ("length", "grown", "bonds", "events", "wall_s")}
     if p.model == "lps":  # LPS reads no kernel
         del entry["kernel"]
     return entry
@@ -297,7 +406,13 @@ def _same_run(a: dict, b: dict) -> bool:
     keys = ("dimension", "kernel", "horizon_factor", "partial_volume", "mode")
     keys += ("radius_horizons", "dx", "model", "poissons_ratio", "influence")
     keys += ("influence_correction",)
-    return all(a.get(k) == b.get(k) for k in keys)
+    # the runs before grown tips and angles were cut tips along the lattice
+    tip = a.get("tip", "cut") == b.get("tip", "cut")
+    return (
+        tip
+        and a.get("angle", 0.0) == b.get("angle", 0.0)
+        and all(a.get(k) == b.get(k) for k in keys)
+    )
 
 
 def merge(table: dict, entry: dict) -> dict:
@@ -306,6 +421,7 @@ def merge(table: dict, entry: dict) -> dict:
     independence check and goes to ``checks``."""
     setup = table["setup"]
     own = entry["radius_horizons"] == setup["radius_horizons"] and entry["dx"] == setup["dx"]
+    own = own and entry.get("angle", 0.0) == 0.0  # cases read the factor along the lattice
     group = "entries" if own else "checks"
     kept = [e for e in table.get(group, []) if not _same_run(e, entry)]
     return {**table, group: [*kept, entry]}
@@ -332,6 +448,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--corrections", nargs="+", default=["isotropic"], help="lps")
     parser.add_argument("--radius", type=float, help="R / delta (default: the table's)")
     parser.add_argument("--dx", type=float, help="spacing, m (default: the table's)")
+    parser.add_argument("--tip", default="cut", choices=["cut", "grown"])
+    parser.add_argument(
+        "--r-curve",
+        metavar="FILE",
+        help="instead of the table: K against crack extension (r_curve) for the cut and the "
+        "grown tip of each run, into FILE (JSON) and FILE's .png",
+    )
+    parser.add_argument("--angles", nargs="+", type=float, default=[0.0], help="degrees")
     args = parser.parse_args(argv)
     lps = args.model == "lps"
     if lps and not args.nu:
@@ -363,25 +487,75 @@ def main(argv: list[str] | None = None) -> int:
     else:
         variants = [{"kernel": k} for k in args.kernels or ["quartic", "constant"]]
         ms = args.m or [3.0, 4.0, 5.0]
-    for variant in variants:
-        for m in ms:
-            for mode in args.modes:
-                problem = KFieldProblem(
-                    horizon_factor=m,
-                    dimension=args.dimension,
-                    partial_volume=args.partial_volume,
-                    mode=mode,
-                    **variant,
-                    **setup,
-                )
-                entry = _entry(solve(problem))
-                print(json.dumps(entry), flush=True)
-                table = (
-                    json.loads(out.read_text())
-                    if out.exists()
-                    else {"description": description, "setup": own_setup}
-                )
-                out.write_text(json.dumps(merge(table, entry), indent=1) + "\n")
+    runs = [
+        (v, m, mode, a) for v in variants for m in ms for mode in args.modes for a in args.angles
+    ]
+    if args.r_curve:
+        return _r_curves(Path(args.r_curve), runs, args, setup)
+    for variant, m, mode, angle in runs:
+        problem = KFieldProblem(
+            horizon_factor=m,
+            dimension=args.dimension,
+            partial_volume=args.partial_volume,
+            mode=mode,
+            angle=angle,
+            tip=args.tip,
+            **variant,
+            **setup,
+        )
+        entry = _entry(solve(problem))
+        print(json.dumps(entry), flush=True)
+        table = (
+            json.loads(out.read_text())
+            if out.exists()
+            else {"description": description, "setup": own_setup}
+        )
+        out.write_text(json.dumps(merge(table, entry), indent=1) + "\n")
+    return 0
+
+
+def _r_curves(path: Path, runs: list, args, setup: dict) -> int:
+    """``--r-curve``: each run's R-curve for the cut and the grown tip, printed, into
+    ``path`` (JSON) and a figure beside it."""
+    from perifrac.verify.figures import curves
+
+    out, series = [], []
+    for variant, m, mode, angle in runs:
+        for tip in ("cut", "grown"):
+            problem = KFieldProblem(
+                horizon_factor=m,
+                dimension=args.dimension,
+                partial_volume=args.partial_volume,
+                mode=mode,
+                angle=angle,
+                tip=tip,
+                **variant,
+                **setup,
+            )
+            curve = r_curve(problem)
+            label = f"m = {m:g}, {angle:g} deg, {tip} tip"
+            record = {
+                "problem": asdict(problem),
+                "first_event": curve["arrest"],
+                "teeth": curve["teeth"].round(5).tolist(),
+                "events": curve["events"].round(5).tolist(),
+                "wall_s": round(curve["wall_s"], 1),
+            }
+            print(json.dumps({k: record[k] for k in ("first_event", "teeth")} | {"run": label}))
+            out.append(record)
+            teeth = curve["teeth"]
+            start = np.array([[0.0, curve["arrest"]]])
+            points = np.vstack([start, teeth]) if teeth.size else start
+            style = "o-" if tip == "cut" else "s--"
+            series.append((label, points[:, 0], points[:, 1], style))
+    path.write_text(json.dumps(out, indent=1) + "\n")
+    curves(
+        path.with_suffix(".png"),
+        series,
+        "crack extension / horizon",
+        "K / sqrt(E' G0) to break the next tooth",
+        "R-curve of the K-field problem: first event, then the saw teeth",
+    )
     return 0
 
 

@@ -40,27 +40,40 @@ TABLE_DESCRIPTION = (
 
 
 def table_key(
-    dimension: str, kernel: str, horizon_factor: float, partial_volume: str, mode: str = "I"
+    dimension: str,
+    kernel: str,
+    horizon_factor: float,
+    partial_volume: str,
+    mode: str = "I",
+    tip: str = "cut",
 ) -> str:
-    """The name of a table entry, e.g. ``plane_stress/quartic/m=3/paper-current/I``."""
-    return f"{dimension}/{kernel}/m={horizon_factor:g}/{partial_volume}/{mode}"
+    """The name of a table entry, e.g. ``plane_stress/quartic/m=3/paper-current/I``, with
+    ``/grown`` for the factor of a grown pre-crack tip (:mod:`perifrac.build.growth`)."""
+    key = f"{dimension}/{kernel}/m={horizon_factor:g}/{partial_volume}/{mode}"
+    return key if tip == "cut" else f"{key}/{tip}"
 
 
 def load_table(path: Path = TABLE) -> dict[str, dict]:
-    """The table's entries by :func:`table_key`."""
+    """The table's entries by :func:`table_key` (an entry without ``tip`` is a cut's)."""
     data = json.loads(Path(path).read_text())
     return {
         table_key(
-            e["dimension"], e["kernel"], e["horizon_factor"], e["partial_volume"], e["mode"]
+            e["dimension"],
+            e["kernel"],
+            e["horizon_factor"],
+            e["partial_volume"],
+            e["mode"],
+            e.get("tip", "cut"),
         ): e
         for e in data["entries"]
     }
 
 
 def toughness_factor(
-    dimension: str, kernel: str, horizon_factor: float, partial_volume: str
+    dimension: str, kernel: str, horizon_factor: float, partial_volume: str, tip: str = "cut"
 ) -> float:
-    """The mode I factor K_PD / sqrt(E' G0) of the paper's s0 (Eq. 13 / 14), from the table.
+    """The mode I factor K_PD / sqrt(E' G0) of the paper's s0 (Eq. 13 / 14), from the table,
+    for pre-cracks with a ``cut`` or a ``grown`` tip.
 
     Raises
     ------
@@ -68,8 +81,11 @@ def toughness_factor(
         Naming the entries the table has, when it has none for these settings.
     """
     entries = load_table()
-    key = table_key(dimension, kernel, horizon_factor, partial_volume)
+    key = table_key(dimension, kernel, horizon_factor, partial_volume, "I", tip)
     if key not in entries:
-        known = ", ".join(sorted(k.removesuffix("/I") for k in entries if k.endswith("/I")))
-        raise KeyError(f"no toughness factor for {key.removesuffix('/I')}; tabulated: {known}")
+        suffix = "/I" if tip == "cut" else f"/I/{tip}"
+        known = ", ".join(sorted(k.removesuffix(suffix) for k in entries if k.endswith(suffix)))
+        raise KeyError(
+            f"no toughness factor for {key.removesuffix(suffix)} ({tip} tips); tabulated: {known}"
+        )
     return float(entries[key]["factor"])

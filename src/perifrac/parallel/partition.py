@@ -131,6 +131,12 @@ def build_local_model(case: Case, comm) -> LocalModel:
     lat = body.lattice
     n = lat.n
     size, rank = comm.size, comm.rank
+    if body.tips:  # grown on the whole body (perifrac.build.growth), not yet on a rank's part
+        raise CaseError(
+            f"geometry.cracks[{body.tips[0].index}].tip",
+            "grown",
+            "is grown on one process: run the case without mpiexec, or with tip: cut",
+        )
     if n < size:
         raise CaseError("mpiexec -n", size, f"needs at most {n} ranks, one per particle")
     if case.parallel.balance == "bonds":  # each rank counts a block of particles, all share

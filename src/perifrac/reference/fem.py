@@ -210,6 +210,76 @@ def edge_crack_energy_release(
 
 
 @lru_cache(maxsize=4)
+def senb_energy_release(
+    half_length: float,
+    depth: float,
+    crack: float,
+    support: tuple[float, float],
+    load_half_width: float,
+    youngs_modulus: float,
+    poisson: float = 1.0 / 3.0,
+    thickness: float = 1.0,
+    cells_across: int = 100,
+) -> float:
+    """Mode I energy release rate of a single-edge-notched beam in three-point bending per
+    unit load squared, 1/(N m) (G = g P^2, P the total load).
+
+    The beam of ``depth`` runs from -half_length to half_length with a notch of length
+    ``crack`` up from the middle of its bottom edge. Its supports hold uy = 0 on the bottom
+    edge over x in ``support`` (lower, upper; m) and its mirror image, and the load P is a
+    uniform downward traction on the top edge over |x| <= ``load_half_width``: the PD
+    example's support and load boxes (examples/senb.yaml), not points. By symmetry the half
+    x >= 0 is meshed: ux = 0 on the ligament (x = 0, y > crack), the notch face is free.
+    f.u of the half under half the load is the whole beam's strain energy, so
+    G = (1/t) d(f.u)/da (a dead load), by central differences over one cell. Then
+    P_c = sqrt(G0 / g) and K_I = P sqrt(E g) in plane stress.
+
+    Parameters
+    ----------
+    cells_across
+        Square cells across the depth; the crack, the half length, the support's ends and
+        the load's half width must be whole numbers of cells.
+    """
+    from skfem import FacetBasis, LinearForm, asm, condense, solve
+
+    mesh, basis, stiffness = _plate(
+        half_length, depth, youngs_modulus, poisson, thickness, cells_across
+    )
+    h = depth / cells_across
+    for name, v in (("crack", crack), ("support", support[0]), ("support", support[1])):
+        if abs(v / h - round(v / h)) > 1e-9:
+            raise ValueError(f"{name} {v} m is not a whole number of cells of {h} m")
+    eps = 1e-9 * depth
+    top = FacetBasis(
+        mesh,
+        basis.elem,
+        facets=mesh.facets_satisfying(
+            lambda x: np.isclose(x[1], depth) & (x[0] < load_half_width + eps)
+        ),
+    )
+
+    @LinearForm
+    def half_load(v, w):
+        return -0.5 / load_half_width * v[1]  # P = 1 N over |x| <= the half width, half here
+
+    load = asm(half_load, top)
+    seat = mesh.facets_satisfying(
+        lambda x: np.isclose(x[1], 0.0) & (x[0] > support[0] - eps) & (x[0] < support[1] + eps),
+        boundaries_only=True,
+    )
+    seated = basis.get_dofs(seat).all("u^2")
+
+    def work(a: float) -> float:
+        ligament = mesh.facets_satisfying(
+            lambda x: np.isclose(x[0], 0.0) & (x[1] > a - eps), boundaries_only=True
+        )
+        held = np.unique(np.concatenate([basis.get_dofs(ligament).all("u^1"), seated]))
+        return float(load @ solve(*condense(stiffness, load, D=held), solver=_spd_solve))
+
+    return (work(crack + h) - work(crack - h)) / (2.0 * h * thickness)
+
+
+@lru_cache(maxsize=4)
 def l_bracket(
     width: float,
     height: float,

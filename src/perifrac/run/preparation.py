@@ -22,9 +22,10 @@ from perifrac.solvers.registry import solver_class
 
 
 def prepare(
-    case: Case, out_dir: Path | str | None = None, *, force: bool = False
+    case: Case, out_dir: Path | str | None = None, *, force: bool = False, grow: bool = True
 ) -> tuple[Model, float]:
-    """Build and validate everything a run needs; raises CaseError on bad input.
+    """Build and validate everything a run needs; raises CaseError on bad input. ``grow``:
+    as :func:`perifrac.build.assembly.build_model`'s.
 
     Memory, disk and work are estimated from the case first (:mod:`perifrac.resources`), so a
     case that would not fit is refused before anything is allocated.
@@ -38,7 +39,7 @@ def prepare(
 
         model = build_local_model(case, comm)
     else:
-        model = build_model(case)
+        model = build_model(case, grow)
     stable = model.stable_dt()  # a reduction over every bond (and rank): once
     dt = resolve_dt(model, case.solver.dt, case.solver.safety, stable)
     _check_duration(case, model, dt, stable, force)

@@ -103,6 +103,8 @@ def summarize(
         "critical_load": state.extra.get("critical_load"),
         "compare": compare_rows(case, model, state, probes),
     }
+    if model.growth:  # perifrac.build.growth: what growing each grown tip did
+        s["grown_tips"] = [g.summary() for g in model.growth]
     for key in ("increments", "solver_info", "post_failure", "stop_reason"):
         if key in state.extra:
             s[key] = state.extra[key]

@@ -39,6 +39,7 @@ CASES: dict[str, list[Callable[[Context], list[Record]]]] = {
         lambda ctx: plates.run(ctx, "mode1_plate"),
         plates.horizon_study,
         fracture.mode1_plate,
+        fracture.other_notch,
         fracture.fixed_horizon,
         lps.mode1_plate,
     ],

@@ -97,6 +97,21 @@ def _s0(case: Case, kernel, horizon: float) -> float:
     )
 
 
+def case_tip(case: Case) -> str:
+    """The tip the case's pre-cracks share, whose toughness factor a calibrated s0 takes:
+    ``cut`` for a case without pre-cracks; raises :class:`CaseError` for a mix of cut and
+    grown ones (the factors differ, and s0 is one per material)."""
+    tips = sorted({c.tip for c in case.geometry.cracks})
+    if len(tips) > 1:
+        raise CaseError(
+            CALIBRATED,
+            "calibrated",
+            "takes the toughness factor of one kind of tip: give every pre-crack the same "
+            f"geometry.cracks[].tip (got {', '.join(tips)})",
+        )
+    return tips[0] if tips else "cut"
+
+
 def toughness(case: Case) -> float:
     """The toughness table's factor of the bond-based ``case``
     (:func:`perifrac.material.toughness.toughness_factor`); raises :class:`CaseError` where
@@ -111,7 +126,11 @@ def toughness(case: Case) -> float:
         )
     try:
         return toughness_factor(
-            case.dimension, m.kernel, case.discretization.horizon_factor, m.partial_volume
+            case.dimension,
+            m.kernel,
+            case.discretization.horizon_factor,
+            m.partial_volume,
+            case_tip(case),
         )
     except KeyError as exc:
         cli = "python -m perifrac.calibration.kfield"

@@ -21,6 +21,12 @@ from perifrac.verify.records import Record
 from perifrac.verify.studies import plates
 
 SOURCES = ("paper", "calibrated")
+#: (s0, pre-crack tip) of the runs: the paper's and the calibrated s0 on the cut pre-crack,
+#: and the calibrated s0 on a grown tip (perifrac.build.growth, its own toughness factor)
+VARIANTS = (("paper", "cut"), ("calibrated", "cut"), ("calibrated", "grown"))
+#: the edge-cracked plate of another notch length: the mode I plate with a = 120 mm (a whole
+#: number of the FEM's cells, 4 mm at 50 cells per half height)
+OTHER_NOTCH = 0.12
 #: delta-m convergence of the mode I plate (Bobaru et al.: m grows at a fixed horizon). The
 #: fracture issue's delta = 6 mm at m = 4 needs dx = 1.5 mm, which does not divide the 400 mm
 #: plate; delta = 8 mm gives m = 3, 4, 5 at dx = 2.67, 2, 1.6 mm (150, 200, 250 cells).
@@ -44,23 +50,53 @@ def _note(res) -> str:
     return first if factor is None else f"s0 over the toughness factor {factor:.4g}; {first}"
 
 
+def _variant(source: str, tip: str) -> tuple[str, str]:
+    """(the quantity's words, the run's tag) of a variant: the cut tip's as before."""
+    if tip == "cut":
+        return f"s0 {source}", f"s0_{source}"
+    return f"s0 {source}, {tip} tip", f"s0_{source}_{tip}"
+
+
+def _tipped(crack: list, tip: str) -> list[dict]:
+    """The case's ``geometry.cracks`` with the first crack's ``tip`` set."""
+    return [{"points": crack, "tip": tip}]
+
+
 def mode1_plate(ctx: Context) -> list[Record]:
-    """The mode I plate, plain and calibrated s0, against its own LEFM (W by FEM)."""
+    """The mode I plate, plain and calibrated s0, cut and grown tips, against its own LEFM
+    (W by FEM)."""
+    return _plate_records(ctx, "mode1_plate", None)
+
+
+def other_notch(ctx: Context) -> list[Record]:
+    """The mode I plate with a notch of OTHER_NOTCH instead of 200 mm, calibrated s0 on a
+    grown tip, against its own LEFM (W by FEM): the same factor on another specimen. At 2 mm
+    (fast: 4 mm)."""
+    dx = ctx.dx if ctx.dx is not None else (4.0e-3 if ctx.fast else 2.0e-3)
+    return _plate_records(ctx, "mode1_plate", OTHER_NOTCH, (dx,), VARIANTS[1:])
+
+
+def _plate_records(ctx, name, notch, spacings=None, variants=VARIANTS) -> list[Record]:
     records = []
-    for dx in _spacings(ctx):
-        for source in SOURCES:
+    for dx in spacings or _spacings(ctx):
+        for source, tip in variants:
+            words, tag = _variant(source, tip)
             changes = {
                 "discretization.dx": dx,
                 "material.critical_stretch.source": source,
                 "solver.post_failure": None,  # the critical load only
             }
-            case = ctx.case("mode1_plate", changes)
-            res, wall = ctx.run(case, f"mode1_plate_s0_{source}_{dx * 1e3:g}mm")
+            crack = [[0.0, 0.2], [0.2 if notch is None else notch, 0.2]]
+            changes["geometry.cracks"] = _tipped(crack, tip)
+            if notch is not None:
+                words, tag = f"{words}, a = {notch * 1e3:g} mm", f"{tag}_a{notch * 1e3:g}mm"
+            case = ctx.case(name, changes)
+            res, wall = ctx.run(case, f"{name}_{tag}_{dx * 1e3:g}mm")
             lefm = plates.plate_lefm(case, ctx.fast)
             records.append(
                 Record(
-                    case="mode1_plate",
-                    quantity=f"critical stress, s0 {source}, this plate's W",
+                    case=name,
+                    quantity=f"critical stress, {words}, this plate's W",
                     ours=res.summary["critical_load"]["value"],
                     paper=None,
                     reference=lefm.sigma,
@@ -77,40 +113,85 @@ def mode1_plate(ctx: Context) -> list[Record]:
 
 
 def senb(ctx: Context) -> list[Record]:
-    """The SENB, plain and calibrated s0, against ASTM E399's critical load."""
+    """The SENB, plain and calibrated s0, cut and grown tips, against ASTM E399's critical
+    load (point supports and load) and against the FEM of the example's own supports and load
+    (boxes 12 mm wide, which hold the beam's ends against rotation: 10 % above ASTM)."""
     records = []
     for dx in _spacings(ctx):
-        for source in SOURCES:
-            changes = {"discretization.dx": dx, "material.critical_stretch.source": source}
+        for source, tip in VARIANTS:
+            words, tag = _variant(source, tip)
+            crack = [[0.0, 0.0], [0.0, 0.05]]  # the example's notch, a / W = 0.5
+            changes = {
+                "discretization.dx": dx,
+                "material.critical_stretch.source": source,
+                "geometry.cracks": _tipped(crack, tip),
+            }
             case = ctx.case("senb", changes)
-            res, wall = ctx.run(case, f"senb_s0_{source}_{dx * 1e3:g}mm")
-            mat, geo = case.material, case.geometry
-            width = geo.size[1]
-            reference = senb_critical_load(
-                mat.youngs_modulus,
-                mat.fracture_energy,
-                width,
-                4.0 * width,  # the example's span S = 4 W
-                geo.cracks[0].points[1][1],  # the notch depth a
-                geo.thickness,
-            )
+            res, wall = ctx.run(case, f"senb_{tag}_{dx * 1e3:g}mm")
             value = res.summary["critical_load"]["value"]
-            records.append(
-                Record(
-                    case="senb",
-                    quantity=f"critical load, s0 {source}",
-                    ours=None if value is None else value * 1.0e3,  # the case reads in kN
-                    paper=None,
-                    reference=reference,
-                    reference_source="ASTM E399 Annex A3 (S = 4 W), K_Ic = sqrt(E G0)",
-                    dx=dx,
-                    solver=case.solver.type,
-                    wall_time_s=wall,
-                    unit="N",
-                    note=_note(res),
+            ours = None if value is None else value * 1.0e3  # the case reads in kN
+            for reference, source_words, suffix in _senb_references(case, ctx.fast):
+                records.append(
+                    Record(
+                        case="senb",
+                        quantity=f"critical load, {words}{suffix}",
+                        ours=ours,
+                        paper=None,
+                        reference=reference,
+                        reference_source=source_words,
+                        dx=dx,
+                        solver=case.solver.type,
+                        wall_time_s=wall,
+                        unit="N",
+                        note=_note(res),
+                    )
                 )
-            )
     return records
+
+
+#: FEM cells across the SENB's depth (1 mm; measured P_c 51.26 / 51.11 kN at 100 / 200 cells,
+#: 0.3 %), fast mode half as many
+SENB_CELLS = {"fast": 50, "full": 100}
+
+
+def _senb_references(case, fast: bool) -> list[tuple[float, str, str]]:
+    """(P_c in N, its source, the quantity's suffix): ASTM E399, and the FEM of the beam with
+    the example's support and load boxes (perifrac.reference.fem.senb_energy_release)."""
+    import math
+
+    from perifrac.reference.fem import senb_energy_release
+
+    mat, geo = case.material, case.geometry
+    width = geo.size[1]
+    notch = geo.cracks[0].points[1][1]
+    astm = senb_critical_load(
+        mat.youngs_modulus, mat.fracture_energy, width, 4.0 * width, notch, geo.thickness
+    )
+    g = senb_energy_release(
+        0.5 * geo.size[0],
+        width,
+        notch,
+        SENB_SUPPORT,
+        SENB_LOAD_HALF_WIDTH,
+        mat.youngs_modulus,
+        1.0 / 3.0,  # plane stress, bond-based nu
+        geo.thickness,
+        SENB_CELLS["fast" if fast else "full"],
+    )
+    fem_words = (
+        "FEM P2 of the example's supports and load boxes (12 mm), K_Ic = sqrt(E G0), "
+        "G by compliance"
+    )
+    return [
+        (astm, "ASTM E399 Annex A3 (S = 4 W), K_Ic = sqrt(E G0)", ""),
+        (math.sqrt(mat.fracture_energy / g), fem_words, ", the example's supports (FEM)"),
+    ]
+
+
+#: the example's support box along x (m, examples/senb.yaml: 194 to 206 mm) and the half width
+#: of its load box (6 mm)
+SENB_SUPPORT = (0.194, 0.206)
+SENB_LOAD_HALF_WIDTH = 0.006
 
 
 def fixed_horizon(ctx: Context) -> list[Record]:

@@ -88,13 +88,14 @@ def plate_lefm(case, fast: bool) -> PlateLefm:
     """
     mat = case.material
     width, height = case.geometry.size
+    notch = case.geometry.cracks[0].points[1][0]  # from the left edge: a
 
     def factor(cells: int) -> tuple[float, float]:
         g = _energy_release(
-            width, height, TIP[0], mat.youngs_modulus, thickness=case.geometry.thickness,
+            width, height, notch, mat.youngs_modulus, thickness=case.geometry.thickness,
             cells_across=cells,
         )  # fmt: skip
-        return g, math.sqrt(mat.youngs_modulus * g / (math.pi * TIP[0]))
+        return g, math.sqrt(mat.youngs_modulus * g / (math.pi * notch))
 
     cells = FEM_CELLS["fast" if fast else "full"]
     g, w = factor(cells)
