@@ -171,6 +171,18 @@ CASES["explicit_2d_impactors"] = explicit_2d_impactors
 CASES["explicit_2d_lammps"] = explicit_2d_lammps
 CASES["explicit_2d_blocks"] = explicit_2d_blocks
 CASES["explicit_2d_surface"] = explicit_2d_surface
+
+
+def explicit_2d_grown() -> dict:
+    """The 2D bar with its notch's last 4 mm grown (perifrac.build.growth): every rank grows
+    it on the whole body, and the run starts from the same broken bonds as the serial one."""
+    data = explicit_2d()
+    data["name"] = "bar2d_grown"
+    data["geometry"]["cracks"][0].update(tip="grown", growth=0.004)
+    return data
+
+
+CASES["explicit_2d_grown"] = explicit_2d_grown
 CASES["damped_search"] = lambda: search("damped")
 CASES["adr_search"] = lambda: search("adr")
 CASES["explicit_2d_lps"] = lambda: lps(explicit_2d(), "bar2d_lps")

@@ -369,6 +369,13 @@ class LinearStage:
         series, picks = self.advance(tip, stop)
         matched = reached[0] if reached else None
         aim = tip.length if matched is None else matched
+        if series.shape[0] == 0:
+            raise CaseError(
+                f"geometry.cracks[{tip.index}].tip",
+                "grown",
+                "is grown under the case's force, traction and displacement conditions, and "
+                "they do not open this crack (impactors and velocities take no part in it)",
+            )
         near = teeth(series, dx)
         if near.size == 0:
             raise CaseError(

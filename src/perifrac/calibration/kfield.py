@@ -492,18 +492,8 @@ def main(argv: list[str] | None = None) -> int:
     ]
     if args.r_curve:
         return _r_curves(Path(args.r_curve), runs, args, setup)
-    for variant, m, mode, angle in runs:
-        problem = KFieldProblem(
-            horizon_factor=m,
-            dimension=args.dimension,
-            partial_volume=args.partial_volume,
-            mode=mode,
-            angle=angle,
-            tip=args.tip,
-            **variant,
-            **setup,
-        )
-        entry = _entry(solve(problem))
+    for run in runs:
+        entry = _entry(solve(_problem(args, setup, run, args.tip)))
         print(json.dumps(entry), flush=True)
         table = (
             json.loads(out.read_text())
@@ -514,26 +504,32 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _problem(args, setup: dict, run: tuple, tip: str) -> KFieldProblem:
+    """The problem of one (variant, m, mode, angle) of the command line, with ``tip``."""
+    variant, m, mode, angle = run
+    return KFieldProblem(
+        horizon_factor=m,
+        dimension=args.dimension,
+        partial_volume=args.partial_volume,
+        mode=mode,
+        angle=angle,
+        tip=tip,
+        **variant,
+        **setup,
+    )
+
+
 def _r_curves(path: Path, runs: list, args, setup: dict) -> int:
     """``--r-curve``: each run's R-curve for the cut and the grown tip, printed, into
     ``path`` (JSON) and a figure beside it."""
     from perifrac.verify.figures import curves
 
     out, series = [], []
-    for variant, m, mode, angle in runs:
+    for run in runs:
         for tip in ("cut", "grown"):
-            problem = KFieldProblem(
-                horizon_factor=m,
-                dimension=args.dimension,
-                partial_volume=args.partial_volume,
-                mode=mode,
-                angle=angle,
-                tip=tip,
-                **variant,
-                **setup,
-            )
+            problem = _problem(args, setup, run, tip)
             curve = r_curve(problem)
-            label = f"m = {m:g}, {angle:g} deg, {tip} tip"
+            label = f"m = {problem.horizon_factor:g}, {problem.angle:g} deg, {tip} tip"
             record = {
                 "problem": asdict(problem),
                 "first_event": curve["arrest"],

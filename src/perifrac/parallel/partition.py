@@ -24,8 +24,9 @@ from typing import ClassVar
 
 import numpy as np
 
+from perifrac.bonds.arrays import BROKEN
 from perifrac.bonds.search import BondFamily, find_bonds_of
-from perifrac.build.assembly import assemble, model_keywords
+from perifrac.build.assembly import assemble, build_model, model_keywords
 from perifrac.build.body import build_body
 from perifrac.conditions import Conditions
 from perifrac.errors import CaseError
@@ -131,12 +132,7 @@ def build_local_model(case: Case, comm) -> LocalModel:
     lat = body.lattice
     n = lat.n
     size, rank = comm.size, comm.rank
-    if body.tips:  # grown on the whole body (perifrac.build.growth), not yet on a rank's part
-        raise CaseError(
-            f"geometry.cracks[{body.tips[0].index}].tip",
-            "grown",
-            "is grown on one process: run the case without mpiexec, or with tip: cut",
-        )
+    grown, growth = _grown_pairs(case, body)
     if n < size:
         raise CaseError("mpiexec -n", size, f"needs at most {n} ranks, one per particle")
     if case.parallel.balance == "bonds":  # each rank counts a block of particles, all share
@@ -177,6 +173,8 @@ def build_local_model(case: Case, comm) -> LocalModel:
     points = np.ascontiguousarray(lat.points[gids])
     # from the global points and sets: the same bits on every rank, and as build_model's
     local_bonds, material = assemble(case, body, family, gids_rows, cols, points, halo.exchange)
+    if grown is not None:  # the grown tips' bonds, broken as in the serial model
+        local_bonds.state0[np.isin(gids_rows * n + cols, grown)] = BROKEN
 
     is_owned = np.zeros(n_local, dtype=bool)
     is_owned[: own.size] = True
@@ -201,7 +199,7 @@ def build_local_model(case: Case, comm) -> LocalModel:
         entries_global=int(comm.sum(int(bonds.n_entries))),
     )
     assert n_local == lattice.n
-    return LocalModel(
+    model = LocalModel(
         **model_keywords(case, body, local_bonds, material),
         lattice=lattice,
         conditions=conditions,
@@ -210,6 +208,21 @@ def build_local_model(case: Case, comm) -> LocalModel:
         partition=part,
         blocks=None if body.blocks is None else body.blocks.map.take(gids),
     )
+    model.growth = growth
+    return model
+
+
+def _grown_pairs(case: Case, body) -> tuple[np.ndarray | None, tuple]:
+    """The bond entries a case's grown tips break, as global row * n + column keys, and what
+    the growth did; (None, ()) without grown tips. The growth is a linear stage on the whole
+    body (:mod:`perifrac.build.growth`), so every rank runs it on the serial model: the same
+    bits on each, at the cost of one serial build per rank."""
+    if not body.tips:
+        return None, ()
+    whole = build_model(case)
+    broken = whole.bonds.state0 == BROKEN  # broken at the start: by the growth alone
+    rows = whole.bonds.rows()[broken].astype(np.int64)
+    return np.sort(rows * whole.n + whole.bonds.arrays.indices[broken]), whole.growth
 
 
 def _local_conditions(c: Conditions, gids: np.ndarray, is_owned: np.ndarray) -> Conditions:

@@ -180,7 +180,7 @@ def edge_crack_energy_release(
         Square cells across the half height; the crack length must be a whole number of
         cells, and so must the width.
     """
-    from skfem import FacetBasis, LinearForm, asm, condense, solve
+    from skfem import FacetBasis, LinearForm, asm
 
     half = 0.5 * height
     mesh, basis, stiffness = _plate(width, half, youngs_modulus, poisson, thickness, cells_across)
@@ -204,9 +204,9 @@ def edge_crack_energy_release(
             lambda x: np.isclose(x[1], 0.0) & (x[0] > a), boundaries_only=True
         )
         held = np.unique(np.concatenate([basis.get_dofs(ligament).all("u^2"), slide]))
-        return float(load @ solve(*condense(stiffness, load, D=held), solver=_spd_solve))
+        return _held_work(stiffness, load, held)
 
-    return (work(crack + h) - work(crack - h)) / (2.0 * h * thickness)
+    return _by_compliance(work, crack, h, thickness)
 
 
 @lru_cache(maxsize=4)
@@ -240,7 +240,7 @@ def senb_energy_release(
         Square cells across the depth; the crack, the half length, the support's ends and
         the load's half width must be whole numbers of cells.
     """
-    from skfem import FacetBasis, LinearForm, asm, condense, solve
+    from skfem import FacetBasis, LinearForm, asm
 
     mesh, basis, stiffness = _plate(
         half_length, depth, youngs_modulus, poisson, thickness, cells_across
@@ -274,8 +274,20 @@ def senb_energy_release(
             lambda x: np.isclose(x[0], 0.0) & (x[1] > a - eps), boundaries_only=True
         )
         held = np.unique(np.concatenate([basis.get_dofs(ligament).all("u^1"), seated]))
-        return float(load @ solve(*condense(stiffness, load, D=held), solver=_spd_solve))
+        return _held_work(stiffness, load, held)
 
+    return _by_compliance(work, crack, h, thickness)
+
+
+def _held_work(stiffness, load: np.ndarray, held: np.ndarray) -> float:
+    """f.u of ``load`` with the unknowns ``held`` at zero: twice the strain energy."""
+    from skfem import condense, solve
+
+    return float(load @ solve(*condense(stiffness, load, D=held), solver=_spd_solve))
+
+
+def _by_compliance(work, crack: float, h: float, thickness: float) -> float:
+    """G = (1/t) d(f.u)/da of a dead load, by central differences over one cell h."""
     return (work(crack + h) - work(crack - h)) / (2.0 * h * thickness)
 
 

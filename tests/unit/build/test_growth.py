@@ -219,3 +219,16 @@ def test_the_summary_and_the_cli_report_the_growth(tmp_path, capsys):
     (g,) = summary["grown_tips"]
     assert g["bonds"] > 0 and g["events"] >= g["bonds"] // 2
     assert summary["broken_bonds"] == g["bonds"]  # nothing else broke at 0.2
+
+
+def test_a_load_that_does_not_open_the_crack_is_one_line(build):
+    """Compression across the crack (the plate pushed on its top and bottom): no bond across
+    the crack is stretched, and the growth says why in one line."""
+    from perifrac.errors import CaseError
+
+    data = edge_plate()
+    for bc in data["boundary_conditions"]:
+        bc["traction"] = [-v for v in bc["traction"]]
+    with pytest.raises(CaseError, match="do not open this crack") as exc:
+        build(data)
+    assert exc.value.key == "geometry.cracks[0].tip"

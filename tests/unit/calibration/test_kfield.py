@@ -155,3 +155,61 @@ def test_merge_replaces_the_same_run_and_keeps_checks_apart():
     table = merge(table, {**run, "radius_horizons": 80.0, "factor": 1.32})
     assert [e["factor"] for e in table["entries"]] == [1.31]
     assert [e["factor"] for e in table["checks"]] == [1.32]
+
+
+#: a small K-field problem for the grown tip and the R-curve (R = 10 delta: 14,400 particles)
+GROWN_SMALL = {"radius_horizons": 10.0, "dx": 0.004, "coarse": 0.05, "fine": 0.005}
+
+
+@pytest.mark.parametrize("angle", [0.0, 30.0])
+def test_the_rotated_field_is_williams_in_the_cracks_axes(angle):
+    """kfield_load at an angle: balanced (no net force or moment), and the pre-crack runs
+    from the square's left side to the tip along the angle."""
+    from perifrac.calibration.kfield import build, kfield_load
+
+    problem = KFieldProblem(angle=angle, **GROWN_SMALL)
+    case, model, _ = build(problem)
+    force = kfield_load(problem, model.lattice)
+    # balanced: no net force or moment about the centroid
+    x = model.lattice.points - model.lattice.points.mean(axis=0)
+    scale = np.abs(force).sum()
+    assert abs(force.sum(axis=0)).max() <= 1e-12 * scale
+    moment = np.sum(x[:, 0] * force[:, 1] - x[:, 1] * force[:, 0])
+    assert abs(moment) <= 1e-12 * scale * np.abs(x).max()
+    # the crack runs from the left side to the tip along the angle
+    p0, p1 = np.asarray(problem.crack_points(-case.geometry.origin[0]))
+    assert math.degrees(math.atan2(*(p1 - p0)[::-1])) == pytest.approx(angle)
+
+
+def test_a_grown_tip_breaks_first_where_its_crack_runs():
+    """The K-field problem with a grown tip: the first damage is the critical load (within the
+    search's fine step; R = 10 delta), where the cut tip's is 10 % below it."""
+    grown = solve(KFieldProblem(tip="grown", **GROWN_SMALL))
+    cut = solve(KFieldProblem(**GROWN_SMALL))
+    assert grown.growth is not None and grown.growth["bonds"] > 0
+    assert grown.critical - grown.first_damage <= GROWN_SMALL["fine"] + 1e-12
+    assert cut.first_damage < 0.9 * cut.critical
+
+
+def test_the_r_curve_of_a_cut_tip_climbs_one_step_to_the_grown_tips_start(tmp_path):
+    """perifrac.calibration.kfield --r-curve: the cut tip's first event lies well below its
+    teeth, the grown tip's at them (R = 10 delta, 1.5 horizons of growth)."""
+    import json
+
+    from perifrac.calibration import kfield
+
+    cut = kfield.r_curve(KFieldProblem(**GROWN_SMALL), horizons=1.5)
+    grown = kfield.r_curve(KFieldProblem(tip="grown", **GROWN_SMALL), horizons=1.5)
+    for curve in (cut, grown):
+        assert np.all(np.diff(curve["events"][:, 0]) >= 0.0)  # the extension only grows
+        assert curve["teeth"].shape[0] >= 2
+    plateau = cut["teeth"][-1, 1]
+    assert cut["arrest"] < 0.9 * plateau
+    assert abs(grown["arrest"] / plateau - 1.0) < 0.03
+    # the command writes the curves and their figure
+    out = tmp_path / "rcurve.json"
+    argv = ["--r-curve", str(out), "--kernels", "quartic", "--m", "3", "--radius", "5"]
+    assert kfield.main(argv) == 0
+    records = json.loads(out.read_text())
+    assert [r["problem"]["tip"] for r in records] == ["cut", "grown"]
+    assert out.with_suffix(".png").stat().st_size > 0

@@ -128,3 +128,22 @@ def test_plate_w_is_refined_until_it_moves_less_than_the_tolerance(monkeypatch):
     if lefm.cells > 20:
         assert abs(w(lefm.cells // 2) / w(lefm.cells // 4) - 1.0) >= 0.004
     assert plates.plate_lefm(case, fast=True).change is None
+
+
+def test_senb_energy_release_meets_astm_for_narrow_supports_and_rises_for_boxes():
+    """The SENB's FEM (perifrac.reference.fem.senb_energy_release) against ASTM E399's K of a
+    beam on point supports (S = 4 W, a / W = 0.5; an independent closed form): with supports
+    and load 2 mm wide it needs 1.4 % more load (measured 46.82 against 46.19 kN; the 24 mm
+    overhangs and the 2 mm patches), bounded at 2 %. Boxes 12 mm wide, the example's, hold the
+    ends against rotation: measured 51.26 kN, 11 % above, bounded below at 8 %."""
+    import math
+
+    from perifrac.reference.closed_forms import senb_critical_load
+    from perifrac.reference.fem import senb_energy_release
+
+    E, G0 = 22.0e9, 110.0  # the paper's concrete, section 4
+    astm = senb_critical_load(E, G0, 0.1, 0.4, 0.05, 1.0)
+    narrow = math.sqrt(G0 / senb_energy_release(0.224, 0.1, 0.05, (0.199, 0.201), 0.001, E))
+    boxes = math.sqrt(G0 / senb_energy_release(0.224, 0.1, 0.05, (0.194, 0.206), 0.006, E))
+    assert abs(narrow / astm - 1.0) < 0.02
+    assert boxes > 1.08 * astm
