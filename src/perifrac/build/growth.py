@@ -36,7 +36,8 @@ mode of the load.
 Cost: one factorisation of the cut body's stiffness, one back-substitution per unknown at the
 ends of those bonds (A^{-1} restricted to them, G = A^{-1}[P, P]), and per event a
 Sherman-Morrison-Woodbury update of (I - G D)^{-1} on those unknowns, D the stiffness of the
-bonds broken so far. Nothing else of the body is solved again.
+bonds broken so far. Nothing else of the body is solved again. A material whose stiffness is
+not a sum over bonds (LPS) is solved whole at each event instead (:class:`WholeStage`).
 """
 
 from __future__ import annotations
@@ -111,15 +112,10 @@ class Growth:
 
 
 def check_material(model, tips: tuple[GrownTip, ...]) -> None:
-    """Refuse a material whose stiffness is not a sum over bonds: its broken bonds change
-    the stiffness beyond their own ends, which the restricted solve does not hold."""
-    if tips and not getattr(model.material, "additive_stiffness", False):
-        raise CaseError(
-            f"geometry.cracks[{tips[0].index}].tip",
-            "grown",
-            "grows on the bond-based material only so far (material.model: bond)",
-        )
-    if tips and not hasattr(model.material, "entry_stiffness_coo"):
+    """Refuse a material the stage cannot grow on: a sum over bonds needs each bond's own
+    stiffness (``entry_stiffness_coo``); other materials are solved whole (WholeStage)."""
+    additive = getattr(model.material, "additive_stiffness", False)
+    if tips and additive and not hasattr(model.material, "entry_stiffness_coo"):
         raise CaseError(
             f"geometry.cracks[{tips[0].index}].tip",
             "grown",
@@ -134,7 +130,8 @@ def grow_tips(model, tips: tuple[GrownTip, ...]) -> tuple[Growth, ...]:
         return ()
     check_material(model, tips)
     t0 = time.perf_counter()
-    stage = LinearStage(model, tips)
+    additive = getattr(model.material, "additive_stiffness", False)
+    stage = (LinearStage if additive else WholeStage)(model, tips)
     out = []
     for tip in tips:
         out.append(stage.grow(tip, t0))
@@ -156,13 +153,24 @@ def teeth(series: np.ndarray, dx: float) -> np.ndarray:
     return np.array(out, dtype=np.int64)
 
 
+def _fracture_energies(model, s0: np.ndarray) -> np.ndarray:
+    """The energy that breaking each bond entry dissipates, up to a common factor: bond-based
+    1/2 c s0^2 |xi| V_j V_ij (cv holds c V_j, times V_ij / V_j where the rule fixes it); LPS
+    (its deviatoric part) w s0^2 |xi|^2 V_j V_ij (cv holds w V_ij)."""
+    bonds, material = model.bonds, model.material
+    if getattr(material, "model", "bond") == "lps":
+        return bonds.cv * bonds.lengths**2 * s0**2
+    vfac = bonds.vfac if getattr(material, "current_rule", False) else 1.0
+    return bonds.cv * vfac * bonds.lengths * s0**2
+
+
 class LinearStage:
     """The linear stage shared by the tips: the cut body's factor, the restricted Green's
     function G on the unknowns at the ends of every breakable bond, and (I - G D)^{-1}."""
 
     def __init__(self, model, tips: tuple[GrownTip, ...]):
         from perifrac.schema import StaticSolver
-        from perifrac.solvers.static import StaticSolve, row_volumes, stiffness_matrix
+        from perifrac.solvers.static import StaticSolve, row_volumes
 
         spec = StaticSolver(type="static")
         self.model = view = dataclasses.replace(
@@ -204,6 +212,29 @@ class LinearStage:
         watched &= ~(on_support[self.rows] | on_support[self.cols])
         watched[every] = False
         self.watched = np.flatnonzero(watched)
+        self.broken = np.zeros(bonds.n_entries, dtype=bool)
+        s0 = np.broadcast_to(np.asarray(model.material.damage.s0, dtype=float), self.rows.shape)
+        self.s0 = s0
+        self.energy = _fracture_energies(model, s0)
+        self.x, self.d, self.state0 = x, d, state0
+        weights = row_volumes(model)
+        self.weights = np.ones(n * d) if weights is None else weights
+        if self.restricted:
+            self._restrict(ends, tips)
+
+    #: whether the stage solves on A^{-1} restricted to the bonds' ends (LinearStage) or on
+    #: the whole body (WholeStage)
+    restricted = True
+
+    def _restrict(self, ends: np.ndarray, tips: tuple[GrownTip, ...]) -> None:
+        """G on the unknowns at ``ends``, and the load's solution there."""
+        from perifrac.solvers.static import stiffness_matrix
+
+        solver, model = self.solver, self.model
+        n, d = model.n, model.dim
+        c = model.conditions
+        fixed = c.fixed.astype(bool)
+        state0 = self.state0
         dofs = (ends[:, None] * d + np.arange(d)).ravel()
         position = np.full(n * d, -1, dtype=np.int64)
         position[solver.free] = np.arange(solver.free.size)
@@ -222,11 +253,10 @@ class LinearStage:
         self.local = np.full(n * d, p, dtype=np.int64)  # unknowns outside P: slot p, zero
         self.local[dofs] = np.arange(p)
         # the right-hand sides of the load and of the constant loads, as the static solve's
-        weights = row_volumes(model)
-        w = np.ones(n * d) if weights is None else weights
+        w = self.weights
         solver._refactor(state0)
         self.factorisations = 1
-        matrix = stiffness_matrix(view, state0)
+        matrix = stiffness_matrix(model, state0)
 
         def rhs(body_force, prescribed):
             u = np.where(fixed, prescribed, 0.0).ravel()
@@ -246,15 +276,6 @@ class LinearStage:
         self.g = g
         self.m = np.eye(p)  # (I - G D)^{-1}
         self.dmat = np.zeros((p, p))  # D, the stiffness of the broken bonds on P
-        self.broken = np.zeros(bonds.n_entries, dtype=bool)
-        self.weights = w
-        s0 = np.broadcast_to(np.asarray(model.material.damage.s0, dtype=float), self.rows.shape)
-        self.s0 = s0
-        # the fracture energy of a bond entry, up to a common factor: 1/2 c s0^2 |xi| V_j V_ij
-        material = model.material
-        vfac = bonds.vfac if getattr(material, "current_rule", False) else 1.0
-        self.energy = bonds.cv * vfac * bonds.lengths * s0**2
-        self.x, self.d, self.state0 = x, d, state0
 
     def _bond_of(self, entries: np.ndarray, lam: np.ndarray) -> np.ndarray:
         """The two entries of the bond of least load (the first in entry order of a tie)."""
@@ -263,6 +284,14 @@ class LinearStage:
         return entries[
             (self.rows[entries] == j) & (self.cols[entries] == i) | (entries == entries[k])
         ]
+
+    def snapshot(self):
+        """What :meth:`restore` takes back to: the broken bonds and what holds them."""
+        return self.m.copy(), self.dmat.copy(), self.broken.copy()
+
+    def restore(self, snap) -> None:
+        m, dmat, broken = snap
+        self.m, self.dmat, self.broken = m.copy(), dmat.copy(), broken.copy()
 
     def broken_entries(self) -> np.ndarray:
         return np.flatnonzero(self.broken)
@@ -353,12 +382,11 @@ class LinearStage:
         a, b = self.ends
         across = tip.segment.cuts(a, b) & (self.state0 == INTACT)
         dx = self.model.lattice.dx
-        start, start_d = self.m.copy(), self.dmat.copy()
+        start = self.snapshot()
         # the compliance of the body cut to the tip, which the grown one is to match
         self._break(np.flatnonzero(across))
         cut = self.compliance()
-        self.broken[across] = False
-        self.m, self.dmat = start.copy(), start_d.copy()
+        self.restore(start)
         reached = []  # the length grown when the compliance reached the cut's
 
         def stop(grown: float, compliance: float) -> bool:
@@ -386,9 +414,8 @@ class LinearStage:
             )
         stop_at = int(near[np.argmin(np.abs(series[near, 1] - aim))])
         # back to the grown state: the events before ``stop_at``
-        self.broken[np.concatenate(picks[stop_at:])] = False
         kept = np.concatenate(picks[:stop_at]) if stop_at else np.zeros(0, dtype=np.int64)
-        self.m, self.dmat = start, start_d
+        self.restore(start)
         if kept.size:
             self._break(kept)
         return Growth(
@@ -403,3 +430,75 @@ class LinearStage:
             unknowns=self.p,
             wall_s=time.perf_counter() - t0,
         )
+
+
+class WholeStage(LinearStage):
+    """The linear stage on the whole body, for a material whose stiffness is not a sum over
+    bonds (LPS: a broken bond changes the dilatation of both its particles, so the stiffness
+    changes over their families, beyond the bond's ends). Each new set of broken bonds is
+    solved anew by the static solver's own linear solve (for LPS: CG on its tangent,
+    preconditioned by its bond-based majorant, whose factor the broken bonds correct by
+    Woodbury): the events cost a solve each, not a dense update."""
+
+    restricted = False
+
+    def __init__(self, model, tips: tuple[GrownTip, ...]):
+        from perifrac.solvers.static import StaticSolve
+
+        super().__init__(model, tips)
+        view = self.model
+        self.state = StaticSolve.init(view, 1.0)  # its bond states: the stage's
+        fixed = view.conditions.fixed.astype(bool)
+        c = view.conditions
+        rhs = []
+        for lam in (1.0, 0.0):  # the residual at the prescribed displacements, free ones at 0
+            self.state.u[:] = np.where(fixed, lam * c.u_fix_load + c.u_fix_const, 0.0)
+            r, _, _ = self.solver._residual(self.state, lam)
+            rhs.append(r[self.solver.free])
+        self.rhs = np.column_stack([rhs[0] - rhs[1], rhs[1]])
+        self.has_const = bool(np.any(self.rhs[:, 1]))
+        self.state.u[:] = 0.0
+        self.p = self.solver.free.size
+        self._solution = None
+        self._start = float(self.rhs[:, 0] @ self._solve()[:, 0])
+
+    def _solve(self) -> np.ndarray:
+        """The load's and the constant loads' solutions on the free unknowns, for the bonds
+        broken now (kept until they change)."""
+        if self._solution is None:
+            state, solver = self.state, self.solver
+            cols = [solver._solve(state, self.rhs[:, k].copy(), 1e-12) for k in (0, 1)]
+            self._solution = np.column_stack(cols)
+        return self._solution
+
+    def reload(self, rhs: np.ndarray) -> None:
+        self.rhs[:, 0] = rhs
+        self._solution = None
+
+    def _loads(self, entries: np.ndarray) -> np.ndarray:
+        n, d = self.model.n, self.d
+        full = np.zeros((n * d, 2))
+        full[self.solver.free] = self._solve()
+        full = full.reshape(n, d, 2)
+        rows, cols = self.rows[entries], self.cols[entries]
+        xi = self.x[cols] - self.x[rows]
+        s = np.einsum("kd,kdc->kc", xi, full[cols] - full[rows]) / np.sum(xi * xi, axis=1)[:, None]
+        margin = self.s0[entries] - (s[:, 1] if self.has_const else 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where((s[:, 0] > 0.0) & (margin > 0.0), margin / s[:, 0], np.inf)
+
+    def _break(self, entries: np.ndarray) -> None:
+        self.broken[entries] = True
+        self.state.bond_state[entries] = BROKEN
+        self._solution = None
+
+    def compliance(self) -> float:
+        return float(self.rhs[:, 0] @ self._solve()[:, 0]) - self._start
+
+    def snapshot(self):
+        return self.broken.copy()
+
+    def restore(self, snap) -> None:
+        self.broken = snap.copy()
+        self.state.bond_state[:] = np.where(snap, BROKEN, self.state0)
+        self._solution = None

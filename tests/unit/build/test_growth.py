@@ -191,14 +191,37 @@ def test_growth_without_a_grown_tip_is_refused(build):
         build(data)
 
 
-def test_lps_tips_are_refused_in_one_line(build):
-    from perifrac.errors import CaseError
+def test_an_lps_tip_grows_on_the_whole_body_and_starts_where_it_runs():
+    """LPS (nu = 0.25): its stiffness is not a sum over bonds, so each event is a whole-body
+    solve (WholeStage). The plate's search then starts at the stage's arrest load (measured
+    1.534 against 1.5262: the nonlinear body, as in bond-based) and runs at once."""
+    from perifrac.case import from_mapping
+    from perifrac.run import prepare, run_case
 
     data = edge_plate()
     data["material"].update(model="lps", poissons_ratio=0.25)
-    with pytest.raises(CaseError, match="bond-based material only") as exc:
+    case = from_mapping(data)
+    model, dt = prepare(case)
+    (g,) = model.growth
+    assert g.bonds > 0 and abs(g.grown - g.length) <= model.lattice.dx
+    assert g.unknowns > 1000  # every free unknown of the 600-particle plate: solved whole
+    cl = run_case(case, None, prepared=(model, dt)).summary["critical_load"]
+    first, critical = cl["first_damage"] / TRACTION, cl["value"] / TRACTION
+    assert g.arrest_load <= first <= 1.01 * g.arrest_load
+    assert critical <= 1.02 * first
+
+
+def test_a_calibrated_lps_s0_with_grown_tips_is_refused_in_one_line(build):
+    """The LPS table holds cut tips only: a grown tip with the calibrated LPS s0 would take a
+    cut tip's factor, so it is refused."""
+    from perifrac.errors import CaseError
+
+    data = edge_plate()
+    data["material"].update(model="lps", poissons_ratio=1.0 / 3.0)
+    data["material"]["critical_stretch"] = {"source": "calibrated"}
+    with pytest.raises(CaseError, match="cut pre-cracks only") as exc:
         build(data)
-    assert exc.value.key == "geometry.cracks[0].tip"
+    assert exc.value.key == "material.critical_stretch.source"
 
 
 def test_the_summary_and_the_cli_report_the_growth(tmp_path, capsys):
