@@ -111,16 +111,20 @@ class Growth:
         return out
 
 
-def check_material(model, tips: tuple[GrownTip, ...]) -> None:
-    """Refuse a material the stage cannot grow on: a sum over bonds needs each bond's own
-    stiffness (``entry_stiffness_coo``); other materials are solved whole (WholeStage)."""
-    additive = getattr(model.material, "additive_stiffness", False)
-    if tips and additive and not hasattr(model.material, "entry_stiffness_coo"):
+def stage_for(model, tips: tuple[GrownTip, ...]) -> LinearStage:
+    """The linear stage of ``tips`` on ``model``: restricted to the bonds' ends where the
+    stiffness is a sum over bonds (:class:`LinearStage`), else on the whole body
+    (:class:`WholeStage`); refuses a sum over bonds without each bond's own stiffness
+    (``entry_stiffness_coo``)."""
+    if not getattr(model.material, "additive_stiffness", False):
+        return WholeStage(model, tips)
+    if not hasattr(model.material, "entry_stiffness_coo"):
         raise CaseError(
             f"geometry.cracks[{tips[0].index}].tip",
             "grown",
             f"needs a material that assembles its bonds' stiffness ({type(model.material)})",
         )
+    return LinearStage(model, tips)
 
 
 def grow_tips(model, tips: tuple[GrownTip, ...]) -> tuple[Growth, ...]:
@@ -128,10 +132,8 @@ def grow_tips(model, tips: tuple[GrownTip, ...]) -> tuple[Growth, ...]:
     entries in ``model.bonds.state0`` and return what each growth did."""
     if not tips:
         return ()
-    check_material(model, tips)
     t0 = time.perf_counter()
-    additive = getattr(model.material, "additive_stiffness", False)
-    stage = (LinearStage if additive else WholeStage)(model, tips)
+    stage = stage_for(model, tips)
     out = []
     for tip in tips:
         out.append(stage.grow(tip, t0))
@@ -189,7 +191,7 @@ class LinearStage:
         # each bond's two entries tested alike: from its lower-numbered end (a bond that
         # touches the crack's end would otherwise cross it one way and not the other)
         a, b = x[np.minimum(self.rows, self.cols)], x[np.maximum(self.rows, self.cols)]
-        self.ends = (a, b)
+        self.bond_ends = (a, b)
         self.candidates = {}
         for tip in tips:
             allowed = tip.region.cuts(a, b) & (state0 == INTACT)
@@ -219,15 +221,11 @@ class LinearStage:
         self.x, self.d, self.state0 = x, d, state0
         weights = row_volumes(model)
         self.weights = np.ones(n * d) if weights is None else weights
-        if self.restricted:
-            self._restrict(ends, tips)
+        self._setup_solve(ends, tips)
 
-    #: whether the stage solves on A^{-1} restricted to the bonds' ends (LinearStage) or on
-    #: the whole body (WholeStage)
-    restricted = True
-
-    def _restrict(self, ends: np.ndarray, tips: tuple[GrownTip, ...]) -> None:
-        """G on the unknowns at ``ends``, and the load's solution there."""
+    def _setup_solve(self, ends: np.ndarray, tips: tuple[GrownTip, ...]) -> None:
+        """G on the unknowns at ``ends`` (the ends of the bonds that may break), and the
+        load's solution there."""
         from perifrac.solvers.static import stiffness_matrix
 
         solver, model = self.solver, self.model
@@ -256,11 +254,13 @@ class LinearStage:
         w = self.weights
         solver._refactor(state0)
         self.factorisations = 1
-        matrix = stiffness_matrix(model, state0)
 
         def rhs(body_force, prescribed):
             u = np.where(fixed, prescribed, 0.0).ravel()
-            return (w * body_force.ravel() - matrix @ u)[solver.free]
+            out = w * body_force.ravel()
+            if np.any(u):  # the whole body's matrix, for the prescribed unknowns' columns
+                out -= stiffness_matrix(model, state0) @ u
+            return out[solver.free]
 
         load = rhs(c.b_load, c.u_fix_load)
         const = rhs(c.b_const, c.u_fix_const)
@@ -337,12 +337,16 @@ class LinearStage:
         xi = self.x[self.cols[entries]] - self.x[self.rows[entries]]
         l2 = np.sum(xi * xi, axis=1)
         du = u[ja] - u[ia]  # (ne, d, 2)
-        s = np.einsum("kd,kdc->kc", xi, du) / l2[:, None]
-        s1, sc = s[:, 0], s[:, 1]
-        margin = self.s0[entries] - (sc if self.has_const else 0.0)
+        return self._to_loads(entries, np.einsum("kd,kdc->kc", xi, du) / l2[:, None])
+
+    def _to_loads(self, entries: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """The load factor at which each of ``entries`` reaches s0, from its stretch under
+        the load and under the constant loads (``s``, shape (ne, 2)); inf where the load
+        does not stretch it."""
+        s1 = s[:, 0]
+        margin = self.s0[entries] - (s[:, 1] if self.has_const else 0.0)
         with np.errstate(divide="ignore", invalid="ignore"):
-            lam = np.where((s1 > 0.0) & (margin > 0.0), margin / s1, np.inf)
-        return lam
+            return np.where((s1 > 0.0) & (margin > 0.0), margin / s1, np.inf)
 
     def reload(self, rhs: np.ndarray) -> None:
         """A new load: ``rhs`` on the free unknowns of the cut body (the constant loads'
@@ -355,7 +359,7 @@ class LinearStage:
         before each event; returns :attr:`Growth.loads` and each event's bond entries."""
         entries = self.candidates[tip.index]
         entries = entries[~self.broken[entries]]
-        a, b = self.ends
+        a, b = self.bond_ends
         across = tip.segment.cuts(a, b) & (self.state0 == INTACT)
         target = float(self.energy[across].sum())
         loads, picks = [], []
@@ -379,7 +383,7 @@ class LinearStage:
         return np.array(loads, dtype=float).reshape(-1, 3), picks
 
     def grow(self, tip: GrownTip, t0: float) -> Growth:
-        a, b = self.ends
+        a, b = self.bond_ends
         across = tip.segment.cuts(a, b) & (self.state0 == INTACT)
         dx = self.model.lattice.dx
         start = self.snapshot()
@@ -440,18 +444,17 @@ class WholeStage(LinearStage):
     preconditioned by its bond-based majorant, whose factor the broken bonds correct by
     Woodbury): the events cost a solve each, not a dense update."""
 
-    restricted = False
-
-    def __init__(self, model, tips: tuple[GrownTip, ...]):
+    def _setup_solve(self, ends: np.ndarray, tips: tuple[GrownTip, ...]) -> None:
+        """The load's and the constant loads' right-hand sides: the residual at the
+        prescribed displacements, the free unknowns at 0."""
         from perifrac.solvers.static import StaticSolve
 
-        super().__init__(model, tips)
         view = self.model
         self.state = StaticSolve.init(view, 1.0)  # its bond states: the stage's
         fixed = view.conditions.fixed.astype(bool)
         c = view.conditions
         rhs = []
-        for lam in (1.0, 0.0):  # the residual at the prescribed displacements, free ones at 0
+        for lam in (1.0, 0.0):
             self.state.u[:] = np.where(fixed, lam * c.u_fix_load + c.u_fix_const, 0.0)
             r, _, _ = self.solver._residual(self.state, lam)
             rhs.append(r[self.solver.free])
@@ -467,8 +470,13 @@ class WholeStage(LinearStage):
         broken now (kept until they change)."""
         if self._solution is None:
             state, solver = self.state, self.solver
-            cols = [solver._solve(state, self.rhs[:, k].copy(), 1e-12) for k in (0, 1)]
-            self._solution = np.column_stack(cols)
+            load = solver._solve(state, self.rhs[:, 0].copy(), 1e-12)
+            const = (
+                solver._solve(state, self.rhs[:, 1].copy(), 1e-12)
+                if self.has_const
+                else np.zeros_like(load)
+            )
+            self._solution = np.column_stack([load, const])
         return self._solution
 
     def reload(self, rhs: np.ndarray) -> None:
@@ -482,10 +490,10 @@ class WholeStage(LinearStage):
         full = full.reshape(n, d, 2)
         rows, cols = self.rows[entries], self.cols[entries]
         xi = self.x[cols] - self.x[rows]
-        s = np.einsum("kd,kdc->kc", xi, full[cols] - full[rows]) / np.sum(xi * xi, axis=1)[:, None]
-        margin = self.s0[entries] - (s[:, 1] if self.has_const else 0.0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where((s[:, 0] > 0.0) & (margin > 0.0), margin / s[:, 0], np.inf)
+        du = full[cols] - full[rows]  # (ne, d, 2)
+        return self._to_loads(
+            entries, np.einsum("kd,kdc->kc", xi, du) / np.sum(xi * xi, 1)[:, None]
+        )
 
     def _break(self, entries: np.ndarray) -> None:
         self.broken[entries] = True

@@ -332,7 +332,7 @@ def r_curve(problem: KFieldProblem, horizons: float = R_CURVE_HORIZONS) -> dict:
     import time
 
     from perifrac.build.cracks import GrownTip
-    from perifrac.build.growth import LinearStage, teeth
+    from perifrac.build.growth import stage_for, teeth
     from perifrac.geometry.cracks import Crack
 
     t0 = time.perf_counter()
@@ -347,7 +347,7 @@ def r_curve(problem: KFieldProblem, horizons: float = R_CURVE_HORIZONS) -> dict:
         crack.along(1.0, 1.0 + length / crack.length),
         crack.along(1.0, 1.0 + (length + delta + dx) / crack.length),
     )
-    stage = LinearStage(model, (ahead,))
+    stage = stage_for(model, (ahead,))
     tip = problem.tip_point
     direction = (tip - np.asarray(crack.points[0])) / crack.length
 

@@ -36,21 +36,6 @@ class Crack:
         corners = (a, b) if len(p) == 2 else (a, b, a + p[2] - p[0])
         return Crack(tuple(tuple(float(v) for v in c) for c in corners))
 
-    def near(self, points: np.ndarray, distance: float) -> np.ndarray:
-        """Mask of ``points`` (n, d) within ``distance`` of this crack: of the segment in 2D,
-        of the parallelogram in 3D."""
-        p = np.asarray(self.points, dtype=float)
-        e1 = p[1] - p[0]
-        rel = points - p[0]
-        if len(p) == 2:
-            t = np.clip(rel @ e1 / (e1 @ e1), 0.0, 1.0)
-            return np.linalg.norm(rel - t[:, None] * e1, axis=1) <= distance
-        e2 = p[2] - p[0]
-        g = np.array([[e1 @ e1, e1 @ e2], [e1 @ e2, e2 @ e2]])
-        st = np.clip(np.linalg.solve(g, np.stack([rel @ e1, rel @ e2])).T, 0.0, 1.0)
-        nearest = st[:, :1] * e1 + st[:, 1:] * e2  # of the clipped coordinates: a bound
-        return np.linalg.norm(rel - nearest, axis=1) <= distance
-
     def cuts(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Mask of the segments a-b (each shape (n, d)) that cross this crack."""
         p = np.asarray(self.points, dtype=float)
