@@ -24,7 +24,7 @@ import yaml
 from perifrac.build import build_model
 from perifrac.case import from_mapping, load_case
 from perifrac.run import run_case
-from tests.robustness.conftest import notched_bar, pulled_bar
+from tests.robustness.conftest import ADR, DAMPED, notched_bar, pulled_bar
 
 # the launcher beside this Python first: the pip wheels' MPICH, which mpi4py was built for
 _BESIDE = Path(sys.executable).with_name("mpiexec")
@@ -43,6 +43,8 @@ pytestmark = pytest.mark.skipif(
 RANKS = 2
 SRC = str(Path(__file__).resolve().parents[2] / "src")
 ROOT = str(Path(__file__).resolve().parents[2])
+#: runs several perifrac commands in one launch (tests/parallel/mpi_driver.py)
+DRIVER = str(Path(__file__).with_name("mpi_driver.py"))
 
 
 #: gauges of the notched bar (issue 18): its mouth opening, a section force and the crack tip
@@ -183,6 +185,23 @@ def explicit_2d_grown() -> dict:
 
 
 CASES["explicit_2d_grown"] = explicit_2d_grown
+
+
+def blocks_one_rank(solver: dict) -> dict:
+    """The notched bar with a weak block (s0 = 2.5e-4, a quarter of the rest's) in its
+    right fifth only, which the bisection gives to rank 1 alone (issue 33: the smallest s0,
+    which sets ADR's and the damped solver's increment split, had been rank 1's alone, and
+    the ranks split the load differently and hung in different collectives)."""
+    data = notched_bar(dict(solver))
+    data["name"] = f"blocks_one_rank_{solver['type']}"
+    data["sets"]["weak_end"] = {"box": {"lower": [0.08, 0.0], "upper": [0.1, 0.02]}}
+    weak = {"critical_stretch": {"source": "value", "value": 2.5e-4}}
+    data["blocks"] = [{"name": "weak", "set": "weak_end", "material": weak}]
+    return data
+
+
+CASES["adr_blocks_one_rank"] = lambda: blocks_one_rank(ADR)
+CASES["damped_blocks_one_rank"] = lambda: blocks_one_rank(DAMPED)
 CASES["damped_search"] = lambda: search("damped")
 CASES["adr_search"] = lambda: search("adr")
 CASES["explicit_2d_lps"] = lambda: lps(explicit_2d(), "bar2d_lps")
@@ -276,9 +295,8 @@ def runs(tmp_path_factory):
     cmds.append(["run", str(path), "--out", str(root / "static"), "--quiet"])
     args = [a for cmd in cmds for a in [*cmd, "--"]]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
-    driver = str(Path(__file__).with_name("mpi_driver.py"))
     out = subprocess.run(
-        [MPIEXEC, "-n", str(RANKS), sys.executable, driver, *args],
+        [MPIEXEC, "-n", str(RANKS), sys.executable, DRIVER, *args],
         capture_output=True,
         text=True,
         env=env,
@@ -385,6 +403,27 @@ def test_static_is_refused_on_several_ranks(runs):
     assert len(lines) == 1, stderr  # one line, from rank 0
     assert "static" in lines[0] and "MPI" in lines[0]
     assert not (root / "static").exists()
+
+
+def test_info_prints_the_whole_bodys_s0_on_two_ranks(tmp_path):
+    """The weak block lies on rank 1 alone: rank 0, which prints, reports the smallest s0 of
+    the whole body as the serial run does (issue 33: it had printed its own, 0.001)."""
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump(blocks_one_rank(ADR)))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
+    lines = {}
+    for n in (1, RANKS):
+        out = subprocess.run(
+            [MPIEXEC, "-n", str(n), sys.executable, DRIVER, "info", str(path)],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=120,
+        )
+        assert out.returncode == 0, out.stderr
+        lines[n] = [ln for ln in out.stdout.splitlines() if ln.startswith("s0 ")]
+    assert lines[1] == lines[RANKS] and len(lines[1]) == 1
+    assert "0.00025" in lines[1][0]  # the weak block's s0, as the case gives it
 
 
 def test_a_serial_run_never_imports_mpi4py(tmp_path):

@@ -18,6 +18,7 @@ from perifrac.material.interface import Material
 from perifrac.model import Bonds, Model, Settings
 from perifrac.output.checkpoint import case_hash
 from perifrac.schema import Case
+from perifrac.serial import SERIAL
 
 
 def build_model(case: Case, grow: bool = True) -> Model:
@@ -48,6 +49,7 @@ def assemble(
     cols: np.ndarray,
     points: np.ndarray,
     exchange=None,
+    comm=SERIAL,
 ) -> tuple[Bonds, Material]:
     """The :class:`~perifrac.model.Bonds` of ``family`` and the material on them, for the
     serial model and for a rank's (:func:`perifrac.parallel.partition.build_local_model`).
@@ -65,6 +67,9 @@ def assemble(
     exchange
         A rank's halo exchange (None serially), which fills the ghosts' rows of what the
         material and the surface correction compute per particle.
+    comm
+        A rank's communicator (:data:`~perifrac.serial.SERIAL` serially): the blocks' s0 per
+        entry is decided over the whole body's entries.
     """
     lattice = body.lattice
     xi = lattice.points[cols] - lattice.points[rows]
@@ -74,7 +79,7 @@ def assemble(
     material = body.material
     if body.blocks is not None:
         cv, state0, material = block_bonds(
-            body.blocks, rows, cols, family.lengths, state0, xi, off
+            body.blocks, rows, cols, family.lengths, state0, xi, off, comm
         )
     factors = material_factory(case.material).surface_factors(
         case, body.material, points, family, exchange

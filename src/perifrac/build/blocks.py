@@ -13,6 +13,7 @@ from perifrac.errors import CaseError
 from perifrac.material.blocks import BlockMap, Blocks
 from perifrac.material.bond_based import BondBased
 from perifrac.schema import Case, InterfaceSpec
+from perifrac.serial import SERIAL
 
 #: what makes a block's material: (case, horizon (m), particle volume (m^3)) -> material
 MakeMaterial = Callable[[Case, float, float], BondBased]
@@ -129,16 +130,18 @@ def block_bonds(
     state0: np.ndarray,
     vectors: np.ndarray,
     off: dict[str, np.ndarray],
+    comm=SERIAL,
 ) -> tuple[np.ndarray, np.ndarray, BondBased]:
     """(cv, state0, material) of the bond entries rows[k] -> cols[k] (global particle
     indices, shape (nb,)) of vectors ``vectors`` (nb, d) of a body with blocks, ``off`` the
     neighbours' volumes and radii off a lattice (:func:`neighbour_volumes`): each entry's
     micro-modulus, the initial states ``state0`` with the entries that touch an unbreakable
-    block made so, and the material (its s0 per entry where the entries' s0 differ)."""
+    block made so, and the material (its s0 per entry where the entries' s0 differ over the
+    whole body: the ranks of ``comm`` join their values)."""
     cv, s0 = blocks.bond_constants(rows, cols, lengths, vectors, **off)
     state0 = state0.copy()
     state0[blocks.unbreakable(rows, cols)] = UNBREAKABLE
-    return cv, state0, blocks.material(s0, state0 == UNBREAKABLE)
+    return cv, state0, blocks.material(s0, state0 == UNBREAKABLE, comm)
 
 
 def check_no_interface(case: Case) -> None:

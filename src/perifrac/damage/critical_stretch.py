@@ -20,6 +20,7 @@ from numba.extending import overload
 
 from perifrac.bonds.arrays import INTACT
 from perifrac.damage.interface import bond_fails, damaged_coef, entry_value
+from perifrac.serial import SERIAL
 
 
 class CriticalStretchParams(NamedTuple):
@@ -96,12 +97,19 @@ class CriticalStretch:
         """(s0,): what a bond entry of material blocks takes of it."""
         return (self.critical_stretch,)
 
-    def over_entries(self, stretches: np.ndarray, unbreakable: np.ndarray) -> CriticalStretch:
+    def over_entries(
+        self, stretches: np.ndarray, unbreakable: np.ndarray, comm=SERIAL
+    ) -> CriticalStretch:
         """This rule over bond entries of s0 ``stretches[0]`` (shape (1, nb)): one s0 where
         the breakable entries share one (or there are none), else one per entry (inf on the
-        unbreakable ones; the smallest breakable one is the critical stretch)."""
+        unbreakable ones; the smallest breakable one is the critical stretch).
+
+        The values are those of the whole body: a rank's entries (``comm``, a parallel run)
+        are joined with every other rank's, so that all ranks take the same kind of s0 and
+        the same smallest one, which the increment bounds read (issue 33: a weak block on
+        one rank alone had given the ranks different ADR splits, and a hang)."""
         s0 = stretches[0]
-        values = np.unique(s0[~unbreakable])
+        values = np.unique(np.asarray(comm.concat(np.unique(s0[~unbreakable]).tolist())))
         if values.size <= 1:
             return CriticalStretch(float(values[0]) if values.size else self.critical_stretch)
         return CriticalStretch(np.where(unbreakable, np.inf, s0), float(values.min()))

@@ -47,6 +47,7 @@ from numba.extending import overload
 
 from perifrac.bonds.arrays import BROKEN, INTACT
 from perifrac.damage.interface import HistoryField, bond_fails, damaged_coef, entry_value
+from perifrac.serial import SERIAL
 
 #: the softening laws of ``material.damage.law`` (``brittle`` is the critical stretch)
 LAWS = ("bilinear", "trilinear", "exponential")
@@ -285,12 +286,17 @@ class Softening:
         """(s_y, s_c): what a bond entry of material blocks takes of it."""
         return (self.onset_stretch, self.critical_stretch)
 
-    def over_entries(self, stretches: np.ndarray, unbreakable: np.ndarray) -> Softening:
+    def over_entries(
+        self, stretches: np.ndarray, unbreakable: np.ndarray, comm=SERIAL
+    ) -> Softening:
         """This law over bond entries of s_y ``stretches[0]`` and s_c ``stretches[1]``
         (shape (2, nb)): one pair where the breakable entries share one, else one per entry
-        (the unbreakable entries, which never soften, take the first breakable pair)."""
+        (the unbreakable entries, which never soften, take the first breakable pair). The
+        pairs are the whole body's, joined over the ranks of ``comm`` (as
+        :meth:`~perifrac.damage.critical_stretch.CriticalStretch.over_entries`)."""
         sy, sc = stretches
-        pairs = np.unique(stretches[:, ~unbreakable], axis=1)
+        mine = np.unique(stretches[:, ~unbreakable], axis=1).T.tolist()
+        pairs = np.unique(np.asarray(comm.concat(mine), dtype=float).reshape(-1, 2), axis=0).T
         same = {"knee": self.knee, "decay": self.decay, "sources": self.sources}
         if pairs.shape[1] <= 1:
             one = pairs[:, 0] if pairs.shape[1] else self.entry_stretches

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from perifrac.material.bond_based import BondBased
+from perifrac.serial import SERIAL
 
 #: the rules of ``interface.rule``
 INTERFACE_RULES = ("weaker", "mean", "given")
@@ -184,13 +185,15 @@ class Blocks:
         ids = self.map.ids
         return ~self.breakable[ids[rows]] | ~self.breakable[ids[cols]]
 
-    def material(self, s0: np.ndarray, unbreakable: np.ndarray) -> BondBased:
+    def material(self, s0: np.ndarray, unbreakable: np.ndarray, comm=SERIAL) -> BondBased:
         """The body's material for bond entries of stretches ``s0`` ((p, nb), as
         :meth:`bond_constants` gives them): block 0's with its damage model over them
         (:meth:`~perifrac.damage.critical_stretch.CriticalStretch.over_entries`: one value
-        where the breakable entries share one, else one per entry)."""
+        where the breakable entries share one, else one per entry; the values those of every
+        rank of ``comm``)."""
         base = self.materials[0]
-        return dataclasses.replace(base, damage=base.damage.over_entries(s0, unbreakable))
+        damage = base.damage.over_entries(s0, unbreakable, comm)
+        return dataclasses.replace(base, damage=damage)
 
 
 def block_counts(blocks: BlockMap, rows: np.ndarray, cols: np.ndarray, owned: int) -> np.ndarray:

@@ -172,7 +172,9 @@ def build_local_model(case: Case, comm) -> LocalModel:
     family = BondFamily(indptr=indptr, indices=local[cols].astype(np.int32), lengths=bonds.lengths)
     points = np.ascontiguousarray(lat.points[gids])
     # from the global points and sets: the same bits on every rank, and as build_model's
-    local_bonds, material = assemble(case, body, family, gids_rows, cols, points, halo.exchange)
+    local_bonds, material = assemble(
+        case, body, family, gids_rows, cols, points, halo.exchange, comm
+    )
     if grown is not None:  # the grown tips' bonds, broken as in the serial model
         local_bonds.state0[np.isin(gids_rows * n + cols, grown)] = BROKEN
 
