@@ -213,12 +213,49 @@ def run_all(quick: bool = False) -> list[dict]:
     return records
 
 
+def check_json(path: Path) -> None:
+    """Refuse a ``--json`` path that cannot take the records, before the benchmark runs: a
+    symlink (never written through), a directory or another non-file, a missing or
+    unwritable folder. An existing regular file is replaced (its name was given).
+
+    Raises
+    ------
+    CaseError
+        With key ``--json``.
+    """
+    import os
+    import stat
+
+    from perifrac.errors import CaseError
+
+    try:
+        if path.is_symlink():
+            raise CaseError("--json", str(path), "is a symlink; perifrac never writes through one")
+        if path.exists() and not stat.S_ISREG(path.stat().st_mode):
+            raise CaseError("--json", str(path), "must be a file, not a directory or a device")
+        folder = path.parent
+        if not folder.is_dir():
+            raise CaseError("--json", str(path), f"must be in an existing folder; {folder} is not")
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise CaseError(
+                "--json", str(path), f"must be in a folder one can write; {folder} is not"
+            )
+    except OSError as exc:  # a name too long, a loop of links ...
+        raise CaseError("--json", str(path), f"cannot be written: {exc.strerror}") from None
+
+
 def main(quick: bool, json_path: str | None) -> int:
+    """Run the benchmark, print each record as a JSON line and write them all to ``json_path``
+    (checked first, :func:`check_json`; written atomically, never through a symlink)."""
+    from perifrac.output.writers import write_atomic
+
+    if json_path:
+        check_json(Path(json_path))
     if shutil.which("lmp") is None:
         print("LAMMPS (lmp) not on the PATH: peer comparison skipped (`make bench-peers`)")
     records = run_all(quick)
     for rec in records:
         print(json.dumps(rec), flush=True)
     if json_path:
-        Path(json_path).write_text(json.dumps(records, indent=2) + "\n")
+        write_atomic(Path(json_path), json.dumps(records, indent=2) + "\n")
     return 0

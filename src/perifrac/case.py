@@ -28,8 +28,9 @@ from pydantic import BaseModel, ValidationError
 from yaml.events import AliasEvent, CollectionEndEvent, CollectionStartEvent, ScalarEvent
 from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
-from perifrac.errors import MISSING, CaseError, CaseWarning
+from perifrac.errors import MISSING, CaseError, CaseErrors, CaseWarning
 from perifrac.geometry.shapes import body_extent
+from perifrac.manual import KEYS_PAGE
 from perifrac.schema import Case, MaterialSpec, material_schema
 
 
@@ -96,6 +97,14 @@ MAX_INT_CHARS = 24
 
 _INT_TAG = "tag:yaml.org,2002:int"
 _MERGE_TAG = "tag:yaml.org,2002:merge"
+_YAML_TAG = "tag:yaml.org,2002:"
+#: the safe loader's YAML types that no case is made of: ``!!set`` (read in hash order),
+#: ``!!omap`` and ``!!pairs`` (which pydantic would take as lists), ``!!binary`` (as a
+#: string) and ``!!timestamp``; refused by name. Any other tag outside a case's types
+#: (``!!python/...``, ``!foo``) is left to the safe loader, which refuses it
+_REFUSED_TAGS = frozenset(
+    f"{_YAML_TAG}{t}" for t in ("set", "omap", "pairs", "binary", "timestamp")
+)
 
 
 class _CaseLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
@@ -161,6 +170,14 @@ class _Tree:
                 self.where(path), f"line {node.start_mark.line + 1}", "must not contain itself"
             )
         self.open.add(ident)
+        if node.tag in _REFUSED_TAGS:
+            tag = node.tag.replace(_YAML_TAG, "!!")
+            raise CaseError(
+                self.where(path),
+                f"line {node.start_mark.line + 1}",
+                f"has the YAML tag {tag}; a case holds only mappings, lists, strings, "
+                "numbers, booleans and null (quote a string)",
+            )
         n = 1
         if isinstance(node, MappingNode):
             seen: dict[object, int] = {}
@@ -213,11 +230,30 @@ def _load(text: str, key: str = "case"):
         loader.dispose()
 
 
+def _shipped(path: str | Path) -> str:
+    """The hint of a case file that is not there: the examples ship in the package, and
+    the one its name names, if one does (``mode1_plate``, ``examples/mode1_plate.yaml``
+    outside a checkout)."""
+    from perifrac import examples
+
+    stem = Path(path).name.removesuffix(examples.SUFFIX)
+    close = difflib.get_close_matches(stem, examples.names(), n=1, cutoff=0.8)
+    if not close:
+        return "shipped examples: perifrac examples"
+    return (
+        f"shipped examples: perifrac examples (did you mean perifrac examples --copy . "
+        f"{close[0]}?)"
+    )
+
+
 def _read_text(path: str | Path) -> str:
     """The text of a regular file of at most :data:`MAX_BYTES`; a FIFO, device or directory
     is refused without blocking (opened non-blocking, checked by fstat before reading)."""
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    except FileNotFoundError as exc:
+        why = f"must be a readable file ({exc.strerror}); {_shipped(path)}"
+        raise CaseError("case", str(path), why) from None
     except OSError as exc:
         raise CaseError("case", str(path), f"must be a readable file ({exc.strerror})") from None
     try:
@@ -264,11 +300,24 @@ def read_yaml(path: str | Path) -> dict:
 
 
 def _split(key: str) -> list[str | int]:
+    """The parts of a dotted ``--set`` key, list indices as ints: ASCII digits only
+    (``str.isdigit`` also takes '²' and the Arabic-Indic digits, which ``int`` refuses or
+    reads as an index)."""
     parts: list[str | int] = []
     for tok in re.split(r"\.|\[|\]", key):
         if tok == "":
             continue
-        parts.append(int(tok) if tok.isdigit() else tok)
+        if tok.isascii() and tok.isdigit():
+            parts.append(int(tok))
+        elif any(c.isnumeric() and not c.isascii() for c in tok):
+            raise CaseError(
+                "--set",
+                key,
+                f"part {tok!r} holds a non-ASCII digit; a list index is written in the "
+                "digits 0-9 and a key in ASCII",
+            )
+        else:
+            parts.append(tok)
     return parts
 
 
@@ -405,33 +454,136 @@ def allowed_keys(loc: tuple, data: Any = None) -> list[str]:
     return list(tp.model_fields) if _is_model(tp) else []
 
 
-def _unknown_key(loc: tuple, data: Any = None) -> str:
-    """What an unknown key is told: the closest allowed key, if one is close."""
-    close = difflib.get_close_matches(str(loc[-1]), allowed_keys(loc, data), n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
-    return f"unknown key{hint} (see docs/case-files.md)"
+#: the names other codes, papers and textbooks give a key, by the key perifrac names it:
+#: an unknown key that is one of them (compared without case, ``_`` and ``-``) is told the
+#: key, where that key is allowed
+ALIASES = {
+    "youngs_modulus": ("E", "young", "youngs", "young_modulus", "elastic_modulus", "modulus"),
+    "poissons_ratio": ("nu", "poisson", "poisson_ratio", "poissons"),
+    "density": ("rho", "mass_density"),
+    "fracture_energy": ("G0", "Gc", "Gf", "GIc", "G", "fracture_toughness", "toughness"),
+    "tensile_strength": ("ft", "sigma_t", "fct", "strength", "tensile", "sigma_max"),
+    "critical_stretch": ("s0", "sc", "stretch", "s_crit"),
+    "horizon_factor": ("m", "horizon", "delta", "horizon_ratio"),
+    "dx": ("h", "spacing", "grid_spacing", "particle_spacing", "dh", "lattice_spacing"),
+    "thickness": ("t", "thick"),
+    "dt": ("time_step", "timestep", "delta_t"),
+    "steps": ("nsteps", "n_steps", "num_steps", "number_of_steps"),
+    "boundary_conditions": ("bcs", "bc", "boundary", "supports", "loads"),
+    "discretization": ("discretisation", "grid"),
+}
+_FROM_K = "from K_Ic, G0 = K_Ic^2 / E (plane stress) or K_Ic^2 (1 - nu^2) / E"
+#: what an alias is told beside the key it means, or instead of one (``K_Ic`` names none)
+ALIAS_NOTES = {
+    "kic": f"give fracture_energy (G0, J/m^2): {_FROM_K}",
+    "k1c": f"give fracture_energy (G0, J/m^2): {_FROM_K}",
+    "kc": f"give fracture_energy (G0, J/m^2): {_FROM_K}",
+    "toughness": f"G0, J/m^2; {_FROM_K}",
+    "fracturetoughness": f"G0, J/m^2; {_FROM_K}",
+    "horizon": "m, the horizon over dx",
+    "delta": "m, the horizon over dx",
+}
+#: a key given where it is not allowed, and where it is
+ELSEWHERE = {
+    "poissons_ratio": "only with material.model: lps; the bond model's Poisson's ratio is "
+    "fixed by the dimension (1/3 plane stress, 1/4 plane strain and 3D)",
+}
+
+
+def _plain(name: str) -> str:
+    return re.sub(r"[_\- ]", "", name).lower()
+
+
+_ALIAS_OF = {_plain(a): key for key, names in ALIASES.items() for a in (key, *names)}
+
+
+def suggestion(name: str, allowed: list[str]) -> tuple[str | None, str]:
+    """The key an unknown key ``name`` likely means among the keys ``allowed`` there, and
+    the hint that says so (``""`` when none is close): a known alias first (``E``, ``nu``,
+    ``rho``, ``G0``, ``ft``, ``K_Ic`` ...), then the closest spelling (``radus``)."""
+    plain = _plain(str(name))
+    note = ALIAS_NOTES.get(plain)
+    key = _ALIAS_OF.get(plain)
+    if key is not None and key in allowed:
+        return key, f"; did you mean {key!r}{f' ({note})' if note else ''}?"
+    if key in ELSEWHERE:
+        return None, f"; {key!r} is allowed {ELSEWHERE[key]}"
+    if key is None and note:
+        return None, f"; {note}"
+    by_plain = {_plain(k): k for k in allowed}
+    if plain in by_plain:  # another case or separator: Youngs-Modulus
+        return by_plain[plain], f"; did you mean {by_plain[plain]!r}?"
+    close = difflib.get_close_matches(str(name), allowed, n=1)
+    if close:
+        return close[0], f"; did you mean {close[0]!r}?"
+    return None, ""
+
+
+def docs_topic(loc: tuple) -> str:
+    """The ``perifrac docs`` topic of the section documenting the key at error location
+    ``loc``: a top-level key's own section of :data:`KEYS_PAGE`, or its "Top level" table."""
+    top = loc[0] if loc else None
+    sections = set(Case.model_fields) - {"name", "dimension"}  # those two: the top table
+    page = KEYS_PAGE
+    return f"{page}#{top}" if len(loc) > 1 and top in sections else f"{page}#top-level"
+
+
+def _unknown_key(loc: tuple, data: Any = None) -> tuple[str | None, str]:
+    """What an unknown key is told: the key it likely means (or None) and the message."""
+    meant, hint = suggestion(str(loc[-1]), allowed_keys(loc, data))
+    return meant, f"unknown key{hint} (perifrac docs {docs_topic(loc)})"
+
+
+def _problem(err: dict, data: dict) -> tuple[CaseError, str | None]:
+    """One pydantic error as a CaseError, and for an unknown key the key it likely means."""
+    loc = tuple(err["loc"])
+    key = _location(loc, data)
+    kind = err["type"]
+    if kind == "extra_forbidden":
+        meant, allowed = _unknown_key(loc, data)
+        return CaseError(key, err.get("input"), allowed), meant
+    if kind == "missing":
+        return CaseError(key, MISSING, "is required"), None
+    msg = err["msg"].removeprefix("Value error, ")
+    value = err.get("input", _lookup(data, loc))
+    if isinstance(value, dict) and kind.startswith("value_error"):
+        value = {k: v for k, v in list(value.items())[:4]}
+    return CaseError(key, value, msg[0].lower() + msg[1:] if msg else "is not allowed"), None
+
+
+def _parent(key: str) -> str:
+    return key.rpartition(".")[0]
 
 
 def from_mapping(data: dict) -> Case:
-    """Validate a raw mapping into a Case; the first problem becomes a CaseError."""
+    """Validate a raw mapping into a Case.
+
+    Raises
+    ------
+    CaseError
+        One problem; :class:`~perifrac.errors.CaseErrors` for several, one line each (one
+        per key: pydantic's several errors of one key's union members are one problem). A
+        required key that an unknown key beside it likely means (``E`` for
+        ``youngs_modulus``, ``radus`` for ``radius``) is one problem, the unknown key's.
+    """
     try:
         return Case.model_validate(data)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = tuple(err["loc"])
-        key = _location(loc, data)
-        kind = err["type"]
-        if kind == "extra_forbidden":
-            raise CaseError(key, err.get("input"), _unknown_key(loc, data)) from None
-        if kind == "missing":
-            raise CaseError(key, MISSING, "is required") from None
-        msg = err["msg"].removeprefix("Value error, ")
-        value = err.get("input", _lookup(data, loc))
-        if isinstance(value, dict) and kind.startswith("value_error"):
-            value = {k: v for k, v in list(value.items())[:4]}
-        raise CaseError(
-            key, value, msg[0].lower() + msg[1:] if msg else "is not allowed"
-        ) from None
+        found: dict[str, tuple[CaseError, str | None]] = {}
+        for err in exc.errors():
+            problem, meant = _problem(err, data)
+            found.setdefault(problem.key, (problem, meant))
+        meant_keys = {
+            f"{_parent(key)}.{meant}" if _parent(key) else meant
+            for key, (_, meant) in found.items()
+            if meant is not None
+        }
+        problems = [
+            p for key, (p, _) in found.items() if not (p.value is MISSING and key in meant_keys)
+        ]
+        if len(problems) == 1:
+            raise problems[0] from None
+        raise CaseErrors(problems) from None
 
 
 #: below this Young's modulus, Pa, a case is likely in MPa or GPa: the softest solids
@@ -444,10 +596,14 @@ LOW_DENSITY = 10.0
 MIN_ACROSS = 3
 
 
-def _loads(case: Case) -> bool:
+def _loads(case: Case, scaled: bool = True) -> bool:
     """Whether any condition moves the body: a nonzero force, traction, prescribed
-    displacement or velocity, initial velocity, or a moving impactor."""
+    displacement or velocity, initial velocity, or a moving impactor; ``scaled`` False: only
+    those the load factor does not scale (``scale: none``, a free impactor's start, an
+    initial velocity)."""
     for bc in case.boundary_conditions:
+        if not scaled and (bc.type == "velocity" or bc.scale == "load_factor"):
+            continue  # a velocity condition is always scaled
         if bc.type == "displacement" and any(v for v in (bc.ux, bc.uy, bc.uz) if v is not None):
             return True
         if bc.type == "velocity" and any(v for v in (bc.vx, bc.vy, bc.vz) if v is not None):
@@ -456,15 +612,31 @@ def _loads(case: Case) -> bool:
             return True
         if bc.type == "traction" and any(bc.traction):
             return True
-    if any(any(s.velocity) for s in case.impactors):
+    if any(any(s.velocity) for s in case.impactors if scaled or s.mass is not None):
         return True
     return any(any(ic.velocity) for ic in case.initial_conditions)
 
 
+def _zero_factor(case: Case) -> bool:
+    """Whether ``solver.load_factor`` is zero throughout: a constant 0, or a table of zeros
+    (a ramp rises; left out, a quasi-static loading goes 0 -> 1 and a search picks its own)."""
+    lf = getattr(case.solver, "load_factor", None)
+    if lf is None or lf.type == "ramp":
+        return False
+    if lf.type == "constant":
+        return lf.value == 0.0
+    return all(p[1] == 0.0 for p in lf.points)
+
+
+def _shown_factor(lf) -> dict:
+    """A load factor's keys as a case gives them (its type, and what is not a default)."""
+    return {"type": lf.type} | lf.model_dump(exclude_defaults=True)
+
+
 def plausibility(case: Case) -> list[str]:
     """Warnings about a valid case that is likely wrong: units of E or density, fewer than
-    :data:`MIN_ACROSS` particles across a dimension, or nothing that loads it. Each is one
-    line, ``key: got value; why``."""
+    :data:`MIN_ACROSS` particles across a dimension, nothing that loads it, or particles of
+    a mesh or point file that no bond holds. Each is one line, ``key: got value; why``."""
     out = []
     mat = case.material
     if mat.youngs_modulus < LOW_MODULUS:
@@ -495,6 +667,16 @@ def plausibility(case: Case) -> list[str]:
             "boundary_conditions: got no load; no force, traction, nonzero displacement, "
             "initial velocity or moving impactor, so nothing will move"
         )
+    elif _zero_factor(case) and not _loads(case, scaled=False):
+        out.append(
+            f"solver.load_factor: got {_shown_factor(case.solver.load_factor)}; "
+            "zero throughout, and it scales every load (none has scale: none), so nothing "
+            "will move"
+        )
+    if g.mesh is not None or g.points is not None:  # a file's particles that no bond holds
+        from perifrac.build.lattice import imported_doubts  # lazy: the build is heavy
+
+        out += imported_doubts(case)
     return out
 
 
@@ -505,7 +687,9 @@ FILE_KEYS = ("mesh", "points")
 def resolve_files(data: dict, folder: Path) -> None:
     """Make the relative paths of ``geometry.mesh``, ``geometry.points`` and
     ``output.reference_curve.file`` in a raw case mapping relative to ``folder`` (the case
-    file's), in place; other values are left to the schema's checks."""
+    file's), in place, and absolute: the run directory's ``case.yaml`` names them so, and a
+    resume reads them from there, whatever its working directory; other values are left to
+    the schema's checks."""
     output = data.get("output")
     reference = output.get("reference_curve") if isinstance(output, dict) else None
     if isinstance(reference, dict):
@@ -520,7 +704,7 @@ def resolve_files(data: dict, folder: Path) -> None:
 def _resolve(mapping: dict, key: str, folder: Path) -> None:
     value = mapping.get(key)
     if isinstance(value, str) and value and not Path(value).is_absolute():
-        mapping[key] = os.path.normpath(str(folder / value))
+        mapping[key] = os.path.abspath(folder / value)
 
 
 def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] | str = ()) -> Case:
@@ -551,3 +735,42 @@ def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] | str = (
     for line in plausibility(case):
         warnings.warn(line, CaseWarning, stacklevel=2)
     return case
+
+
+def as_case(case: object, key: str = "case") -> Case:
+    """The :class:`Case` a public entry point (``run_case``, ``build_model``) was given.
+
+    Parameters
+    ----------
+    case
+        A :class:`Case`, checked again: ``Case.model_copy(update=...)`` skips pydantic's
+        validation, so a copy may hold what no case file could (``discretization: 5``);
+        a mapping, validated as a case file's contents (:func:`from_mapping`: relative file
+        paths are taken from the working directory); or the path of a case file, a ``str`` or
+        ``os.PathLike`` (:func:`load_case`).
+    key
+        The argument's name in the error.
+
+    Raises
+    ------
+    TypeError
+        For anything else (None, a number ...).
+    CaseError
+        When the case is not valid.
+    """
+    if isinstance(case, Case):
+        with warnings.catch_warnings():
+            # pydantic's serializer warns of a field of the wrong type: the check below
+            # names it as a CaseError
+            warnings.simplefilter("ignore", UserWarning)
+            data = case.model_dump(exclude_defaults=True)
+        checked = from_mapping(data)
+        return case if checked == case else checked
+    if isinstance(case, dict):
+        return from_mapping(case)
+    if isinstance(case, str | os.PathLike):
+        return load_case(case)
+    raise TypeError(
+        f"{key} must be a perifrac.Case, a mapping of a case or the path of a case file; "
+        f"got {type(case).__name__}"
+    )

@@ -1,14 +1,23 @@
 """The ``perifrac`` command: run, validate, info.
 
-Bad input prints one line, ``perifrac: error: <key>: got <value>; <allowed>``, exits with
+Bad input prints one line, ``perifrac: error: <key>: got <value>; <allowed>`` (a case with
+several problems, one such line each, :class:`~perifrac.errors.CaseErrors`), exits with
 status 2 and writes nothing. A run that diverges writes its last good state and exits 1, and
 so does a run whose outputs cannot be written (a full disk): one line, the files written before
-are kept. Output cut short by a closed pipe (``perifrac info CASE | head -1``) ends quietly.
+are kept. Output cut short by a closed pipe (``perifrac info CASE | head -1``) ends quietly;
+with stdout closed (``perifrac info CASE >&-``) the report is dropped and the command works.
+A run that ends short of completion (a static solve that does not converge) prints one error
+line, with ``--quiet`` too, and exits 1.
+
+SIGINT is handled from the first line of :func:`main` (from before ``import perifrac`` under
+the ``perifrac`` command, :mod:`perifrac_entry`): before a run starts, it stops at once with
+one line and status 130; during a run, see :func:`_on_signal`.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 from pathlib import Path
@@ -75,7 +84,37 @@ def _parser() -> argparse.ArgumentParser:
     rs.add_argument("run_dir", help="the run directory holding case.yaml and checkpoint.npz")
     rs.add_argument("--threads", default=None, help="Numba threads (default: all)")
     rs.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    ck = sub.add_parser("crack", help="length, tip and direction of each crack of a run")
+    ck.add_argument("run_dir", help="a run directory (its last VTK frame, or crack_path.csv)")
+    ck.add_argument("--from", dest="start", default=None, metavar="X,Y",
+                    help="where the cracks start, m (default: the pre-cracks' ends)")  # fmt: skip
+    ck.add_argument("--at", default=None, metavar="S1,S2,...",
+                    help="distances along a crack for its direction, m (default: 1, 2 and "
+                    "4 horizons)")  # fmt: skip
+    ck.add_argument("--json", action="store_true", help="print the report as JSON")
+    ex = sub.add_parser("examples", help="list, print or copy the example case files shipped")
+    ex.add_argument("name", nargs="?", default=None, metavar="NAME", help="one example")
+    ex.add_argument(
+        "--copy", default=None, metavar="DIR", help="copy NAME (default: all) into DIR, "
+        "with the files it reads; nothing is overwritten"
+    )  # fmt: skip
+    dc = sub.add_parser("docs", help="print the documentation: a page or a section")
+    dc.add_argument(
+        "topic", nargs="?", default=None, metavar="TOPIC", help="a page (case-files), "
+        "PAGE#SECTION or a SECTION (gauges); default: the list of them"
+    )  # fmt: skip
     return p
+
+
+def _on_startup_signal(signum, frame) -> None:
+    """SIGINT before a run's own handlers (imports, parsing, the build): stop at once.
+
+    It raises KeyboardInterrupt, which :func:`main` reports in one line with status 130;
+    further SIGINTs are ignored while the process unwinds to that line."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    raise KeyboardInterrupt
 
 
 def _on_signal(signum, frame) -> None:
@@ -83,15 +122,15 @@ def _on_signal(signum, frame) -> None:
 
     A second signal stops at once: it raises KeyboardInterrupt where the run is (a checkpoint
     being written removes its temporary file and keeps the last complete one), which
-    :func:`main` reports in one line with status 130. A third one takes the system's default
-    action and ends the process as it stands."""
+    :func:`main` reports in one line with status 130. Further signals are ignored while the
+    process unwinds to that line (SIGKILL, or SIGQUIT, still ends it as it stands)."""
     import signal
 
     from perifrac.run import INTERRUPT
 
     if INTERRUPT.is_set():  # a second signal: stop now
         for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, signal.SIG_DFL)
+            signal.signal(sig, signal.SIG_IGN)
         raise KeyboardInterrupt
     INTERRUPT.set()
 
@@ -142,13 +181,38 @@ def _set_threads(value: str | None) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit status."""
+    """Entry point; returns the exit status.
+
+    The signal handlers it finds are put back when it returns (a caller in Python keeps its
+    own); in between, SIGINT is perifrac's from the first line (:func:`_on_startup_signal`,
+    then :func:`_on_signal` once a run starts)."""
+    import signal
+
+    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        signal.signal(signal.SIGINT, _on_startup_signal)
+    except ValueError:  # not the main thread: signals are the main thread's to handle
+        saved = {}
+    try:
+        return _guarded(argv)
+    except KeyboardInterrupt:  # before _main's own handling: imports, parsing
+        print("perifrac: stopped by a signal", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    finally:
+        for sig, handler in saved.items():
+            if handler is not None:  # None: a handler not installed from Python
+                signal.signal(sig, handler)
+
+
+def _guarded(argv: list[str] | None) -> int:
+    """:func:`_main`, with a closed pipe on stdout ending quietly."""
     from perifrac.process import apply_cli_environment
 
     apply_cli_environment()  # this process is perifrac's: before OpenMP starts
     try:
         status = _main(argv)
-        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        if sys.stdout is not None:  # None: stdout closed (`>&-`), print() drops the output
+            sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
     except BrokenPipeError:
         # the reader left (`| head`): no traceback, and no second error when Python flushes
         # stdout at exit (the recipe of the Python docs, "Note on SIGPIPE")
@@ -170,24 +234,40 @@ def _main(argv: list[str] | None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_BAD_INPUT
+    if args.command in ("examples", "docs"):  # no case, no MPI: what a plain install holds
+        return _shipped(args)
 
     from perifrac.errors import CaseError, DivergenceError, Interrupted, OutputError
     from perifrac.output.rundir import check_out
-    from perifrac.parallel.comm import world
     from perifrac.run import prepare, resume_run, run_case
 
     try:
-        comm = world()  # several ranks only under an MPI launcher (docs/parallel.md)
+        comm = _world()  # several ranks only under an MPI launcher (docs/parallel.md)
     except RuntimeError as exc:
         print(f"perifrac: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     lead = comm.rank == 0  # the rank that talks
     out = None
 
+    if args.command == "crack":
+        from perifrac.output.crack_report import run as crack_run
+
+        try:
+            text = crack_run(args.run_dir, args.start, args.at, args.json)
+        except CaseError as exc:  # not a run directory, no frames, a bad --from or --at
+            return _failed(comm, f"perifrac: error: {exc}", EXIT_BAD_INPUT)
+        if lead:
+            print(text)
+        return 0
     if args.command == "bench":
         from perifrac.bench import main as bench_main
 
-        return bench_main(args.quick, args.json)
+        try:
+            return bench_main(args.quick, args.json)
+        except CaseError as exc:  # a bad --json, before the benchmark runs
+            return _failed(comm, f"perifrac: error: {exc}", EXIT_BAD_INPUT)
+        except OutputError as exc:
+            return _failed(comm, f"perifrac: error: {exc}", EXIT_RUN_FAILED)
     try:
         if comm.size > 1 and args.threads is None and "NUMBA_NUM_THREADS" not in os.environ:
             from perifrac.parallel.comm import threads_per_rank
@@ -199,7 +279,8 @@ def _main(argv: list[str] | None) -> int:
         if args.command == "resume":
             out = Path(args.run_dir)
             _install_handlers()
-            result = resume_run(out, quiet=args.quiet)
+            with _numeric_warnings():
+                result = resume_run(out, quiet=args.quiet)
         else:
             case, doubts = _load_case(args.case, args.overrides)
             out = Path(args.out) if getattr(args, "out", None) else Path("runs") / case.name
@@ -223,17 +304,18 @@ def _main(argv: list[str] | None) -> int:
                 _print_info(case, *prepared, lead)
                 return 0
             _install_handlers()
-            result = run_case(
-                case,
-                out,
-                quiet=args.quiet,
-                prepared=prepared,
-                overwrite=args.overwrite,
-                force=args.force,
-                warnings=warn,
-            )
-    except CaseError as exc:
-        return _failed(comm, f"perifrac: error: {exc}", EXIT_BAD_INPUT)
+            with _numeric_warnings():
+                result = run_case(
+                    case,
+                    out,
+                    quiet=args.quiet,
+                    prepared=prepared,
+                    overwrite=args.overwrite,
+                    force=args.force,
+                    warnings=warn,
+                )
+    except CaseError as exc:  # one line per problem (perifrac.errors.CaseErrors)
+        return _failed(comm, _error_lines(exc), EXIT_BAD_INPUT)
     except DivergenceError as exc:
         message = f"perifrac: error: {exc}; last good state written to {out}"
         return _failed(comm, message, EXIT_RUN_FAILED)
@@ -258,7 +340,65 @@ def _main(argv: list[str] | None) -> int:
         return _failed(comm, f"perifrac: internal error\n{message}", EXIT_RUN_FAILED)
     if not args.quiet and lead:
         _print_summary(result.summary, out)
-    return 0 if result.summary["status"] == "completed" else EXIT_RUN_FAILED
+    if result.summary["status"] == "completed":
+        return 0
+    if lead:  # an error, quiet or not: --quiet drops the progress and the summary only
+        print(_short_of_completion(result.summary, out), file=sys.stderr)
+    return EXIT_RUN_FAILED
+
+
+def _error_lines(exc: Exception) -> str:
+    """``perifrac: error: `` before each line of an error (a case's several problems)."""
+    return "\n".join(f"perifrac: error: {line}" for line in str(exc).splitlines())
+
+
+def _shipped(args) -> int:
+    """``perifrac examples`` and ``perifrac docs``: the example case files and the
+    documentation that every install ships (:mod:`perifrac.examples`,
+    :mod:`perifrac.manual`)."""
+    from perifrac import examples, manual
+    from perifrac.errors import CaseError
+
+    try:
+        if args.command == "docs":
+            page = manual.listing() + "\n" if args.topic is None else manual.lookup(args.topic)
+            print(page, end="")
+        elif args.copy is not None:
+            for path in examples.copy(args.copy, args.name):
+                print(path)
+        elif args.name is not None:
+            print(examples.path(args.name).read_text(encoding="utf-8"), end="")
+        else:
+            print(examples.summary())
+    except CaseError as exc:
+        print(f"perifrac: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return 0
+
+
+def _short_of_completion(s: dict, out: Path) -> str:
+    """The error line of a run that ended with a status other than completed."""
+    reason = s.get("stop_reason")
+    why = f": {reason}" if reason else ""
+    return f"perifrac: error: {s['case']}: {s['status']}{why}; outputs in {out}"
+
+
+def _world():
+    """:func:`perifrac.parallel.comm.world`, its :class:`~perifrac.parallel.comm.LaunchWarning`
+    printed as a one-line warning (other warnings are passed on)."""
+    import warnings
+
+    from perifrac.parallel.comm import LaunchWarning, world
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", LaunchWarning)
+        comm = world()
+    for w in caught:
+        if issubclass(w.category, LaunchWarning):
+            print(f"perifrac: warning: {w.message}", file=sys.stderr)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return comm
 
 
 def _failed(comm, message: str, code: int) -> int:
@@ -280,6 +420,38 @@ def _failed(comm, message: str, code: int) -> int:
     )
     comm.abort(code)
     return code  # not reached under MPI
+
+
+@contextlib.contextmanager
+def _numeric_warnings():
+    """Hold numpy's RuntimeWarnings (overflow, invalid value) of a run: one that diverges
+    says so in one line (the divergence guard, :class:`~perifrac.errors.DivergenceError`),
+    so they are dropped; a run that ends otherwise passes them on at its end. Other warnings
+    are shown as they come."""
+    import warnings
+
+    from perifrac.errors import DivergenceError
+
+    held = []
+    with warnings.catch_warnings():
+        shown = warnings.showwarning
+
+        def hold(message, category, filename, lineno, file=None, line=None):
+            if issubclass(category, RuntimeWarning):
+                held.append((message, category, filename, lineno))
+            else:
+                shown(message, category, filename, lineno, file, line)
+
+        warnings.showwarning = hold
+        try:
+            yield
+        except DivergenceError:
+            held.clear()
+            raise
+        finally:
+            warnings.showwarning = shown
+            for args in held:
+                warnings.warn_explicit(*args)
 
 
 def _load_case(path: str, overrides: list[str]):
@@ -304,7 +476,9 @@ def _verify(args) -> int:
 
     check_out(Path(args.out), parents=True)  # a bad --out is one line and exit 2
 
-    records = run_verify(args.cases, fast=args.fast, out=args.out, reuse=args.reuse, dx=args.dx)
+    records = run_verify(
+        args.cases, fast=args.fast, out=args.out, reuse=args.reuse, dx=args.dx, progress=True
+    )
     print(f"perifrac verify: {len(records)} quantities; see {Path(args.out) / 'REPORT.md'}")
     return 0
 
@@ -422,9 +596,24 @@ def _print_summary(s: dict, out: Path) -> None:
     cl = s.get("critical_load")
     if cl:
         unit = cl["unit"]
+        if cl["value"] is None:  # the search reached its max with every load held
+            print(
+                f"  critical load: none up to the search's max (last stable {cl['last_stable']}"
+                f" {unit}, first damage {cl['first_damage']} {unit})"
+            )
+        else:
+            print(
+                f"  critical load {cl['value']} {unit} (last stable {cl['last_stable']} "
+                f"{unit}, first damage {cl['first_damage']} {unit}; rule: {cl['failure_rule']})"
+            )
+    peak = s.get("peak_force")
+    if peak:
+        from perifrac.output import style
+
+        at = style.si(peak["load"], peak["load_unit"])
         print(
-            f"  critical load {cl['value']} {unit} (last stable {cl['last_stable']} {unit}, "
-            f"first damage {cl['first_damage']} {unit}; rule: {cl['failure_rule']})"
+            f"  peak force {style.si(peak['value'], 'N')} at {at} (the drive's force along"
+            f" it, at step {peak['step']})"
         )
     print(f"  broken bonds {s['broken_bonds']}, max damage {s['max_damage']:.3g}")
     print(f"  outputs in {out}/ (summary.json, history.csv, series.pvd, *.png)")

@@ -118,6 +118,7 @@ def build_conditions(
     n, d = lattice.points.shape
     z = lambda: np.zeros((n, d))  # noqa: E731
     cond = Conditions(np.zeros((n, d), np.uint8), z(), z(), z(), z(), z())
+    loaded = []  # (key, where, mask, vector) of each force and traction
     for k, bc in enumerate(boundary_conditions):
         key = f"boundary_conditions[{k}]"
         scaled = bc.type == "velocity" or bc.scale == "load_factor"  # a velocity is scaled
@@ -150,11 +151,18 @@ def build_conditions(
             total = _vector(bc.total, d, f"{key}.total")
             # b V summed over the set is the total: V the lattice's one volume, or V_i
             held = mask.sum() * volume if np.ndim(volume) == 0 else volume[mask].sum()
-            (cond.b_load if scaled else cond.b_const)[mask] += total / held
+            density = _density(total, held, f"{key}.total", bc.total)
+            (cond.b_load if scaled else cond.b_const)[mask] += density
+            loaded.append((f"{key}.set", bc.set, mask, total))
         else:
             mask = _traction_layer(lattice, sets, bc, key)
             traction = _vector(bc.traction, d, f"{key}.traction")
-            (cond.b_load if scaled else cond.b_const)[mask] += traction / lattice.dx
+            density = _density(traction, lattice.dx, f"{key}.traction", bc.traction)
+            (cond.b_load if scaled else cond.b_const)[mask] += density
+            where = ("set", bc.set) if bc.set is not None else ("boundary", bc.boundary)
+            loaded.append((f"{key}.{where[0]}", where[1], mask, traction))
+    for key, where, mask, vector in loaded:
+        _check_free(key, where, mask, vector, cond.fixed)
     for k, ic in enumerate(initial_conditions):
         mask = _set(sets, ic.set, f"initial_conditions[{k}].set")
         cond.velocity[mask] = _vector(ic.velocity, d, f"initial_conditions[{k}].velocity")
@@ -207,6 +215,34 @@ def _traction_layer(lattice: Lattice, sets: dict[str, np.ndarray], bc, key: str)
                 f"shares no particle with the outermost layer of {bc.boundary}",
             )
     return mask
+
+
+def _density(load: np.ndarray, per: float, key: str, value) -> np.ndarray:
+    """A load's force density ``load / per`` (a total force over the set's volume, or a
+    traction over dx), shape (d,), N/m^3; refused where a component overflows."""
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        density = load / per
+    if not np.isfinite(density).all():
+        raise CaseError(
+            key, value, f"gives a force density of {density.tolist()} N/m^3; it must be finite"
+        )
+    return density
+
+
+def _check_free(key: str, where: str, mask: np.ndarray, vector: np.ndarray, fixed) -> None:
+    """Refuse a force or traction whose every nonzero component acts only on degrees of
+    freedom that a displacement or velocity condition holds: the supports take all of it, and
+    nothing moves under it (order-free: checked once every condition is in)."""
+    comps = np.flatnonzero(vector)
+    if comps.size and mask.any() and fixed[np.ix_(mask, comps)].all():
+        axes = ", ".join("xyz"[a] for a in comps)
+        raise CaseError(
+            key,
+            where,
+            f"acts only on particles whose displacement in {axes} a displacement or velocity "
+            "condition holds: the supports take it all and it moves nothing; load free "
+            "particles",
+        )
 
 
 def _set(sets: dict[str, np.ndarray], name: str, key: str) -> np.ndarray:

@@ -90,6 +90,92 @@ def check_impactors(specs: list, lattice: Lattice, taken: set[str]) -> None:
             raise CaseError(f"{key}.normal", s.normal, "must not be zero")
 
 
+#: the most an indenter may move in one time step, in dx: at the default stiffness the
+#: penalty contact is stable for penetrations below 0.56 dx (:func:`default_stiffness`), so
+#: one step must not carry it deeper than half a spacing into the particles (at 1e9 m/s it
+#: would pass through a plate between two steps)
+MAX_STEP_TRAVEL = 0.5
+#: a particle inside an indenter at the start by at most this many dx touches it: the
+#: round-off of a centre placed at R from a surface particle (the 3-point bend's roller)
+START_TOLERANCE = 1e-6
+#: a free impactor farther from its start than this many times (|v0| t + the body's
+#: diagonal) has been flung by its contact, not moved by it: bouncing elastically off a body
+#: at rest it moves at most |v0| t, and ten times that leaves room for a moving body's push
+RUNAWAY_FACTOR = 10.0
+
+
+def check_motion(model: Model, dt: float, largest_factor: float) -> None:
+    """Refuse, before the run, an impactor that one time step ``dt`` (s) moves more than
+    :data:`MAX_STEP_TRAVEL` dx (a prescribed one at its velocity times ``largest_factor``,
+    the load factor's largest magnitude over the run; a free one at its initial velocity),
+    a free one lighter than one particle of the body (rho V: a rigid indenter lighter than
+    the particles it pushes is flung by their contact force, its own step unstable at the
+    particles' dt), and one that starts inside the body (deeper than
+    :data:`START_TOLERANCE` dx)."""
+    dx = model.lattice.dx
+    particle = model.density * float(np.max(model.volume))
+    u = np.zeros((model.n, model.dim))
+    for k, s in enumerate(model.settings.impactors):
+        key = f"impactors[{k}]"
+        speed = float(np.linalg.norm(s.velocity)) * (1.0 if s.mass is not None else largest_factor)
+        if speed * dt > MAX_STEP_TRAVEL * dx:
+            scaled = (
+                "" if s.mass is not None else f" times the largest load factor {largest_factor:g}"
+            )
+            raise CaseError(
+                f"{key}.velocity",
+                s.velocity,
+                f"moves {s.name!r} {speed * dt / dx:.3g} dx per time step (|v|{scaled}, at dt "
+                f"= {dt:.3g} s); at most {MAX_STEP_TRAVEL:g} dx, or it passes particles between "
+                f"two steps: give solver.dt at most {MAX_STEP_TRAVEL * dx / speed:.3g} s, or a "
+                "lower speed",
+            )
+        if s.mass is not None and s.mass < particle:
+            raise CaseError(
+                f"{key}.mass",
+                s.mass,
+                f"makes {s.name!r} lighter than one particle of the body (rho V = "
+                f"{particle:.3g} kg): a rigid indenter lighter than the particles it pushes is "
+                "flung by their contact force; give at least that",
+            )
+        probe = Indenter(s, model, 1.0)  # K = 1: the force density is p^2
+        probe.push(model.lattice.points, u, model.n_owned, probe.center0)
+        pen = np.sqrt(np.linalg.norm(probe.force_density[: model.n_owned], axis=1))
+        depth = model.comm.max(float(pen.max()) if pen.size else 0.0)
+        inside = model.comm.sum(np.array([np.count_nonzero(pen > START_TOLERANCE * dx)]))[0]
+        if depth > START_TOLERANCE * dx:
+            raise CaseError(
+                f"{key}.center",
+                s.center,
+                f"starts {s.name!r} {depth / dx:.3g} dx deep in the body ({int(inside)} "
+                "particles inside it): start it outside the body, touching it at most",
+            )
+
+
+def runaway(model: Model, state) -> str | None:
+    """Why the free impactors of ``state`` (a :class:`~perifrac.solvers.state.ContactState`)
+    cannot be right: a position or velocity that is not finite, or one farther from its start
+    than :data:`RUNAWAY_FACTOR` (|v0| t + the body's diagonal); None where they can."""
+    d = model.dim
+    rows = state.impactors
+    span = float(np.linalg.norm(model.lattice.upper - model.lattice.lower))
+    t = state.step * state.dt
+    for k, s in enumerate(model.settings.impactors):
+        if not np.isfinite(rows[k, : 2 * d]).all():
+            return f"impactor {s.name!r} has a position or velocity that is NaN or inf"
+        if s.mass is None:
+            continue  # prescribed: X^0 + v Lambda(t), exact
+        reach = RUNAWAY_FACTOR * (float(np.linalg.norm(s.velocity)) * t + span)
+        gone = float(np.linalg.norm(rows[k, :d] - np.asarray(s.center, float)))
+        if gone > reach:
+            return (
+                f"free impactor {s.name!r} is {gone:.3g} m from its start, beyond "
+                f"{RUNAWAY_FACTOR:g} (|v0| t + the body's diagonal) = {reach:.3g} m: its contact "
+                "flung it (is impactors[].mass too small, or stiffness too large?)"
+            )
+    return None
+
+
 def check_contact(model: Model, takes_contact: bool, solver: str) -> None:
     """Refuse impactors and short-range contact for a solver that does not move them in time
     (``takes_contact`` False: the quasi-static ones, whose pseudo-time gives an indenter no

@@ -1,4 +1,5 @@
-"""Errors that perifrac reports to the user as one line."""
+"""Errors that perifrac reports to the user as one line (a case with several problems: one
+line each, :class:`CaseErrors`)."""
 
 from __future__ import annotations
 
@@ -51,6 +52,36 @@ class CaseError(ValueError):
         super().__init__(f"{key}: got {shown(value)}; {allowed}")
 
 
+#: the most problems of one case that one report lists, a line each: enough for a case
+#: written from scratch (a few misnamed material keys, a few list items), short enough to
+#: read on one screen; the rest are counted in one more line
+MAX_PROBLEMS = 10
+
+
+class CaseErrors(CaseError):
+    """Several problems of one case, found together (the schema's checks): a
+    :class:`CaseError` whose ``key``, ``value`` and ``allowed`` are the first problem's, so
+    that a reader of the first line sees what a single problem would show.
+
+    ``str()`` is one line per problem, at most :data:`MAX_PROBLEMS`, and then one line
+    counting those left out.
+
+    Parameters
+    ----------
+    problems
+        Each problem, in the order found; two at least.
+    """
+
+    def __init__(self, problems: list[CaseError]):
+        first = problems[0]
+        super().__init__(first.key, first.value, first.allowed)
+        self.problems = list(problems)
+        lines = [str(p) for p in problems[:MAX_PROBLEMS]]
+        if len(problems) > MAX_PROBLEMS:
+            lines.append(f"case: got {len(problems)} problems; the first {MAX_PROBLEMS} are shown")
+        self.args = ("\n".join(lines),)
+
+
 class CaseWarning(UserWarning):
     """A case that is valid but implausible (units, resolution, no load): it still runs."""
 
@@ -63,15 +94,19 @@ class DivergenceError(RuntimeError):
         self.particles = particles
         self.reason = reason
         shown = ", ".join(str(p) for p in particles[:5])
-        super().__init__(f"diverged at step {step}: {reason} (particles {shown})")
+        where = f" (particles {shown})" if particles else ""  # none: an impactor's
+        super().__init__(f"diverged at step {step}: {reason}{where}")
 
 
 class Interrupted(RuntimeError):
-    """A run stopped by SIGINT or SIGTERM after writing a checkpoint."""
+    """A run stopped by SIGINT or SIGTERM after writing a checkpoint (``written``), or with
+    none to write, having no run directory."""
 
-    def __init__(self, step: int):
+    def __init__(self, step: int, written: bool = True):
         self.step = step
-        super().__init__(f"interrupted at step {step}; checkpoint written")
+        self.written = written
+        what = "checkpoint written" if written else "no checkpoint written (no run directory)"
+        super().__init__(f"interrupted at step {step}; {what}")
 
 
 class OutputError(OSError):

@@ -8,24 +8,33 @@
   the other side (sum of V (L u)_i over the particles with (x - p).n <= 0: tension positive
   along n), N; columns ``gauge:<name>_x``, ``_y`` (, ``_z``). External loads on the set are not
   part of it;
-- ``crack_tip``: how far the damage reaches from a point along a direction, the largest
+- ``crack_tip``: how far the damage reaches from a point P along a direction, the largest
   (x - P).n over the particles with damage >= the gauge's ``damage``, 0 where none does, m;
-  column ``gauge:<name>``.
+  column ``gauge:<name>``. A direction along which no cracked particle lies (none of those
+  beyond a horizon of P within 45 deg of it) while some lie elsewhere is warned about, once.
+  Without a direction the gauge follows the crack: the cracked particles are clustered as the
+  crack paths are (:func:`perifrac.output.crack_path.clusters`), the crack is the clusters
+  with a particle within a horizon of P (P where the crack starts: a notch tip; the notch
+  itself carries no damage), and the reading is the largest |x - P| over it, 0 where no
+  cluster reaches P.
 
 A gauge reads the whole body on every rank of a parallel run (``model.comm`` reductions): the
 nearest particle of a distance gauge is found over all particles (the smallest global index
 among equally near ones), its owner contributes its position, the others zeros, so the value
-has the serial bits; so has the crack tip's maximum. A force gauge adds per-rank partial sums,
-as the reactions do, and may differ from serial in the last bits.
+has the serial bits; so has the crack tip's maximum, and a followed crack tip clusters the
+cracked particles of every rank, gathered in rank order on each (the same clusters on every
+rank). A force gauge adds per-rank partial sums, as the reactions do, and may differ from
+serial in the last bits.
 """
 
 from __future__ import annotations
 
+import warnings
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from perifrac.errors import CaseError
+from perifrac.errors import CaseError, CaseWarning
 from perifrac.geometry.lattice import Lattice, integrate
 from perifrac.geometry.regions import nearest_particles
 
@@ -35,6 +44,9 @@ if TYPE_CHECKING:
 COMPONENTS = "xyz"
 #: points nearer than this many dx to the nearest distance count as tied (as probes do)
 TIE = 1e-9
+#: a cracked particle lies along a crack tip gauge's direction within 45 deg of it (cos 45):
+#: a crack further off reads under 0.71 of its length, a guess worth a warning
+ALONG_COSINE = 0.5 * 2.0**0.5
 
 
 def columns(spec, dim: int) -> list[str]:
@@ -60,15 +72,26 @@ def gauge_column(name: str, specs: list) -> str:
 
 def check_gauges(specs: list, lattice: Lattice, sets: dict[str, np.ndarray], probes) -> None:
     """Raise a one-line :class:`CaseError` on a gauge the body cannot read: a name used
-    twice or by a probe, a point outside the body or a vector without d components, an
-    unknown set, a zero normal or direction."""
+    twice or by a probe, a history column another gauge writes too, a point outside the
+    body or a vector without d components, an unknown set, a zero normal or direction."""
     d = lattice.dim
     seen = set(probes)
+    written: dict[str, int] = {}  # history column -> the gauge writing it
     for k, g in enumerate(specs):
         key = f"gauges[{k}]"
         if g.name in seen:
             raise CaseError(f"{key}.name", g.name, "gauge names must be unique and not a probe's")
         seen.add(g.name)
+        for col in columns(g, d):  # a force gauge f writes gauge:f_x, as a gauge named f_x
+            if col in written:
+                j = written[col]
+                raise CaseError(
+                    f"{key}.name",
+                    g.name,
+                    f"writes the history column {col!r}, as gauges[{j}] ({specs[j].name!r}, "
+                    f"{specs[j].type}) does; rename one so that their columns differ",
+                )
+            written[col] = k
         if g.type == "distance":
             if len(g.points) != 2:
                 raise CaseError(f"{key}.points", g.points, "needs two points [P, Q]")
@@ -91,7 +114,8 @@ def check_gauges(specs: list, lattice: Lattice, sets: dict[str, np.ndarray], pro
             _direction(g.plane.normal, d, f"{key}.plane.normal")
         else:
             _point(g.start, lattice, f"{key}.from")
-            _direction(g.direction, d, f"{key}.direction")
+            if g.direction is not None:
+                _direction(g.direction, d, f"{key}.direction")
 
 
 def _point(p: list[float], lattice: Lattice, key: str) -> None:
@@ -118,11 +142,25 @@ def growth(ref: np.ndarray, du: np.ndarray) -> float:
     return float(du @ (2.0 * ref + du)) / (np.linalg.norm(ref + du) + np.linalg.norm(ref))
 
 
+def _warn(text: str) -> None:
+    warnings.warn(text, CaseWarning, stacklevel=3)
+
+
 class Gauges:
-    """The case's gauges over a model (built collectively on every rank)."""
+    """The case's gauges over a model (built collectively on every rank).
+
+    Attributes
+    ----------
+    warn
+        Called with the line of a warning (once per gauge, on rank 0): a crack tip's
+        direction along which no cracked particle lies. Default: a
+        :class:`~perifrac.errors.CaseWarning`; a run's recorder prints it.
+    """
 
     def __init__(self, model: Model):
         self.model = model
+        self.warn = _warn
+        self.warned: set[str] = set()
         self.specs = list(model.settings.gauges)
         n = model.n_owned
         self.points = model.lattice.points[:n]
@@ -172,15 +210,54 @@ class Gauges:
                 total = m.comm.sum(integrate(force[:n], m.weights, inside))
                 for a, col in enumerate(columns(g, m.dim)):
                     out[col] = float(total[a])
+            elif g.direction is None:
+                out[f"gauge:{g.name}"] = self._followed(g, dmg[:n])
             else:
-                direction = np.asarray(g.direction, float)
-                direction = direction / np.linalg.norm(direction)
-                reach = (self.points - np.asarray(g.start, float)) @ direction
-                cracked = reach[dmg[:n] >= g.damage]
-                out[f"gauge:{g.name}"] = m.comm.max(
-                    max(0.0, float(cracked.max())) if cracked.size else 0.0
-                )
+                out[f"gauge:{g.name}"] = self._directed(g, dmg[:n])
         return out
+
+    def _directed(self, g, dmg: np.ndarray) -> float:
+        """The largest reach along the gauge's direction of the owned cracked particles, over
+        every rank, m; warns (once) where none lies within a horizon of the ray."""
+        m = self.model
+        direction = np.asarray(g.direction, float)
+        direction = direction / np.linalg.norm(direction)
+        rel = self.points - np.asarray(g.start, float)
+        reach = rel @ direction
+        hit = dmg >= g.damage
+        dist = np.linalg.norm(rel, axis=1)
+        away = hit & (dist > m.horizon)  # nearer, a particle tells no direction
+        along = away & (reach >= ALONG_COSINE * dist)
+        counts = m.comm.sum(np.array([away.sum(), along.sum()], dtype=float))
+        if counts[0] > 0 and counts[1] == 0 and g.name not in self.warned:
+            self.warned.add(g.name)
+            if m.comm.rank == 0:
+                self.warn(
+                    f"gauge {g.name!r} (crack_tip): none of the {int(counts[0])} cracked "
+                    f"particles beyond a horizon of {list(g.start)} lies within 45 deg of "
+                    f"the direction {list(g.direction)}; the crack runs elsewhere, and the "
+                    "gauge reads its projection on that direction: leave out direction to "
+                    "follow the crack"
+                )
+        cracked = reach[hit]
+        return m.comm.max(max(0.0, float(cracked.max())) if cracked.size else 0.0)
+
+    def _followed(self, g, dmg: np.ndarray) -> float:
+        """The largest distance from ``from`` over the crack that starts there (module
+        docstring), m; the same on every rank (collective)."""
+        from perifrac.geometry.crack_trace import clusters
+
+        m = self.model
+        mine = self.points[dmg >= g.damage]
+        parts = m.comm.concat([mine])  # every rank's, in rank order
+        pts = np.vstack([np.asarray(p, dtype=float).reshape(-1, m.dim) for p in parts])
+        if pts.shape[0] == 0:
+            return 0.0
+        start = np.asarray(g.start, float)
+        labels = clusters(pts, np.ones(pts.shape[0], dtype=bool), m.lattice.dx)
+        r = np.linalg.norm(pts - start, axis=1)
+        crack = np.isin(labels, np.unique(labels[r <= m.horizon]))
+        return float(r[crack].max()) if crack.any() else 0.0
 
 
 class ControlGauge:

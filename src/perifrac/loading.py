@@ -111,7 +111,7 @@ def step_loading(model: Model, state: State, recorder, relaxer, factors: list[fl
     for m in range(m0, increments + 1):
         recorder.loop["loading"] = {"m": m}
         out = _apply(relaxer, state, factors[m - 1], factors[m], recorder, None)
-        recorder.sample(state, frame=m % stride == 0 or m == increments)
+        recorder.sample(state, frame=m % stride == 0 or m == increments, load=True)
         recorder.progress(m)
         if not out.converged:
             state.extra["stop_reason"] = out.reason
@@ -183,7 +183,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
     saved_meta = _keep(saved, recorder)
     failed = None
     reason = ""
-    recorder.start(math.ceil(lc.max / lc.fine), (ref, unit))
+    recorder.start(math.ceil(lc.max / lc.fine), (ref, unit), bounded=True)
     recorder.progress(units)
     while (units + step) * lc.fine <= lc.max * (1.0 + 1e-12):
         lam_from = units * lc.fine
@@ -229,7 +229,7 @@ def critical_load_search(model: Model, state: State, recorder, relaxer) -> str:
             saved_meta = _keep(saved, recorder)
             if first_damage is not None:
                 step = 1
-            recorder.sample(state, frame=False)
+            recorder.sample(state, load=True)  # a frame where output.frames asks
             recorder.progress(units)
             recorder.loop["search"] = {
                 "units": units,
@@ -276,17 +276,39 @@ EASY_STEP = 4
 PATIENT_HALVINGS = 3
 
 
-def drive_load(model: Model, state: State) -> float:
-    """The load of a path, N (or the load unit): the supports' reaction along the
-    displacement drive, sum over the driven degrees of freedom of R . u_drive / |u_drive|max
-    with R = -V L u the force the support exerts (where lambda scales a drive), else lambda
-    times the conditions' reference load."""
+def drive_top(model: Model) -> float:
+    """The largest prescribed displacement that lambda scales, |u_drive|max over the whole
+    body, m; 0 where no displacement drives the body (collective)."""
     c = model.conditions
-    drive = np.where(c.fixed.astype(bool), c.u_fix_load, 0.0)
-    top = float(np.abs(drive).max())
+    drive = np.where(c.fixed.astype(bool), c.u_fix_load, 0.0)[: model.n_owned]
+    return model.comm.max(float(np.abs(drive).max()) if drive.size else 0.0)
+
+
+def drive_force(model: Model, state: State, force: np.ndarray | None = None) -> float:
+    """The force of the displacement drive, N: the force the driven supports exert on the
+    body along the drive, sum over the driven degrees of freedom of R . u_drive / |u_drive|max
+    with R = -V L u (``force``: L u, the state's own by default). Positive where the body
+    resists the drive (a beam pushed down pushes back up: the drive's force is down, along
+    the drive), whatever the drive's direction. NaN where no displacement drives the body
+    (collective)."""
+    top = drive_top(model)
     if top == 0.0:
+        return math.nan
+    c = model.conditions
+    own = model.n_owned
+    drive = np.where(c.fixed.astype(bool), c.u_fix_load, 0.0)[:own]
+    f = state.force if force is None else force
+    ext = -f[:own] * np.reshape(model.weights, (-1, 1))[:own]
+    return model.comm.sum(float(np.sum(ext * drive))) / top
+
+
+def drive_load(model: Model, state: State) -> float:
+    """The load of a path, N (or the load unit): :func:`drive_force` where lambda scales a
+    displacement drive, else lambda times the conditions' reference load."""
+    value = drive_force(model, state)
+    if math.isnan(value):
         return state.load_factor * load_reference(model)[0]
-    return float(np.sum(_external_force(model, state) * drive)) / top
+    return value
 
 
 def _external_force(model: Model, state: State) -> np.ndarray:
@@ -408,7 +430,7 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
         fallen = spec.load_fraction is not None and abs(load) < spec.load_fraction * peak
         apart = not fallen and separated(model, state)
         last = fallen or apart or value >= spec.max * (1.0 - 1e-12)
-        recorder.sample(state, frame=steps % stride == 0 or last)
+        recorder.sample(state, frame=steps % stride == 0 or last, load=True)
         recorder.progress(min(total, round(value / spec.increment)))
         recorder.note(
             f"  step {steps}: gauge {value:.6g} m, load {load:.6g}, {out.iterations} solves, "

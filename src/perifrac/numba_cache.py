@@ -251,6 +251,22 @@ def configure(tries: list[tuple[Path, Path | None, str]] | None = None) -> Cache
     return CacheChoice(None, "off")
 
 
+def compiled(stem: str, choice: CacheChoice | None = None) -> bool:
+    """Whether the cache holds a compiled function of the kernel module ``stem`` (a Numba
+    index ``<stem>.<function>-<line>.py<ver>.nbi`` in one of the folder's per-package
+    folders): False on a first run, when the kernels compile (about a minute on 2 cores).
+    A cache the user chose counts as compiled (its layout is Numba's own, and unknown)."""
+    choice = CACHE if choice is None else choice
+    if choice.folder is None:
+        return False
+    if choice.how == "user":
+        return True
+    try:
+        return any(Path(choice.folder).glob(f"*/{stem}.*.nbi"))
+    except OSError:
+        return False
+
+
 #: where this process caches perifrac's kernels
 CACHE = configure()
 _keep_indexes_loadable()

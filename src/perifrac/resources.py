@@ -6,9 +6,11 @@ would not fit is refused in milliseconds instead of failing after minutes.
 
 Work is counted in bond-entry updates for every solver and loading (:func:`work_parts`):
 explicit steps, quasi-static increments (each at least one relaxation check of
-``check_interval`` steps, or one static solve), the most increments a critical-load search can
-take, and post-failure dynamics. Whatever needs the time step or the split increment count is
-checked again once the model is built (:func:`perifrac.run.prepare`).
+``check_interval`` steps, or one static solve, and its bookkeeping,
+:data:`perifrac.solvers.quasi_static.INCREMENT_OVERHEAD`), the most increments a critical-load
+search can take, the gauge steps of a path, and post-failure dynamics. Whatever needs the
+time step or the split increment count is checked again once the model is built
+(:func:`perifrac.run.prepare`).
 """
 
 from __future__ import annotations
@@ -74,7 +76,9 @@ def estimate(case: Case) -> Estimate:
             axis = {"left": 0, "right": 0, "bottom": 1, "top": 1, "back": 2, "front": 2}[side]
             if axis == a:
                 n += layers
-        cells *= max(n, 1.0)
+        # clamped as it grows: 1e300 cells of an axis times another's would be inf, and
+        # inf times a solver's zero bytes per entry NaN (which int() refuses)
+        cells = min(cells * max(n, 1.0), CLAMP)
     family = len(lattice_offsets(min(case.discretization.horizon_factor, 10.0), d))
     n = cells
     entries = n * family

@@ -667,13 +667,15 @@ class ForceGauge(Strict):
 
 
 class CrackTipGauge(Strict):
-    """How far the damage reaches from ``from`` along ``direction`` (m)."""
+    """How far the damage reaches from ``from`` along ``direction`` (m); without a
+    ``direction``, the crack is followed: the largest distance from ``from`` of the cracked
+    particles connected to it (perifrac.gauges)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
 
     name: str
     type: Literal["crack_tip"]
-    direction: Vector
+    direction: Vector | None = None
     start: Vector = Field(alias="from")
     # a particle counts as cracked above a third of its bonds broken, the crack-path threshold
     # of the damage maps (perifrac.output.overlay.CRACK_DAMAGE: the bonds across a straight
@@ -1036,11 +1038,40 @@ class ReferenceCurve(Strict):
     y_scale: PositiveFloat = 1.0
 
 
+class FrameRule(Strict):
+    """VTK frames beside the ``output.vtk_frames`` a run spreads over its course:
+    ``each_load``, a frame at every load a quasi-static run holds (each accepted load of a
+    critical-load search, each increment of step loading, each step of path following);
+    ``broken_bonds``, a frame whenever this many more bonds have broken since the last frame
+    (checked at each history row). One of them or both."""
+
+    each_load: StrictBool = False
+    broken_bonds: Annotated[int, Field(ge=1, strict=True)] | None = None
+
+    @model_validator(mode="after")
+    def _some(self):
+        if not self.each_load and self.broken_bonds is None:
+            raise ValueError("give each_load: true, broken_bonds: N (a bond count), or both")
+        return self
+
+
+#: a zoom window of damage.png: two opposite corners [[x0, y0], [x1, y1]], m
+ZoomWindow = Annotated[list[Annotated[Vector, Field(min_length=2, max_length=2)]],
+                       Field(min_length=2, max_length=2)]  # fmt: skip
+
+
 class Output(Strict):
     history_every: Annotated[int, Field(ge=1, strict=True)] | None = None
     vtk: StrictBool = True
     vtk_frames: Annotated[int, Field(ge=1, le=10000, strict=True)] = 10
+    #: frames at each held load and every N broken bonds (FrameRule); None: vtk_frames alone
+    frames: FrameRule | None = None
     plots: StrictBool = True
+    #: crack_path.csv and crack_path.vtu at the end of the run (perifrac.output.crack_path)
+    crack_path: StrictBool = True
+    #: windows of damage.png drawn as damage_zoom1.png, ...: one [[x0, y0], [x1, y1]] (m, the
+    #: xy view; a 3D body's mid-plane normal to z) or a list of them
+    zoom: list[ZoomWindow] | None = None
     #: magnification of the deformed view in ``displacement.png``: a positive number, or
     #: "auto" (the largest displacement drawn at a tenth of the body's size)
     deformation_scale: PositiveFloat | Literal["auto"] = "auto"
@@ -1048,6 +1079,26 @@ class Output(Strict):
     load_curve: LoadCurve | None = None
     #: a curve drawn beside the run's in load_curve.png (an experiment's, a reference model's)
     reference_curve: ReferenceCurve | None = None
+
+    @field_validator("zoom", mode="before")
+    @classmethod
+    def _one_window(cls, v):
+        """One window [[x0, y0], [x1, y1]] stands for a list of one."""
+        if isinstance(v, list) and v and isinstance(v[0], list) and v[0]:
+            if not isinstance(v[0][0], list):
+                return [v]
+        return v
+
+    @field_validator("zoom")
+    @classmethod
+    def _ordered(cls, v):
+        for k, ((x0, y0), (x1, y1)) in enumerate(v or []):
+            if not (x0 < x1 and y0 < y1):
+                raise ValueError(
+                    f"window {k + 1}: [[x0, y0], [x1, y1]] needs x0 < x1 and y0 < y1 (the lower "
+                    "left and the upper right corner)"
+                )
+        return v
 
 
 class RunOptions(Strict):

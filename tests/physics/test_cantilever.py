@@ -95,16 +95,22 @@ def test_run_directory(cantilever):
         assert field in mesh.point_data
 
 
-def test_stress_estimate_near_beam_theory(cantilever):
+def test_the_stress_carries_the_bending_moment_and_the_shear(cantilever):
+    """The frames' stress is the bonds' (issue 32): over the mid-span column x = 0.505 m its
+    first moment is the section's bending moment F (x_F - x) and its sum the shear force F
+    (statics of the cantilever under the 1 kN tip load), to the Eq. (19) tolerance and the
+    column's discreteness. The Hooke stress of the fitted strain it replaces read the top
+    layer 15 % off beam theory (its surface layer sits inside the free surface's horizon)."""
     result, out = cantilever
     pvd = (out / "series.pvd").read_text()
     last = [line.split('file="')[1].split('"')[0] for line in pvd.splitlines() if "file=" in line]
     mesh = meshio.read(out / last[-1])
-    x = mesh.points
-    sxx = mesh.point_data["stress_xx"]
-    # bending stress at mid-span on the top layer: M y / I = F (L - x) (H/2 - dx/2) / I
-    sel = (np.abs(x[:, 0] - 0.505) < 1e-9) & (np.abs(x[:, 1] - 0.195) < 1e-9)
-    inertia = 0.2**3 / 12.0
-    beam = 1000.0 * (1.0 - 0.505) * 0.095 / inertia
-    # the top layer lies inside the horizon of the free surface: loose 15 % band
-    assert sxx[sel][0] == pytest.approx(beam, rel=0.15)
+    x, vol = mesh.points, mesh.point_data["volume"]
+    col = np.abs(x[:, 0] - 0.505) < 1e-9
+    dx = 0.01  # the fixture's lattice spacing, m
+    sxx, sxy = mesh.point_data["stress_xx"][col], mesh.point_data["stress_xy"][col]
+    moment = float(np.sum(sxx * (x[col, 1] - 0.1) * vol[col])) / dx  # about mid-depth
+    shear = float(np.sum(sxy * vol[col])) / dx
+    load_x = float(x[:, 0].max())  # the tip force sits on the last column, x = L - dx / 2
+    assert moment == pytest.approx(1000.0 * (load_x - 0.505), rel=1e-3)  # measured 1.3e-7
+    assert abs(shear) == pytest.approx(1000.0, rel=1e-3)

@@ -43,7 +43,7 @@ def _failure(threads, solver="static", dx=0.02):
 
 
 def test_critical_load_search_static():
-    s = _failure(2).summary
+    s = _failure(numba.get_num_threads()).summary  # as many threads as the suite runs with
     cl = s["critical_load"]
     assert cl["unit"] == "N"
     assert cl["value"] is not None

@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from perifrac.cli import main
+from perifrac.errors import MAX_PROBLEMS
 
 BASE = {
     "name": "tiny",
@@ -171,10 +172,12 @@ def test_mutated_cases_run_or_fail_cleanly(data):
             return
         assert rc == 2, err.getvalue()
         TRIED["refused"] += 1
-        assert len(lines) == 1, err.getvalue()
-        assert lines[0].startswith("perifrac: error: "), lines[0]
-        key = lines[0].removeprefix("perifrac: error: ").split(":")[0]
-        assert key and " " not in key.strip(), lines[0]  # a key, not prose
+        # one line per problem (issue 32): a mutation may make several, each names its key
+        assert 1 <= len(lines) <= MAX_PROBLEMS + 1, err.getvalue()
+        for line in lines:
+            assert line.startswith("perifrac: error: "), line
+            key = line.removeprefix("perifrac: error: ").split(":")[0]
+            assert key and " " not in key.strip(), line  # a key, not prose
         assert not out.exists()
 
 

@@ -4,7 +4,7 @@ per load of a critical-load search."""
 import perifrac.run.history as history_module
 from perifrac.case import from_mapping
 from perifrac.run import Recorder, run_case
-from tests.robustness.conftest import SEARCH, notched_bar
+from tests.robustness.conftest import EXPLICIT, SEARCH, notched_bar
 
 
 def test_history_and_series_are_on_disk_while_the_run_goes(tmp_path, monkeypatch):
@@ -37,3 +37,48 @@ def test_a_search_prints_a_line_per_load(tmp_path, capsys):
     assert len(held) == len(result.history["step"]) - 1
     last = result.summary["critical_load"]["last_stable"]
     assert held[-1].strip().startswith(f"load {last:.6g} m: held")
+
+
+def test_off_a_terminal_progress_is_lines_without_carriage_returns(tmp_path, capsys):
+    """stderr to a file or a pipe (capsys is neither a terminal): no bar redrawn with
+    carriage returns, a line at each tenth of the run's steps (issue 32)."""
+    data = notched_bar(EXPLICIT)
+    data["solver"]["duration"] = 2.0e-4  # a few hundred steps
+    data["solver"]["load_factor"] = {"type": "ramp", "duration": 1.0e-4}
+    run_case(from_mapping(data), tmp_path / "bar", quiet=False)
+    err = capsys.readouterr().err
+    assert "\r" not in err
+    tenths = [line for line in err.splitlines() if line.strip().endswith("%)")]
+    assert [line.split("(")[-1] for line in tenths] == [f"{p} %)" for p in range(10, 101, 10)]
+
+
+def test_a_search_bar_shows_its_bound_and_no_time_left(tmp_path, monkeypatch):
+    """On a terminal a critical-load search's bar has no total (it stops at the failing
+    load, long before its max): no time left to show, the bound named instead."""
+    import tqdm
+
+    import perifrac.run.progress as progress
+
+    made = []
+
+    class Bar(tqdm.tqdm):
+        def __init__(self, *args, **kwargs):
+            made.append(kwargs)
+            super().__init__(*args, **kwargs)
+
+    monkeypatch.setattr(progress, "_terminal", lambda: True)
+    monkeypatch.setattr(tqdm, "tqdm", Bar)
+    run_case(from_mapping(notched_bar(SEARCH)), tmp_path / "bar", quiet=False)
+    assert made and made[0]["total"] is None
+    assert made[0]["desc"] == "(at most 12)"  # SEARCH: max 1.2 in fine steps of 0.1
+
+
+def test_the_first_run_says_that_the_kernels_compile(tmp_path, capsys, monkeypatch):
+    import perifrac.run.progress as progress
+
+    monkeypatch.setattr(progress, "compiled", lambda stem: False)  # as on a fresh machine
+    monkeypatch.setattr(progress, "_COMPILE_NOTED", False)
+    run_case(from_mapping(notched_bar(SEARCH)), tmp_path / "a", quiet=False)
+    run_case(from_mapping(notched_bar(SEARCH)), tmp_path / "b", quiet=False)
+    err = capsys.readouterr().err
+    assert err.count("compiling kernels (first run only, about a minute)") == 1

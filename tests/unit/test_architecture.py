@@ -43,6 +43,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
             "perifrac.process",
             "perifrac.serial",
             "perifrac.numba_cache",
+            "perifrac.manual",
         ),
     ),
     ("input", ("perifrac.choices", "perifrac.schema", "perifrac.examples")),

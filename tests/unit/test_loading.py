@@ -69,6 +69,7 @@ def test_search_shows_load_broken_bonds_and_work(solver, monkeypatch, capsys):
 
     monkeypatch.setattr(progress, "BAR_DELAY", 0.0)  # show at once, and every status
     monkeypatch.setattr(progress, "STATUS_INTERVAL", 0.0)
+    monkeypatch.setattr(progress, "_terminal", lambda: True)  # the bar is a terminal's
     # the right end pulled by 5e-5 m per unit load factor: the notch cracks below 1.2
     result = run_case(Case.model_validate(notched_bar(solver, ux=5.0e-5)), quiet=False)
     err = capsys.readouterr().err

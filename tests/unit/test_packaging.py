@@ -1,5 +1,6 @@
-"""What a plain install gets: the example case files, the licence, an import that works off
-Linux and leaves the environment alone, and a static solver without the optional extras."""
+"""What a plain install gets: the example case files, the documentation pages, the licence,
+an import that works off Linux and leaves the environment alone, and a static solver without
+the optional extras."""
 
 import importlib.metadata
 import json
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from perifrac import examples, process
+from perifrac import examples, manual, process
 from perifrac.case import from_mapping
 from perifrac.run import run_case
 from perifrac.solvers import linear
@@ -62,15 +63,17 @@ def _run_python(code: str, env: dict, cwd: Path) -> str:
     _setuptools_version() < SETUPTOOLS_NEEDED,
     reason="building the wheel needs setuptools>=77 (pip install -e '.[test]' brings it)",
 )
-def test_wheel_ships_the_examples_and_verify_reads_them_from_it(tmp_path):
-    """A wheel built from the sources holds every example and the licence, and verify's cases
-    load from that installed copy, away from the repository."""
+def test_wheel_ships_the_examples_and_docs_and_verify_reads_them_from_it(tmp_path):
+    """A wheel built from the sources holds every example, every page of docs/ (setup.py's
+    step) and the licence; verify's cases load from that installed copy, away from the
+    repository, and so do ``perifrac examples --copy`` and ``perifrac docs`` (issue 32)."""
     source = tmp_path / "source"
     source.mkdir()
-    for name in ("pyproject.toml", "README.md", "LICENSE"):
+    for name in ("pyproject.toml", "setup.py", "MANIFEST.in", "README.md", "LICENSE"):
         shutil.copy(ROOT / name, source / name)
     junk = shutil.ignore_patterns("__pycache__", "*.egg-info", "*.nbi", "*.nbc")
     shutil.copytree(ROOT / "src", source / "src", ignore=junk)
+    shutil.copytree(ROOT / "docs", source / "docs", ignore=shutil.ignore_patterns("figures"))
     dist = tmp_path / "dist"
     subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation"]
@@ -85,6 +88,8 @@ def test_wheel_ships_the_examples_and_verify_reads_them_from_it(tmp_path):
         shipped = sorted(Path(n).stem for n in yamls)
         assert shipped == sorted(p.stem for p in PACKAGE_EXAMPLES.glob("*.yaml"))
         assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
+        pages = sorted(n.removeprefix("perifrac/docs/") for n in names if "/docs/" in n)
+        assert pages == sorted(p.name for p in (ROOT / "docs").glob("*.md"))
         site = tmp_path / "site"
         zf.extractall(site)  # a pure-Python wheel installs by unpacking
 
@@ -102,6 +107,17 @@ def test_wheel_ships_the_examples_and_verify_reads_them_from_it(tmp_path):
     got = json.loads(_run_python(code, env, work))
     assert Path(got["file"]).is_relative_to(site)
     assert sorted(got["names"]) == sorted(set(shipped) - NOT_VERIFIED)
+
+    code = (
+        "from perifrac.cli import main\n"
+        "assert main(['examples', '--copy', 'ex', 'cantilever_elastic']) == 0\n"
+        "assert main(['docs', 'tutorial']) == 0\n"
+    )
+    out = _run_python(code, env, work)
+    assert out.startswith("ex/cantilever_elastic.yaml\n")  # the path as given
+    assert out.endswith(manual.text("tutorial"))  # the page as the checkout's docs/ has it
+    copied = (work / "ex" / "cantilever_elastic.yaml").read_text()
+    assert copied == (PACKAGE_EXAMPLES / "cantilever_elastic.yaml").read_text()
 
 
 def test_repository_examples_are_the_package_copy():

@@ -91,6 +91,15 @@ def find_bonds(points: np.ndarray, horizon: float, cracks: tuple[Crack, ...] = (
     return BondFamily(indptr=indptr, indices=indices, lengths=lengths)
 
 
+def isolated(points: np.ndarray, horizon: float) -> np.ndarray:
+    """Particles with no other within the horizon (those :func:`find_bonds` gives no bond,
+    pre-cracks aside), shape (n,), bool; ``points`` shape (n, d), m."""
+    if points.shape[0] < 2:
+        return np.ones(points.shape[0], dtype=bool)
+    dist, _ = cKDTree(points).query(points, k=2)
+    return dist[:, 1] > horizon * (1.0 + HORIZON_TOLERANCE)
+
+
 def find_bonds_of(
     points: np.ndarray, rows: np.ndarray, horizon: float, cracks: tuple[Crack, ...] = ()
 ) -> BondFamily:

@@ -3,6 +3,8 @@ and the assembly it shares with a rank's model (:func:`assemble`, :func:`model_k
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from perifrac.bonds.arrays import INTACT, UNBREAKABLE
@@ -11,6 +13,7 @@ from perifrac.build.blocks import block_bonds
 from perifrac.build.body import Body, build_body
 from perifrac.build.growth import grow_tips
 from perifrac.build.registry import material_factory
+from perifrac.case import as_case
 from perifrac.errors import CaseError
 from perifrac.geometry.imported import equivalent_radius
 from perifrac.geometry.lattice import Lattice
@@ -21,10 +24,15 @@ from perifrac.schema import Case
 from perifrac.serial import SERIAL
 
 
-def build_model(case: Case, grow: bool = True) -> Model:
+def build_model(case: Case | dict | str | os.PathLike, grow: bool = True) -> Model:
     """Discretise and validate a case; raises :class:`CaseError` on bad input. ``grow``: grow
     the grown pre-crack tips under the case's loads (False: a caller that puts loads of its
-    own on the model grows them after, :func:`perifrac.build.growth.grow_tips`)."""
+    own on the model grows them after, :func:`perifrac.build.growth.grow_tips`).
+
+    ``case`` is a Case (checked again: a ``model_copy(update=...)`` skips pydantic's checks),
+    a mapping of a case file's contents or a case file's path (:func:`perifrac.case.as_case`);
+    anything else is a TypeError."""
+    case = as_case(case)
     body = build_body(case)
     found = find_bonds(body.lattice.points, body.horizon, body.cracks)
     bonds, material = assemble(case, body, found, found.rows(), found.indices, body.lattice.points)

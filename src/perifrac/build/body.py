@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from perifrac.build.blocks import check_no_interface
 from perifrac.build.cracks import GrownTip, case_cracks
-from perifrac.build.lattice import case_lattice, imported_lattice
+from perifrac.build.inputs import finite_positive, refuse_derived
+from perifrac.build.lattice import case_lattice, check_bonded, imported_lattice
 from perifrac.build.probes import case_probes
 from perifrac.build.registry import material_factory
 from perifrac.build.sets import named_sets
@@ -66,7 +68,12 @@ def build_body(case: Case) -> Body:
         )
 
     thickness = g.thickness if d == 2 else 1.0
-    volume = dx**d * thickness
+    try:
+        volume = dx**d * thickness
+    except OverflowError:  # Python's float power raises where numpy's gives inf
+        volume = math.inf
+    if not finite_positive(volume):
+        raise refuse_derived(case, f"a particle volume of {volume:g} m^3")
     factory = material_factory(case.material)
     material = factory.build(case, horizon, volume)
     groups = {} if imported is None else {k: v.copy() for k, v in imported.sets.items()}
@@ -90,4 +97,6 @@ def build_body(case: Case) -> Body:
         key = "impactors" if case.impactors else "contact.short_range"
         value = [s.name for s in case.impactors] if case.impactors else True
         raise CaseError(key, value, "needs a lattice body (one particle volume), not a mesh's")
+    if imported is not None:
+        check_bonded(case, imported)  # before any bond search: Model.stable_dt needs a bond
     return Body(lattice, cracks, horizon, volume, material, sets, conditions, probes, blocks, tips)

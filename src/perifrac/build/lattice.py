@@ -7,9 +7,10 @@ import math
 
 import numpy as np
 
+from perifrac.bonds.search import isolated
 from perifrac.build.registry import material_factory
 from perifrac.errors import CaseError
-from perifrac.geometry.imported import ImportedBody
+from perifrac.geometry.imported import ImportedBody, spacing
 from perifrac.geometry.lattice import (
     Hole,
     Lattice,
@@ -80,6 +81,10 @@ def case_lattice(case: Case) -> Lattice:
                 )
     if lattice.n == 0 or not lattice.physical_mask().any():
         raise CaseError("geometry.holes", len(g.holes), "the holes remove every particle")
+    if lattice.n == 1:  # no bond: Model.stable_dt would divide by zero
+        key, value = ("geometry.size", g.size) if shape is None else (key, value)
+        raise CaseError(key, value, f"holds one particle at dx = {dx:g} m; a body needs two "
+                        "within the horizon to have a bond")  # fmt: skip
     return perturb(lattice, g.perturbation, g.seed)
 
 
@@ -114,6 +119,58 @@ def imported_lattice(case: Case, body: ImportedBody) -> Lattice:
         upper=upper,
         volumes=body.volumes.copy(),
     )
+
+
+def check_bonded(case: Case, body: ImportedBody) -> None:
+    """Refuse a file's body in which no particle has a bond (particles farther apart than
+    the horizon): it could carry nothing, and its stable time step would divide by zero."""
+    alone = isolated(body.points, case.discretization.horizon_factor * case.discretization.dx)
+    if alone.all():
+        g = case.geometry
+        key, value = (
+            ("geometry.mesh", g.mesh) if g.mesh is not None else ("geometry.points", g.points)
+        )
+        raise CaseError(key, value, _bond_less(case, body, alone))
+
+
+def _bond_less(case: Case, body: ImportedBody, alone: np.ndarray) -> str:
+    """Why the particles ``alone`` (shape (n,), bool) of a file's body have no bond."""
+    horizon = case.discretization.horizon_factor * case.discretization.dx
+    if body.n == 1:
+        return "the body has no bond: it holds one particle; a body needs two within the horizon"
+    if alone.all():
+        gap = f"{spacing(body.points)[0]:.3g} m"
+        return (
+            f"the body has no bond: no two of its {body.n} particles lie within the horizon "
+            f"delta = {horizon:.3g} m (horizon_factor * dx; the closest pair's distance: {gap}); "
+            "give discretization.dx the file's spacing"
+        )
+    first = int(np.flatnonzero(alone)[0])
+    where = np.round(body.points[first], 12).tolist()
+    return (
+        f"{int(alone.sum())} of its {body.n} particles have no other within the horizon delta "
+        f"= {horizon:.3g} m, so no bond holds them (the first: particle {first} at {where})"
+    )
+
+
+def imported_doubts(case: Case) -> list[str]:
+    """The warning line for a file's body where some particles (not all: that is refused)
+    have no bond; none for a lattice body or a file that cannot be read (the build names
+    that)."""
+    from perifrac.geometry.files import read_body, source
+
+    found = source(case.geometry)
+    if found is None:
+        return []
+    try:
+        body = read_body(case.geometry, case.dim)
+    except CaseError:
+        return []
+    alone = isolated(body.points, case.discretization.horizon_factor * case.discretization.dx)
+    if not alone.any() or alone.all():
+        return []
+    key, path = found
+    return [f"{key}: got {path!r}; {_bond_less(case, body, alone)}: they take no load"]
 
 
 def check_len(values, d: int, key: str) -> None:

@@ -43,4 +43,4 @@ def _read(key: str, path: str, dim: int, thickness: float, stamp) -> ImportedBod
     """:func:`read_body`'s reading, kept per (file, modification time)."""
     if key == "geometry.mesh":
         return read_mesh(path, dim, thickness)
-    return read_points(path, dim)
+    return read_points(path, dim, thickness)

@@ -15,12 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from perifrac.errors import CaseError
-from perifrac.geometry.imported import ImportedBody
+from perifrac.geometry.imported import ImportedBody, check_particles
 
 KEY = "geometry.points"
 #: the column names a header line may hold
 NAMES = ("x", "y", "z", "volume", "block", "block_id")
 _SPLIT = re.compile(r"[,\s]+")
+#: a comma with the white space around it: a CSV row's field separator
+_COMMA = re.compile(r"\s*,\s*")
 
 
 def _columns(header: list[str] | None, width: int, dim: int, path: str) -> dict[str, int]:
@@ -28,6 +30,12 @@ def _columns(header: list[str] | None, width: int, dim: int, path: str) -> dict[
     coords = ["x", "y", "z"][:dim]
     if header is not None:
         names = ["block" if h == "block_id" else h for h in header]
+        twice = sorted({h for h in names if h in NAMES and names.count(h) > 1})
+        if twice:
+            raise CaseError(
+                KEY, path, f"its header {header} names {twice} more than once (block_id is "
+                "block); each column may be named once",
+            )  # fmt: skip
         missing = [c for c in [*coords, "volume"] if c not in names]
         if missing:
             raise CaseError(
@@ -49,15 +57,19 @@ def _columns(header: list[str] | None, width: int, dim: int, path: str) -> dict[
     return out
 
 
-def read_points(path: str, dim: int) -> ImportedBody:
-    """The particles of the point file ``path`` (module docstring).
+def read_points(path: str, dim: int, thickness: float = 1.0) -> ImportedBody:
+    """The particles of the point file ``path`` (module docstring); ``thickness``: the 2D
+    thickness t, m (1 in 3D), which the volumes hold.
 
     Raises
     ------
     CaseError
-        Naming ``geometry.points`` where the file is missing or unreadable, a row has the wrong
-        number of columns or a value that is not a number, a value is NaN or infinite, a
-        volume is not positive, or a block id is not an integer.
+        Naming ``geometry.points`` where the file is missing or unreadable, its header names
+        a column twice, a row has the wrong number of columns, an empty field (two commas)
+        or a value that is not a number, a value is NaN or infinite, a volume is not positive
+        or out of proportion to the spacing, two particles (nearly) coincide, a block id is
+        not an integer, or a 2D file's z column is not constant
+        (:func:`perifrac.geometry.imported.check_particles`).
     """
     if not Path(path).is_file():
         raise CaseError(KEY, path, "no such file (a relative path is read from the case file's "
@@ -68,6 +80,12 @@ def read_points(path: str, dim: int) -> ImportedBody:
         raise CaseError(KEY, path, f"cannot be read as text ({exc})") from None
     rows = [(k + 1, ln.strip()) for k, ln in enumerate(lines)]
     rows = [(k, ln) for k, ln in rows if ln and not ln.startswith("#")]
+    for line, text in rows:
+        if "," in text and "" in _COMMA.split(text):  # a field left out would shift the rest
+            raise CaseError(
+                KEY, path, f"line {line} has an empty field ({text[:60]!r}); every column needs "
+                "a value",
+            )  # fmt: skip
     header = None
     if lines and lines[0].lstrip().startswith("#"):  # Peridigm: "# x y z block_id volume"
         words = _SPLIT.split(lines[0].lstrip("# \t").strip().lower())
@@ -108,6 +126,19 @@ def read_points(path: str, dim: int) -> ImportedBody:
             "positive (m^3)",
         )  # fmt: skip
     points = np.ascontiguousarray(values[:, [cols[c] for c in "xyz"[:dim]]])
+    if dim == 2 and header is not None and "z" in header:
+        z = values[:, header.index("z")]
+        if np.any(z != z[0]):
+            r = int(np.flatnonzero(z != z[0])[0])
+            raise CaseError(
+                KEY, path, f"line {rows[r][0]} has z = {z[r]:g}, line {rows[0][0]} z = {z[0]:g}; "
+                "a 2D body's points must lie in one plane z = const (z is dropped)",
+            )  # fmt: skip
+    volumes = np.ascontiguousarray(volumes)
+    check_particles(
+        points, volumes, dim, thickness, KEY, path, lambda i: f"line {rows[i][0]}",
+        volumes_given=True,
+    )  # fmt: skip
     sets = {}
     if "block" in cols:
         block = values[:, cols["block"]]
@@ -117,4 +148,4 @@ def read_points(path: str, dim: int) -> ImportedBody:
                             "ids are integers")  # fmt: skip
         for b in np.unique(block).astype(np.int64):
             sets[f"block_{b}"] = block == b
-    return ImportedBody(points=points, volumes=np.ascontiguousarray(volumes), sets=sets)
+    return ImportedBody(points=points, volumes=volumes, sets=sets)

@@ -22,16 +22,27 @@ def select_boundary(lattice: Lattice, side: str, layers: int = 1) -> np.ndarray:
     ``layers * dx`` inside that face of the body's bounding box (for a region, only the
     particles near that face: the top of an L's tall arm, not of its short one).
 
-    Fictitious particles outside the body are never part of a boundary layer.
+    Fictitious particles outside the body are never part of a boundary layer. A body whose
+    box is its particles' own (a point file's) has its outermost particles on the face; each
+    stands for a cell of width dx about itself, so the face is taken dx / 2 further out:
+    ``layers`` columns of spacing dx are then cut halfway between columns, clear of round-off.
     """
     axis, end = SIDES[side]
     x = lattice.points[:, axis]
     depth = layers * lattice.dx
+    physical = lattice.physical_mask()
+    lower, upper = lattice.lower[axis], lattice.upper[axis]
+    # exact comparisons: a point file's box is the min / max of these very coordinates, while
+    # a lattice's particles (perturbed by less than dx / 2) and a mesh's centroids lie inside
+    if end and physical.any() and x[physical].max() >= upper:
+        upper = upper + 0.5 * lattice.dx
+    if not end and physical.any() and x[physical].min() <= lower:
+        lower = lower - 0.5 * lattice.dx
     if end:
-        mask = (x < lattice.upper[axis]) & (x > lattice.upper[axis] - depth)
+        mask = (x < upper) & (x > upper - depth)
     else:
-        mask = (x > lattice.lower[axis]) & (x < lattice.lower[axis] + depth)
-    return mask & lattice.physical_mask()
+        mask = (x > lower) & (x < lower + depth)
+    return mask & physical
 
 
 def select_sphere(lattice: Lattice, center: np.ndarray, radius: float) -> np.ndarray:

@@ -267,9 +267,11 @@ def polygon_crossing(vertices: np.ndarray) -> tuple[int, int] | None:
     """
     v = np.asarray(vertices, dtype=float)
     k = v.shape[0]
+    # in units of the largest coordinate, so that no product overflows (1e200 m squared
+    # would; the test is scale-free)
+    v = v / (float(np.abs(v).max()) or 1.0)
     a, b = v, np.roll(v, -1, axis=0)
-    scale = float(np.abs(v).max()) or 1.0
-    eps = 1e-12 * scale**2  # round-off of a cross product of two edge vectors, m^2
+    eps = 1e-12  # round-off of a cross product of two edge vectors, in those units squared
 
     def orient(p, q, r):
         """Sign of the cross product (q - p) x (r - p), with round-off as zero."""
@@ -286,7 +288,7 @@ def polygon_crossing(vertices: np.ndarray) -> tuple[int, int] | None:
     collinear = (o1 == 0) & (o2 == 0)
     lo_i, hi_i = np.minimum(a[i], b[i]), np.maximum(a[i], b[i])
     lo_j, hi_j = np.minimum(a[j], b[j]), np.maximum(a[j], b[j])
-    overlap = np.all(np.minimum(hi_i, hi_j) - np.maximum(lo_i, lo_j) > eps / scale, axis=1)
+    overlap = np.all(np.minimum(hi_i, hi_j) - np.maximum(lo_i, lo_j) > eps, axis=1)
     # neighbours share a vertex: they cross only where they fold back along each other
     bad = np.where(adjacent, collinear & overlap, proper & (~collinear | overlap))
     hit = np.flatnonzero(bad)
@@ -364,10 +366,11 @@ def polygon_from_spec(vertices, key: str) -> PolygonShape:
             vertices,
             f"the polygon crosses itself (edges {i} and {j} meet); give a simple one",
         )
-    x, y = v[:, 0], v[:, 1]
+    u = v / float(np.abs(v).max() or 1.0)  # scale-free, so that no product overflows
+    x, y = u[:, 0], u[:, 1]
     area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))  # shoelace formula
     # zero up to the round-off of the shoelace sum, relative to the square of the extent
-    if abs(area) <= 1e-12 * float(np.ptp(v, axis=0).max()) ** 2:
+    if abs(area) <= 1e-12 * float(np.ptp(u, axis=0).max()) ** 2:
         raise CaseError(key, vertices, "the polygon has zero area")
     return PolygonShape(tuple(map(tuple, v.tolist())))
 

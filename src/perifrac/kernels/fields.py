@@ -1,15 +1,22 @@
 """Per-particle field estimates for output: damage, strain and stress.
 
 Strain comes from the nonlocal deformation gradient (:func:`deformation_gradient`), as
-eps = (F + F^T) / 2 - I, and stress from isotropic Hooke's law with the material's Poisson's
-ratio (:attr:`perifrac.material.interface.Material.poisson`).
+eps = (F + F^T) / 2 - I. The stress of the frames is the bond-force stress
+(:func:`bond_stress`), the discrete form of Lehoucq and Silling's peridynamic stress, which
+the forces carry: summed over a column of particles it gives the force across the column's
+plane. :func:`stress_field` (isotropic Hooke's law on the fitted strain, with the material's
+Poisson's ratio, :attr:`perifrac.material.interface.Material.poisson`) is what the frames
+had before issue 32; it is kept for the tests that compare the two.
 """
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 
 from perifrac.kernels.forces import damage, deformation_gradient
+from perifrac.material.interface import first_pass, particle_force
+from perifrac.material.scratch import stored_term
 
 
 def damage_field(
@@ -45,6 +52,50 @@ def strain_field(x, u, indptr, indices, vfac, bond_state) -> np.ndarray:
     grad = np.empty((n, d, d))
     deformation_gradient(x, u, indptr, indices, vfac, bond_state, grad)
     return 0.5 * (grad + grad.transpose(0, 2, 1)) - np.eye(d)
+
+
+def bond_stress(x, u, bonds, state, law, scratch) -> np.ndarray:
+    """The bond-force (virial) stress of every particle, shape (n, d, d), Pa:
+
+        sigma_i = 1/2 sum_j f_ij (x) xi_ij,
+
+    with f_ij the force density that particle i gets from its bond to j (N/m^3; the V_j
+    factor is in it) and xi_ij = x_j - x_i the bond in the reference configuration: the
+    first Piola stress of the forces, tension positive. It is the discrete form of Lehoucq
+    and Silling's peridynamic stress (J. Elasticity 93, 2008) for pairwise forces, and its
+    first-row sum over one column of particles (V_i sigma_i . n over the column, divided by
+    the column's width) is the force that the bonds carry across the column's plane, for
+    any material whose force is a sum of pair terms (bond-based; LPS, whose pair terms are
+    t_ij - t_ji). It reads each bond's force from the material's own force loop (the terms
+    :func:`~perifrac.material.scratch.store_terms` leaves in the scratch row), so it holds
+    for every force law and damage model without a line of its own. ``law``, ``scratch``:
+    as :func:`perifrac.kernels.forces.internal_force` takes them; no bond breaks.
+    """
+    params, damage_model, memory = law
+    out = np.zeros((x.shape[0], x.shape[1], x.shape[1]))
+    _bond_stress(x, u, bonds, state.copy(), params, damage_model, memory, out, scratch)
+    return out
+
+
+@nb.njit(parallel=True, cache=True)
+def _bond_stress(x, u, bonds, state, params, damage_model, memory, out, scratch):
+    n, d = x.shape
+    xf = x.reshape(-1)
+    uf = u.reshape(-1)
+    first_pass(params, damage_model, bonds, state, xf, uf, d)
+    indptr = bonds.indptr
+    indices = bonds.indices
+    for i in nb.prange(n):
+        t = nb.get_thread_id()
+        particle_force(params, damage_model, bonds, state, memory, i, xf, uf, d, 0, scratch, t)
+        k0 = indptr[i]
+        row = np.uint64(indptr[i + 1] - k0)
+        for m in range(indptr[i + 1] - k0):
+            j = indices[k0 + m]
+            for a in range(d):
+                fa = 0.5 * stored_term(scratch, np.uint64(t), np.uint64(m), row, a)
+                for b in range(d):
+                    out[i, a, b] += fa * (x[j, b] - x[i, b])
 
 
 def stress_field(

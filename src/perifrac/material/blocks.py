@@ -57,10 +57,6 @@ class BlockMap:
         """The map of the particles ``rows`` (a rank's owned particles and ghosts)."""
         return dataclasses.replace(self, ids=self.ids[rows])
 
-    def particle_modulus(self) -> np.ndarray:
-        """E of each particle, shape (n,), Pa."""
-        return self.youngs_modulus[self.ids]
-
 
 def interface_constants(
     rule: str,

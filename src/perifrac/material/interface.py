@@ -121,7 +121,11 @@ class Material(Protocol):
     model: str
     #: ``plane_stress``, ``plane_strain`` or ``3d``: the setting of its elastic constants
     dimension: str
-    #: workspace floats per bond entry of the force (:meth:`perifrac.model.Model.workspace`)
+    #: workspace floats per bond entry of the force (:meth:`perifrac.model.Model.workspace`);
+    #: a material that stores its terms there in :mod:`perifrac.material.scratch`'s layout
+    #: (at least d floats an entry) gets the bond-force stress in the frames
+    #: (:func:`perifrac.kernels.fields.bond_stress`), one that keeps none (0) Hooke's law
+    #: on the fitted strain
     scratch_per_entry: int
     #: whether the tangent stiffness is a sum of one term per bond entry, so that the
     #: stiffness of some bonds is the material's with only those intact: the static solver

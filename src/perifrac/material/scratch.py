@@ -47,3 +47,12 @@ def sum_terms(scratch, t, n, d):
         if d == 3:
             f2 += scratch[t, np.uint64(2) * n + m]
     return f0, f1, f2
+
+
+@nb.njit(inline="always", cache=True)
+def stored_term(scratch, t, m, n, c):
+    """Component c of the term that entry m (of a row of n entries) stored to thread t's
+    row: what :func:`store_terms` wrote there (the force density particle i gets from that
+    bond, N/m^3), read back after the material's force call (the bond-force stress,
+    :func:`perifrac.kernels.fields.bond_stress`)."""
+    return scratch[t, np.uint64(c) * n + m]

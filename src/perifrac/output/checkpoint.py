@@ -5,9 +5,11 @@ dataclass (:func:`perifrac.solvers.state.kept_arrays`: ``u``, ``bond_state``, an
 for central differences, ``adr_v`` and ``adr_f_prev`` for ADR), the critical-load search's
 last stable state (the same, prefixed ``saved_``) while it runs, plus ``meta``, a JSON string
 holding the state's kept scalars (step, load factor, bond-break count, ``extra``), the
-solver's loop position, the history rows
-and VTK frames written so far, the perifrac version, the rank count and rank, the particle and
-bond-entry counts, and :func:`case_hash` of the resolved case. The file is written to a fresh
+solver's loop position, how much of ``history.csv`` it stands for (rows, bytes and their
+sha256: the rows stay in that file, :mod:`perifrac.run.history`), the VTK frames written so
+far, the perifrac version, the rank count and rank, the particle and bond-entry counts,
+:func:`case_hash` of the resolved case and :func:`input_hashes` of the files it reads. The
+file is written to a fresh
 temporary file in the run directory (created exclusively, never through a symlink) and renamed
 over ``checkpoint.npz``, so a failed write leaves the previous checkpoint intact and no
 temporary file behind.
@@ -68,13 +70,59 @@ def case_hash(case) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+def input_files(geometry, output) -> dict[str, str]:
+    """The files a case reads, by key: its body's mesh or point file and its reference curve
+    (the paths :func:`perifrac.case.resolve_files` resolves), from its ``geometry`` and
+    ``output`` sections. Load tables are given inline, in the case."""
+    files = {}
+    for key in ("mesh", "points"):
+        path = getattr(geometry, key, None)
+        if path is not None:
+            files[f"geometry.{key}"] = str(path)
+    reference = getattr(output, "reference_curve", None)
+    if reference is not None:
+        files["output.reference_curve.file"] = str(reference.file)
+    return files
+
+
+def file_hash(path: str) -> str | None:
+    """sha256 of a file's bytes, as hex; None where it cannot be read as a regular file."""
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, flags)
+    except OSError:
+        return None
+    with os.fdopen(fd, "rb") as f:
+        try:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                return None
+            return hashlib.file_digest(f, "sha256").hexdigest()
+        except OSError:
+            return None
+
+
+def input_hashes(geometry, output) -> dict[str, dict]:
+    """``{key: {"file": path, "sha256": hex}}`` of every file the case reads
+    (:func:`input_files`): a checkpoint holds them, and a resume is refused where one
+    changed, since the case's hash covers the paths, not what the files hold (the same
+    particles in another order would take the saved u to other particles)."""
+    return {
+        key: {"file": path, "sha256": file_hash(path)}
+        for key, path in input_files(geometry, output).items()
+    }
+
+
 @dataclass
 class Checkpoint:
-    """A loaded checkpoint; ``path`` names it in error messages."""
+    """A loaded checkpoint; ``path`` names it in error messages. ``history``: the history
+    rows it stands for and the state of ``history.csv`` after them
+    (:func:`perifrac.run.history.read_history`), read once the checkpoint is found to be the
+    run's (:func:`perifrac.run.checks.check_checkpoint`)."""
 
     arrays: dict[str, np.ndarray]
     meta: dict = field(default_factory=dict)
     path: str = ""
+    history: tuple | None = None
 
 
 def save(

@@ -46,7 +46,18 @@ UNITS = {
     "max_damage": "",
     "strain_energy": "J",
     "kinetic_energy": "J",
+    "drive_force": "N",
+    "external_work": "J",
+    "dissipated_energy": "J",
+    "softening_bonds": "",
 }
+
+
+def signed(name: str) -> tuple[float, str]:
+    """(sign, column) of an ``output.load_curve`` name: a leading ``-`` plots the column
+    negated (a reaction of a set pushed down, say), so a curve need not come out upside
+    down."""
+    return (-1.0, name[1:]) if name.startswith("-") else (1.0, name)
 
 
 def column_label(name: str, unit: str, kinds: dict[str, str]) -> str:
@@ -65,14 +76,17 @@ def column_label(name: str, unit: str, kinds: dict[str, str]) -> str:
     return f"{name} ({found})" if found else name
 
 
-def chosen(rows: list[dict], x: str, y: str, labels: tuple[str, str]) -> Curve | str:
-    """The curve of the history columns ``x`` and ``y`` (``output.load_curve``), labelled
-    ``labels``, or the reason there is none: too few rows, a column that is not finite
-    throughout, or an x that does not vary."""
+def chosen(
+    rows: list[dict], x: str, y: str, labels: tuple[str, str], signs=(1.0, 1.0)
+) -> Curve | str:
+    """The curve of the history columns ``x`` and ``y`` (``output.load_curve``), each times
+    its sign of ``signs`` (:func:`signed`), labelled ``labels``, or the reason there is
+    none: too few rows, a column that is not finite throughout, or an x that does not
+    vary."""
     if len(rows) < 2:
         return "fewer than two history rows"
-    xs = np.array([r[x] for r in rows], dtype=float)
-    ys = np.array([r[y] for r in rows], dtype=float)
+    xs = signs[0] * np.array([r[x] for r in rows], dtype=float)
+    ys = signs[1] * np.array([r[y] for r in rows], dtype=float)
     for name, values in ((x, xs), (y, ys)):
         if not np.all(np.isfinite(values)):
             return f"the column {name!r} is not finite in every row"

@@ -16,12 +16,12 @@ import numpy as np
 from perifrac.geometry.files import read_body
 from perifrac.geometry.imported import spacing
 from perifrac.geometry.shapes import body_shape, boundary_segments
-from perifrac.output import style
+from perifrac.output import crack_path, style
 
 #: the damage at which a particle counts as cracked, for the crack-path line of a damage map:
-#: over a third of its bonds broken (the bonds across a straight crack at m = 3; the same
-#: threshold as perifrac.verify.crack_paths.DAMAGE_THRESHOLD)
-CRACK_DAMAGE = 0.35
+#: the threshold of the crack paths (perifrac.output.crack_path.CRACK_DAMAGE, whose docstring
+#: says why 0.35)
+CRACK_DAMAGE = crack_path.CRACK_DAMAGE
 #: how the overlay looks: geometry lines (black, thin), the crack path, the set markers
 LINE = {"color": "black", "linewidth": 0.8}
 CRACK_PATH = {"colors": "tab:cyan", "linewidths": 0.9}
@@ -77,6 +77,10 @@ class Scene:
         For a body read from a mesh or a point file, the side of a damage map's pixel, m:
         the particles' median nearest-neighbour distance; None on a lattice (a pixel per
         particle).
+    traced
+        The outline is traced on a field's image, round the pixels the particles fill
+        (:func:`trace`), where no exact outline is known: a body read from a mesh or a point
+        file, and a 3D region's slices; elsewhere, and where no image is drawn, the box.
     """
 
     name: str
@@ -89,6 +93,7 @@ class Scene:
     roles: np.ndarray | None = None
     outline: np.ndarray | None = None
     pixel: float | None = None
+    traced: bool = False
 
     @property
     def dim(self) -> int:
@@ -142,6 +147,7 @@ def _scene(name: str, grid: tuple[float, float], g, dim: int, roles) -> Scene:
         lower=lower,
         upper=upper,
         outline=outline,
+        traced=imported is not None or (shape is not None and dim == 3),
         holes=[(np.asarray(h.center, dtype=float), h.radius, h.axis) for h in g.holes],
         cracks=[np.asarray(c.points, dtype=float) for c in g.cracks],
         roles=roles,
@@ -187,15 +193,19 @@ def shown(points: np.ndarray, sl: Slice | None) -> np.ndarray:
     return points[:, :2] if sl is None else points[:, list(sl.shown)]
 
 
-def draw(ax, scene: Scene, scale: float, sl: Slice | None = None, mask=None, points=None):
+def draw(ax, scene: Scene, scale: float, sl: Slice | None = None, mask=None, points=None,
+         image=None):  # fmt: skip
     """The outline, holes and pre-cracks of ``scene`` on ``ax``, coordinates times ``scale``
     (m to the axis unit); with ``points`` (n, d) m and ``mask`` (n,), the fixed and loaded
-    particles among them as markers."""
+    particles among them as markers. ``image``: the field's (image, extent) as drawn (extent
+    in the axis unit), on which a traced outline is drawn (:attr:`Scene.traced`)."""
     from matplotlib.patches import Circle, Rectangle
 
     axes = (0, 1) if sl is None else sl.shown
     lo, hi = scene.lower[list(axes)] * scale, scene.upper[list(axes)] * scale
-    if scene.outline is None:
+    if scene.traced and image is not None:
+        trace(ax, *image)
+    elif scene.outline is None:
         ax.add_patch(Rectangle(lo, *(hi - lo), fill=False, **LINE))
     else:
         from matplotlib.collections import LineCollection
@@ -254,6 +264,19 @@ def _crack_section(crack: np.ndarray, sl: Slice) -> np.ndarray | None:
     span = np.ptp(hits, axis=0)
     order = np.argsort(hits[:, int(np.argmax(span))])
     return hits[[order[0], order[-1]]]
+
+
+def trace(ax, image: np.ndarray, extent: tuple) -> None:
+    """The outline of the pixels a body fills on a field's ``image`` (rows, cols; NaN
+    outside the body), ``extent`` as for imshow: the line halfway between filled and empty
+    pixel centres, holes and notches included."""
+    filled = np.pad(np.isfinite(image).astype(float), 1)  # closed at the image's edges
+    x0, x1, y0, y1 = extent
+    rows, cols = image.shape
+    dx, dy = (x1 - x0) / cols, (y1 - y0) / rows
+    xs = x0 + (np.arange(cols + 2) - 0.5) * dx
+    ys = y0 + (np.arange(rows + 2) - 0.5) * dy
+    ax.contour(xs, ys, filled, levels=[0.5], colors=LINE["color"], linewidths=LINE["linewidth"])
 
 
 def crack_path(ax, image: np.ndarray, extent: tuple) -> bool:

@@ -155,19 +155,36 @@ def _aspect(scene: Scene, sl: Slice | None) -> float:
     return float(span[b] / max(span[a], 1e-30))
 
 
-def plot_damage(path: Path, points: np.ndarray, damage: np.ndarray, scene: Scene, when: str):
+def plot_damage(
+    path: Path, points: np.ndarray, damage: np.ndarray, scene: Scene, when: str, window=None
+):
     """Damage map (paper Eq. 5) on the reference configuration, white where intact, with the
     geometry, the crack path and the fixed and loaded particles; a 3D body on its mid-plane
     slices and as a 3D scatter of the damaged particles. ``points`` (n, d) m, ``damage``
-    (n,); ``when`` names the time or load ("load 10.9 kN")."""
+    (n,); ``when`` names the time or load ("load 10.9 kN"). ``window``: a zoom, the corners
+    [[x0, y0], [x1, y1]] (m) of the part shown (``output.zoom``): of the xy view alone, a 3D
+    body's mid-plane normal to z."""
     views = _views(scene)
     scale, unit = _length_unit(scene)
     cmap = style.damage_cmap()
-    n_panels = len(views) + (scene.dim == 3)
-    fig, axes, grid = _figure(n_panels, max(_aspect(scene, v) for v in views))
+    zoom = None if window is None else np.asarray(window, dtype=float)
+    if zoom is not None:
+        views = views[:1]
+        scale, unit = style.axis_unit(zoom[1] - zoom[0], "m")
+    n_panels = len(views) + (scene.dim == 3 and zoom is None)
+    aspect = max(_aspect(scene, v) for v in views)
+    if zoom is not None:
+        aspect = float((zoom[1, 1] - zoom[0, 1]) / (zoom[1, 0] - zoom[0, 0]))
+    fig, axes, grid = _figure(n_panels, aspect)
     image = None
     for ax, sl in zip(axes, views, strict=False):
         keep = overlay.on_slice(points, sl, scene.dx)
+        if zoom is not None:  # the window's particles, and a margin of pixels round it
+            margin = 2.0 * (scene.pixel or scene.dx)
+            xy_all = overlay.shown(points, sl)
+            keep &= np.all((xy_all >= zoom[0] - margin) & (xy_all <= zoom[1] + margin), axis=1)
+            if not keep.any():
+                continue
         xy = overlay.shown(points[keep], sl)
         if scene.pixel is None:
             img, extent = lattice_image(xy, damage[keep], scene.dx)
@@ -177,11 +194,14 @@ def plot_damage(path: Path, points: np.ndarray, damage: np.ndarray, scene: Scene
         image = ax.imshow(img, origin="lower", extent=extent, cmap=cmap, vmin=0.0, vmax=1.0,
                           interpolation="nearest")  # fmt: skip
         overlay.crack_path(ax, img, extent)
-        overlay.draw(ax, scene, scale, sl, keep, points)
+        overlay.draw(ax, scene, scale, sl, keep, points, image=(img, extent))
         _frame(ax, sl, unit)
+        if zoom is not None:
+            ax.set_xlim(zoom[0, 0] * scale, zoom[1, 0] * scale)
+            ax.set_ylim(zoom[0, 1] * scale, zoom[1, 1] * scale)
         if sl is not None:
             ax.set_title(sl.label(), fontsize=style.TITLE_SIZE)
-    if scene.dim == 3:
+    if scene.dim == 3 and zoom is None:
         axes[-1].remove()
         _damage_scatter(fig, (*grid, n_panels), points, damage, scene, (scale, unit), cmap)
     handles, labels = axes[0].get_legend_handles_labels()
@@ -189,9 +209,18 @@ def plot_damage(path: Path, points: np.ndarray, damage: np.ndarray, scene: Scene
         fig.legend(
             handles, labels, loc="outside lower left", fontsize=style.TICK_SIZE, frameon=False
         )
-    fig.colorbar(image, ax=axes[: len(views)], label="damage", shrink=0.8)
+    if image is not None:
+        fig.colorbar(image, ax=axes[: len(views)], label="damage", shrink=0.8)
+    where = ""
+    if zoom is not None:
+        (x0, y0), (x1, y1) = zoom
+        where = (f", zoom x {style.si(x0, 'm')} to {style.si(x1, 'm')}, "
+                 f"y {style.si(y0, 'm')} to {style.si(y1, 'm')}")  # fmt: skip
+        if image is None:
+            axes[0].text(0.5, 0.5, "no particle in this window", ha="center",
+                         transform=axes[0].transAxes)  # fmt: skip
     fig.suptitle(
-        f"{scene.label()}: damage, {when}\ncrack path: damage >= {overlay.CRACK_DAMAGE:g}",
+        f"{scene.label()}: damage, {when}{where}\ncrack path: damage >= {overlay.CRACK_DAMAGE:g}",
         fontsize=style.SUPTITLE_SIZE,
     )
     style.save(fig, path)

@@ -9,9 +9,14 @@ A run directory holds, beside the outputs, two files of perifrac's own:
 ``.perifrac-manifest.json``
     Every path perifrac wrote or reserved in the directory, relative to it, rewritten
     atomically each time a name is added (before the file itself is written, so the
-    manifest is never short of a file on disk). ``--overwrite`` removes exactly these
-    files (regular files only: a symlink put in their place is refused), then the empty
-    directories perifrac created; a file the manifest does not name is never removed.
+    manifest is never short of a file on disk), and each file's fingerprint (its size and
+    SHA-256) once it is written through :func:`write_file`. ``--overwrite`` removes exactly
+    these files (regular files only: a symlink put in their place is refused), then the empty
+    directories perifrac created; a file the manifest does not name is never removed, and
+    neither is one whose content no longer matches its fingerprint (the user edited it, or
+    an edited manifest names a file of the user's): the claim is refused, naming it. A file
+    with no fingerprint (written by another MPI rank, a checkpoint, or by a perifrac before
+    the fingerprints) is removed only where its name is one of the run's outputs.
 
 Claiming a directory refuses, with one line and before anything is written:
 
@@ -23,18 +28,26 @@ Claiming a directory refuses, with one line and before anything is written:
   then they are left alone);
 - outputs of a perifrac run without a manifest (perifrac before 0.2 wrote none): which files
   are perifrac's cannot be told, so the line asks to remove them by hand;
-- a symlink where perifrac writes (``vtk/``, ``vtk/frame_00000.vtu``, ``summary.json`` ...).
+- a symlink where perifrac writes (``vtk/``, ``vtk/frame_00000.vtu``, ``summary.json`` ...);
+- with ``overwrite``, a file of the earlier run that changed since perifrac wrote it.
+
+A folder that perifrac updates in place from one command to the next (``perifrac verify``'s
+``--out``) is claimed with ``update``: its manifest is kept and extended as on a resume, and
+a file named like its outputs that perifrac did not write, or that changed since, is refused.
 
 Every file goes through :func:`write_file` / :func:`write_via_path`: a temporary file is
 created exclusively (``tempfile.mkstemp``: ``O_CREAT | O_EXCL``, never a symlink) beside the
 target, filled, and renamed over it with ``os.replace``; a target that is a symlink is
-refused, so no write ever goes through a link.
+refused, so no write ever goes through a link. A file that grows while a run goes on
+(``history.csv``) takes its new lines through :func:`write_at`, opened without following a
+link.
 """
 
 from __future__ import annotations
 
 import errno
 import fnmatch
+import hashlib
 import json
 import os
 import re
@@ -50,12 +63,67 @@ from perifrac.errors import CaseError, OutputError
 MANIFEST = ".perifrac-manifest.json"
 LOCK = ".perifrac.lock"
 #: the manifest's layout; a reader refuses any other
-MANIFEST_FORMAT = 1
+MANIFEST_FORMAT = 2
+#: the layouts read: 1 (a list of names, no fingerprints) and 2 (names to fingerprints)
+READ_FORMATS = (1, 2)
 #: at most this many names are shown in a refusal line
 _SHOWN = 3
 #: a temporary file of :func:`write_file` for ``<dir>/<name>``: ``<dir>/.<name>.XXXXXXXX.tmp``,
 #: the 8 characters of tempfile's random names (CPython's ``tempfile._RandomNameSequence``)
 _TEMP = re.compile(r"(?P<dir>(?:.*/)?)\.(?P<name>.+)\.[a-z0-9_]{8}\.tmp")
+
+
+# -- fingerprints -----------------------------------------------------------------------------
+def _digest(f: BinaryIO) -> dict:
+    """The fingerprint of the open file ``f``, read from its start: its size in bytes and the
+    SHA-256 of its bytes (hex)."""
+    f.seek(0)
+    digest = hashlib.file_digest(f, "sha256")
+    return {"size": f.tell(), "sha256": digest.hexdigest()}
+
+
+def fingerprint(path: Path) -> dict | None:
+    """The fingerprint of the regular file ``path`` (:func:`_digest`), never through a
+    symlink; None where it cannot be read."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW)
+    except OSError:
+        return None
+    with os.fdopen(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return None
+        try:
+            return _digest(f)
+        except OSError:
+            return None
+
+
+def _is_fingerprint(value: object) -> bool:
+    if value is None:
+        return True
+    if not isinstance(value, dict) or set(value) != {"size", "sha256"}:
+        return False
+    size, digest = value["size"], value["sha256"]
+    if not isinstance(size, int) or isinstance(size, bool) or size < 0:
+        return False
+    return isinstance(digest, str) and re.fullmatch(r"[0-9a-f]{64}", digest) is not None
+
+
+#: the claimed run directories of this process whose manifest this process keeps (rank 0's),
+#: until closed: a file written through :func:`write_file` into one of them has its
+#: fingerprint recorded in the manifest that names it
+_OPEN: list[RunDir] = []
+
+
+def _written(path: Path, print_: dict) -> None:
+    for run in _OPEN:
+        try:
+            rel = Path(path).relative_to(run.root).as_posix()
+        except ValueError:
+            continue
+        if rel in run.files:
+            run.prints[rel] = print_
+            run._write_manifest()
 
 
 # -- safe writes ------------------------------------------------------------------------------
@@ -84,11 +152,14 @@ def _replace_into(path: Path, fill: Callable[[BinaryIO, str], None]) -> None:
             fill(f, tmp)
             f.flush()
             made = os.fstat(f.fileno())
+            written = _digest(f) if _OPEN else None
         now = os.lstat(tmp)
         if (now.st_dev, now.st_ino) != (made.st_dev, made.st_ino):
             raise OutputError(errno.EEXIST, "its temporary file was replaced meanwhile", path)
         _refuse_link(path)
         os.replace(tmp, path)
+        if written is not None:
+            _written(path, written)
     except BaseException as exc:
         with suppress(OSError):
             os.unlink(tmp)
@@ -117,6 +188,47 @@ def write_via_path(path: Path, write: Callable[[str], None]) -> None:
 def write_text(path: Path, text: str) -> None:
     """Atomically write ``text`` (UTF-8) to ``path``. Raises as :func:`write_file`."""
     write_file(path, lambda f: f.write(text.encode()))
+
+
+def write_at(path: Path, data: bytes, offset: int, print_: dict) -> bool:
+    """Write ``data`` into the regular file ``path`` at byte ``offset``, cutting what followed
+    (the file is made where missing): how a file that grows while a run goes on
+    (``history.csv``) takes its new lines without being rewritten, so not atomically.
+    ``print_`` is the file's fingerprint after the write (its writer keeps a running one),
+    recorded in the manifest that names it. Returns False, writing nothing, where the file
+    holds fewer than ``offset`` bytes.
+
+    Raises
+    ------
+    OutputError
+        When ``path`` is a symlink or not a regular file, or the write fails.
+    """
+    path = Path(path)
+    flags = os.O_WRONLY | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, flags, _file_mode())
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            _refuse_link(path)
+        raise OutputError(exc.errno, exc.strerror, path) from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise OutputError(errno.EINVAL, "is not a regular file", path)
+        if info.st_size < offset:
+            return False
+        os.ftruncate(fd, offset)
+        view = memoryview(data)
+        while view:
+            view = view[os.pwrite(fd, view, offset + len(data) - len(view)) :]
+    except OutputError:
+        raise
+    except OSError as exc:
+        raise OutputError(exc.errno, exc.strerror or str(exc), path) from None
+    finally:
+        os.close(fd)
+    _written(path, print_)
+    return True
 
 
 # -- checks -----------------------------------------------------------------------------------
@@ -178,9 +290,11 @@ def _safe_rel(rel: object) -> bool:
     return plain and not p.is_absolute() and str(p) == rel
 
 
-def _scan(root: Path) -> tuple[list[str], list[str]]:
+def _scan(root: Path, nested: tuple[str, ...] = ()) -> tuple[list[str], list[str]]:
     """Every non-directory entry and every symlink under ``root`` (relative, no links
-    followed), without perifrac's lock and manifest."""
+    followed), without perifrac's lock and manifest, and without what lies in a directory
+    named like ``nested`` that holds a manifest of its own (a run directory inside: its own
+    claim checks it)."""
     files, links = [], []
 
     def walk(d: Path, prefix: str) -> None:
@@ -193,6 +307,9 @@ def _scan(root: Path) -> tuple[list[str], list[str]]:
                     files.append(rel)
                     links.append(rel)
                 elif e.is_dir(follow_symlinks=False):
+                    inner = any(fnmatch.fnmatchcase(rel, p) for p in nested)
+                    if inner and os.path.lexists(os.path.join(e.path, MANIFEST)):
+                        continue
                     walk(Path(e.path), rel + "/")
                 else:
                     files.append(rel)
@@ -205,6 +322,11 @@ def _temp_of(rel: str) -> str | None:
     """The file a temporary file of :func:`write_file` was for, or None."""
     m = _TEMP.fullmatch(rel)
     return None if m is None else m["dir"] + m["name"]
+
+
+def _named(rel: str, patterns: Iterable[str]) -> bool:
+    """Whether ``rel`` is named by one of the glob ``patterns``."""
+    return any(fnmatch.fnmatchcase(rel, p) for p in patterns)
 
 
 def _shown(names: list[str]) -> str:
@@ -224,9 +346,15 @@ class RunDir:
         self.root = Path(root)
         self.lead = lead  # the rank that locks and keeps the manifest
         self.files: set[str] = set()
+        #: the fingerprint of each file written through write_file (output/rundir.py)
+        self.prints: dict[str, dict] = {}
         self.dirs: set[str] = set()
         self._leftovers: list[str] = []
         self._lock_fd: int | None = None
+        self._update = False  # claim's update: a folder updated in place (verify's)
+        self._nested: tuple[str, ...] = ()  # claim's nested: run directories inside
+        self._unprinted: tuple[str, ...] = ()  # claim's unprinted
+        self._legacy = False  # the earlier manifest is of format 1: no fingerprints
 
     # -- claim --------------------------------------------------------------------------------
     @classmethod
@@ -237,7 +365,10 @@ class RunDir:
         overwrite: bool = False,
         force: bool = False,
         resume: bool = False,
+        update: bool = False,
         outputs: Iterable[str] = (),
+        nested: Iterable[str] = (),
+        unprinted: Iterable[str] = (),
         comm=None,
     ) -> RunDir:
         """Lock ``root`` for this run, after the checks in the module docstring.
@@ -250,9 +381,23 @@ class RunDir:
             Write beside files perifrac did not write (they are left alone).
         resume
             Continue the run already in ``root``: its manifest is kept and extended.
+        update
+            Update, in a new or an earlier folder of the same command, the files that
+            perifrac wrote there (``perifrac verify``'s folder): its manifest is kept and
+            extended, nothing is removed but perifrac's temporary files, and a file named like
+            ``outputs`` that perifrac did not write, or that changed since, is refused.
         outputs
             Glob patterns (relative paths) of what a run writes: a directory holding such a
             name without a manifest is refused, and so is a symlink at such a name.
+        nested
+            Glob patterns of directories that are run directories of their own (verify's
+            ``runs/*``): what a manifest of theirs names is theirs to check.
+        unprinted
+            Glob patterns of the outputs that may have no fingerprint in the manifest
+            (written by other MPI ranks, or by a writer of their own: the checkpoints); any
+            other file the manifest names without one is not removed (a manifest edited to
+            name a file of the user's). Under a manifest of format 1 (no fingerprints) every
+            name of ``outputs`` may.
         comm
             The run's communicator: rank 0 claims, every rank gets its verdict.
 
@@ -265,12 +410,15 @@ class RunDir:
         key = "RUN_DIR" if resume else "--out"
         lead = comm is None or comm.rank == 0
         run = cls(root, lead)
+        run._update, run._nested, run._unprinted = update, tuple(nested), tuple(unprinted)
         verdict = None
         if lead:
             try:
                 run._claim(key, overwrite, force, resume, tuple(outputs))
             except CaseError as exc:
                 verdict = (exc.key, exc.value, exc.allowed)
+            else:
+                _OPEN.append(run)
         if comm is not None and comm.size > 1:
             verdict = comm.bcast(verdict)
         if verdict is not None:
@@ -304,7 +452,9 @@ class RunDir:
                             os.unlink(root / LOCK)
                             root.rmdir()
                     raise
-            if not resume:
+            if self._update:
+                self._clear_leftovers()
+            elif not resume:
                 self._clear()
             self._write_manifest()
         except CaseError:
@@ -343,9 +493,9 @@ class RunDir:
         if not root.is_dir():
             return
         manifest = self._read_manifest(key)
-        files, links = _scan(root)
-        known = [f for f in files if any(fnmatch.fnmatchcase(f, p) for p in outputs)]
-        ours, dirs = manifest or (set(), set())
+        files, links = _scan(root, self._nested)
+        known = [f for f in files if _named(f, outputs)]
+        ours, prints, dirs = manifest or (set(), {}, set())
         in_way = [f for f in links if f in ours or f in known]
         if in_way:
             raise CaseError(
@@ -362,20 +512,32 @@ class RunDir:
                 f"but no {MANIFEST}, so which are perifrac's cannot be told: remove them by hand, "
                 "or choose another --out",
             )
-        self.files, self.dirs = ours, dirs
+        self.files, self.prints, self.dirs = ours, prints, dirs
         if resume:
             return
         mine = sorted(ours & set(files))
-        if mine and not overwrite:
+        if mine and not overwrite and not self._update:
             raise CaseError(
                 key,
                 str(root),
                 "holds a run already; pass --overwrite to replace it, or "
                 "`perifrac resume` to continue it",
             )
+        self._check_prints(key, mine, outputs)
         # temporary files of the earlier run's own writes, left by a killed process
         self._leftovers = [f for f in files if _temp_of(f) in ours]
         others = [f for f in files if f not in ours and f not in self._leftovers]
+        if self._update:
+            # files perifrac did not write are left alone, unless where it writes
+            others = [f for f in others if _named(f, outputs)]
+            if others:
+                raise CaseError(
+                    key,
+                    str(root),
+                    f"holds files perifrac did not write where it writes ({_shown(others)}); "
+                    "move them away, or choose another folder",
+                )
+            return
         if others and not force:
             raise CaseError(
                 key,
@@ -385,7 +547,32 @@ class RunDir:
                 "left alone)",
             )
 
-    def _read_manifest(self, key: str) -> tuple[set[str], set[str]] | None:
+    def _check_prints(self, key: str, mine: list[str], outputs: tuple[str, ...]) -> None:
+        """Refuse when a file of ``mine`` (named in the manifest, on disk) is no longer what
+        perifrac wrote: its content differs from its fingerprint, or it has none and its name
+        is not one that may have none (claim's ``unprinted``; a manifest edited to name a
+        file of the user's)."""
+        changed = []
+        for rel in mine:
+            p = self._real(rel)
+            if p is None or p.is_symlink() or not p.is_file():
+                continue  # not removed, not written through
+            recorded = self.prints.get(rel)
+            if recorded is None:
+                if not _named(rel, outputs if self._legacy else self._unprinted):
+                    changed.append(rel)
+            elif os.path.getsize(p) != recorded["size"] or fingerprint(p) != recorded:
+                changed.append(rel)
+        if changed:
+            raise CaseError(
+                key,
+                str(self.root),
+                f"holds files its {MANIFEST} names that are not as perifrac wrote them "
+                f"({_shown(changed)}: changed since, or never perifrac's); perifrac neither "
+                "removes nor replaces them: move them away, or choose another --out",
+            )
+
+    def _read_manifest(self, key: str) -> tuple[set[str], dict[str, dict], set[str]] | None:
         path = self.root / MANIFEST
         if not os.path.lexists(path):
             return None
@@ -398,14 +585,20 @@ class RunDir:
             data = json.loads(path.read_text())
         except (OSError, ValueError):
             raise bad from None
-        if not isinstance(data, dict) or data.get("format") != MANIFEST_FORMAT:
+        if not isinstance(data, dict) or data.get("format") not in READ_FORMATS:
             raise bad
         files, dirs = data.get("files"), data.get("dirs")
-        if not isinstance(files, list) or not isinstance(dirs, list):
+        if data["format"] == 1 and isinstance(files, list):  # names alone
+            files = dict.fromkeys(files)
+        if not isinstance(files, dict) or not isinstance(dirs, list):
             raise bad
-        if not all(_safe_rel(p) for p in files + dirs):
+        if not all(_safe_rel(p) for p in list(files) + dirs):
             raise bad
-        return set(files), set(dirs)
+        if not all(_is_fingerprint(v) for v in files.values()):
+            raise bad
+        prints = {k: v for k, v in files.items() if v is not None}
+        self._legacy = data["format"] == 1
+        return set(files), prints, set(dirs)
 
     def _real(self, rel: str) -> Path | None:
         """``root/rel`` when every directory on the way is a real directory inside root."""
@@ -419,16 +612,25 @@ class RunDir:
     def _clear(self) -> None:
         """Remove the earlier run's regular files (and its temporary files left by a killed
         process), then its directories that are now empty."""
-        for rel in sorted(self.files) + self._leftovers:
+        for rel in sorted(self.files):
             p = self._real(rel)
             if p is not None and p.is_file() and not p.is_symlink():
                 p.unlink()
+        self._clear_leftovers()
         for rel in sorted(self.dirs, key=lambda r: -len(PurePosixPath(r).parts)):
             p = self._real(rel)
             if p is not None and p.is_dir() and not p.is_symlink():
                 with suppress(OSError):  # holds a file of the user's: kept
                     p.rmdir()
-        self.files, self.dirs = set(), set()
+        self.files, self.prints, self.dirs = set(), {}, set()
+
+    def _clear_leftovers(self) -> None:
+        """Remove the temporary files of perifrac's own writes that a killed process left."""
+        for rel in self._leftovers:
+            p = self._real(rel)
+            if p is not None and p.is_file() and not p.is_symlink():
+                p.unlink()
+        self._leftovers = []
 
     # -- while running ------------------------------------------------------------------------
     def _write_manifest(self) -> None:
@@ -439,7 +641,7 @@ class RunDir:
         data = {
             "format": MANIFEST_FORMAT,
             "written_by": f"perifrac {__version__}",
-            "files": sorted(self.files),
+            "files": {rel: self.prints.get(rel) for rel in sorted(self.files)},
             "dirs": sorted(self.dirs),
         }
         write_text(self.root / MANIFEST, json.dumps(data, indent=1) + "\n")
@@ -494,6 +696,8 @@ class RunDir:
 
     def close(self) -> None:
         """Release the lock (the lock file stays: removing it would race a waiting run)."""
+        if self in _OPEN:
+            _OPEN.remove(self)
         if self._lock_fd is not None:
             os.close(self._lock_fd)  # closing the descriptor releases the flock
             self._lock_fd = None

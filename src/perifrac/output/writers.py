@@ -53,17 +53,22 @@ def write_history(path: Path, rows: list[dict]) -> None:
     """``history.csv``: one row per sample, columns from the first row."""
     if not rows:
         return
-    fields = list(rows[0])
+    data = history_bytes(rows, list(rows[0]))
+    write_file(path, lambda f: f.write(data))
 
-    def write(raw) -> None:
-        f = io.TextIOWrapper(raw, encoding="utf-8", newline="", write_through=True)
-        w = csv.DictWriter(f, fieldnames=fields)
+
+def history_bytes(rows: list[dict], fields: list[str], header: bool = True) -> bytes:
+    """``rows`` as lines of ``history.csv`` (UTF-8), with its header line of ``fields`` first
+    where ``header``: the bytes :func:`write_history` writes, so that appending the lines of
+    later rows gives the file of all of them. A float is written as its ``repr`` (read back
+    to the same bits), an int as digits, None as an empty field."""
+    f = io.StringIO(newline="")
+    w = csv.DictWriter(f, fieldnames=fields)
+    if header:
         w.writeheader()
-        for row in rows:
-            w.writerow({k: _fmt(row.get(k)) for k in fields})
-        f.detach()  # the file stays open: write_file closes it
-
-    write_file(path, write)
+    for row in rows:
+        w.writerow({k: _fmt(row.get(k)) for k in fields})
+    return f.getvalue().encode()
 
 
 def _fmt(v):

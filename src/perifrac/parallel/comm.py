@@ -10,6 +10,7 @@ rank, so all ranks get the same bits and take the same branches.
 from __future__ import annotations
 
 import os
+import warnings
 
 import numpy as np
 
@@ -118,13 +119,24 @@ class MpiComm:
         self.raw.Abort(code)
 
 
-def launched_size() -> int:
-    """World size that an MPI launcher announced in the environment (1 when none did)."""
+class LaunchWarning(RuntimeWarning):
+    """The environment announces an MPI job of several ranks, but MPI sees one: the run is
+    serial (:func:`world`)."""
+
+
+def _announced() -> tuple[str, int] | None:
+    """The variable of :data:`SIZE_VARIABLES` that announces the world size, and the size."""
     for name in SIZE_VARIABLES:
         value = os.environ.get(name)
-        if value and value.isdigit():
-            return int(value)
-    return 1
+        if value and value.isascii() and value.isdigit():
+            return name, int(value)
+    return None
+
+
+def launched_size() -> int:
+    """World size that an MPI launcher announced in the environment (1 when none did)."""
+    announced = _announced()
+    return 1 if announced is None else announced[1]
 
 
 _WORLD = None
@@ -133,6 +145,10 @@ _WORLD = None
 def world():
     """The communicator of this process: :data:`SERIAL` unless an MPI launcher started more
     than one rank, and then ``MPI.COMM_WORLD`` (mpi4py is imported only then).
+
+    Where the environment announces several ranks (:data:`SIZE_VARIABLES`) but MPI sees one
+    (``PMI_SIZE=2`` set by hand, no launcher), the run is serial and a
+    :class:`LaunchWarning` says so.
 
     Raises
     ------
@@ -154,6 +170,15 @@ def world():
         ) from None
     comm = MpiComm(MPI.COMM_WORLD)
     _WORLD = comm if comm.size > 1 else SERIAL
+    if comm.size == 1:
+        name, size = _announced()
+        warnings.warn(
+            f"{name}={size} announces an MPI job of {size} ranks, but MPI sees this process "
+            "alone (started without the launcher, e.g. mpiexec, or under an MPI other than "
+            "mpi4py's): the run is serial",
+            LaunchWarning,
+            stacklevel=2,
+        )
     return _WORLD
 
 

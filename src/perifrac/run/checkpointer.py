@@ -50,6 +50,11 @@ class Checkpointer:
         self.resume_arrays: dict[str, np.ndarray] = {}
         self._ck_step = 0
         self._ck_time = time.monotonic()
+        settings = model.settings
+        #: the files the case reads and their hashes as the run started from them
+        self.inputs = (
+            {} if run_dir is None else checkpoint.input_hashes(settings.geometry, settings.output)
+        )
 
     def take(self, name: str) -> dict | None:
         """The resume position of loop ``name``, once (None when not resuming)."""
@@ -67,9 +72,10 @@ class Checkpointer:
 
     def write(self, state: State, record: dict) -> None:
         """This rank's checkpoint: the state's kept fields (whatever the solver's state
-        dataclass), the loading's arrays, ``record`` (the history rows, frames and last history
-        tick) and what ties them to the run (the case's hash, the version, ranks, counts),
-        checked by :func:`perifrac.run.resume_run`.
+        dataclass), the loading's arrays, ``record`` (how much of ``history.csv`` it stands
+        for, the frames and last history tick) and what ties them to the run (the case's hash,
+        the hashes of the files it reads, the version, ranks, counts), checked by
+        :func:`perifrac.run.resume_run`.
 
         Raises :class:`OutputError` when it cannot be written (a full disk): then no rank's
         checkpoint is replaced, and no temporary file is left."""
@@ -81,6 +87,7 @@ class Checkpointer:
             {
                 "perifrac_version": __version__,
                 "case_hash": m.settings.case_hash,
+                "inputs": self.inputs,
                 "dt": state.dt,
                 **kept_scalars(state),
                 "loop": self.loop,
@@ -110,7 +117,7 @@ class Checkpointer:
     def restore(self, ck: checkpoint.Checkpoint, state: State) -> dict:
         """Put a checkpoint's state (the kept fields of ``state``'s dataclass, as
         :func:`perifrac.run.checks.check_checkpoint` found them there) and loops back;
-        returns its meta data (the history rows, frames and last tick are the other parts' to
+        returns its meta data (the history, frames and last tick are the other parts' to
         take)."""
         meta = ck.meta
         put_kept(state, ck.arrays, meta)

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from perifrac.case import as_case
 from perifrac.errors import CaseError, DivergenceError, Interrupted
 from perifrac.model import Model
 from perifrac.output import checkpoint, overlay, writers
@@ -41,9 +42,15 @@ RUN_OUTPUTS = (
     "case.yaml",
     "checkpoint*.npz",
     "*.png",
+    "crack_path.csv",
+    "crack_path.vtu",
     "vtk",
     "vtk/*",
 )
+#: the outputs whose files the manifest may name without a fingerprint: the checkpoints
+#: (written by each rank, np.savez's own writer) and the frames' pieces of other MPI ranks;
+#: rank 0 records the fingerprint of every other file it writes (output/rundir.py)
+RUN_UNPRINTED = ("checkpoint*.npz", "vtk/*")
 
 
 @dataclass
@@ -95,7 +102,13 @@ def _claim_run_dir(
     The checkpoint names of every rank are put in the manifest at once: the checkpoints are
     written by each rank when due, and rank 0 keeps the manifest."""
     run = RunDir.claim(
-        out, overwrite=overwrite, force=force, resume=resume, outputs=RUN_OUTPUTS, comm=comm
+        out,
+        overwrite=overwrite,
+        force=force,
+        resume=resume,
+        outputs=RUN_OUTPUTS,
+        unprinted=RUN_UNPRINTED,
+        comm=comm,
     )
     run.register(*(checkpoint.name(r, comm.size) for r in range(comm.size)))
     comm.barrier()
@@ -103,7 +116,7 @@ def _claim_run_dir(
 
 
 def run_case(
-    case: Case,
+    case: Case | dict | str | os.PathLike,
     out_dir: Path | str | None = None,
     *,
     quiet: bool = True,
@@ -117,9 +130,13 @@ def run_case(
 
     Parameters
     ----------
+    case
+        A :class:`~perifrac.schema.Case` (checked again: a ``model_copy(update=...)`` skips
+        pydantic's checks), a mapping of a case file's contents, or the path of a case file
+        (:func:`perifrac.case.as_case`).
     overwrite
         Replace the outputs of an earlier run in ``out_dir`` (refused otherwise): only the files
-        its manifest names are removed.
+        its manifest names are removed, and only while they are as perifrac wrote them.
     force
         Write into an ``out_dir`` that holds files perifrac did not write (refused otherwise);
         they are left alone.
@@ -131,6 +148,8 @@ def run_case(
 
     Raises
     ------
+    TypeError
+        When ``case`` is none of the above (None, a number ...).
     CaseError
         On bad input, or an ``out_dir`` that cannot be claimed (output/rundir.py), before
         anything is written.
@@ -142,6 +161,7 @@ def run_case(
         After writing a checkpoint and the outputs so far, on SIGINT / SIGTERM.
     """
     t0 = time.perf_counter()
+    case = as_case(case)
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
         check_out(out, key="--out" if resume is None else "RUN_DIR", parents=True)
@@ -197,8 +217,9 @@ def _run_in(
         recorder.write_frame(state, dmg)
     summary = summarize(case, model, state, dmg, status, time.perf_counter() - t0, recorder, error)
     if out is not None:
-        with_plots = status != "interrupted" and case.output.plots
-        # plots need the whole body: a parallel run gathers it on rank 0, once, at the end
+        with_plots = status != "interrupted" and (case.output.plots or case.output.crack_path)
+        # plots and crack paths need the whole body: a parallel run gathers it on rank 0,
+        # once, at the end
         pts, u, dmg_all, roles = (
             whole_body(model, model.lattice.points, state.u, dmg, overlay.roles(model.conditions))
             if with_plots

@@ -11,6 +11,7 @@ import numpy as np
 from perifrac.kernels.fields import strain_field, stress_field, von_mises
 from perifrac.output import overlay, plots, style, writers
 from perifrac.run.observables import COMPONENTS, whole_body
+from perifrac.solvers.forcing import particle_stress
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -48,11 +49,13 @@ class FrameWriter:
             state.bond_state,
         )
         mat = m.material
-        # Hooke's law of each particle's block, where the body has blocks
-        modulus = mat.youngs_modulus
-        if m.blocks is not None:
-            modulus = m.blocks.particle_modulus()[:, None, None]
-        sig = stress_field(eps, modulus, mat.poisson, mat.dimension)
+        # the stress the bonds carry (issue 32): its column sums balance the reactions, where
+        # Hooke's law on the fitted strain was 14 % off on a 3D plate; written symmetric. A
+        # material that keeps no bond terms (a registered one may sum its own) gets Hooke's
+        sig = particle_stress(m, state)
+        if sig is None:
+            sig = stress_field(eps, mat.youngs_modulus, mat.poisson, mat.dimension)
+        sig = 0.5 * (sig + sig.transpose(0, 2, 1))
         data = {"displacement": state.u, "damage": dmg}
         if m.blocks is not None:
             data["block"] = m.blocks.ids

@@ -6,6 +6,7 @@ import sys
 import time
 from typing import TYPE_CHECKING
 
+from perifrac.numba_cache import compiled
 from perifrac.solvers.registry import solver_class
 
 if TYPE_CHECKING:
@@ -19,31 +20,78 @@ BAR_DELAY = 2.0
 STATUS_INTERVAL = 1.0
 
 
+#: the kernel module whose compiled functions in Numba's cache mark a run that is not the
+#: first (every solver evaluates its forces there)
+KERNELS = "forces"
+#: whether this process said that the kernels compile (once: later runs find them compiled)
+_COMPILE_NOTED = False
+
+#: where stderr is not a terminal (a log file, a pipe), a line of progress at each of these
+#: fractions of the run's total, in place of a bar redrawn with carriage returns
+LOG_FRACTIONS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
+
+
+def _terminal() -> bool:
+    """Whether stderr is a terminal (a closed or replaced stream is not)."""
+    try:
+        return sys.stderr is not None and sys.stderr.isatty()
+    except (AttributeError, ValueError):  # no isatty, or a closed file
+        return False
+
+
 class Progress:
     """The progress bar of a run, counting the solver's ``progress_unit``, with a status after
-    it that the quasi-static solvers refresh within a load (:meth:`status`)."""
+    it that the quasi-static solvers refresh within a load (:meth:`status`).
+
+    On a terminal the bar is tqdm's. Where stderr is a file or a pipe, no bar is drawn (its
+    carriage returns would fill a log with hundreds of kB): a line is written at each tenth
+    of the total, and the solvers' notes (a search's line per load) as they come.
+
+    A total that is only a bound (``bounded``: a critical-load search, which stops at the
+    failing load, usually long before its ``max``) shows no end and no time left: the bar
+    counts the units done and their rate, and says what the bound is.
+    """
 
     def __init__(self, model: Model, quiet: bool):
         self.model = model
         self.quiet = quiet
         self.bar = None
         self._shown = 0.0
+        self._log: tuple[int, str] | None = None  # (total, unit) of the lines, off a terminal
+        self._logged = 0
 
-    def start(self, total: int) -> None:
+    def start(self, total: int, bounded: bool = False) -> None:
         if self.quiet or self.model.comm.rank != 0:
+            return
+        global _COMPILE_NOTED
+        if not _COMPILE_NOTED and not compiled(KERNELS):
+            _COMPILE_NOTED = True
+            self.note("compiling kernels (first run only, about a minute) ...")
+        unit = solver_class(self.model.settings.solver).progress_unit
+        if not _terminal():
+            self._log = None if bounded else (total, unit)
+            self._logged = 0
             return
         from tqdm import tqdm
 
         # delay: only runs longer than a few seconds show a bar
         self.bar = tqdm(
-            total=total,
+            total=None if bounded else total,
             delay=BAR_DELAY,
             file=sys.stderr,
             dynamic_ncols=True,
-            unit=solver_class(self.model.settings.solver).progress_unit,
+            unit=unit,
+            desc=f"(at most {total})" if bounded else None,
         )
 
     def update(self, done: int) -> None:
+        if self._log is not None:
+            total, unit = self._log
+            reached = [f for f in LOG_FRACTIONS if done >= f * total]
+            if total > 0 and len(reached) > self._logged:
+                self._logged = len(reached)
+                print(f"  {done} of {total} {unit} ({100 * done / total:.0f} %)",
+                      file=sys.stderr, flush=True)  # fmt: skip
         if self.bar is not None:
             if done != self.bar.n:  # a new load: the last load's status would be stale
                 self.bar.set_postfix_str("", refresh=False)
@@ -64,6 +112,7 @@ class Progress:
             self._shown = time.time()
 
     def close(self) -> None:
+        self._log = None
         if self.bar is not None:
             self.bar.close()
             self.bar = None

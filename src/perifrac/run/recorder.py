@@ -4,15 +4,16 @@ the job (:mod:`~perifrac.run.progress`, :mod:`~perifrac.run.history`,
 
 from __future__ import annotations
 
+import sys
 from typing import TYPE_CHECKING
 
-from perifrac.errors import Interrupted
+from perifrac.errors import MISSING, Interrupted
 from perifrac.run.checkpointer import Checkpointer
 from perifrac.run.frames import FrameWriter
-from perifrac.run.history import History
+from perifrac.run.history import History, read_history
 from perifrac.run.observables import probes, reactions
 from perifrac.run.progress import Progress
-from perifrac.solvers.forcing import particle_damage
+from perifrac.solvers.forcing import count_broken, particle_damage
 
 if TYPE_CHECKING:
     import numpy as np
@@ -47,6 +48,9 @@ class Recorder:
         self.broken_base = 0
         self.checkpointer = Checkpointer(model, run_dir)
         self.frame_writer = FrameWriter(model, run_dir)
+        self.history.gauges.warn = self.warn
+        #: broken bonds in the body at the last frame, for ``output.frames.broken_bonds``
+        self.broken_at_frame = 0
 
     # -- what the parts keep -----------------------------------------------------------------
     @property
@@ -75,11 +79,12 @@ class Recorder:
         return self.checkpointer.resume_arrays
 
     # -- progress ---------------------------------------------------------------------------
-    def start(self, total: int, scale: tuple[float, str] = (1.0, "")) -> None:
-        """Start the bar for ``total`` units; ``scale`` is the load that a load factor of 1
+    def start(self, total: int, scale: tuple[float, str] = (1.0, ""), bounded=False) -> None:
+        """Start the bar for ``total`` units (``bounded``: at most that many; a critical-load
+        search stops at the failing load); ``scale`` is the load that a load factor of 1
         stands for and its unit, for :meth:`status`."""
         self.scale = scale
-        self.bar.start(total)
+        self.bar.start(total, bounded)
 
     def status(self, state: State, broken: int, work: str) -> None:
         """The bar's status within a load, at most every
@@ -106,6 +111,15 @@ class Recorder:
         """One progress line on stderr (rank 0, unless quiet), above the bar if one shows."""
         self.bar.note(text)
 
+    def warn(self, text: str) -> None:
+        """One warning line ``perifrac: warning: <text>`` on stderr (rank 0), quiet or not."""
+        line = f"perifrac: warning: {text}"
+        if self.bar.quiet:
+            if self.model.comm.rank == 0:
+                print(line, file=sys.stderr, flush=True)
+        else:
+            self.bar.note(line)
+
     # -- samples ----------------------------------------------------------------------------
     def keep_good(self, state: State) -> None:
         # the post-failure dynamics of ADR and static runs steps a state of another class
@@ -120,11 +134,20 @@ class Recorder:
         if self.history.due(state):
             self.sample(state)
 
-    def sample(self, state: State, frame: bool = False) -> None:
-        """A history row of ``state`` and, with ``frame``, a VTK frame."""
+    def sample(self, state: State, frame: bool = False, load: bool = False) -> None:
+        """A history row of ``state`` and, with ``frame``, a VTK frame; ``load``: ``state``
+        holds a load (an accepted load of a search, an increment, a path step), where
+        ``output.frames.each_load`` asks for a frame too, as ``output.frames.broken_bonds``
+        does at any row once that many more bonds have broken since the last frame."""
         m = self.model
         dmg = particle_damage(m, state)
         self.history.add(state, dmg)
+        rule = m.settings.output.frames
+        if rule is not None and not frame:
+            frame = load and rule.each_load
+            broken = self.history.rows[-1]["broken_bonds"]  # global: the same on every rank
+            if rule.broken_bonds is not None:
+                frame = frame or broken - self.broken_at_frame >= rule.broken_bonds
         if frame:
             self.write_frame(state, dmg)
         self.stream()
@@ -146,6 +169,8 @@ class Recorder:
 
     def write_frame(self, state: State, dmg: np.ndarray) -> None:
         if self.frame_writer.write(state, dmg):
+            if self.model.settings.output.frames is not None:
+                self.broken_at_frame = count_broken(self.model, state)
             self.stream()
 
     def stream(self) -> None:
@@ -165,17 +190,27 @@ class Recorder:
         if write:
             self.write_checkpoint(state)
         if stop:
-            raise Interrupted(state.step)
+            raise Interrupted(state.step, written=write)
 
     def write_checkpoint(self, state: State) -> None:
         """This rank's checkpoint (:meth:`perifrac.run.checkpointer.Checkpointer.write`), with
-        the history rows and frames so far."""
-        record = {"rows": self.rows, "frames": self.frames, "last_tick": self.history.last_tick}
+        the frames so far and how much of ``history.csv`` it stands for (brought up to date
+        first, and ``series.pvd`` with it): the rows themselves stay in that file, so that a
+        checkpoint costs the same however long the history (collective)."""
+        self.history.stream(self.run_dir, self.frames, now=True)
+        record = {
+            "history": self.history.record(self.run_dir),
+            "frames": self.frames,
+            "last_tick": self.history.last_tick,
+        }
         self.checkpointer.write(state, record)
 
     def restore(self, ck: checkpoint.Checkpoint, state: State) -> None:
-        """Put a checkpoint's state back: arrays, counters, history rows, frames, loops."""
+        """Put a checkpoint's state back: arrays, counters, history rows (read back from
+        ``history.csv`` by :func:`perifrac.run.checks.check_checkpoint`), frames, loops."""
         meta = self.checkpointer.restore(ck, state)
-        self.history.rows = meta["rows"]
+        if ck.history is None:  # a checkpoint handed to run_case unchecked
+            ck.history = read_history(self.out_dir, meta.get("history", MISSING))
+        self.history.rows, self.history.file = ck.history
         self.frame_writer.frames = [tuple(f) for f in meta["frames"]]
         self.history.last_tick = meta["last_tick"]

@@ -3,6 +3,7 @@ written at its end (history, series, plots)."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ from perifrac.geometry.lattice import integrate
 from perifrac.loading import load_reference
 from perifrac.material import softening
 from perifrac.model import Model
-from perifrac.output import curves, overlay, plots, style, writers
+from perifrac.output import crack_path, curves, overlay, plots, style, writers
 from perifrac.output.rundir import RunDir
 from perifrac.process import peak_rss_mb
 from perifrac.reference.closed_forms import timoshenko_tip_deflection
@@ -56,6 +57,26 @@ def compare_rows(case: Case, model: Model, state: State, probes: dict) -> list[d
             }
         )
     return rows
+
+
+def peak_force(rows: list[dict], ref: float, unit: str) -> dict | None:
+    """The largest force of the displacement drive over the history's rows (the
+    ``drive_force`` column, N), and the row it was reached at: its load (the prescribed
+    displacement, in the load's ``unit``), load factor and step; None without a drive.
+    Sign: positive where the body resists the drive (:func:`perifrac.loading.drive_force`)."""
+    values = [r.get("drive_force", math.nan) for r in rows]
+    if not values or not np.any(np.isfinite(values)):
+        return None
+    k = int(np.nanargmax(values))
+    row = rows[k]
+    return {
+        "value": float(values[k]),
+        "unit": "N",
+        "load": float(row["load"]),
+        "load_unit": unit,
+        "load_factor": float(row["load_factor"]),
+        "step": int(row["step"]),
+    }
 
 
 def summarize(
@@ -103,6 +124,9 @@ def summarize(
         "critical_load": state.extra.get("critical_load"),
         "compare": compare_rows(case, model, state, probes),
     }
+    peak = peak_force(recorder.rows, *load_reference(model))
+    if peak is not None:
+        s["peak_force"] = peak
     if model.growth:  # perifrac.build.growth: what growing each grown tip did
         s["grown_tips"] = [g.summary() for g in model.growth]
     for key in ("increments", "solver_info", "post_failure", "stop_reason"):
@@ -141,10 +165,14 @@ def write_outputs(
         writers.write_history(run.path("history.csv"), recorder.rows)
     if recorder.frames:
         writers.write_pvd(run.path("series.pvd"), recorder.frames)
-    if points is not None:
+    if points is not None and model.settings.output.crack_path:
+        write_crack_path(run, model, points, dmg, summary)
+    if points is not None and model.settings.output.plots:
         scene = overlay.model_scene(model, roles)
         when = moment(model, state)
         plots.plot_damage(run.path("damage.png"), points, dmg, scene, when)
+        for k, window in enumerate(model.settings.output.zoom or [], start=1):
+            plots.plot_damage(run.path(f"damage_zoom{k}.png"), points, dmg, scene, when, window)
         plots.plot_displacement(
             run.path("displacement.png"),
             points,
@@ -159,6 +187,30 @@ def write_outputs(
             summary["load_curve"] = f"not plotted: {skipped}"
             recorder.note(f"load_curve.png not plotted: {skipped}")
     writers.write_summary(run.path("summary.json"), summary)
+
+
+def crack_starts(model: Model) -> np.ndarray | None:
+    """Where cracks start, for the crack paths: the end points of the case's pre-cracks (a
+    3D pre-crack's four corners), shape (k, d), m; None without a pre-crack."""
+    geometry = model.settings.geometry
+    ends = []
+    for c in [] if geometry is None else geometry.cracks:
+        p = np.asarray(c.points, dtype=float)
+        ends += list(p) if p.shape[0] == 2 else [*p, p[1] + p[2] - p[0]]
+    return np.array(ends) if ends else None
+
+
+def write_crack_path(run: RunDir, model: Model, points: np.ndarray, dmg: np.ndarray,
+                     summary: dict) -> None:  # fmt: skip
+    """``crack_path.csv`` and ``crack_path.vtu`` of the whole body's damage (``points`` (n, d)
+    m, ``dmg`` (n,)), at :data:`perifrac.output.crack_path.CRACK_DAMAGE`, each crack from the
+    pre-crack end nearest it (:func:`perifrac.output.crack_path.extract`); what they hold goes
+    to ``summary['crack_path']``."""
+    cracks = crack_path.extract(
+        points, dmg, model.lattice.dx, model.horizon, starts=crack_starts(model)
+    )
+    files = crack_path.write_files(run, cracks, model.dim)
+    summary["crack_path"] = crack_path.summary(cracks, crack_path.CRACK_DAMAGE, files)
 
 
 #: openings of the cohesive curve, in units of the opening that breaks the flattest bond,
@@ -238,10 +290,14 @@ def _plot_history(
     if pair is not None:
         kinds = gauge_units(model.settings.gauges, model.dim)
         kinds.update(impactor_units(model.settings.impactors, model.dim))
-        x, y = (gauge_column(name, model.settings.gauges) for name in (pair.x, pair.y))
-        labels = (curves.column_label(x, unit, kinds), curves.column_label(y, unit, kinds))
-        curve = curves.chosen(rows, x, y, labels)
-        title = f"{y} against {x}"
+        (sx, nx), (sy, ny) = curves.signed(pair.x), curves.signed(pair.y)
+        x, y = (gauge_column(name, model.settings.gauges) for name in (nx, ny))
+        labels = tuple(
+            ("-" if sign < 0 else "") + curves.column_label(col, unit, kinds)
+            for sign, col in ((sx, x), (sy, y))
+        )
+        curve = curves.chosen(rows, x, y, labels, (sx, sy))
+        title = f"{pair.y} against {pair.x}"
     else:
         integrals = None
         if any(np.any(v) for v in inputs["rates"].values()):  # explicit: v Lambda(t)

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from perifrac.contact import Contact, initial_rows
+from perifrac.contact import Contact, check_motion, initial_rows
 from perifrac.errors import CaseError
 from perifrac.schema import ExplicitSolver
 from perifrac.solvers.forcing import check_finite
@@ -23,6 +23,16 @@ if TYPE_CHECKING:
 def step_count(spec: ExplicitSolver, dt: float) -> int:
     """The steps of ``solver.steps``, or of ``solver.duration`` at time step ``dt`` (s)."""
     return spec.steps if spec.steps is not None else math.ceil(spec.duration / dt - 1e-9)
+
+
+def largest_factor(spec: ExplicitSolver, dt: float) -> float:
+    """The largest |lambda| over a run of ``spec`` at time step ``dt`` (s): at its ends (a
+    ramp is monotone) or at a table's points within it."""
+    end = step_count(spec, dt)
+    lam = np.abs(load_path(spec.load_factor).factors(np.array([0, end], np.int64), dt))
+    points = spec.load_factor.points or []
+    inside = [abs(p[1]) for p in points if p[0] <= end * dt]
+    return float(max(lam.max(), *inside)) if inside else float(lam.max())
 
 
 class ExplicitDynamics(SolverBase):
@@ -110,7 +120,8 @@ class ExplicitDynamics(SolverBase):
     # -- before the run ----------------------------------------------------------------------
     @classmethod
     def check(cls, model: Model, dt: float) -> None:
-        """Short-range contact searches the whole body's current positions: one rank only."""
+        """Short-range contact searches the whole body's current positions: one rank only;
+        the impactors' step, mass and start (:func:`perifrac.contact.check_motion`)."""
         if model.settings.contact.short_range and model.distributed:
             raise CaseError(
                 "contact.short_range",
@@ -118,6 +129,8 @@ class ExplicitDynamics(SolverBase):
                 "runs on one rank only (its pair search spans the whole body): run without "
                 "mpiexec, or turn it off",
             )
+        if model.settings.impactors:
+            check_motion(model, dt, largest_factor(model.settings.solver, dt))
 
     @classmethod
     def initial_load_factor(cls, spec: ExplicitSolver) -> float:

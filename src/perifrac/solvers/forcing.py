@@ -14,9 +14,10 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from perifrac.bonds.arrays import BROKEN
+from perifrac.contact import runaway
 from perifrac.damage.interface import new_history, particle_fields
 from perifrac.errors import CaseError, DivergenceError
-from perifrac.kernels.fields import damage_field
+from perifrac.kernels.fields import bond_stress, damage_field
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -89,6 +90,10 @@ def check_finite(model: Model, state: State) -> None:
     if comm.any(bad.any()):
         where = comm.concat(model.global_ids[np.flatnonzero(bad)].tolist())
         raise DivergenceError(state.step, where, reason)
+    if getattr(state, "impactors", None) is not None:  # the same rows on every rank
+        flung = runaway(model, state)
+        if flung is not None:
+            raise DivergenceError(state.step, [], flung)
 
 
 def residual_norms(model: Model, state: State) -> tuple[float, float]:
@@ -104,6 +109,29 @@ def residual_norms(model: Model, state: State) -> tuple[float, float]:
         fixed = model.conditions.fixed.astype(bool)
         ref = math.sqrt(comm.sum(float(np.sum(state.force[fixed] ** 2))))
     return psi, ref
+
+
+def particle_stress(model: Model, state: State) -> np.ndarray | None:
+    """The bond-force stress of every particle at the state's u, bond states and damage
+    history (:func:`perifrac.kernels.fields.bond_stress`), shape (n, d, d), Pa; on a rank
+    of a parallel run ``u``'s ghosts must be current, as for :func:`evaluate_force`.
+
+    None for a material whose force loop keeps no terms in the scratch row
+    (``scratch_per_entry`` below d: it sums them itself), whose bond forces cannot be read
+    back."""
+    if model.material.scratch_per_entry < model.dim:
+        return None
+    u = np.ascontiguousarray(state.u, dtype=float)
+    history = state.history
+    if not history:
+        history = new_history(model.material.damage, model.n, model.bonds.n_entries)
+    if model.distributed:
+        law = rank_params(model, u, state.bond_state, history)
+    else:
+        law = model.material.law(history)
+    return bond_stress(
+        model.lattice.points, u, model.bonds.arrays, state.bond_state, law, model.workspace()
+    )
 
 
 def current_force(model: Model, state: State) -> np.ndarray:

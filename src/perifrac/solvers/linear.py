@@ -16,6 +16,7 @@ amg-cg, then splu.
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import importlib.util
 import os
 
@@ -29,6 +30,15 @@ SPLU_MAX_DOF = 60_000
 #: PARDISO partitions its work for this many threads whatever the real count (iparm 34),
 #: which makes its results independent of the thread count (MKL's CNR mode)
 PARDISO_CNR_THREADS = 2
+#: MKL threads of PARDISO's solve phase (forward and back substitution): one. With more,
+#: PARDISO spreads 2 and 4 to 7 right-hand sides over its threads, and the bits of the
+#: result depend on how many run (measured on this project's 2-core machine with the SENB
+#: and mode I plate stiffnesses: 1, 3 and 8 columns gave the same bits at 1 and 2 threads,
+#: 2, 4, 5, 6 and 7 columns did not); on one thread every count gives the sequential
+#: path's bits on any machine. Numba's OpenMP threading layer shares MKL's runtime, so
+#: NUMBA_NUM_THREADS had set MKL's count too (issue 32). The cost: a 2-column solve at
+#: 80k unknowns took 84 ms on one thread against 69 ms on two
+PARDISO_SOLVE_THREADS = 1
 #: PARDISO's iterative refinement steps per solve (iparm 8): none. Its default, 2, costs a
 #: product and another back-substitution each; the plain Cholesky solve's relative residual is
 #: 7e-13 on the 1 mm mode I plate (320k unknowns), and it is 2.4 times faster
@@ -102,7 +112,13 @@ class PardisoFactor(Factor):
 
     def solve(self, b):
         self._solver.set_phase(33)  # solve with the stored factor, no re-check of A
-        return self._solver._call_pardiso(self._upper, np.asfortranarray(b))
+        local = self._solver.libmkl.MKL_Set_Num_Threads_Local
+        local.restype = ctypes.c_int
+        before = local(ctypes.c_int(PARDISO_SOLVE_THREADS))
+        try:
+            return self._solver._call_pardiso(self._upper, np.asfortranarray(b))
+        finally:
+            local(ctypes.c_int(before))  # 0: back to MKL's global setting
 
     def __del__(self):
         try:

@@ -24,6 +24,16 @@ if TYPE_CHECKING:
     from perifrac.solvers.state import State
 
 
+#: the least work of one load increment (or search increment, or gauge step) besides its solve
+#: or relaxation checks, in bond-entry updates at the rate the work bound assumes (1e8 per s,
+#: perifrac.resources.MAX_WORK): its history row (energies and reactions), the Eq. (19)
+#: judgement, the progress. Measured: the static end-loaded plate of tests/conftest.py (230
+#: particles, 5288 bond entries) takes 1000 increments in 1.27 s, 1.3 ms each, of which its
+#: solve's assembly is 5288 updates (53 us at 1e8/s): 1.3e-3 s x 1e8/s = 1.3e5. So a tiny
+#: case's 1e5 increments are counted as the minutes they take, not as their few bonds
+INCREMENT_OVERHEAD = 1.3e5
+
+
 def step_factors(spec: QuasiStatic, increments: int) -> list[float]:
     """The load factors lambda_0 = 0, lambda_1 ... lambda_n of step loading in n =
     ``increments`` increments: m / n (paper Eq. 16), or the table ``solver.load_factor`` at
@@ -127,23 +137,24 @@ class QuasiStaticSolver(SolverBase):
         cls, spec: QuasiStatic, entries: float, dt: float | None, increments: int | None
     ) -> list[Work]:
         per, unit = cls.work_unit(spec)  # every increment takes at least that much
+        each = per * entries + INCREMENT_OVERHEAD  # and its bookkeeping
+        unit = f"{unit} and a history row"
         parts = []
         control = getattr(spec, "control", None)
         if control is not None:
             n = math.ceil(control.max / control.increment)
             how = f"{n} gauge steps of at least {unit}"
-            parts.append(Work("solver.control.increment", control.increment, n * per * entries,
-                              how))  # fmt: skip
+            parts.append(Work("solver.control.increment", control.increment, n * each, how))
         elif spec.load_control is None:
             n = spec.increments if increments is None else increments
             how = f"{n} increments of at least {unit}"
-            parts.append(Work("solver.increments", spec.increments, n * per * entries, how))
+            parts.append(Work("solver.increments", spec.increments, n * each, how))
         else:
             lc = spec.load_control
             # the coarse grid up to max, then fine increments up to max after the first damage
             n = math.ceil(lc.max / lc.coarse) + math.ceil(lc.max / lc.fine)
             how = f"up to {n} search increments of at least {unit}"
-            parts.append(Work("solver.load_control.fine", lc.fine, n * per * entries, how))
+            parts.append(Work("solver.load_control.fine", lc.fine, n * each, how))
         if spec.post_failure is not None and dt is not None:
             steps = spec.post_failure.duration / dt
             how = f"{steps:.3g} post-failure steps at dt = {dt:.3g} s"

@@ -28,11 +28,17 @@ correct its factor by the low-rank update as for the bond-based model. Which is 
 
 Rigid-body modes: where the displacement conditions leave some rigid motion free (e.g. the
 self-equilibrated notched plates), the solver pins the fewest degrees of freedom that remove
-it: 3-2-1 supports at the particle nearest the centroid and the farthest particles on the
-lattice lines through it, normal to each line. A load self-equilibrated on the reference body
-gives a reaction there only of second order (the couple of dead loads on the deformed body);
-the pins are supports in the Eq. (19) residual, and the pin reaction, relative to the load, is
-reported as ``solver_info.pin_reaction``.
+it (:func:`perifrac.solvers.rigid.rigid_pins`): on a lattice 3-2-1 supports at the particle
+nearest the centroid and the farthest particles on the lattice lines through it, normal to
+each line; on a body read from a file, far-apart particles that hold the free motions well.
+A load self-equilibrated on the reference body gives a reaction there only of second order
+(the couple of dead loads on the deformed body); the pins are supports in the Eq. (19)
+residual, the pin reaction, relative to the load, is reported as ``solver_info.pin_reaction``,
+and a warning says so where it exceeds :data:`PIN_WARNING`. The pins fix the datum: a
+converged load whose free rigid motion exceeds :data:`~perifrac.solvers.rigid.RIGID_LEFTOVER`
+of the deformation has it removed (the rigid motion of least squares along the free modes,
+the pins moved with it) and is equilibrated again, at most :data:`RIGID_ROUNDS` times; the
+total removed is ``solver_info.rigid_motion_removed``.
 """
 
 from __future__ import annotations
@@ -54,6 +60,7 @@ from perifrac.schema import StaticSolver
 from perifrac.solvers import fd_tangent, linear
 from perifrac.solvers.forcing import Outcome, evaluate_force
 from perifrac.solvers.quasi_static import QuasiStaticSolver
+from perifrac.solvers.rigid import RIGID_LEFTOVER, FreeMotion, as_report, rigid_modes, rigid_pins
 from perifrac.solvers.state import State, rest_fields
 
 if TYPE_CHECKING:
@@ -164,24 +171,6 @@ def row_volumes(model: Model) -> np.ndarray | None:
     return np.repeat(model.lattice.volumes, model.dim)
 
 
-def rigid_modes(points: np.ndarray) -> np.ndarray:
-    """Rigid-body modes of the particles, shape (n d, 3) in 2D or (n d, 6) in 3D."""
-    n, d = points.shape
-    c = points - points.mean(axis=0)
-    modes = []
-    for a in range(d):
-        m = np.zeros((n, d))
-        m[:, a] = 1.0
-        modes.append(m)
-    pairs = [(0, 1)] if d == 2 else [(0, 1), (1, 2), (2, 0)]
-    for a, b in pairs:
-        m = np.zeros((n, d))
-        m[:, a] = -c[:, b]
-        m[:, b] = c[:, a]
-        modes.append(m)
-    return np.stack([m.ravel() for m in modes], axis=1)
-
-
 #: a load whose work on a free rigid motion is below this fraction of the largest it could be
 #: is balanced to round-off (float64 sums of the per-particle loads); above it the pins
 #: would carry a load of their own
@@ -261,54 +250,20 @@ def _balance(loads: np.ndarray, motions: np.ndarray, work: np.ndarray, volume) -
     return True
 
 
-def rigid_pins(points: np.ndarray, fixed: np.ndarray) -> np.ndarray:
-    """Degrees of freedom (flat indices) to pin so that no rigid motion is left free."""
-    n, d = points.shape
-    modes = rigid_modes(points)
-    scale = np.abs(modes).max(axis=0)
-    modes = modes / np.where(scale > 0, scale, 1.0)
-    constrained = list(np.flatnonzero(fixed.ravel()))
-    full = modes.shape[1]
-
-    def rank(rows):
-        if not rows:
-            return 0
-        return np.linalg.matrix_rank(modes[rows], tol=1e-9)
-
-    have = rank(constrained)
-    if have == full:
-        return np.zeros(0, dtype=np.int64)
-    centre = points.mean(axis=0)
-    first = int(np.argmin(np.linalg.norm(points - centre, axis=1)))
-    # 3-2-1 supports: all components at the particle nearest the centroid, then, for each
-    # axis, the components normal to it at the farthest particle on the same lattice line
-    # (so a symmetric deformation needs no rigid rotation to meet the pins)
-    candidates = [(first, list(range(d)))]
-    for a in range(d):
-        others = [b for b in range(d) if b != a]
-        tol = 1e-9 * (1.0 + float(np.abs(points).max()))
-        line = np.all(np.abs(points[:, others] - points[first, others]) < tol, axis=1)
-        line[first] = False
-        if not line.any():  # not a lattice: any particle
-            line = np.ones(n, dtype=bool)
-            line[first] = False
-        far = int(np.flatnonzero(line)[np.argmax(np.abs(points[line, a] - points[first, a]))])
-        candidates.append((far, others + [a]))
-    pins: list[int] = []
-    for p, comps in candidates:
-        for a in comps:
-            dof = p * d + a
-            if dof in constrained or dof in pins:
-                continue
-            r = rank(constrained + pins + [dof])
-            if r > have:
-                pins.append(dof)
-                have = r
-            if have == full:
-                return np.asarray(pins, dtype=np.int64)
-    return np.asarray(pins, dtype=np.int64)
-
-
+#: a pin reaction (``solver_info.pin_reaction``: the pins' force over the load's, Euclidean
+#: norms) above this at a load's equilibrium is warned about: balanced loads leave the pins
+#: only the second-order couple of dead loads on the deformed body (measured: 1.1e-4 on the
+#: mode I plate at dx = 10 mm while its pins turn it, 1e-7 once the free rotation is
+#: removed; below 1e-5 on the self-equilibrated plates, tests/unit/solvers/test_static.py),
+#: so pins carrying a hundredth of the load mean loads that do not balance on the body as
+#: it deforms (large rotations), and a solution that hangs on its pins
+PIN_WARNING = 1e-2
+#: removals of a free rigid motion per load (:meth:`StaticSolve._drop_rigid`): each is
+#: followed by equilibrium again, whose correction (the dead loads' couple on the body turned
+#: back, of the order of the removed rotation times the load) leaves a rigid part of second
+#: order, the removed rotation times the strain; so one suffices in practice, and the limit
+#: stops a case whose corrections feed the rigid part back
+RIGID_ROUNDS = 3
 #: the load-factor step of the difference that gives dR/dlambda under gauge control (the
 #: force is linear in lambda up to the geometric terms, of the order of the strains, 1e-3)
 LOAD_STEP = 1e-6
@@ -431,6 +386,19 @@ class StaticSolve(QuasiStaticSolver):
         n, d = model.n, model.dim
         fixed = model.conditions.fixed.astype(bool)
         self.pins = rigid_pins(model.lattice.points, fixed)
+        #: the rigid motions the pins hold (none where the supports hold them all), and what
+        #: was removed of them (_drop_rigid): the sum of the removed motions' coefficients
+        #: (perifrac.solvers.rigid.FreeMotion.measure), the removals, and the largest one
+        #: before its removal as a fraction of the deformation
+        self.rigid = (
+            FreeMotion(model.lattice.points, fixed, model.lattice.volumes)
+            if self.pins.size
+            else None
+        )
+        self.rigid_removed = np.zeros(3 if d == 2 else 6)
+        self.rigid_removals = 0
+        self.rigid_largest = 0.0
+        self._warned: set[str] = set()  # the warnings given, once each per run
         solve_mask = ~fixed.ravel()
         solve_mask[self.pins] = False
         self.free = np.flatnonzero(solve_mask)
@@ -514,11 +482,84 @@ class StaticSolve(QuasiStaticSolver):
         info = {"linear_solver": self.method}  # the order summary.json has always had
         info |= {k: total.pop(k) for k in ("factorisations", "pcg_iterations", "low_rank_solves")}
         info |= {"pinned_dofs": int(self.pins.size), "pin_reaction": self.pin_reaction}
+        removed = self._rigid_record(before.get("rigid_motion_removed"))
+        if removed is not None:
+            info["rigid_motion_removed"] = removed
         info |= {k: total[k] for k in ("secant_iterations",) if k in total}
         if self.tangent is not None:
             info["tangent" if self.tangent == FINITE_DIFFERENCE else "lps_tangent"] = self.tangent
             info["krylov_iterations"] = total["krylov_iterations"]
         state.extra["solver_info"] = info
+
+    def _rigid_record(self, before: dict | None) -> dict | None:
+        """``solver_info.rigid_motion_removed``: the free rigid motion removed over the run
+        (translation, m, and rotation, rad: :func:`perifrac.solvers.rigid.as_report`), with a
+        resumed run's earlier part; None where none was."""
+        if self.rigid_removals == 0 and before is None:
+            return None
+        d = self.model.dim
+        record = as_report(self.rigid_removed, d)
+        record |= {"removals": self.rigid_removals, "largest_fraction": self.rigid_largest}
+        if before is not None:
+            for key in ("translation", "rotation"):
+                record[key] = [a + b for a, b in zip(before[key], record[key], strict=True)]
+            record["removals"] += before["removals"]
+            record["largest_fraction"] = max(
+                record["largest_fraction"], before["largest_fraction"]
+            )
+        return record
+
+    def _warn_once(self, recorder, key: str, text: str) -> None:
+        """A warning line on the terminal, once per run for each ``key``."""
+        if key not in self._warned:
+            self._warned.add(key)
+            recorder.note(f"warning: {text}")
+
+    def _drop_rigid(self, state: State, recorder, rounds: int) -> bool:
+        """At a converged load: remove the free rigid motion from u where it exceeds
+        :data:`~perifrac.solvers.rigid.RIGID_LEFTOVER` of the deformation (True: the load is
+        then to be equilibrated again). The free motions have no stiffness, so removing one
+        turns the internal forces by its rotation only: the dead loads' residual that the
+        next corrections take (none for a body driven by displacements alone). At the load's
+        last equilibrium (False), a warning where the pins carry more than
+        :data:`PIN_WARNING` of the load, or where a free rigid motion above the threshold
+        is left after :data:`RIGID_ROUNDS` removals."""
+        if self.rigid is None:
+            return False
+        coefficients, fraction = self.rigid.measure(state.u)
+        if fraction > RIGID_LEFTOVER and rounds < RIGID_ROUNDS:
+            self.rigid.remove(state.u, coefficients)
+            self.rigid_removed += coefficients
+            self.rigid_removals += 1
+            self.rigid_largest = max(self.rigid_largest, fraction)
+            if self.rigid_removals == 1:
+                report = as_report(coefficients, self.model.dim)
+                moved = ", ".join(f"{v:.3g}" for v in report["translation"])
+                turned = ", ".join(f"{v:.3g}" for v in report["rotation"])
+                recorder.note(
+                    f"a rigid motion the supports leave free, {fraction:.3g} of the "
+                    f"deformation, removed at load factor {state.load_factor:.6g} (translation "
+                    f"({moved}) m, rotation ({turned}) rad); the removals are summed in "
+                    "summary.json, solver_info.rigid_motion_removed"
+                )
+            return True
+        if fraction > RIGID_LEFTOVER:
+            self._warn_once(
+                recorder,
+                "rigid",
+                f"a free rigid motion of {fraction:.3g} of the deformation is left at load "
+                f"factor {state.load_factor:.6g} after {RIGID_ROUNDS} removals",
+            )
+        if self.pin_reaction > PIN_WARNING:
+            self._warn_once(
+                recorder,
+                "pins",
+                f"the rigid-body pins carry {self.pin_reaction:.3g} of the load at load factor "
+                f"{state.load_factor:.6g} (solver_info.pin_reaction): the loads do not balance "
+                "on the deformed body, and the solution hangs on the pins; hold the body by "
+                "displacement conditions",
+            )
+        return False
 
     # -- linear algebra ----------------------------------------------------------------------
     def _assemble(self, bond_state: np.ndarray, scale: np.ndarray | None = None) -> sp.csr_matrix:
@@ -700,6 +741,7 @@ class StaticSolve(QuasiStaticSolver):
         broken = resume["broken"] if resume else 0
         solves = resume["solves"] if resume else 0
         breaking_rounds = resume["rounds"] if resume else 0
+        rigid_rounds = 0
         while True:
             for it in range(spec.max_iterations + 1):
                 r, psi, ref = self._residual(state, lam)
@@ -735,6 +777,9 @@ class StaticSolve(QuasiStaticSolver):
                 m.workspace(),
             )
             recorder.tick(state)
+            if entries == 0 and self._drop_rigid(state, recorder, rigid_rounds):
+                rigid_rounds += 1  # the pins moved with the body: equilibrium again
+                continue
             if entries == 0:  # the last residual's force is L u of this very state
                 state.force_of = (state.u.copy(), state.bond_state.copy(), seen)
                 return Outcome(True, broken, solves)
@@ -1033,10 +1078,17 @@ class StaticSolve(QuasiStaticSolver):
 
         judged, r, merit, gap = evaluate()
         limit = spec.max_iterations if iterations is None else iterations
+        rounds = 0  # removals of a free rigid motion (_drop_rigid)
         for it in range(limit + 1):
             bond_state, history = judged
             broken = int(np.count_nonzero(bond_state != state.bond_state)) // 2
             state.extra["residual"] = merit
+            if merit <= spec.beta and it < limit and self._drop_rigid(state, recorder, rounds):
+                rounds += 1  # the pins moved with the body: judged again
+                judged, r, merit, gap = evaluate()
+                bond_state, history = judged
+                broken = int(np.count_nonzero(bond_state != state.bond_state)) // 2
+                state.extra["residual"] = merit
             if merit <= spec.beta:  # paper Eq. (19) (and the gauge on its target)
                 state.bond_state[:] = bond_state
                 for key, value in history.items():

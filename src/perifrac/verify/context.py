@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,6 +14,7 @@ import numpy as np
 from perifrac import examples
 from perifrac.case import from_mapping, read_yaml, resolve_files
 from perifrac.errors import CaseError
+from perifrac.output.rundir import RunDir, write_file
 from perifrac.output.writers import jsonable
 from perifrac.run import RunResult, run_case
 from perifrac.schema import Case
@@ -32,7 +31,12 @@ def _assign(data: dict, key: str, value) -> None:
 
 @dataclass
 class Context:
-    """The run of one ``perifrac verify``: fast or full, and where its outputs go."""
+    """The run of one ``perifrac verify``: fast or full, and where its outputs go.
+
+    ``folder`` is ``out`` claimed by :func:`perifrac.verify.runner.run_verify` (its manifest
+    names every figure and state written); without it (a study run on its own) the files are
+    written into ``out`` as they are.
+    """
 
     out: Path
     fast: bool
@@ -40,6 +44,7 @@ class Context:
     reuse: bool = False
     dx: float | None = None
     timings: dict[str, float] = field(default_factory=dict)
+    folder: RunDir | None = None
 
     def resolution(self, fast: float, full: float) -> float:
         """A study's grid spacing, m: ``fast`` or ``full`` by mode, unless ``--dx`` set one."""
@@ -49,9 +54,17 @@ class Context:
 
     @property
     def figures(self) -> Path:
+        if self.folder is not None:
+            return self.folder.subdir("figures")
         path = self.out / "figures"
         path.mkdir(parents=True, exist_ok=True)
         return path
+
+    def figure(self, name: str) -> Path:
+        """The path of the figure ``name`` (a PNG) in ``out/figures``, named in the folder's
+        manifest."""
+        folder = self.figures
+        return folder / name if self.folder is None else self.folder.path(f"figures/{name}")
 
     def case(self, name: str, changes: dict | None = None) -> Case:
         """The example ``name`` with dotted-key ``changes`` (e.g. {"discretization.dx": 0.01});
@@ -76,6 +89,9 @@ class Context:
         """
         run_dir = self.out / "runs" / tag
         saved = self.states / f"{tag}.npz"
+        if self.folder is not None:
+            self.folder.subdir("runs")
+            saved = self.folder.path(f"states/{tag}.npz")
         if self.reuse:
             earlier = _completed(run_dir, saved, case)
             if earlier is not None:
@@ -92,6 +108,8 @@ class Context:
     @property
     def states(self) -> Path:
         """``out/states``: the final state of each run, for ``reuse``."""
+        if self.folder is not None:
+            return self.folder.subdir("states")
         path = self.out / "states"
         if path.is_symlink():
             raise CaseError("--out", str(path), "must be a folder of its own, not a symlink")
@@ -108,18 +126,13 @@ def _case_key(case: Case) -> str:
 def save_state(path: Path, case: Case, state: State) -> None:
     """Write ``state`` (the kept fields of its dataclass, as a checkpoint holds them:
     :func:`perifrac.solvers.state.kept_arrays`) and the case's hash to ``path`` (.npz),
-    through a new temporary file beside it."""
+    through a new temporary file beside it (:func:`perifrac.output.rundir.write_file`: never
+    through a symlink)."""
     meta = jsonable(
         {"case": _case_key(case), "dt": state.dt, **kept_scalars(state)}, finite_only=False
     )
     arrays = kept_arrays(state)
-    with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".tmp", delete=False) as fh:
-        try:
-            np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
-        except BaseException:
-            os.unlink(fh.name)
-            raise
-    os.replace(fh.name, path)
+    write_file(path, lambda f: np.savez(f, meta=np.array(json.dumps(meta)), **arrays))
 
 
 def load_state(path: Path, case: Case, model) -> State | None:

@@ -5,18 +5,9 @@ lattice of spacing ``dx`` (cell centres), and a damage field ``damage`` of shape
 fraction of each particle's bonds that are broken, in [0, 1]. A crack is a band of particles
 whose damage reaches ``DAMAGE_THRESHOLD``.
 
-Why 0.35: with a uniform bond weighting, a particle at distance d from a long straight cut
-loses the bonds whose far end lies beyond the cut, a circular segment of its horizon disc, so
-its damage is (arccos h - h sqrt(1 - h^2)) / pi with h = d / horizon. A particle on the cut
-(d = 0) loses half its bonds (damage 0.5). For the horizon of 3 dx used here, the particles
-either side of a cut that runs between two rows (d = dx / 2) have damage 0.39, and the next
-rows out (d = 1.5 dx) 0.19. A threshold of 0.35 (reached at d = 0.7 dx) keeps the one or two
-rows that the cut passes between and drops the partly damaged rows beside them, so a crack is a
-band one or two particles thick. Bonds cut by a pre-crack are never made (bond search), so a
-notch carries no damage and is not part of a measured crack.
-
-Clusters link damaged particles closer than ``LINK_FACTOR`` dx, so that diagonal neighbours at
-sqrt(2) dx are linked and particles two spacings apart are not.
+The threshold, the clusters and the angle seen from a tip are those of the public crack-path
+module, :mod:`perifrac.output.crack_path` (its docstring says why 0.35); this module adds the
+measures of the paper's examples on a lattice: crack fronts, branchings, symmetry, speeds.
 """
 
 from __future__ import annotations
@@ -25,16 +16,18 @@ import math
 
 import numpy as np
 from scipy.optimize import brentq
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-#: damage at which a particle counts as cracked: between 0.39 (the rows either side of a cut,
-#: horizon 3 dx) and 0.19 (the rows beyond), see the module docstring
-DAMAGE_THRESHOLD = 0.35
+from perifrac.output.crack_path import (  # noqa: F401  (the public names, used here too)
+    CRACK_DAMAGE,
+    LINK_FACTOR,
+    clusters,
+    crack_angle,
+    cracked,
+)
 
-#: link distance of a cluster, in dx: above the diagonal spacing sqrt(2), below 2
-LINK_FACTOR = 1.5
+#: damage at which a particle counts as cracked (perifrac.output.crack_path.CRACK_DAMAGE)
+DAMAGE_THRESHOLD = CRACK_DAMAGE
 
 #: a crack touches the notch tip when one of its particles lies this close to it, in dx: the
 #: nearest cell centres to a tip on a cell corner are at sqrt(2) / 2 dx, and a crack may start
@@ -55,113 +48,10 @@ SIDES = ("left", "right", "bottom", "top")
 #: aside, and the next point is a whole dx away
 MIRROR_TOLERANCE = 0.25
 
-#: a damage-weighted resultant shorter than this fraction of the total weight has no direction
-#: (the unit vectors cancel); far above double round-off (1e-16), far below any real crack
-RESULTANT_TOLERANCE = 1e-9
-
 #: lower end of the bracket for the Rayleigh root k = c / c_s: the reduced Rayleigh function
 #: tends to -2 (1 - c_s^2 / c_p^2) < 0 as k -> 0 (Taylor expansion), and at k = 1e-3 the
 #: division by k^2 is still clear of round-off
 _RAYLEIGH_K_LOW = 1e-3
-
-
-def cracked(damage: np.ndarray, threshold: float = DAMAGE_THRESHOLD) -> np.ndarray:
-    """Which particles are cracked.
-
-    Parameters
-    ----------
-    damage
-        Damage, shape (n,), in [0, 1].
-    threshold
-        Damage at which a particle counts as cracked.
-
-    Returns
-    -------
-    np.ndarray
-        Boolean mask, shape (n,): ``damage >= threshold``.
-    """
-    return np.asarray(damage, dtype=float) >= threshold
-
-
-def clusters(points: np.ndarray, mask: np.ndarray, dx: float) -> np.ndarray:
-    """Connected clusters of the masked particles.
-
-    Two masked particles are linked when they are closer than ``LINK_FACTOR * dx``; a cluster
-    is a connected component of these links.
-
-    Parameters
-    ----------
-    points
-        Particle positions, shape (n, 2), m.
-    mask
-        Particles to cluster, boolean, shape (n,).
-    dx
-        Lattice spacing, m.
-
-    Returns
-    -------
-    np.ndarray
-        Cluster label of each particle, int, shape (n,): 0, 1, ... for masked particles, -1 for
-        the others.
-    """
-    mask = np.asarray(mask, dtype=bool)
-    labels = np.full(mask.shape[0], -1, dtype=int)
-    index = np.flatnonzero(mask)
-    if index.size == 0:
-        return labels
-    pairs = cKDTree(points[index]).query_pairs(LINK_FACTOR * dx, output_type="ndarray")
-    m = index.size
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(m, m))
-    _, labels[index] = connected_components(graph, directed=False)
-    return labels
-
-
-def crack_angle(
-    points: np.ndarray,
-    damage: np.ndarray,
-    tip: np.ndarray,
-    r_min: float,
-    r_max: float,
-    threshold: float = DAMAGE_THRESHOLD,
-) -> float | None:
-    """Direction of the crack seen from a tip, in degrees.
-
-    The cracked particles p in the annulus r_min <= |p - tip| <= r_max each contribute the unit
-    vector (p - tip) / |p - tip|, weighted by their damage; the angle is that of the mean
-    vector, from +x, counter-clockwise positive, in (-180, 180]. A particle exactly at the tip
-    has no direction and is left out. Used for the mode I crack angle (0 deg) and the mode II
-    kink angle (-70.5 deg, paper Eq. 31).
-
-    Parameters
-    ----------
-    points
-        Particle positions, shape (n, 2), m.
-    damage
-        Damage, shape (n,).
-    tip
-        Crack or notch tip, shape (2,), m.
-    r_min, r_max
-        Inner and outer radius of the annulus, m.
-    threshold
-        Damage at which a particle counts as cracked.
-
-    Returns
-    -------
-    float or None
-        The angle, deg; None when no cracked particle lies in the annulus or their unit
-        vectors cancel.
-    """
-    rel = np.asarray(points, dtype=float) - np.asarray(tip, dtype=float)
-    r = np.hypot(rel[:, 0], rel[:, 1])
-    keep = cracked(damage, threshold) & (r >= r_min) & (r <= r_max) & (r > 0.0)
-    if not keep.any():
-        return None
-    w = np.asarray(damage, dtype=float)[keep]
-    resultant = (w[:, None] * rel[keep] / r[keep, None]).sum(axis=0)
-    if np.hypot(*resultant) <= RESULTANT_TOLERANCE * w.sum():
-        return None
-    angle = math.degrees(math.atan2(resultant[1], resultant[0]))
-    return 180.0 if angle == -180.0 else angle
 
 
 def _start_clusters(

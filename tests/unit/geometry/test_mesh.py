@@ -63,9 +63,14 @@ def _cube_grid(n: int, h: float):
 def test_3d_hexahedra_tetrahedra_wedges_and_pyramids_have_their_volumes(tmp_path):
     nodes, hexes = _cube_grid(2, 0.5)
     h = hexes[0]
-    tet = [[h[0], h[1], h[3], h[4]]]  # a corner of the cube: volume h^3 / 6
-    wedge = [[h[0], h[1], h[3], h[4], h[5], h[7]]]  # half the cube: h^3 / 2
-    pyramid = [[h[0], h[1], h[2], h[3], h[4]]]  # square base, apex above a corner: h^3 / 3
+    # each of the other cells on its own copy of the first cube's nodes, 2, 4 and 6 m along x
+    # (cells sharing the cube's nodes would overlap it, which the reader refuses)
+    copies = [nodes[h] + [2.0 * (k + 1), 0.0, 0.0] for k in range(3)]
+    t, w, p = (len(nodes) + np.arange(8) + 8 * k for k in range(3))  # the copies' nodes
+    nodes = np.concatenate([nodes, *copies])
+    tet = [[t[0], t[1], t[3], t[4]]]  # a corner of the cube: volume h^3 / 6
+    wedge = [[w[0], w[1], w[3], w[4], w[5], w[7]]]  # half the cube: h^3 / 2
+    pyramid = [[p[0], p[1], p[2], p[3], p[4]]]  # square base, apex above a corner: h^3 / 3
     mesh = meshio.Mesh(
         nodes,
         [("hexahedron", hexes), ("tetra", np.array(tet)), ("wedge", np.array(wedge)),
@@ -75,7 +80,7 @@ def test_3d_hexahedra_tetrahedra_wedges_and_pyramids_have_their_volumes(tmp_path
     v = 0.5**3
     np.testing.assert_allclose(body.volumes, [v] * 8 + [v / 6, v / 2, v / 3], rtol=1e-12)
     np.testing.assert_allclose(body.points[0], [0.25, 0.25, 0.25], atol=1e-15)
-    np.testing.assert_allclose(body.points[8], [0.125, 0.125, 0.125])  # the tet's vertex mean
+    np.testing.assert_allclose(body.points[8], [2.125, 0.125, 0.125])  # the tet's vertex mean
 
 
 def test_physical_groups_of_cells_and_of_boundary_lines_become_sets(tmp_path):
@@ -127,6 +132,7 @@ def test_a_relative_mesh_path_is_read_from_the_case_files_folder(tmp_path, monke
     import yaml
 
     data = plate_case(geometry={"mesh": "m.vtu"}, material__partial_volume="paper-reference")
+    data["discretization"]["dx"] = 0.01  # the mesh's cell size: at 2 mm it would have no bond
     data["boundary_conditions"] = [{"type": "force", "set": "all", "total": [1.0, 0.0]}]
     (folder / "c.yaml").write_text(yaml.safe_dump(data))
     monkeypatch.chdir(tmp_path)

@@ -12,6 +12,7 @@ import numpy as np
 
 from perifrac.bonds.search import BondFamily
 from perifrac.build.blocks import block_set
+from perifrac.build.inputs import finite_positive, refuse_derived
 from perifrac.build.materials.base import CALIBRATED, MaterialFactory
 from perifrac.build.materials.softening import softening_damage
 from perifrac.damage.critical_stretch import CriticalStretch
@@ -19,7 +20,11 @@ from perifrac.damage.lammps import ALPHA, LammpsRule
 from perifrac.errors import CaseError
 from perifrac.material.blocks import Blocks
 from perifrac.material.bond_based import BondBased
-from perifrac.material.calibration import lattice_calibration
+from perifrac.material.calibration import (
+    continuum_moduli,
+    discrete_moduli,
+    lattice_calibration,
+)
 from perifrac.material.constants import critical_stretch, micromodulus_constant
 from perifrac.material.kernels import get_kernel
 from perifrac.material.surface import surface_factors
@@ -38,15 +43,23 @@ def bond_material(case: Case, horizon: float, volume: float) -> BondBased:
             "material.breaking", m.breaking, "needs a critical stretch (s00), not source none"
         )
     kernel = get_kernel(m.kernel)
+    _check_lattice_stiffness(case, kernel)
     thickness = case.geometry.thickness if case.dim == 2 else 1.0
     # 2D constants are per unit thickness (docs/theory.md section 1)
-    c0 = micromodulus_constant(kernel, case.dimension, m.youngs_modulus, horizon) / thickness
+    try:
+        c0 = micromodulus_constant(kernel, case.dimension, m.youngs_modulus, horizon) / thickness
+    except (ZeroDivisionError, OverflowError):  # delta^(d+1) underflows to 0, or E / it
+        c0 = math.inf
+    if not finite_positive(c0):
+        raise refuse_derived(case, f"the micro-modulus c0 = {c0:g}")
     s0 = 1.0 if m.damage.softening else _s0(case, kernel, horizon)  # softening: its own
     if m.calibration == "lattice":
         factor = lattice_calibration(
             kernel, case.dimension, case.discretization.horizon_factor, m.partial_volume
         )
         c0 *= factor
+        if not finite_positive(c0):
+            raise refuse_derived(case, f"the lattice-calibrated micro-modulus c0 = {c0:g}")
         if m.critical_stretch.source in ("paper", "energy"):
             s0 /= math.sqrt(factor)  # G0 is proportional to c0 s0^2: keep the fracture energy
     material = BondBased(
@@ -63,6 +76,37 @@ def bond_material(case: Case, horizon: float, volume: float) -> BondBased:
     if m.damage.softening:
         material = dataclasses.replace(material, damage=softening_damage(case, material))
     return material
+
+
+#: the least axial stiffness C11 of an interior lattice particle's bonds, as a fraction of
+#: the continuum's, that a lattice body takes: the quartic kernel vanishes at the horizon,
+#: so at horizon_factor 1 every bond (of length dx) has c = 0, a body without stiffness (and
+#: a division by zero in ``calibration: lattice`` and ``surface_correction: energy``, which
+#: scale by lattice sums); at 1.01 the bonds carry 0.002 of C11 in 2D
+#: (:func:`perifrac.material.calibration.discrete_moduli`)
+MIN_LATTICE_STIFFNESS = 1e-3
+
+
+def _check_lattice_stiffness(case: Case, kernel) -> None:
+    """Refuse a horizon at which the kernel leaves a lattice body's bonds (nearly) without
+    stiffness (:data:`MIN_LATTICE_STIFFNESS`); an imported body's bonds are its own."""
+    if case.geometry.mesh is not None or case.geometry.points is not None:
+        return
+    m = case.material
+    factor = case.discretization.horizon_factor
+    ratio = (
+        discrete_moduli(kernel, case.dimension, factor, m.partial_volume)["C11"]
+        / continuum_moduli(case.dimension, 1.0)["C11"]
+    )
+    if not ratio >= MIN_LATTICE_STIFFNESS:
+        raise CaseError(
+            "discretization.horizon_factor",
+            factor,
+            f"with material.kernel {m.kernel!r} the lattice's bonds carry {ratio:.2g} of the "
+            "continuum's axial stiffness (the kernel vanishes at the horizon); "
+            f"at least {MIN_LATTICE_STIFFNESS:g} needs a larger horizon_factor (the default "
+            "is 3) or kernel constant",
+        )
 
 
 def _s0(case: Case, kernel, horizon: float) -> float:

@@ -73,7 +73,7 @@ def run(ctx: Context) -> list[Record]:
     stages = [t_first if t_first is not None else 0.0, t_fork, 0.5 * (t_fork + t_end), t_end]
     picks = [next((f for f in frames if f[0] >= t), frames[-1]) for t in stages]
     damage_maps(
-        ctx.figures / "fig15_dynamic_branching.png",
+        ctx.figure("fig15_dynamic_branching.png"),
         pts,
         [
             (f"t = {style.si(t, 's')}, sigma = {style.si(t * rate, 'Pa', fixed='M')}", d)

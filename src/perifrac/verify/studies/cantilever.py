@@ -167,7 +167,7 @@ def elastic(ctx: Context) -> list[Record]:
             records += lattice.moduli("cantilever_elastic", case)
         if (kernel, calibration, surface, m) == ("quartic", "continuum", "none", 3):
             contour_pairs(
-                ctx.figures / "fig08_cantilever.png",
+                ctx.figure("fig08_cantilever.png"),
                 pts,
                 {"ux (m)": (u[:, 0], u_fem[:, 0]), "uy (m)": (u[:, 1], u_fem[:, 1])},
                 f"Cantilever, F = 1 kN, quartic kernel, {style.run_label(case.name, dx, m)}: "
@@ -231,7 +231,7 @@ def load_displacement(ctx: Context) -> list[Record]:
             )
         )
     curves(
-        ctx.figures / "fig09_load_displacement.png",
+        ctx.figure("fig09_load_displacement.png"),
         fig9_series(pd, base, tip_fem),
         "tip load F (kN)",
         "tip deflection -uy (um)",
@@ -303,7 +303,7 @@ def grid(ctx: Context) -> list[Record]:
         ("FEM P2", x, -ref.at(np.column_stack([x, np.full_like(x, 0.1)]))[:, 1] * 1e6, "k:")
     )
     curves(
-        ctx.figures / "fig10_grid_study.png",
+        ctx.figure("fig10_grid_study.png"),
         series,
         "x (m)",
         "deflection -uy on the axis (um)",
@@ -315,7 +315,7 @@ def grid(ctx: Context) -> list[Record]:
     errors = np.array([100.0 * r.rel_error for r in records]).reshape(2, -1)
     band = np.ones_like(spacings)
     curves(
-        ctx.figures / "fig10_grid_study_tip_error.png",
+        ctx.figure("fig10_grid_study_tip_error.png"),
         [
             ("PD, the paper's plain model", spacings, errors[0], "o-"),
             ("PD" + variant_label("lattice", "energy", 3), spacings, errors[1], "s--"),
@@ -407,7 +407,7 @@ def failure(ctx: Context) -> list[Record]:
         for t, _, data in frames[1:]
     ]  # fmt: skip
     damage_maps(
-        ctx.figures / "fig11_cantilever_failure.png",
+        ctx.figure("fig11_cantilever_failure.png"),
         pts,
         maps or [("final", frames[-1][2]["damage"])],
         f"Cantilever failure, {style.run_label(case.name, dx, case.discretization.horizon_factor)}"

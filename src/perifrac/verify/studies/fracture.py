@@ -236,7 +236,7 @@ def fixed_horizon(ctx: Context) -> list[Record]:
             series[source].append(np.nan if value is None else value / 1e6)
     ms = np.array(factors, dtype=float)
     curves(
-        ctx.figures / "fixed_horizon_mode1_plate.png",
+        ctx.figure("fixed_horizon_mode1_plate.png"),
         [
             ("PD, the paper's s0", ms, np.array(series["paper"]), "o-"),
             ("PD, calibrated s0", ms, np.array(series["calibrated"]), "s--"),

@@ -185,7 +185,7 @@ def _run_one(ctx: Context, name: str, m: int) -> list[Record]:
         for t, _, data in frames[1:]
     ]  # fmt: skip
     damage_maps(
-        ctx.figures / f"fig{paper['figure']}_{name}.png",
+        ctx.figure(f"fig{paper['figure']}_{name}.png"),
         pts,
         maps or [("final", damage)],
         f"{style.run_label(name, dx, m)}: first damage {mpa(cl['first_damage'])}, runs at "
@@ -278,7 +278,7 @@ def horizon_study(ctx: Context) -> list[Record]:
     ms = np.array(factors, dtype=float)
     lefm = plate_lefm(case, ctx.fast)
     curves(
-        ctx.figures / "horizon_study_mode1_plate.png",
+        ctx.figure("horizon_study_mode1_plate.png"),
         [
             ("PD critical stress", ms, np.array(critical), "o-"),
             ("PD first-damage stress", ms, np.array(first), "s--"),
@@ -372,7 +372,7 @@ def perturbed(ctx: Context) -> list[Record]:
                note=f"{spread} {np.ptp(loads) / 1e6:.3g} MPa", **common),
     ]  # fmt: skip
     damage_maps(
-        ctx.figures / f"{name}_perturbed.png",
+        ctx.figure(f"{name}_perturbed.png"),
         sites,
         maps,
         f"{style.run_label(name, dx, 3)} on the lattice and perturbed by up to "

@@ -110,7 +110,7 @@ def run(ctx: Context, name: str) -> list[Record]:
             records += lattice.moduli(name, case)
         if (calibration, surface, m) == ("continuum", "none", 3):
             contour_pairs(
-                ctx.figures / FIGURE[name],
+                ctx.figure(FIGURE[name]),
                 pts,
                 {"ux (m)": (u[:, 0], u_fem[:, 0]), "uy (m)": (u[:, 1], u_fem[:, 1])},
                 f"{style.run_label(name, dx, m)}, d = {style.si(d, 'm')}: PD above, FEM below "
