@@ -63,7 +63,8 @@ def test_a_crack_tip_gauge_reads_how_far_the_damage_reaches(pulled):
     gauges = Gauges(m)
     dmg = np.zeros(m.n)
     assert gauges.read(pulled.state.u, np.zeros_like(pulled.state.u), dmg)["gauge:tip"] == 0.0
-    below = (np.abs(m.lattice.points[:, 0] - 0.051) < 1e-9) & (m.lattice.points[:, 1] > 0.004)
+    y = m.lattice.points[:, 1]
+    below = (np.abs(m.lattice.points[:, 0] - 0.051) < 1e-9) & (y > 0.004) & (y < 0.01)
     dmg[below] = 0.5  # cracked from the notch tip (y = 10 mm) down to y = 5 mm
     assert np.isclose(gauges.read(pulled.state.u, pulled.state.force, dmg)["gauge:tip"], 0.005)
     assert pulled.history["gauge:tip"][-1] == 0.0  # the elastic pull breaks nothing
