@@ -59,33 +59,34 @@ BASE_SEARCH["solver"] = {
 }
 BASES = (BASE, BASE_SEARCH)
 
-NASTY = st.sampled_from(
-    [
-        "abc",
-        "",
-        [],
-        {},
-        True,
-        None,
-        -1,
-        0,
-        0.0,
-        -0.0,
-        1e300,
-        -1e300,
-        1e-300,
-        math.nan,
-        math.inf,
-        -math.inf,
-        10**30,
-        [1.0],
-        [1.0, 2.0, 3.0, 4.0],
-        {"x": 1},
-        "1e3",
-        "nan",
-        3,
-    ]
-)
+#: the values a mutation puts in place of a key's (tests/robustness/test_hostile_surfaces.py
+#: adds its own)
+NASTY_VALUES = [
+    "abc",
+    "",
+    [],
+    {},
+    True,
+    None,
+    -1,
+    0,
+    0.0,
+    -0.0,
+    1e300,
+    -1e300,
+    1e-300,
+    math.nan,
+    math.inf,
+    -math.inf,
+    10**30,
+    [1.0],
+    [1.0, 2.0, 3.0, 4.0],
+    {"x": 1},
+    "1e3",
+    "nan",
+    3,
+]
+NASTY = st.sampled_from(NASTY_VALUES)
 
 
 def _paths(node, prefix=()):

@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 
 from perifrac.cli import main
 from perifrac.errors import MAX_PROBLEMS
+from tests.robustness.test_hostile import NASTY_VALUES
 
 #: a case that takes longer than this is taken for a hang, s (the slowest valid case here,
 #: a 3-step explicit run of 200 particles with impactors, takes well under 1 s once compiled;
@@ -54,37 +55,9 @@ BOX = {
     "output": {"vtk": False, "plots": False},
 }
 
-NASTY = st.sampled_from(
-    [
-        "abc",
-        "",
-        [],
-        {},
-        True,
-        None,
-        -1,
-        0,
-        0.0,
-        -0.0,
-        1e300,
-        -1e300,
-        1e-300,
-        math.nan,
-        math.inf,
-        -math.inf,
-        10**30,
-        [1.0],
-        [0.0, 0.0],
-        [1.0, 2.0, 3.0, 4.0],
-        [1e9, 0.0],
-        [0.02, 0.01],
-        {"x": 1},
-        "1e3",
-        "f",
-        "f_x",
-        3,
-    ]
-)
+#: test_hostile.py's values, and a zero vector, a huge velocity, a point inside the plate and
+#: gauge names whose columns collide with others'
+NASTY = st.sampled_from([*NASTY_VALUES, [0.0, 0.0], [1e9, 0.0], [0.02, 0.01], "f", "f_x"])
 
 
 class Hang(Exception):
