@@ -52,6 +52,10 @@ class Conditions:
     u_fix_rate
         Prescribed velocity at lambda = 1 of the degrees of freedom a velocity condition
         drives, shape (n, d), m/s; None (the default) is zeros.
+    period
+        The pseudo-time of a quasi-static loading per unit of load factor, s, once
+        :meth:`fold_rates` made its velocities displacement rates; None in physical time
+        (explicit dynamics), where they stay velocities.
     """
 
     fixed: np.ndarray
@@ -63,6 +67,7 @@ class Conditions:
     supports: dict[str, np.ndarray] = field(default_factory=dict)
     reference: tuple[float, str] = (1.0, "1")
     u_fix_rate: np.ndarray | None = None
+    period: float | None = None
 
     def __post_init__(self):
         if self.u_fix_rate is None:
@@ -85,6 +90,7 @@ class Conditions:
         u_fix_rate * period, and u_fix_rate becomes zero."""
         self.u_fix_load += self.u_fix_rate * period
         self.u_fix_rate[...] = 0.0
+        self.period = period
 
     def total_load(self, volume) -> np.ndarray:
         """Sum of the scaled external forces at lambda = 1, shape (d,), N; ``volume`` as for

@@ -16,6 +16,12 @@ mass M by the leapfrog form of the central difference the particles follow:
 V^{n+1/2} = V^{n-1/2} + dt F^n / M, X^{n+1} = X^n + dt V^{n+1/2}. The target's momentum then
 gains exactly the dt V sum f_c that the indenter loses, up to the rounding of the sums.
 
+Under the static solver (:class:`Platens`) a prescribed indenter is a platen at
+X = X^0 + v lambda T, T the solver's ``pseudo_period`` (the choice a velocity condition
+makes: u = v lambda T), and the solver adds the stiffness of its force density
+(:func:`perifrac.kernels.contact.indenter_tangent`), and of the short-range force
+(:meth:`ShortRange.tangent`), to its Newton step; a free indenter is refused there.
+
 The default K is :func:`default_stiffness`. Each indenter writes the columns of
 :func:`columns` to ``history.csv``: position, velocity (V^{n-1/2}, the backward difference, as
 the particles' kinetic energy takes it), the force on it at the row's state, and the work its
@@ -27,10 +33,18 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+import scipy.sparse as sp
 
 from perifrac.errors import CaseError
 from perifrac.geometry.lattice import Lattice
-from perifrac.kernels.contact import contact_power, flat_punch, round_indenter, short_range_force
+from perifrac.kernels.contact import (
+    contact_power,
+    flat_punch,
+    indenter_tangent,
+    round_indenter,
+    short_range_force,
+    short_range_tangent,
+)
 from perifrac.kernels.sums import ACC_LIMBS, acc_normalise, acc_value
 
 if TYPE_CHECKING:
@@ -176,19 +190,31 @@ def runaway(model: Model, state) -> str | None:
     return None
 
 
-def check_contact(model: Model, takes_contact: bool, solver: str) -> None:
+def check_contact(
+    model: Model, takes_contact: bool, solver: str, takes_platens: bool = False
+) -> None:
     """Refuse impactors and short-range contact for a solver that does not move them in time
     (``takes_contact`` False: the quasi-static ones, whose pseudo-time gives an indenter no
-    speed and its contact no inertia)."""
+    speed and its contact no inertia). A solver that ``takes_platens`` (the static one,
+    :class:`Platens`) takes impactors of prescribed velocity, and refuses free ones."""
     if takes_contact:
         return
-    if model.settings.impactors:
+    if takes_platens:  # and the short-range force (StaticSolve._residual)
+        for k, s in enumerate(model.settings.impactors):
+            if s.mass is not None:
+                raise CaseError(
+                    f"impactors[{k}].mass",
+                    s.mass,
+                    f"makes {s.name!r} a free impactor, which needs solver.type explicit; "
+                    f"under {solver} an impactor is a platen moved as prescribed: leave mass out",
+                )
+    elif model.settings.impactors:
         raise CaseError(
             "impactors",
             [s.name for s in model.settings.impactors],
             f"need solver.type explicit (solver.type {solver} has no time to move them in)",
         )
-    if model.settings.contact.short_range:
+    if model.settings.contact.short_range and not takes_platens:
         raise CaseError("contact.short_range", True, f"needs solver.type explicit, not {solver}")
     damage = model.material.damage
     if damage.after_step is not None:  # a pass after each central-difference step
@@ -401,3 +427,99 @@ class ShortRange:
             out,
             int(self.spec.bonded),
         )
+
+    def tangent(self, u: np.ndarray, bond_state: np.ndarray) -> sp.csr_matrix:
+        """K_c = -d(short-range force density)/du at ``u`` over the candidate pairs of the
+        last :meth:`add` (call it first), all n d degrees of freedom, CSR, N/m^4: per pair in
+        contact G on its two diagonal blocks and -G on the two off them
+        (:func:`perifrac.kernels.contact.short_range_tangent`)."""
+        m = self.model
+        n, d = m.n, m.dim
+        npairs = self.pairs.shape[0]
+        blocks = np.zeros((npairs, d, d))
+        active = np.zeros(npairs, dtype=np.uint8)
+        count = short_range_tangent(
+            m.lattice.points, u, self.pairs, self.bond_of, bond_state, self.reach,
+            self.c_over_delta, m.volume, int(self.spec.bonded), blocks, active,
+        )  # fmt: skip
+        if count == 0:
+            return sp.csr_matrix((n * d, n * d))
+        on = np.flatnonzero(active)
+        g = blocks[on]
+        comp = np.arange(d)
+        rows, cols, vals = [], [], []
+        for a, b, sign in ((0, 0, 1.0), (1, 1, 1.0), (0, 1, -1.0), (1, 0, -1.0)):
+            ra = (self.pairs[on, a] * d)[:, None, None] + comp[None, :, None]
+            cb = (self.pairs[on, b] * d)[:, None, None] + comp[None, None, :]
+            rows.append(np.broadcast_to(ra, g.shape).ravel())
+            cols.append(np.broadcast_to(cb, g.shape).ravel())
+            vals.append((sign * g).ravel())
+        coo = (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols)))
+        return sp.csr_matrix(coo, shape=(n * d, n * d))
+
+
+def platen_rows(specs: list, dim: int, load_factor: float, period: float) -> np.ndarray:
+    """The indenters of a quasi-static solver at ``load_factor``, rows as
+    :func:`initial_rows`: each at X^0 + v lambda T, T = ``period`` (the solver's
+    ``pseudo_period``, s per unit load factor, as a velocity condition's u = v lambda T:
+    :meth:`perifrac.conditions.Conditions.fold_rates`), its velocity v (m per unit of
+    pseudo-time), and its work NaN (not summed: a quasi-static run has no time steps)."""
+    out = np.zeros((len(specs), 2 * dim + 1))
+    for k, s in enumerate(specs):
+        v = np.asarray(s.velocity, float)
+        out[k, :dim] = np.asarray(s.center, float) + v * (load_factor * period)
+        out[k, dim : 2 * dim] = v
+        out[k, 2 * dim] = np.nan
+    return out
+
+
+class Platens:
+    """The impactors of the static solver (platens, rigid indenters moved as prescribed:
+    :func:`platen_rows`): their force densities on the particles at (u, lambda), the forces
+    on them, and the stiffness of the former for Newton's step (:meth:`tangent`)."""
+
+    def __init__(self, model: Model, period: float):
+        self.model = model
+        self.period = period
+        self.contact = Contact(model, short_range=False)
+        n, d = model.n, model.dim
+        self.blocks = np.zeros((n, d, d))
+        self.hit = np.zeros(n, dtype=np.uint8)
+
+    def rows(self, load_factor: float) -> np.ndarray:
+        """The indenters' rows at ``load_factor`` (:func:`platen_rows`)."""
+        return platen_rows(self.model.settings.impactors, self.model.dim, load_factor, self.period)
+
+    def force_density(self, u: np.ndarray, load_factor: float) -> np.ndarray:
+        """The sum of the indenters' force densities on the particles, shape (n, d), N/m^3."""
+        self.contact.forces(u, self.rows(load_factor))
+        out = np.zeros_like(u)
+        for ind in self.contact.indenters:
+            out += ind.force_density
+        return out
+
+    def tangent(self, u: np.ndarray, load_factor: float) -> sp.csr_matrix:
+        """K_c = -d(force density)/du over all n d degrees of freedom, CSR, N/m^4: a d x d
+        block per particle in contact with an indenter
+        (:func:`perifrac.kernels.contact.indenter_tangent`), summed over the indenters."""
+        m = self.model
+        n, d = m.n, m.dim
+        rows, cols, vals = [], [], []
+        block = np.arange(d)
+        for ind, centre in zip(self.contact.indenters, self.rows(load_factor), strict=True):
+            punch = int(ind.kernel is flat_punch)
+            count = indenter_tangent(
+                m.lattice.points, u, n, centre[:d], ind.direction, ind.radius,
+                ind.stiffness, punch, self.blocks, self.hit,
+            )  # fmt: skip
+            if count == 0:
+                continue
+            idx = np.flatnonzero(self.hit)
+            base = (idx * d)[:, None, None]
+            rows.append(np.broadcast_to(base + block[None, :, None], (idx.size, d, d)).ravel())
+            cols.append(np.broadcast_to(base + block[None, None, :], (idx.size, d, d)).ravel())
+            vals.append(self.blocks[idx].ravel())
+        if not rows:
+            return sp.csr_matrix((n * d, n * d))
+        coo = (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols)))
+        return sp.csr_matrix(coo, shape=(n * d, n * d))

@@ -47,10 +47,18 @@ RUNAWAY_SECTION_FRACTION = 0.5
 def load_reference(model: Model) -> tuple[float, str]:
     """The load that lambda = 1 stands for, and its unit: the conditions' (the largest
     traction in Pa, total force in N or prescribed displacement in m,
-    :func:`perifrac.conditions.load_reference`), where ``load_control.reference`` and
-    ``unit`` do not override it.
+    :func:`perifrac.conditions.load_reference`), or where they scale nothing and a platen
+    drives a quasi-static run (:func:`platen_drive`), its travel |v| T (m,
+    T the solver's ``pseudo_period``); where ``load_control.reference`` and ``unit`` do not
+    override it.
     """
     value, unit = model.conditions.reference
+    if unit == "1" and model.settings.impactors:
+        k = platen_drive(model)
+        if k is not None:
+            period = model.conditions.period
+            speed = float(np.linalg.norm(model.settings.impactors[k].velocity))
+            value, unit = speed * period, "m"
     lc = getattr(model.settings.solver, "load_control", None)
     if lc is not None and lc.reference is not None:
         value = lc.reference
@@ -282,6 +290,31 @@ def drive_top(model: Model) -> float:
     c = model.conditions
     drive = np.where(c.fixed.astype(bool), c.u_fix_load, 0.0)[: model.n_owned]
     return model.comm.max(float(np.abs(drive).max()) if drive.size else 0.0)
+
+
+def platen_drive(model: Model) -> int | None:
+    """The index of the impactor that drives a quasi-static run, where it is the only
+    drive: no displacement or load scaled by lambda, and exactly one impactor of nonzero
+    velocity (a platen; the others, if any, stand still); None otherwise. Its force along
+    its motion is then the run's ``drive_force`` (:func:`platen_drive_force`; collective)."""
+    specs = model.settings.impactors
+    if not specs or model.conditions.period is None:  # explicit: impactors move in time
+        return None
+    moving = [k for k, s in enumerate(specs) if np.any(np.asarray(s.velocity, float))]
+    loaded = model.comm.max(float(np.abs(model.conditions.b_load).max(initial=0.0)))
+    if len(moving) != 1 or drive_top(model) > 0.0 or loaded > 0.0:
+        return None
+    return moving[0]
+
+
+def platen_drive_force(model: Model, forces: np.ndarray) -> float:
+    """The driving platen's force (:func:`platen_drive`) along its motion, N: -F . v / |v|,
+    F the force on it (``forces``, (m, d), :meth:`Contact.forces`). Positive where the body
+    resists (a platen pressing down is pushed back up), as :func:`drive_force`
+    of a displacement drive."""
+    k = platen_drive(model)
+    v = np.asarray(model.settings.impactors[k].velocity, float)
+    return float(-forces[k] @ v / np.linalg.norm(v))
 
 
 def drive_force(model: Model, state: State, force: np.ndarray | None = None) -> float:

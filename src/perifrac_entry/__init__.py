@@ -9,6 +9,7 @@ SIGINT handled from there on).
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 
@@ -17,9 +18,18 @@ EXIT_INTERRUPTED = 130
 
 
 def _stop(signum, frame) -> None:
-    """A SIGINT during the imports: stop at once; further SIGINTs are ignored meanwhile."""
+    """A SIGINT during the imports: the one line, and exit now with :data:`EXIT_INTERRUPTED`.
+
+    Nothing is written before ``perifrac.cli.main`` runs, so there is nothing to clean up,
+    and the process ends here rather than by a KeyboardInterrupt: one raised inside an
+    import can land in a finaliser or a C extension's initialisation, where Python prints
+    "Exception ignored in ..." and the import goes on."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    raise KeyboardInterrupt
+    try:
+        sys.stderr.write("perifrac: stopped by a signal\n")
+        sys.stderr.flush()
+    finally:
+        os._exit(EXIT_INTERRUPTED)
 
 
 def main() -> int:

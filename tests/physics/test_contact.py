@@ -94,7 +94,8 @@ def test_quasi_static_solvers_refuse_contact():
     with pytest.raises(CaseError) as err:
         run_case(from_mapping(data), None)
     assert err.value.key == "impactors"
-    data = plate_case(solver={"type": "static"})
+    # the static solver takes both (tests/physics/test_platens.py); adr and damped do not
+    data = plate_case(solver={"type": "adr"})
     data["contact"] = {"short_range": True}
     with pytest.raises(CaseError) as err:
         run_case(from_mapping(data), None)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 from perifrac.bonds.arrays import BROKEN
 from perifrac.kernels.sums import acc_add
@@ -156,3 +157,131 @@ def short_range_force(x, u, pairs, bond_of, state, reach, c_over_delta, volume, 
             f = scale * (x[j, a] + u[j, a] - x[i, a] - u[i, a])
             out[i, a] -= f
             out[j, a] += f
+
+
+@nb.njit(cache=True)
+def indenter_tangent(x, u, n, center, direction, radius, stiffness, punch, blocks, hit):
+    """The stiffness of an indenter's force density, K_c = -df/du, a d x d block per particle
+    in contact (:func:`round_indenter`, :func:`flat_punch`), for the static solver's Newton
+    step.
+
+    A punch's force density K s^2 n (s < 0 the signed depth) gives K_c = 2 K p n n^T, p = -s.
+    A round indenter's K p^2 e (p = R - r, e the unit radial direction, r and e measured
+    normal to ``direction``, the cylinder's axis or zeros) gives the radial part 2 K p e e^T
+    less the geometric part K p^2 / r (P - e e^T), P = I - a a^T the projection normal to the
+    axis (the direction turning with the particle).
+
+    Parameters
+    ----------
+    x, u, n, center, direction, radius, stiffness
+        As :func:`round_indenter` (``direction``: the punch's unit normal or the axis).
+    punch
+        1 for a flat punch, 0 for a round indenter.
+    blocks
+        K_c of each particle, shape (n_rows, d, d), N/m^4; written where ``hit``, else left.
+    hit
+        1 where the particle is in contact, else 0, shape (n_rows,), uint8; written.
+
+    Returns
+    -------
+    int
+        The particles in contact.
+    """
+    d = x.shape[1]
+    r2max = radius * radius
+    count = 0
+    rel = np.zeros(3)
+    for i in range(n):
+        hit[i] = 0
+        for a in range(d):
+            rel[a] = x[i, a] + u[i, a] - center[a]
+        along = 0.0
+        for a in range(d):
+            along += rel[a] * direction[a]
+        if punch == 1:
+            if along >= 0.0:
+                continue
+            lat2 = 0.0
+            for a in range(d):
+                lat = rel[a] - along * direction[a]
+                lat2 += lat * lat
+            if lat2 > r2max:
+                continue
+            k = 2.0 * stiffness * (-along)
+            for a in range(d):
+                for b in range(d):
+                    blocks[i, a, b] = k * direction[a] * direction[b]
+        else:
+            for a in range(d):
+                rel[a] -= along * direction[a]
+            r2 = 0.0
+            for a in range(d):
+                r2 += rel[a] * rel[a]
+            if r2 >= r2max or r2 == 0.0:
+                continue
+            r = math.sqrt(r2)
+            pen = radius - r
+            radial = 2.0 * stiffness * pen
+            geometric = stiffness * pen * pen / r
+            for a in range(d):
+                for b in range(d):
+                    e_ab = rel[a] * rel[b] / r2
+                    p_ab = (1.0 if a == b else 0.0) - direction[a] * direction[b]
+                    blocks[i, a, b] = radial * e_ab - geometric * (p_ab - e_ab)
+        hit[i] = 1
+        count += 1
+    return count
+
+
+@nb.njit(cache=True)
+def short_range_tangent(
+    x, u, pairs, bond_of, state, reach, c_over_delta, volume, bonded, blocks, active
+):
+    """The stiffness of :func:`short_range_force` per pair in contact, for the static
+    solver's Newton step: the pair's force density on i, -c V (d - r) e (c = c_S / delta,
+    e = (y_j - y_i) / r), gives K_c[i, i] = K_c[j, j] = G and K_c[i, j] = K_c[j, i] = -G,
+    G = c V (e e^T - (d - r) / r (I - e e^T)) (the spring's part, then the turning of e).
+
+    Arguments as :func:`short_range_force`, and
+
+    Parameters
+    ----------
+    blocks
+        G of each pair, shape (np, d, d), N/m^4; written where ``active``.
+    active
+        1 where the pair is in contact, else 0, shape (np,), uint8; written.
+
+    Returns
+    -------
+    int
+        The pairs in contact.
+    """
+    d = x.shape[1]
+    count = 0
+    e = np.zeros(3)
+    for p in range(pairs.shape[0]):
+        active[p] = 0
+        k = bond_of[p]
+        if bonded == 0 and k >= 0 and state[k] != BROKEN:
+            continue
+        i = pairs[p, 0]
+        j = pairs[p, 1]
+        r2 = 0.0
+        for a in range(d):
+            e[a] = x[j, a] + u[j, a] - x[i, a] - u[i, a]
+            r2 += e[a] * e[a]
+        dist = reach[p]
+        if r2 >= dist * dist or r2 == 0.0:
+            continue
+        r = math.sqrt(r2)
+        for a in range(d):
+            e[a] /= r
+        c = c_over_delta * volume
+        turn = (dist - r) / r
+        for a in range(d):
+            for b in range(d):
+                ee = e[a] * e[b]
+                blocks[p, a, b] = c * (ee - turn * ((1.0 if a == b else 0.0) - ee))
+        active[p] = 1
+        count += 1
+    return count

@@ -244,4 +244,5 @@ def _local_conditions(c: Conditions, gids: np.ndarray, is_owned: np.ndarray) -> 
         {k: take(v) for k, v in c.supports.items()},
         c.reference,
         take(c.u_fix_rate),
+        c.period,
     )

@@ -23,13 +23,19 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from perifrac.contact import Contact
+from perifrac.contact import Contact, platen_rows
 from perifrac.contact import columns as impactor_columns
 from perifrac.errors import CaseError
 from perifrac.gauges import Gauges
 from perifrac.gauges import columns as gauge_columns
 from perifrac.geometry.lattice import integrate
-from perifrac.loading import drive_force, drive_top, load_reference
+from perifrac.loading import (
+    drive_force,
+    drive_top,
+    load_reference,
+    platen_drive,
+    platen_drive_force,
+)
 from perifrac.output import writers
 from perifrac.output.rundir import write_at
 from perifrac.run.observables import COMPONENTS, probes, reactions, total_load
@@ -39,6 +45,7 @@ from perifrac.solvers.forcing import (
     dissipated_energy,
     softening_count,
 )
+from perifrac.solvers.registry import solver_class
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -191,8 +198,11 @@ def softening_columns(model: Model) -> list[str]:
 def drive_columns(model: Model) -> list[str]:
     """``drive_force`` (N) where lambda scales a prescribed displacement: the force of the
     drive along it (:func:`perifrac.loading.drive_force`, positive where the body resists),
-    which a displacement-controlled test reports as its load (collective)."""
-    return ["drive_force"] if drive_top(model) > 0.0 else []
+    which a displacement-controlled test reports as its load (collective); or, where a
+    platen is a quasi-static run's only drive, its force along its motion
+    (:func:`perifrac.loading.platen_drive`)."""
+    driven = drive_top(model) > 0.0 or platen_drive(model) is not None
+    return ["drive_force"] if driven else []
 
 
 def work_columns(model: Model) -> list[str]:
@@ -215,6 +225,7 @@ class History:
         self.softening = softening_columns(model)
         self.drive = bool(drive_columns(model))
         self.contact = Contact(model, short_range=False) if model.settings.impactors else None
+        self.platen = platen_drive(model)  # the impactor that is the only drive, or None
         self._streamed = -math.inf
         #: what of ``rows`` is on disk (rank 0 writes it)
         self.file = HistoryFile()
@@ -263,7 +274,7 @@ class History:
         for name in work_columns(m):
             row[name] = state.extra.get("external_work", 0.0)
         force = current_force(m, state)
-        if self.drive:
+        if self.drive and self.platen is None:
             row["drive_force"] = drive_force(m, state, force)
         for name, comps in probes(m, state.u).items():
             for comp, val in comps.items():
@@ -273,15 +284,23 @@ class History:
                 row[f"reaction_{name}_{COMPONENTS[a]}"] = float(r[a])
         row.update(self.gauges.read(state.u, force, dmg))
         if self.contact is not None:
-            row.update(self._impactors(state))
+            row.update(self._impactors(state, row))
         self.rows.append(row)
 
-    def _impactors(self, state: State) -> dict[str, float]:
+    def _impactors(self, state: State, row: dict) -> dict[str, float]:
         """Each indenter's columns at the state: position, velocity, the force on it at the
-        state's u and position (collective), and the work done."""
-        d = self.model.dim
-        rows = state.impactors
+        state's u and position (collective), and the work done; under a quasi-static solver
+        the platens' rows at the load factor (:func:`perifrac.contact.platen_rows`), and
+        ``row``'s ``drive_force`` the driving platen's (:func:`~perifrac.loading.platen_drive`)."""
+        m = self.model
+        d = m.dim
+        rows = getattr(state, "impactors", None)
+        if rows is None:  # a quasi-static state: the platens where the load factor puts them
+            period = solver_class(m.settings.solver).pseudo_period
+            rows = platen_rows(m.settings.impactors, d, state.load_factor, period)
         forces = self.contact.forces(state.u, rows)
+        if self.platen is not None:
+            row["drive_force"] = platen_drive_force(m, forces)
         out = {}
         for k, spec in enumerate(self.model.settings.impactors):
             values = [*rows[k, : 2 * d], *forces[k], rows[k, 2 * d]]

@@ -59,7 +59,7 @@ def prepare(
         raise refuse_derived(case, f"a stable time step of {stable:g} s")
     dt = resolve_dt(model, case.solver.dt, case.solver.safety, stable)
     _check_duration(case, model, dt, stable, force)
-    check_contact(model, kind.takes_contact, case.solver.type)
+    check_contact(model, kind.takes_contact, case.solver.type, kind.takes_platens)
     kind.check(model, dt)
     _check_load_curve(model)
     _check_frames_and_zoom(model)

@@ -57,6 +57,9 @@ class Solver(Protocol):
     takes_contact
         Whether it moves indenters and short-range contact in time (:mod:`perifrac.contact`);
         a case with them and another solver is refused.
+    takes_platens
+        Whether it takes impactors of prescribed velocity as platens in pseudo-time
+        (:class:`perifrac.contact.Platens`, the static solver), though not ``takes_contact``.
     """
 
     tag: ClassVar[str]
@@ -65,6 +68,7 @@ class Solver(Protocol):
     bytes_per_entry: ClassVar[int]
     pseudo_period: ClassVar[float | None]
     takes_contact: ClassVar[bool]
+    takes_platens: ClassVar[bool]
 
     @classmethod
     def init(cls, model: Model, dt: float) -> State:
@@ -159,6 +163,7 @@ class SolverBase:
         """Accept every rank count."""
 
     takes_contact = False
+    takes_platens = False
 
     @classmethod
     def check(cls, model: Model, dt: float) -> None:

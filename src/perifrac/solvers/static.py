@@ -11,6 +11,14 @@ Per load factor lambda:
    re-assembled without them and step 2 repeats, until no bond breaks at this load
    (equilibrium) or the breaking runs away.
 
+Contact (:mod:`perifrac.contact`): impactors of prescribed velocity are platens, at X^0 +
+v lambda T (T = ``pseudo_period``, 1 s), and Silling's short-range force keeps crack faces
+apart. Both are nonlinear in u (the penalty K p^2, the pairs' (d - r)): their force densities
+enter the residual, the platens' as loads, and their stiffness K_c (a d x d block per
+particle in contact, four per pair) the Newton step, (A + K_c) du = R, by Woodbury's identity
+on the bonds' exact solver (:meth:`StaticSolve._solve_contact`); the contact set is taken
+again at every residual, so Newton converges to beta as the bonds alone do.
+
 Reuse: after bonds break, the last factorisation preconditions CG on the new matrix; the
 matrix is factored again when one CG solve needs more than :data:`REFACTOR_AFTER` iterations,
 or at the next solve after one that needed more than :data:`STALE_ITERATIONS`. Each CG solve
@@ -52,6 +60,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from perifrac.bonds.arrays import BROKEN, INTACT
+from perifrac.contact import Platens, ShortRange
 from perifrac.damage.softening import MAX_STRETCH
 from perifrac.errors import CaseError
 from perifrac.kernels.forces import entry_stretches
@@ -250,6 +259,45 @@ def _balance(loads: np.ndarray, motions: np.ndarray, work: np.ndarray, volume) -
     return True
 
 
+def check_platens(model: Model) -> None:
+    """Refuse, for impactors (platens) or the short-range force under the static solver,
+    what their Newton step does not take yet: softening bonds (the secant iteration has no
+    contact), a tangent that is not assembled (the contact's stiffness is added to the
+    assembled matrix), and the post-failure dynamics (which would run without them)."""
+    spec = model.settings.solver
+    names = [s.name for s in model.settings.impactors]
+    if getattr(model.material.damage, "softening", False):
+        key, value = ("impactors", names) if names else ("contact.short_range", True)
+        raise CaseError(
+            key,
+            value,
+            f"need brittle bonds under solver.type static, not softening "
+            f"({model.material.damage.name}): use explicit",
+        )
+    kind = tangent_kind(spec, model.material)
+    if kind == FINITE_DIFFERENCE:
+        raise CaseError(
+            "material.model",
+            model.material.model,
+            "has no assembled tangent, and the contact's stiffness (impactors, "
+            "contact.short_range) is added to one under solver.type static: use explicit",
+        )
+    if kind is not None and kind != "assembled":
+        raise CaseError(
+            "solver.lps_tangent",
+            kind,
+            "the contact's stiffness (impactors, contact.short_range) is added to an "
+            "assembled tangent: give solver.lps_tangent: assembled, or use explicit",
+        )
+    if spec.post_failure is not None:
+        raise CaseError(
+            "solver.post_failure",
+            spec.post_failure.model_dump(exclude_defaults=True),
+            "the post-failure dynamics would run without the contact forces (impactors, "
+            "contact.short_range): leave post_failure out, or use explicit",
+        )
+
+
 #: a pin reaction (``solver_info.pin_reaction``: the pins' force over the load's, Euclidean
 #: norms) above this at a load's equilibrium is warned about: balanced loads leave the pins
 #: only the second-order couple of dead loads on the deformed body (measured: 1.1e-4 on the
@@ -300,6 +348,7 @@ class StaticSolve(QuasiStaticSolver):
     tag = "static"
     schema = StaticSolver
     bytes_per_entry = BYTES_PER_ENTRY
+    takes_platens = True  # impactors of prescribed velocity: perifrac.contact.Platens
 
     @classmethod
     def check_ranks(cls, spec: StaticSolver, ranks: int) -> None:
@@ -346,6 +395,8 @@ class StaticSolve(QuasiStaticSolver):
                 f"is for material.model: lps; {model.material.model} has a bond-based tangent "
                 "that is assembled: leave solver.lps_tangent out",
             )
+        if model.settings.impactors or model.settings.contact.short_range:
+            check_platens(model)
         check_supports(model)
         try:
             linear.choose(spec.linear_solver, model.n * model.dim)
@@ -399,6 +450,18 @@ class StaticSolve(QuasiStaticSolver):
         self.rigid_removals = 0
         self.rigid_largest = 0.0
         self._warned: set[str] = set()  # the warnings given, once each per run
+        #: the impactors as platens (perifrac.contact.Platens); below, the contact
+        #: stiffness at the last residual's u on the free unknowns (platens and short-range
+        #: force), and its Woodbury correction of the bonds' exact solver (_solve_contact),
+        #: with that solver and its bond states
+        self.platens = Platens(model, self.pseudo_period) if model.settings.impactors else None
+        #: Silling's short-range force between particles without an intact bond (crack
+        #: faces), with its stiffness in the Newton step as the platens'
+        on = model.settings.contact.short_range
+        self.short_range = ShortRange(model) if on else None
+        self.contact_stiffness: sp.csr_matrix | None = None
+        self._contact_fix: tuple | None = None
+        self.contact_refactorisations = 0
         solve_mask = ~fixed.ravel()
         solve_mask[self.pins] = False
         self.free = np.flatnonzero(solve_mask)
@@ -476,6 +539,8 @@ class StaticSolve(QuasiStaticSolver):
         }
         if self.softening:
             counts["secant_iterations"] = self.secant_iterations
+        if self.platens is not None or self.short_range is not None:
+            counts["contact_refactorisations"] = self.contact_refactorisations
         if self.tangent is not None:
             counts["krylov_iterations"] = self.krylov_iterations
         total = {k: v + before.get(k, 0) for k, v in counts.items()}
@@ -485,7 +550,9 @@ class StaticSolve(QuasiStaticSolver):
         removed = self._rigid_record(before.get("rigid_motion_removed"))
         if removed is not None:
             info["rigid_motion_removed"] = removed
-        info |= {k: total[k] for k in ("secant_iterations",) if k in total}
+        info |= {
+            k: total[k] for k in ("secant_iterations", "contact_refactorisations") if k in total
+        }
         if self.tangent is not None:
             info["tangent" if self.tangent == FINITE_DIFFERENCE else "lps_tangent"] = self.tangent
             info["krylov_iterations"] = total["krylov_iterations"]
@@ -629,9 +696,50 @@ class StaticSolve(QuasiStaticSolver):
         if self.rhs_weights is not None:  # the rows of A times V_i (row_volumes)
             rhs = rhs * self.rhs_weights
         self.history = state.history
-        x = self._solve_system(state, rhs, rtol)
+        if self.contact_stiffness is not None:
+            x = self._solve_contact(state, rhs)
+        else:
+            x = self._solve_system(state, rhs, rtol)
         x[self.loose] = 0.0  # loose particles stay put (see _assemble)
         return x
+
+    def _bond_solver(self, state: State) -> linear.Factor | linear.LowRankCorrection:
+        """The exact solver of the bonds' A at the state's bond states: the factor, corrected
+        for the bonds broken since by its low-rank correction where it has one, else made
+        anew for them."""
+        bond_state = state.bond_state
+        if self.factor is None:
+            self._refactor(bond_state)
+        if self.correction is not None:
+            if not self._correct(bond_state):
+                self._refactor(bond_state)
+            return self.correction
+        if not np.array_equal(self.factored_state, bond_state):
+            self._refactor(bond_state)
+        return self.factor
+
+    def _solve_contact(self, state: State, rhs: np.ndarray) -> np.ndarray:
+        """(A + K_c) du = rhs exactly, K_c the contact stiffness of the last residual
+        (:attr:`contact_stiffness`: the platens' d x d block per particle in contact, the
+        short-range force's four per pair): Woodbury's
+        identity on the bonds' exact solver (:meth:`_bond_solver`), its columns kept while the
+        bonds and that solver stay (a few new ones per Newton step as the contact set
+        grows); where the contact spans more unknowns than ``low_rank_limit`` (or the solver
+        has no low-rank correction), A + K_c is factored anew."""
+        kc = self.contact_stiffness
+        spans = int(np.count_nonzero(np.diff(kc.indptr)))
+        if not self.low_rank_limit or spans > self.low_rank_limit:
+            self.contact_refactorisations += 1
+            a = self._matrix_for(state.bond_state) + kc
+            return np.asarray(linear.factor(self.method, a, self._near_null).solve(rhs))
+        base = self._bond_solver(state)
+        held = self._contact_fix
+        if held is None or held[0] is not base or not np.array_equal(held[1], state.bond_state):
+            fix = linear.LowRankCorrection(base, self.free.size)
+            self._contact_fix = held = (base, state.bond_state.copy(), fix)
+        held[2].update(kc)
+        self.low_rank_solves += 1
+        return np.asarray(held[2].solve(rhs)).reshape(rhs.shape)
 
     def _solve_system(self, state: State, rhs: np.ndarray, rtol: float) -> np.ndarray:
         """A du = rhs; by CG on a stale factor to ``rtol`` (relative), else exactly."""
@@ -712,6 +820,16 @@ class StaticSolve(QuasiStaticSolver):
         bond_state, history = trial if trial is not None else (state.bond_state, state.history)
         f = evaluate_force(m, state.u, bond_state, history)
         b = lam * c.b_load + c.b_const
+        kc = None
+        if self.platens is not None:  # the platens' pushes act as loads on the body
+            b = b + self.platens.force_density(state.u, lam)
+            kc = self.platens.tangent(state.u, lam)
+        if self.short_range is not None:  # an internal force, as the bonds'
+            self.short_range.add(state.u, bond_state, f)
+            ks = self.short_range.tangent(state.u, bond_state)
+            kc = ks if kc is None else kc + ks
+        if kc is not None:
+            self.contact_stiffness = kc[self.free][:, self.free].tocsr() if kc.nnz else None
         r = (f + b).ravel()
         psi = math.sqrt(float(np.sum(r[self.free] ** 2)))
         ref = math.sqrt(float(np.sum(b.ravel()[self.free] ** 2)))

@@ -1,0 +1,93 @@
+"""What the static solver's platens and crack-face contact (issue 32, item 5) do not take yet
+is refused before the run, on one line naming the key, with nothing written: a free impactor
+(a mass), softening bonds, a tangent that is not assembled, the post-failure dynamics."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+
+import pytest
+import yaml
+
+from perifrac.cli import main
+from tests.physics.test_platens import PUNCH, _bar
+
+
+def _refused(tmp_path, data: dict) -> str:
+    """Run ``data`` by the CLI: exit status 2, one error line on stderr (returned), and no
+    run directory."""
+    case = tmp_path / "case.yaml"
+    case.write_text(yaml.safe_dump(data))
+    out = tmp_path / "run"
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        rc = main(["run", str(case), "--out", str(out), "--quiet"])
+    lines = err.getvalue().splitlines()
+    assert rc == 2, lines
+    assert len(lines) == 1 and lines[0].startswith("perifrac: error: "), lines
+    assert not out.exists() or not any(out.iterdir())
+    return lines[0].removeprefix("perifrac: error: ")
+
+
+def _free(data):
+    data["impactors"][0]["mass"] = 1.0  # kg
+
+
+def _softening(data):
+    # the secant iteration of softening bonds has no contact (StaticSolve.check_platens)
+    for brittle in ("critical_stretch", "tensile_strength", "fracture_energy"):
+        data["material"].pop(brittle, None)  # the brittle law's keys
+    # bilinear from s_y = 5e-4 to s_c = 1e-3, as tests/robustness/test_checkpoint.py's
+    data["material"]["damage"] = {"law": "bilinear", "elastic_limit": 5.0e-4}
+    data["material"]["damage"]["critical_stretch"] = 1.0e-3
+
+
+def _crack_faces_softening(data):
+    # the short-range force without impactors: the same refusal, on its own key
+    data.pop("impactors")
+    data["contact"] = {"short_range": True}
+    _softening(data)
+
+
+def _krylov(data):
+    # LPS's default tangent is matrix-free (newton-krylov): no matrix to add K_c to
+    data["material"].update(model="lps", poissons_ratio=0.3)
+
+
+def _post_failure(data):
+    data["solver"] = {
+        "type": "static",
+        "load_control": {"coarse": 0.5, "fine": 0.1, "max": 1.0},
+        "post_failure": {"duration": 1.0e-6},
+    }
+
+
+@pytest.mark.parametrize(
+    ("change", "key"),
+    [
+        (_free, "impactors[0].mass"),
+        (_softening, "impactors"),
+        (_crack_faces_softening, "contact.short_range"),
+        (_krylov, "solver.lps_tangent"),
+        (_post_failure, "solver.post_failure"),
+    ],
+)
+def test_what_static_platens_do_not_take_is_refused(tmp_path, change, key):
+    data = _bar(PUNCH)
+    change(data)
+    line = _refused(tmp_path, data)
+    assert line.startswith(f"{key}: "), line
+
+
+def test_a_platen_under_static_is_no_longer_refused(tmp_path):
+    # before issue 32's item 5, every impactor under a quasi-static solver was refused
+    # ("impactors: ... need solver.type explicit"); the static solver now runs the platen
+    case = tmp_path / "case.yaml"
+    case.write_text(yaml.safe_dump(_bar(PUNCH)))
+    out = tmp_path / "run"
+    with contextlib.redirect_stderr(io.StringIO()), contextlib.redirect_stdout(io.StringIO()):
+        rc = main(["run", str(case), "--out", str(out), "--quiet"])
+    assert rc == 0
+    header = (out / "history.csv").read_text().splitlines()[0].split(",")
+    assert "drive_force" in header and "impactor:platen:fy" in header
