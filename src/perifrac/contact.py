@@ -124,11 +124,9 @@ def check_motion(model: Model, dt: float, largest_factor: float) -> None:
     the load factor's largest magnitude over the run; a free one at its initial velocity),
     a free one lighter than one particle of the body (rho V: a rigid indenter lighter than
     the particles it pushes is flung by their contact force, its own step unstable at the
-    particles' dt), and one that starts inside the body (deeper than
-    :data:`START_TOLERANCE` dx)."""
+    particles' dt), and one that starts inside the body (:func:`check_start`)."""
     dx = model.lattice.dx
     particle = model.density * float(np.max(model.volume))
-    u = np.zeros((model.n, model.dim))
     for k, s in enumerate(model.settings.impactors):
         key = f"impactors[{k}]"
         speed = float(np.linalg.norm(s.velocity)) * (1.0 if s.mass is not None else largest_factor)
@@ -152,6 +150,16 @@ def check_motion(model: Model, dt: float, largest_factor: float) -> None:
                 f"{particle:.3g} kg): a rigid indenter lighter than the particles it pushes is "
                 "flung by their contact force; give at least that",
             )
+    check_start(model)
+
+
+def check_start(model: Model) -> None:
+    """Refuse an impactor (or a platen of the static solver) that starts inside the body,
+    deeper than :data:`START_TOLERANCE` dx: its first step would push the particles inside
+    it out at once (2214 of 2278 bonds broke in the first step of one such case)."""
+    dx = model.lattice.dx
+    u = np.zeros((model.n, model.dim))
+    for k, s in enumerate(model.settings.impactors):
         probe = Indenter(s, model, 1.0)  # K = 1: the force density is p^2
         probe.push(model.lattice.points, u, model.n_owned, probe.center0)
         pen = np.sqrt(np.linalg.norm(probe.force_density[: model.n_owned], axis=1))
@@ -159,7 +167,7 @@ def check_motion(model: Model, dt: float, largest_factor: float) -> None:
         inside = model.comm.sum(np.array([np.count_nonzero(pen > START_TOLERANCE * dx)]))[0]
         if depth > START_TOLERANCE * dx:
             raise CaseError(
-                f"{key}.center",
+                f"impactors[{k}].center",
                 s.center,
                 f"starts {s.name!r} {depth / dx:.3g} dx deep in the body ({int(inside)} "
                 "particles inside it): start it outside the body, touching it at most",

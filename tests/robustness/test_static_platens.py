@@ -1,6 +1,7 @@
 """What the static solver's platens and crack-face contact (issue 32, item 5) do not take yet
 is refused before the run, on one line naming the key, with nothing written: a free impactor
-(a mass), softening bonds, a tangent that is not assembled, the post-failure dynamics."""
+(a mass), softening bonds, a tangent that is not assembled, the post-failure dynamics, and a
+platen that starts inside the body."""
 
 from __future__ import annotations
 
@@ -55,6 +56,11 @@ def _krylov(data):
     data["material"].update(model="lps", poissons_ratio=0.3)
 
 
+def _inside(data):
+    # the punch's face a quarter of the bar's height below its top (as explicit refuses it)
+    data["impactors"][0]["center"] = [0.01, data["geometry"]["size"][1] * 0.75]
+
+
 def _post_failure(data):
     data["solver"] = {
         "type": "static",
@@ -71,6 +77,7 @@ def _post_failure(data):
         (_crack_faces_softening, "contact.short_range"),
         (_krylov, "solver.lps_tangent"),
         (_post_failure, "solver.post_failure"),
+        (_inside, "impactors[0].center"),
     ],
 )
 def test_what_static_platens_do_not_take_is_refused(tmp_path, change, key):

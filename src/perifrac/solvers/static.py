@@ -60,7 +60,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from perifrac.bonds.arrays import BROKEN, INTACT
-from perifrac.contact import Platens, ShortRange
+from perifrac.contact import Platens, ShortRange, check_start
 from perifrac.damage.softening import MAX_STRETCH
 from perifrac.errors import CaseError
 from perifrac.kernels.forces import entry_stretches
@@ -296,6 +296,7 @@ def check_platens(model: Model) -> None:
             "the post-failure dynamics would run without the contact forces (impactors, "
             "contact.short_range): leave post_failure out, or use explicit",
         )
+    check_start(model)  # a platen that starts inside the body
 
 
 #: a pin reaction (``solver_info.pin_reaction``: the pins' force over the load's, Euclidean
