@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from perifrac.errors import MISSING, CaseError
+from perifrac.output.rundir import NotRegularFile, open_regular
 
 NAME = "checkpoint.npz"
 _RANK_NAME = re.compile(r"checkpoint_rank\d{4}_of_\d{4}\.npz")
@@ -198,15 +199,13 @@ def load(run_dir: Path, filename: str = NAME, *, max_bytes: int | None = None) -
     def refuse(why: str) -> CaseError:
         return CaseError(key, str(path), f"must be a checkpoint written by perifrac: {why}")
 
-    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
     try:
-        fd = os.open(path, flags)
+        f, info = open_regular(path)
+    except NotRegularFile:
+        raise refuse("it is not a regular file") from None
     except OSError as exc:
         raise refuse(f"cannot open it ({exc.strerror})") from None
-    with os.fdopen(fd, "rb") as f:
-        info = os.fstat(f.fileno())
-        if not stat.S_ISREG(info.st_mode):
-            raise refuse("it is not a regular file")
+    with f:
         if max_bytes is not None and info.st_size > max_bytes:
             raise refuse(f"{info.st_size} bytes, more than the {max_bytes} this case can fill")
         try:

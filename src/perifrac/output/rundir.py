@@ -82,16 +82,32 @@ def _digest(f: BinaryIO) -> dict:
     return {"size": f.tell(), "sha256": digest.hexdigest()}
 
 
+class NotRegularFile(OSError):
+    """A path that is there but is not a regular file (a directory, a FIFO, a device)."""
+
+
+def open_regular(path: Path) -> tuple[BinaryIO, os.stat_result]:
+    """The regular file ``path`` opened for binary reading, and its stat: never through a
+    symlink (``O_NOFOLLOW``: a link is an OSError, ELOOP) and never blocking on a FIFO
+    (``O_NONBLOCK``). Raises OSError where it cannot be opened, and :class:`NotRegularFile`
+    (closed again) where it is not a regular file."""
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    fd = os.open(path, flags)
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode):
+        os.close(fd)
+        raise NotRegularFile(errno.EINVAL, "not a regular file", str(path))
+    return os.fdopen(fd, "rb"), info
+
+
 def fingerprint(path: Path) -> dict | None:
     """The fingerprint of the regular file ``path`` (:func:`_digest`), never through a
     symlink; None where it cannot be read."""
     try:
-        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW)
-    except OSError:
+        f, _ = open_regular(path)
+    except OSError:  # NotRegularFile too
         return None
-    with os.fdopen(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            return None
+    with f:
         try:
             return _digest(f)
         except OSError:

@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import math
-import os
 import re
-import stat
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +13,7 @@ from perifrac.errors import MISSING, CaseError
 from perifrac.loading import PATH_STEP
 from perifrac.model import Model
 from perifrac.output import checkpoint
+from perifrac.output.rundir import NotRegularFile, open_regular
 from perifrac.run.frames import FRAME
 from perifrac.run.history import read_history
 from perifrac.solvers.quasi_static import path_attempts, step_factors
@@ -478,14 +477,13 @@ def _check_frames(frames: list, model: Model, run_dir: Path, now: float, searchi
 def _read_small(path: Path, most: int, value) -> str:
     """The first ``most`` bytes of the regular file ``path`` as text, never through a link;
     a refusal naming ``checkpoint.meta.frames`` (got ``value``) where it cannot be read."""
-    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
     try:
-        fd = os.open(path, flags)
+        f, _ = open_regular(path)
+    except NotRegularFile:
+        raise _refuse("frames", value, f"{path} is not a regular file") from None
     except OSError as exc:
         raise _refuse("frames", value, f"{path} cannot be read ({exc.strerror})") from None
-    with os.fdopen(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise _refuse("frames", value, f"{path} is not a regular file")
+    with f:
         return f.read(most).decode("utf-8", "replace")
 
 

@@ -14,8 +14,6 @@ import csv
 import hashlib
 import io
 import math
-import os
-import stat
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,7 +35,7 @@ from perifrac.loading import (
     platen_drive_force,
 )
 from perifrac.output import writers
-from perifrac.output.rundir import write_at
+from perifrac.output.rundir import NotRegularFile, open_regular, write_at
 from perifrac.run.observables import COMPONENTS, probes, reactions, total_load
 from perifrac.solvers.forcing import (
     count_broken,
@@ -109,15 +107,13 @@ def read_history(run_dir: Path, record: object) -> tuple[list[dict], HistoryFile
         # every run samples its initial state before its first checkpoint
         raise _refuse(".rows", n, "must be at least 1: the initial state's row comes first")
     path = Path(run_dir) / HISTORY
-    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
     try:
-        fd = os.open(path, flags)
+        f, info = open_regular(path)
+    except NotRegularFile:
+        raise _refuse(".bytes", size, f"{path} is not a regular file") from None
     except OSError as exc:
         raise _refuse(".bytes", size, f"{path} cannot be read ({exc.strerror})") from None
-    with os.fdopen(fd, "rb") as f:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise _refuse(".bytes", size, f"{path} is not a regular file")
+    with f:
         if info.st_size < size:
             raise _refuse(
                 ".bytes", size, f"{path} holds {info.st_size} bytes, fewer than the checkpoint's"
