@@ -48,13 +48,17 @@ def _same_outputs(a, b):
 
 
 def _patch_safe_points(monkeypatch, interrupt_at=None):
-    """Count safe points; interrupt the run at the ``interrupt_at``-th, as SIGINT would."""
+    """Count safe points; interrupt the run at the ``interrupt_at``-th, as SIGINT would, or,
+    with a predicate ``interrupt_at(recorder, state)``, at the first where it holds."""
     count = {"n": 0}
     original = run_module.Recorder.safe_point
 
     def safe_point(self, state):
         count["n"] += 1
-        hit = count["n"] == interrupt_at
+        if callable(interrupt_at):
+            hit = bool(interrupt_at(self, state))
+        else:
+            hit = count["n"] == interrupt_at
         if hit:
             run_module.INTERRUPT.set()
         try:

@@ -21,7 +21,6 @@ import numpy as np
 import pytest
 import yaml
 
-import perifrac.run as run_module
 from perifrac.case import from_mapping
 from perifrac.cli import EXIT_BAD_INPUT, main
 from perifrac.errors import Interrupted
@@ -38,7 +37,7 @@ from tests.robustness.conftest import (
     notched_bar,
     pulled_bar,
 )
-from tests.robustness.test_checkpoint import _refused, _same_outputs
+from tests.robustness.test_checkpoint import _patch_safe_points, _refused, _same_outputs
 
 #: a short explicit bar run (as test_checkpoint.py's SHORT): 1136 steps at dt = 0.44 us, a
 #: history row every 50 steps (so that last_tick moves), VTK frames at 0, 1/3, 2/3 and the end
@@ -80,21 +79,7 @@ RUNS = {
 def _interrupt_from(monkeypatch, when) -> None:
     """Interrupt the run at its first safe point where ``when(recorder, state)`` (or past
     the step ``when``), as SIGINT would."""
-    if isinstance(when, int):
-        when = _past(when)
-    original = run_module.Recorder.safe_point
-
-    def safe_point(self, state):
-        hit = when(self, state)
-        if hit:
-            run_module.INTERRUPT.set()
-        try:
-            original(self, state)
-        finally:
-            if hit:
-                run_module.INTERRUPT.clear()
-
-    monkeypatch.setattr(run_module.Recorder, "safe_point", safe_point)
+    _patch_safe_points(monkeypatch, _past(when) if isinstance(when, int) else when)
 
 
 def _interrupted_run(out, data: dict, when):

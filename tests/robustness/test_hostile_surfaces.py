@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 
 from perifrac.cli import main
 from perifrac.errors import MAX_PROBLEMS
+from tests.robustness.test_checkpoint import _patch_safe_points
 from tests.robustness.test_hostile import NASTY_VALUES
 
 #: a case that takes longer than this is taken for a hang, s (the slowest valid case here,
@@ -411,25 +412,10 @@ def checkpointed(tmp_path_factory):
     data = copy.deepcopy(BOX)
     data["solver"] = {"type": "explicit", "steps": 40}
     data["output"] = {"vtk_frames": 3, "plots": False}
-    count = {"n": 0}
-    original = run_module.Recorder.safe_point
-
-    def safe_point(self, state):
-        count["n"] += 1
-        if count["n"] == 10:
-            run_module.INTERRUPT.set()
-        try:
-            original(self, state)
-        finally:
-            run_module.INTERRUPT.clear()
-
-    mp = pytest.MonkeyPatch()
-    mp.setattr(run_module.Recorder, "safe_point", safe_point)
-    try:
+    with pytest.MonkeyPatch.context() as mp:
+        _patch_safe_points(mp, 10)
         with pytest.raises(Interrupted):
             run_module.run_case(from_mapping(data), root / "run")
-    finally:
-        mp.undo()
     return root / "run"
 
 
