@@ -111,6 +111,19 @@ def residual_norms(model: Model, state: State) -> tuple[float, float]:
     return psi, ref
 
 
+def force_law(
+    model: Model, u: np.ndarray, bond_state: np.ndarray, history: dict[str, np.ndarray] | None
+) -> tuple:
+    """The kernels' ``law`` for a force pass at ``u`` (contiguous), bond states
+    ``bond_state`` and damage ``history`` (None: the damage model's before the first step):
+    the material's own law serially, :func:`rank_params`'s on a rank of a parallel run."""
+    if history is None:
+        history = new_history(model.material.damage, model.n, model.bonds.n_entries)
+    if model.distributed:
+        return rank_params(model, u, bond_state, history)
+    return model.material.law(history)
+
+
 def particle_stress(model: Model, state: State) -> np.ndarray | None:
     """The bond-force stress of every particle at the state's u, bond states and damage
     history (:func:`perifrac.kernels.fields.bond_stress`), shape (n, d, d), Pa; on a rank
@@ -122,13 +135,7 @@ def particle_stress(model: Model, state: State) -> np.ndarray | None:
     if model.material.scratch_per_entry < model.dim:
         return None
     u = np.ascontiguousarray(state.u, dtype=float)
-    history = state.history
-    if not history:
-        history = new_history(model.material.damage, model.n, model.bonds.n_entries)
-    if model.distributed:
-        law = rank_params(model, u, state.bond_state, history)
-    else:
-        law = model.material.law(history)
+    law = force_law(model, u, state.bond_state, state.history)
     return bond_stress(
         model.lattice.points, u, model.bonds.arrays, state.bond_state, law, model.workspace()
     )
@@ -160,12 +167,7 @@ def evaluate_force(
     on a rank of a parallel run ``u``'s ghosts must be current (:func:`rank_params`)."""
     u = np.ascontiguousarray(u, dtype=float)
     out = np.zeros_like(u)
-    if history is None:
-        history = new_history(model.material.damage, model.n, model.bonds.n_entries)
-    if model.distributed:
-        law = rank_params(model, u, bond_state, history)
-    else:
-        law = model.material.law(history)
+    law = force_law(model, u, bond_state, history)
     model.kernels.internal_force(
         model.lattice.points,
         u,
