@@ -611,9 +611,11 @@ def _print_summary(s: dict, out: Path) -> None:
         from perifrac.output import style
 
         at = style.si(peak["load"], peak["load_unit"])
+        what = f"{peak['column']}, output.peak_force" if "column" in peak else (
+            "the drive's force along it")  # fmt: skip
         print(
-            f"  peak force {style.si(peak['value'], 'N')} at {at} (the drive's force along"
-            f" it, at step {peak['step']})"
+            f"  peak force {style.si(peak['value'], peak['unit'])} at {at} ({what}, at step"
+            f" {peak['step']})"
         )
     print(f"  broken bonds {s['broken_bonds']}, max damage {s['max_damage']:.3g}")
     print(f"  outputs in {out}/ (summary.json, history.csv, series.pvd, *.png)")

@@ -310,6 +310,9 @@ class Contact:
         self.short_range = ShortRange(model) if on else None
         self.b = np.zeros((model.n, model.dim))
         self.u_old = np.zeros((model.n, model.dim))  # u^{n-1} of the step under way
+        #: the indenters' rows while a relaxation solver relaxes one load (platens held at
+        #: :func:`platen_rows` of its load factor, moved by no step); None: they move in time
+        self.held_rows: np.ndarray | None = None
 
     @staticmethod
     def of(model: Model) -> Contact | None:

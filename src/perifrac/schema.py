@@ -1077,6 +1077,9 @@ class Output(Strict):
     deformation_scale: PositiveFloat | Literal["auto"] = "auto"
     #: the columns load_curve.png plots; None: the load-displacement pair the case names
     load_curve: LoadCurve | None = None
+    #: the history column (or scalar gauge) whose largest value is summary.json's
+    #: peak_force, a leading - negating it; None: drive_force, the drive's own force
+    peak_force: str | None = None
     #: a curve drawn beside the run's in load_curve.png (an experiment's, a reference model's)
     reference_curve: ReferenceCurve | None = None
 

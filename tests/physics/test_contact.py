@@ -88,13 +88,17 @@ def test_an_impactor_the_body_cannot_take_is_refused(build, impactor, key):
     assert err.value.key == key
 
 
-def test_quasi_static_solvers_refuse_contact():
-    data = _indented({"velocity": [0.0, -1.0]})
-    data["solver"] = {"type": "adr"}
-    with pytest.raises(CaseError) as err:
-        run_case(from_mapping(data), None)
-    assert err.value.key == "impactors"
-    # the static solver takes both (tests/physics/test_platens.py); adr and damped do not
+def test_quasi_static_solvers_refuse_the_contact_they_cannot_move():
+    # the quasi-static solvers take prescribed impactors as platens (static: test_platens.py;
+    # damped and adr: test_soft_pins.py), not free ones, which need time to move in
+    for solver in ("adr", "damped", "static"):
+        data = _indented({"velocity": [0.0, -1.0], "mass": 1.0})
+        data["solver"] = {"type": solver}
+        with pytest.raises(CaseError) as err:
+            run_case(from_mapping(data), None)
+        assert err.value.key == "impactors[0].mass"
+    # the short-range force: static and damped take it, adr does not (its fictitious
+    # density has no bound for the pairs' stiffness)
     data = plate_case(solver={"type": "adr"})
     data["contact"] = {"short_range": True}
     with pytest.raises(CaseError) as err:

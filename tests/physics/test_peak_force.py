@@ -73,7 +73,7 @@ def test_a_load_curve_may_plot_a_column_negated(tmp_path):
     curve = curves.chosen(rows, "load", "reaction_right_end_x", ("x", "y"), (1.0, -1.0))
     assert np.all(curve.load[1:] > 0.0) and np.all(curve.displacement[1:] > 0.0)
     assert curves.signed("-reaction_a_y") == (-1.0, "reaction_a_y")
-    assert curves.column_label("drive_force", "m", {}) == "drive_force (N)"
+    assert curves.column_label("drive_force", "m", {}) == "drive force (N)"
 
 
 def test_a_load_curve_of_an_unknown_column_is_refused(tmp_path, capsys):
@@ -87,3 +87,25 @@ def test_a_load_curve_of_an_unknown_column_is_refused(tmp_path, capsys):
     assert rc == 2 and len(err) == 1
     assert err[0].startswith("perifrac: error: output.load_curve.x: got '-lod'")
     assert not (tmp_path / "o").exists()
+
+
+def test_the_peak_force_may_be_a_column_the_case_names(tmp_path, capsys):
+    # a force-driven bar (no drive_force) whose case names its held end's reaction, negated
+    # (the left end pulls in -x on the body: its reaction is negative), as the peak force
+    from tests.robustness.conftest import ADR
+
+    data = pulled_bar(ADR)
+    column = "reaction_left_end_x"
+    data.setdefault("output", {})["peak_force"] = "-" + column
+    result = run_case(from_mapping(data), None)
+    h, peak = result.history, result.summary["peak_force"]
+    negated = -np.asarray(h[column])
+    k = int(np.nanargmax(negated))
+    assert peak["value"] == negated[k] > 0.0
+    assert peak["column"] == "-" + column and peak["unit"] == "N"
+    # an unknown column is refused before the run, naming the key
+    data["output"]["peak_force"] = "reaction_nowhere_x"
+    (tmp_path / "c.yaml").write_text(__import__("yaml").safe_dump(data))
+    rc = main(["run", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o"), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "output.peak_force: got 'reaction_nowhere_x'" in err

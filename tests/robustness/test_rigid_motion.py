@@ -15,6 +15,7 @@ from itertools import permutations
 
 import meshio
 import numpy as np
+import pytest
 
 from perifrac.case import from_mapping
 from perifrac.run import run_case
@@ -243,3 +244,22 @@ def test_pins_that_carry_the_load_are_warned_about():
     solver.pin_reaction = 2.0 * PIN_WARNING
     assert not solver._drop_rigid(state, notes, 0)
     assert len(notes.lines) == 1 and "pins carry 0.02 of the load" in notes.lines[0]
+
+
+@pytest.mark.parametrize("solver", ["adr", "damped"])
+def test_relaxation_warns_of_the_free_rigid_motion_it_leaves(tmp_path, capsys, solver):
+    # the free point plate under the relaxation solvers, which hold no pins: the rigid
+    # motion their residual drives is measured at each converged load and warned about once
+    # (issue 32: "removed and reported, or warned about")
+    data = _point_plate(tmp_path)
+    data["solver"] = {"type": solver, "increments": 1}
+    result = run_case(from_mapping(data), quiet=False)
+    err = capsys.readouterr().err
+    s = result.summary
+    assert s["status"] == "completed"
+    left = s["solver_info"]["rigid_motion_left"]
+    _, fraction = _free_rotation(result)
+    # measured 3.6e-3 (adr) and 3.9e-3 (damped) of the deformation: above RIGID_LEFTOVER
+    assert fraction > RIGID_LEFTOVER
+    assert left == {"largest_fraction": fraction, "load_factor": 1.0}
+    assert err.count("warning: a free rigid motion of") == 1

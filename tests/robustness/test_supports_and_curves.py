@@ -170,7 +170,7 @@ def test_a_chosen_pair_plots_the_gauge(tmp_path, monkeypatch):
     data["output"]["load_curve"] = {"x": "cmod", "y": "reaction_roller_y"}
     run_case(from_mapping(data), tmp_path / "bend")
     (x, _, xlabel, ylabel) = seen[0]
-    assert xlabel == "gauge:cmod (m)" and ylabel == "reaction_roller_y (N)"
+    assert xlabel == "cmod (m)" and ylabel == "reaction roller y (N)"
     assert x[-1] > 0.0  # the bottom fibre opens under the roller
 
 

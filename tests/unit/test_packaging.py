@@ -35,6 +35,10 @@ NOT_VERIFIED = {
     # a dynamic three-point bend without a closed form for its whole curve (docs/theory.md
     # section 5); tests/physics/test_three_point_bend.py runs it at dx = 10 mm
     "three_point_bend",
+    # specimens as a laboratory tests them, on platens alone (issue 32):
+    # tests/verification/test_lab_specimens.py runs both (slow)
+    "pmma_disc",
+    "senb_platens",
     # the L-panel's static path (issue 30, a first step, 5 min): tests/physics/
     # test_static_softening.py runs it (slow) against the explicit panel's peak
     "l_panel_static",

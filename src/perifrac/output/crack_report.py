@@ -4,7 +4,10 @@ directions, with the method's sensitivity to its threshold and fitting radius.
 The cracks are read (:func:`perifrac.output.crack_path.extract`) from the damage of the
 run's last VTK frame (``series.pvd``'s last data set, a ``.vtu`` or a parallel run's
 ``.pvtu`` and its pieces), at :data:`~perifrac.output.crack_path.CRACK_DAMAGE`, each from
-``--from`` or else from the case's pre-crack end nearest it. For each crack the same quantities
+``--from`` or else from the case's pre-crack end nearest it. A crack that starts within a
+horizon of a pre-crack's end has its kink angle too: its directions less the pre-crack's own
+direction out of that end (the secant's, and the median of the sensitivity table's local
+directions, whose spread is the table's). For each crack the same quantities
 are read again at the thresholds :data:`~perifrac.output.crack_path.THRESHOLDS` (the crack
 there is the one sharing most of its particles), and its local direction at each distance
 ``--at`` for fitting radii of :data:`~perifrac.output.crack_path.RADII` horizons, so that the
@@ -91,7 +94,8 @@ def read_run(run_dir: Path) -> dict:
         dim = 3 if summary.get("dimension") == "3d" else 2
     except (OSError, ValueError, KeyError, TypeError):
         raise _not_a_run(run_dir, "holds no readable summary.json") from None
-    out = {"spacing": spacing, "horizon": horizon, "dim": dim, "starts": _starts(run_dir, dim)}
+    starts, ends = _starts(run_dir, dim)
+    out = {"spacing": spacing, "horizon": horizon, "dim": dim, "starts": starts, "ends": ends}
     frame = _frame_files(run_dir)
     if frame is not None:
         files, time = frame
@@ -115,20 +119,39 @@ def read_run(run_dir: Path) -> dict:
     raise _not_a_run(run_dir, "holds no frames (series.pvd) and no crack_path.csv")
 
 
-def _starts(run_dir: Path, dim: int) -> np.ndarray | None:
-    """The end points of the pre-cracks of the run's case.yaml (a 3D one's four corners)."""
+def _starts(run_dir: Path, dim: int) -> tuple[np.ndarray | None, list]:
+    """The end points of the pre-cracks of the run's case.yaml (a 3D one's four corners), or
+    None; and each end of a segment (a 2D pre-crack, or a 3D one's straight front seen in
+    the xy plane is not one: none there) with the pre-crack's direction out of that end,
+    deg from +x: ``[(point (d,), angle), ...]``."""
     import yaml
 
     try:
         case = yaml.safe_load((run_dir / "case.yaml").read_text())
-        ends = []
+        points, ends = [], []
         for c in case.get("geometry", {}).get("cracks", []) or []:
             p = np.asarray(c["points"], dtype=float)
-            ends += list(p) if p.shape[0] == 2 else [*p, p[1] + p[2] - p[0]]
-        starts = np.array(ends, dtype=float).reshape(-1, dim)
-    except (OSError, ValueError, TypeError, KeyError, AttributeError, yaml.YAMLError):
+            if p.shape[0] == 2:
+                points += list(p)
+                for a, b in ((p[0], p[1]), (p[1], p[0])):
+                    ends.append((b, math.degrees(math.atan2(b[1] - a[1], b[0] - a[0]))))
+            else:
+                points += [*p, p[1] + p[2] - p[0]]
+        starts = np.array(points, dtype=float).reshape(-1, dim)
+    except (OSError, ValueError, TypeError, KeyError, AttributeError, IndexError, yaml.YAMLError):
+        return None, []
+    return (starts if starts.size else None), ends
+
+
+def _pre_crack(ends: list, start: np.ndarray, horizon: float) -> tuple | None:
+    """The pre-crack end of ``ends`` (:func:`_starts`) within a horizon of a crack's
+    ``start``, the nearest, or None: the end the crack kinked from."""
+    near = [(float(np.linalg.norm(np.asarray(p[:2]) - start[:2])), p, a) for p, a in ends]
+    near = [e for e in near if e[0] <= horizon]
+    if not near:
         return None
-    return starts if starts.size else None
+    _, p, a = min(near, key=lambda e: e[0])
+    return p, a
 
 
 def _relative(angle: float, ref: float) -> float:
@@ -143,6 +166,13 @@ def _spread(values: list[float | None]) -> float | None:
         return 0.0 if given else None
     rel = [_relative(v, given[0]) for v in given]
     return max(rel) - min(rel)
+
+
+def _median_relative(values: list[float | None], ref: float) -> float | None:
+    """The median of the angles given (deg) relative to ``ref``, in (-180, 180]; None where
+    none is given."""
+    given = [_relative(v, ref) for v in values if v is not None]
+    return float(np.median(given)) if given else None
 
 
 def _matched(cracks: list[crack_path.Crack], ref: crack_path.Crack):
@@ -214,6 +244,15 @@ def report(data: dict, start: list[float] | None, at: list[float] | None) -> dic
             angles = [[row["direction"][r][k] for row in rows for r in crack_path.RADII]
                       for k in range(len(at))]  # fmt: skip
             entry["spread"] = [_spread(a) for a in angles]
+        pre = _pre_crack(data.get("ends") or [], c.start, h) if start is None else None
+        if pre is not None:
+            # the kink: the crack's direction from the pre-crack's (deg, counter-clockwise)
+            entry["pre_crack"] = {"end": list(map(float, pre[0])), "direction": pre[1]}
+            entry["kink_secant"] = [
+                None if v is None else _relative(v, pre[1]) for v in entry["secant"]
+            ]
+            if points is not None:
+                entry["kink"] = [_median_relative(a, pre[1]) for a in angles]
         out.append(entry)
     return {
         "source": data["source"],
@@ -277,6 +316,17 @@ def text(rep: dict) -> str:
             f"{length(row['length'])} (>= {row['threshold']:g})" for row in c["sensitivity"]
         )
         lines.append(f"  length by threshold: {lengths}")
+        if "pre_crack" in c:
+            pre = c["pre_crack"]
+            lines.append(
+                f"  kink from the pre-crack (its end {point(pre['end'])}, pointing at "
+                f"{_angle(pre['direction'])} deg), counter-clockwise positive:"
+            )
+            lines.append(f"    {'secant':<40}" + "".join(f"{_angle(v):>11}"
+                                                   for v in c["kink_secant"]))  # fmt: skip
+            if "kink" in c:
+                lines.append(f"    {'local direction, median of the table':<40}" + "".join(
+                    f"{_angle(v):>11}" for v in c["kink"]))  # fmt: skip
     if not cracks:
         lines.append("no crack: no particle reaches the threshold in a band longer than a horizon")
     return "\n".join(lines)

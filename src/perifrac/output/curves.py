@@ -7,7 +7,9 @@ is drawn only where the case names one without guessing (:func:`load_displacemen
    resultant against the first probe's displacement along it;
 2. otherwise a prescribed displacement scaled by the load factor, or a prescribed velocity:
    the support reaction of the set driven farthest against that set's prescribed
-   displacement (lambda u, or v Lambda(t) for a velocity in explicit dynamics).
+   displacement (lambda u, or v Lambda(t) for a velocity in explicit dynamics);
+3. otherwise a platen that alone drives a quasi-static run: its force against its motion
+   against its travel.
 
 A load that balances itself (a plate pulled at both ends) and has no displacement drive names
 no single pair; then no plot is written and the reason goes into ``summary.json``.
@@ -60,20 +62,36 @@ def signed(name: str) -> tuple[float, str]:
     return (-1.0, name[1:]) if name.startswith("-") else (1.0, name)
 
 
-def column_label(name: str, unit: str, kinds: dict[str, str]) -> str:
-    """An axis label for the history column ``name``: the name and its unit in brackets.
-    ``unit`` is the ``load`` column's; ``kinds`` maps a gauge's column to its unit."""
+def readable(name: str) -> str:
+    """A history column's name as an axis reads it: ``gauge:cmod`` as ``cmod``,
+    ``impactor:top:fy`` as ``top fy``, ``drive_force`` as ``drive force``."""
+    if name.startswith("gauge:"):
+        return name.removeprefix("gauge:")
+    if name.startswith("impactor:"):
+        return name.removeprefix("impactor:").replace(":", " ")
+    return name.replace("_", " ")
+
+
+def column_unit(name: str, unit: str, kinds: dict[str, str]) -> str:
+    """The unit of the history column ``name`` ("" for a count or a ratio). ``unit`` is the
+    ``load`` column's; ``kinds`` maps a gauge's (or impactor's) column to its unit."""
     if name in kinds:
-        found = kinds[name]
-    elif name == "load":
-        found = unit
-    elif name in UNITS:
-        found = UNITS[name]
-    elif name.startswith(("applied_load_", "reaction_")):
-        found = "N"
-    else:
-        found = "m"  # a probe's <name>_u<c>
-    return f"{name} ({found})" if found else name
+        return kinds[name]
+    if name == "load":
+        return unit
+    if name in UNITS:
+        return UNITS[name]
+    if name.startswith(("applied_load_", "reaction_")):
+        return "N"
+    return "m"  # a probe's <name>_u<c>
+
+
+def column_label(name: str, unit: str, kinds: dict[str, str]) -> str:
+    """An axis label for the history column ``name``: its readable name (:func:`readable`)
+    and its unit (:func:`column_unit`) in brackets."""
+    found = column_unit(name, unit, kinds)
+    label = readable(name)
+    return f"{label} ({found})" if found else label
 
 
 def chosen(
@@ -104,6 +122,7 @@ def load_displacement(
     unit: str,
     rates: dict[str, np.ndarray] | None = None,
     integrals: np.ndarray | None = None,
+    platen: str | None = None,
 ) -> Curve | str:
     """The curve of a run's history, or the reason there is none.
 
@@ -126,6 +145,10 @@ def load_displacement(
         Per velocity-driven set, its largest prescribed velocity at lambda = 1 per component
         (signed), shape (d,), m/s; and Lambda(t), the integral of the load factor, at each
         row, s (needed where ``rates`` drives a set).
+    platen
+        The name of the platen that alone drives a quasi-static run
+        (:func:`perifrac.loading.platen_drive`), or None: then its force against its motion
+        (``drive_force``) is plotted against its travel (``load``, m).
     """
     if len(rows) < 2:
         return "fewer than two history rows"
@@ -169,6 +192,10 @@ def load_displacement(
             f"{name}: prescribed {minus}u{c} (m)",
             f"reaction on {name}, {minus}F{c} (N)",
         )
+    if platen is not None:
+        x = np.array([r["load"] for r in rows], dtype=float)
+        y = np.array([r["drive_force"] for r in rows], dtype=float)
+        return Curve(x, y, f"{platen}: travel (m)", f"force on {platen}, against its motion (N)")
     if scale > 0.0:
         return "the applied forces balance (net zero) and no displacement drives the body"
     return "no load scaled by the load factor"

@@ -109,20 +109,22 @@ def _check_duration(case: Case, model: Model, dt: float, stable: float, force: b
 
 
 def _check_load_curve(model: Model) -> None:
-    """``output.load_curve`` must name history columns (or scalar gauges) of this model, and
-    ``output.reference_curve`` a readable CSV of two columns."""
+    """``output.load_curve`` and ``output.peak_force`` must name history columns (or scalar
+    gauges) of this model, and ``output.reference_curve`` a readable CSV of two columns."""
     reference = model.settings.output.reference_curve
     if reference is not None:
         read_reference(reference.file)
     pair = model.settings.output.load_curve
-    if pair is None:
+    named = {} if pair is None else {f"output.load_curve.{a}": getattr(pair, a) for a in "xy"}
+    if model.settings.output.peak_force is not None:
+        named["output.peak_force"] = model.settings.output.peak_force
+    if not named:
         return
     known = column_names(model)
-    for axis in ("x", "y"):
-        name = getattr(pair, axis)
+    for key, name in named.items():
         if gauge_column(signed(name)[1], model.settings.gauges) not in known:
             raise CaseError(
-                f"output.load_curve.{axis}",
+                key,
                 name,
                 f"must name a history column, or one with a leading - (negated): {known}",
             )

@@ -13,7 +13,7 @@ from perifrac.contact import impactor_units
 from perifrac.errors import CaseError
 from perifrac.gauges import gauge_column, gauge_units
 from perifrac.geometry.lattice import integrate
-from perifrac.loading import load_reference
+from perifrac.loading import load_reference, platen_drive
 from perifrac.material import softening
 from perifrac.model import Model
 from perifrac.output import crack_path, curves, overlay, plots, style, writers
@@ -59,24 +59,31 @@ def compare_rows(case: Case, model: Model, state: State, probes: dict) -> list[d
     return rows
 
 
-def peak_force(rows: list[dict], ref: float, unit: str) -> dict | None:
-    """The largest force of the displacement drive over the history's rows (the
-    ``drive_force`` column, N), and the row it was reached at: its load (the prescribed
-    displacement, in the load's ``unit``), load factor and step; None without a drive.
-    Sign: positive where the body resists the drive (:func:`perifrac.loading.drive_force`)."""
-    values = [r.get("drive_force", math.nan) for r in rows]
+def peak_force(
+    rows: list[dict], ref: float, unit: str, name: str | None = None, column_unit: str = "N"
+) -> dict | None:
+    """The largest force over the history's rows, and the row it was reached at: its load
+    (the prescribed displacement, in the load's ``unit``), load factor and step; None
+    without one. The force is the column ``name`` (``output.peak_force``, its gauge's column,
+    a leading - negating it), else the drive's (``drive_force``, N: positive where the body
+    resists the drive, :func:`perifrac.loading.drive_force`)."""
+    sign, column = curves.signed(name) if name is not None else (1.0, "drive_force")
+    values = [sign * r.get(column, math.nan) for r in rows]
     if not values or not np.any(np.isfinite(values)):
         return None
     k = int(np.nanargmax(values))
     row = rows[k]
-    return {
+    out = {
         "value": float(values[k]),
-        "unit": "N",
+        "unit": column_unit if name is not None else "N",
         "load": float(row["load"]),
         "load_unit": unit,
         "load_factor": float(row["load_factor"]),
         "step": int(row["step"]),
     }
+    if name is not None:
+        out["column"] = name
+    return out
 
 
 def summarize(
@@ -124,7 +131,16 @@ def summarize(
         "critical_load": state.extra.get("critical_load"),
         "compare": compare_rows(case, model, state, probes),
     }
-    peak = peak_force(recorder.rows, *load_reference(model))
+    named = model.settings.output.peak_force
+    column_unit = "N"
+    if named is not None:  # the column a gauge's name stands for, and its unit
+        sign, bare = curves.signed(named)
+        bare = gauge_column(bare, model.settings.gauges)
+        named = ("-" if sign < 0 else "") + bare
+        kinds = gauge_units(model.settings.gauges, model.dim)
+        kinds.update(impactor_units(model.settings.impactors, model.dim))
+        column_unit = curves.column_unit(bare, load_reference(model)[1], kinds)
+    peak = peak_force(recorder.rows, *load_reference(model), named, column_unit)
     if peak is not None:
         s["peak_force"] = peak
     if model.growth:  # perifrac.build.growth: what growing each grown tip did
@@ -271,11 +287,13 @@ def curve_inputs(model: Model) -> dict:
             out[name] = np.where(top >= -low, top, low)
         return out
 
+    platen = platen_drive(model)
     return {
         "load": total_load(model),
         "magnitudes": model.comm.sum(integrate(np.abs(c.b_load), model.weights)),
         "drives": largest(c.u_fix_load),
         "rates": largest(c.u_fix_rate),
+        "platen": None if platen is None else model.settings.impactors[platen].name,
     }
 
 
@@ -297,7 +315,7 @@ def _plot_history(
             for sign, col in ((sx, x), (sy, y))
         )
         curve = curves.chosen(rows, x, y, labels, (sx, sy))
-        title = f"{pair.y} against {pair.x}"
+        title = f"{curves.readable(pair.y)} against {curves.readable(pair.x)}"
     else:
         integrals = None
         if any(np.any(v) for v in inputs["rates"].values()):  # explicit: v Lambda(t)
@@ -305,7 +323,7 @@ def _plot_history(
             integrals = load_path(model.settings.solver.load_factor).integrals(steps, dt)
         curve = curves.load_displacement(
             rows, inputs["load"], inputs["magnitudes"], list(model.probes), inputs["drives"],
-            unit, inputs["rates"], integrals,
+            unit, inputs["rates"], integrals, inputs.get("platen"),
         )  # fmt: skip
         title = "load against displacement"
     if isinstance(curve, str):

@@ -8,10 +8,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from perifrac.contact import default_stiffness
 from perifrac.kernels.adr import RelaxArrays
 from perifrac.kernels.sums import ACC_LIMBS
 from perifrac.schema import AdrSolver
-from perifrac.solvers.damped import Relaxation
+from perifrac.solvers.damped import Relaxation, platen_travel
 from perifrac.solvers.forcing import Outcome, judge_relaxation, rank_params
 from perifrac.solvers.state import State, kept, rest_fields
 from perifrac.solvers.stepping import outputs
@@ -37,6 +38,28 @@ class AdrState(State):
     f_prev: np.ndarray = kept("adr_f_prev")
 
 
+#: the deepest penetration of a platen the fictitious density is made for, in dx: the
+#: explicit solver's stable bound at the default stiffness (0.56 dx,
+#: :func:`perifrac.contact.default_stiffness`); a quasi-static contact sits micrometres deep
+PLATEN_DEPTH = 0.56
+
+
+def platen_density(model: Model) -> np.ndarray:
+    """What the platens add to each particle's Gershgorin fictitious density, shape (d,): a
+    quarter of the row sum of their largest contact block, 2 K p n n^T at p =
+    :data:`PLATEN_DEPTH` dx (row sums at most 2 K p sqrt(d)), summed over the platens, K each
+    one's stiffness (:func:`perifrac.contact.default_stiffness` where not given). Added to
+    every particle, since any may come to touch one."""
+    d = model.dim
+    default = default_stiffness(model)
+    depth = PLATEN_DEPTH * model.lattice.dx
+    total = 0.0
+    for s in model.settings.impactors:
+        k = default if s.stiffness is None else s.stiffness
+        total += 0.25 * 2.0 * k * depth * math.sqrt(d)
+    return np.full(d, total)
+
+
 class AdaptiveRelaxation(Relaxation):
     """ADR with a Gershgorin fictitious density and the Rayleigh-quotient damping of
     :mod:`perifrac.kernels.adr`, restarted from rest at each new load; its state is an
@@ -44,6 +67,7 @@ class AdaptiveRelaxation(Relaxation):
 
     tag = "adr"
     schema = AdrSolver
+    takes_short_range = False  # its pairs' stiffness has no bound in the fictitious density
 
     @classmethod
     def init(cls, model: Model, dt: float) -> AdrState:
@@ -57,6 +81,8 @@ class AdaptiveRelaxation(Relaxation):
         n, d = model.n, model.dim
         self.lam_diag = np.empty((n, d))
         model.material.gershgorin_density(model.lattice.points, model.bonds.arrays, self.lam_diag)
+        if model.settings.impactors:
+            self.lam_diag += platen_density(model)
         self.num = np.zeros(n)  # per-step workspace of the damping's Rayleigh quotient
         self.den = np.zeros(n)
 
@@ -71,7 +97,7 @@ class AdaptiveRelaxation(Relaxation):
             return math.inf
         c = self.model.conditions
         umax = float(np.max(np.linalg.norm(c.u_fix_load, axis=1))) if c.u_fix_load.size else 0.0
-        umax = self.model.comm.max(umax)
+        umax = max(self.model.comm.max(umax), platen_travel(self.model))
         return s0 * self.model.lattice.dx / umax if umax > 0.0 else math.inf
 
     def equilibrate(self, state: AdrState, lam: float, recorder, cap: int | None) -> Outcome:
@@ -91,7 +117,7 @@ class AdaptiveRelaxation(Relaxation):
             broken += entries // 2
             done = judge_relaxation(model, state, entries, broken, start, cap, recorder)
             if done is not None:
-                return done
+                return self.leftover_rigid(state, done, recorder)
             recorder.loop["equilibrate"] = {"start": start, "broken": broken, "first": first}
             recorder.safe_point(state)
 
@@ -119,16 +145,22 @@ class AdaptiveRelaxation(Relaxation):
             outputs(state),
             model.workspace(),
         )
-        if not model.distributed:
+        contact = self.platens_at(lam)
+        if not model.distributed and contact is None:
             return model.kernels.adr_steps(nsteps, first, *args)
         exchange = model.exchange
         acc = np.zeros((3, ACC_LIMBS), dtype=np.int64)
         work = np.empty(ACC_LIMBS, dtype=np.int64)
         cond = args[5]
+        if contact is not None:  # the platens' force densities at u^n join b_const
+            cond = cond._replace(b_const=contact.b)
+            args = (*args[:5], cond, *args[6:])
         total = 0
         for k in range(nsteps):
             exchange(state.u)
             law = rank_params(model, state.u, state.bond_state, state.history)
+            if contact is not None:
+                contact.load(state.u, state.bond_state, contact.held_rows)
             model.kernels.adr_forces(*args[:4], law, *args[5:], model.n_owned, acc)
             model.comm.sum_limbs(acc)
             total += int(

@@ -187,6 +187,16 @@ class FreeMotion:
         self.motions = self.modes @ self.basis  # (n d, k)
         self.weights = None if weights is None else np.repeat(weights, d)
 
+    def within(self, combos: np.ndarray) -> FreeMotion:
+        """The same body with only the free motions ``combos`` (k, j) of this one's free
+        basis left free (orthonormal columns): those of a body held by platens that the
+        contact does not hold (:func:`unheld_combos`)."""
+        out = object.__new__(FreeMotion)
+        out.__dict__.update(self.__dict__)
+        out.basis = self.basis @ combos
+        out.motions = self.modes @ out.basis
+        return out
+
     @property
     def free(self) -> int:
         """How many independent rigid motions are free."""
@@ -231,3 +241,27 @@ def as_report(coefficients: np.ndarray, dim: int) -> dict[str, list[float]]:
     c = [float(v) for v in coefficients]
     rotation = [c[2]] if dim == 2 else [c[4], c[5], c[3]]
     return {"translation": c[:dim], "rotation": rotation}
+
+
+#: a free motion whose contact stiffness is below this fraction of the best-held one's is
+#: not held by the contact (:func:`unheld_combos`): a flat platen's stiffness along its face
+#: is zero, a round one's tangential (geometric) stiffness is its force over its radius, of
+#: the order of p / R against its normal stiffness, 1e-4 and less at penetrations p of
+#: micrometres under radii of millimetres
+CONTACT_HOLDS = 1e-3
+
+
+def unheld_combos(motions: np.ndarray, stiffness) -> np.ndarray:
+    """The combinations (orthonormal columns, shape (k, j)) of the free ``motions`` (n d, k)
+    that a contact of ``stiffness`` (n d, n d; sparse or None) does not hold: the
+    eigenvectors of motions^T K_c motions whose eigenvalue is below :data:`CONTACT_HOLDS`
+    of the largest (all of them where nothing is in contact)."""
+    k = motions.shape[1]
+    if stiffness is None or k == 0:
+        return np.eye(k)
+    c = motions.T @ (stiffness @ motions)
+    values, vectors = np.linalg.eigh(0.5 * (c + c.T))
+    top = float(values.max())
+    if top <= 0.0:
+        return np.eye(k)
+    return vectors[:, values < CONTACT_HOLDS * top]

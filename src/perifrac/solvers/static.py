@@ -69,7 +69,16 @@ from perifrac.schema import StaticSolver
 from perifrac.solvers import fd_tangent, linear
 from perifrac.solvers.forcing import Outcome, evaluate_force
 from perifrac.solvers.quasi_static import QuasiStaticSolver
-from perifrac.solvers.rigid import RIGID_LEFTOVER, FreeMotion, as_report, rigid_modes, rigid_pins
+from perifrac.solvers.rigid import (
+    RIGID_LEFTOVER,
+    FreeMotion,
+    as_report,
+    free_basis,
+    rigid_modes,
+    rigid_pins,
+    scaled_modes,
+    unheld_combos,
+)
 from perifrac.solvers.state import State, rest_fields
 
 if TYPE_CHECKING:
@@ -307,6 +316,21 @@ def check_platens(model: Model) -> None:
 #: so pins carrying a hundredth of the load mean loads that do not balance on the body as
 #: it deforms (large rotations), and a solution that hangs on its pins
 PIN_WARNING = 1e-2
+#: a soft pin's spring (a case with platens: :class:`StaticSolve`), as a fraction of the
+#: stiffness matrix's mean diagonal. It is in Newton's matrix only, not in the residual, so
+#: a converged load is the equilibrium of the body on its platens, with no pin reaction; it
+#: makes the matrix regular along the rigid motions that only the contact holds (none at a
+#: platen's first touch, where K p^2 has no stiffness). Newton then contracts the error along
+#: a motion the contact holds by k_s / (k_s + k_c) per step, k_c the contact's stiffness
+#: along it; one particle's k_c at a penetration of 1e-3 dx is about 1e-3 of the diagonal
+#: (K = k / (2 dx), :func:`perifrac.contact.default_stiffness`), so 1e-6 leaves Newton's
+#: rate. Along a motion nothing holds, a balanced residual (round-off, 1e-16 of the force)
+#: moves the body by 1e-10 of the force over the diagonal, nothing to see
+SOFT_PIN = 1e-6
+#: a load that leaves a rigid motion held by soft pins alone unbalanced by more than this
+#: fraction of the load (the residual's work along the motions, :meth:`StaticSolve._unheld`)
+#: cannot reach equilibrium: the platens do not hold the body
+UNHELD = 1e-3
 #: removals of a free rigid motion per load (:meth:`StaticSolve._drop_rigid`): each is
 #: followed by equilibrium again, whose correction (the dead loads' couple on the body turned
 #: back, of the order of the removed rotation times the load) leaves a rigid part of second
@@ -437,15 +461,18 @@ class StaticSolve(QuasiStaticSolver):
         super().__init__(model)
         n, d = model.n, model.dim
         fixed = model.conditions.fixed.astype(bool)
-        self.pins = rigid_pins(model.lattice.points, fixed)
+        pins = rigid_pins(model.lattice.points, fixed)
+        #: a case with platens: its pins are soft (:data:`SOFT_PIN`), springs in Newton's
+        #: matrix only, so that a body held by its platens carries no pin reaction
+        held_by_platens = bool(model.settings.impactors)
+        self.soft_pins = pins if held_by_platens else np.zeros(0, dtype=np.int64)
+        self.pins = np.zeros(0, dtype=np.int64) if held_by_platens else pins
         #: the rigid motions the pins hold (none where the supports hold them all), and what
         #: was removed of them (_drop_rigid): the sum of the removed motions' coefficients
         #: (perifrac.solvers.rigid.FreeMotion.measure), the removals, and the largest one
         #: before its removal as a fraction of the deformation
         self.rigid = (
-            FreeMotion(model.lattice.points, fixed, model.lattice.volumes)
-            if self.pins.size
-            else None
+            FreeMotion(model.lattice.points, fixed, model.lattice.volumes) if pins.size else None
         )
         self.rigid_removed = np.zeros(3 if d == 2 else 6)
         self.rigid_removals = 0
@@ -466,6 +493,10 @@ class StaticSolve(QuasiStaticSolver):
         solve_mask = ~fixed.ravel()
         solve_mask[self.pins] = False
         self.free = np.flatnonzero(solve_mask)
+        #: the soft pins' places among the free unknowns, and their springs' stiffness
+        #: (set by _assemble, a SOFT_PIN fraction of the matrix's mean diagonal)
+        self._soft_rows = np.searchsorted(self.free, self.soft_pins)
+        self.soft_stiffness = 0.0
         weights = row_volumes(model)
         self.rhs_weights = None if weights is None else weights[self.free]
         self.method = linear.choose(self.spec.linear_solver, self.free.size)
@@ -548,6 +579,8 @@ class StaticSolve(QuasiStaticSolver):
         info = {"linear_solver": self.method}  # the order summary.json has always had
         info |= {k: total.pop(k) for k in ("factorisations", "pcg_iterations", "low_rank_solves")}
         info |= {"pinned_dofs": int(self.pins.size), "pin_reaction": self.pin_reaction}
+        if self.soft_pins.size:
+            info["soft_pins"] = int(self.soft_pins.size)
         removed = self._rigid_record(before.get("rigid_motion_removed"))
         if removed is not None:
             info["rigid_motion_removed"] = removed
@@ -577,6 +610,31 @@ class StaticSolve(QuasiStaticSolver):
             )
         return record
 
+    def _free_motions(self, rigid: FreeMotion) -> np.ndarray:
+        """``rigid``'s free motions on the free unknowns (the rows of
+        :attr:`contact_stiffness`), shape (free, k)."""
+        return rigid.motions[self.free]
+
+    def _unheld(self, r: np.ndarray, ref: float) -> str | None:
+        """Why a load on a body held by soft pins found no equilibrium, where its residual
+        ``r`` (n d,) pushes along a rigid motion that no displacement condition holds (the
+        platens not yet, or no more, in contact) by more than :data:`UNHELD` of the load's
+        norm ``ref``; None else."""
+        if not self.soft_pins.size or ref == 0.0:
+            return None
+        m = self.model
+        fixed = m.conditions.fixed.astype(bool).ravel()
+        modes, _ = scaled_modes(m.lattice.points)
+        motions = modes @ free_basis(modes, fixed)  # unit lever arms: forces and moments / size
+        push = float(np.linalg.norm(motions[self.free].T @ r[self.free]))
+        if push <= UNHELD * ref:
+            return None
+        return (
+            f"the loads push the body along a rigid motion that nothing holds ({push / ref:.3g} "
+            "of the load): the platens do not hold it (not in contact yet, or the body came "
+            "apart); start the platens touching the body, or hold it by displacement conditions"
+        )
+
     def _warn_once(self, recorder, key: str, text: str) -> None:
         """A warning line on the terminal, once per run for each ``key``."""
         if key not in self._warned:
@@ -594,9 +652,14 @@ class StaticSolve(QuasiStaticSolver):
         is left after :data:`RIGID_ROUNDS` removals."""
         if self.rigid is None:
             return False
-        coefficients, fraction = self.rigid.measure(state.u)
+        rigid = self.rigid
+        if self.soft_pins.size:  # only what the platens' contact does not hold is a datum
+            rigid = rigid.within(unheld_combos(self._free_motions(rigid), self.contact_stiffness))
+            if rigid.free == 0:
+                return False
+        coefficients, fraction = rigid.measure(state.u)
         if fraction > RIGID_LEFTOVER and rounds < RIGID_ROUNDS:
-            self.rigid.remove(state.u, coefficients)
+            rigid.remove(state.u, coefficients)
             self.rigid_removed += coefficients
             self.rigid_removals += 1
             self.rigid_largest = max(self.rigid_largest, fraction)
@@ -645,6 +708,11 @@ class StaticSolve(QuasiStaticSolver):
         if self.loose.any():
             self.loose_shift = diag[~self.loose].mean()
             a = (a + sp.diags(np.where(self.loose, self.loose_shift, 0.0))).tocsr()
+        if self.soft_pins.size:  # springs in the matrix only, not in the residual
+            self.soft_stiffness = SOFT_PIN * float(diag[~self.loose].mean())
+            springs = np.zeros(a.shape[0])
+            springs[self._soft_rows] = self.soft_stiffness
+            a = (a + sp.diags(springs)).tocsr()
         return a
 
     def _differences(self) -> tuple | None:
@@ -868,9 +936,8 @@ class StaticSolve(QuasiStaticSolver):
                 if ref == 0.0 or psi <= spec.beta * ref:  # paper Eq. (19)
                     break
                 if it == spec.max_iterations:
-                    return Outcome(
-                        False, broken, solves, "Eq. (19) not met by the Newton-type iteration"
-                    )
+                    why = self._unheld(r, ref) or "Eq. (19) not met by the Newton-type iteration"
+                    return Outcome(False, broken, solves, why)
                 # inexact Newton: the linear error a FORCING fraction of the Eq. (19) target
                 rtol = min(FORCING, max(linear.CG_RTOL, FORCING * spec.beta * ref / psi))
                 try:

@@ -78,7 +78,8 @@ def _stepwise(model: Model, state: CentralState, load, work, contact, path) -> i
     """The steps of :func:`advance` one kernel call each, for contact or a damage model with
     a pass after each step. With ``contact``, its force densities at u^n (and the indenters
     at step n) join b_const, the step runs, then the indenters move to step n + 1
-    (:meth:`perifrac.contact.Contact.move`); the damage model's pass
+    (:meth:`perifrac.contact.Contact.move`; the platens a relaxation holds, its
+    ``held_rows``, stay where its load factor puts them); the damage model's pass
     (:meth:`~perifrac.damage.interface.DamageModel`'s ``after_step``: LAMMPS's rule) judges
     the bonds at u^n, where the step's force was. ``load`` is (damping, the load factors,
     their integrals) from the state's step on; returns the bond entries broken (this
@@ -88,6 +89,9 @@ def _stepwise(model: Model, state: CentralState, load, work, contact, path) -> i
     x, bonds = model.lattice.points, model.bonds
     cond = None if contact is None else model.conditions.arrays()._replace(b_const=contact.b)
     rows = getattr(state, "impactors", None)
+    held = None if contact is None else contact.held_rows
+    if held is not None:  # platens of a relaxation, where its load factor holds them
+        rows = held
     if rows is None:  # short-range contact alone: no indenter
         rows = np.zeros((0, 2 * model.dim + 1))
     broke = 0
@@ -102,7 +106,7 @@ def _stepwise(model: Model, state: CentralState, load, work, contact, path) -> i
         one = Schedule(model.density, state.dt, damping, factors[k : k + 2], integrals[k : k + 2])
         broke += kernel_steps(model, state, 1, one, work, law, cond)
         # now state.u is u^{n+1} and state.u_prev u^n
-        if contact is not None:
+        if contact is not None and held is None:
             contact.move(
                 rows, f, (state.u, state.u_prev, contact.u_old), state.step + k, path, state.dt
             )

@@ -265,3 +265,31 @@ def test_frames_and_zoom_that_cannot_be_kept_are_refused_before_the_run(output, 
     with pytest.raises(CaseError) as err:
         prepare(from_mapping(data))
     assert "\n" not in str(err.value) and str(err.value).startswith(key)
+
+
+@pytest.mark.parametrize("angle", [-70.0, 30.0])
+def test_crack_reads_the_kink_from_the_pre_crack_it_starts_at(points, angle):
+    from perifrac.output import crack_report
+
+    # a pre-crack that ends at TIP pointing at 20 deg (it came from the lower left), a crack
+    # from TIP at ``angle``: the kink is angle - 20 deg, counter-clockwise positive
+    damage = cut_damage(points, [ray(TIP, angle, 0.06)])
+    data = {"horizon": HORIZON, "spacing": DX, "points": points, "damage": damage,
+            "starts": TIP[None], "ends": [(TIP, 20.0), (TIP - 0.05, -160.0)],
+            "source": "synthetic", "cracks": None}  # fmt: skip
+    rep = crack_report.report(data, None, None)
+    (crack,) = rep["cracks"]
+    assert crack["pre_crack"]["direction"] == 20.0
+    at = rep["at"]  # 1, 2 and 4 horizons: the kink's local direction from 2 horizons on
+    for k, s in enumerate(at):
+        if s >= 2.0 * HORIZON:
+            assert abs(crack["kink"][k] - (angle - 20.0)) <= FIT_TOLERANCE
+            # the secant starts at the band's first particle, up to BAND_END off the cut's
+            # line: atan(BAND_END / s) off at most (measured 3.5 deg at 2 horizons)
+            off = math.degrees(math.atan(BAND_END / s))
+            assert abs(crack["kink_secant"][k] - (angle - 20.0)) <= off
+    assert "kink from the pre-crack" in crack_report.text(rep)
+    # a crack that starts farther than a horizon from every pre-crack end has no kink
+    far = dict(data, ends=[(TIP + 3.0 * HORIZON, 20.0)])
+    (crack,) = crack_report.report(far, None, None)["cracks"]
+    assert "kink" not in crack and "pre_crack" not in crack

@@ -79,6 +79,8 @@ def test_a_chosen_pair_plots_those_columns_or_says_why_not():
     assert "does not vary" in chosen(rows, "tip_ux", "load", ("a", "b"))
     nan = [dict(r, residual=float("nan")) for r in rows]
     assert "not finite" in chosen(nan, "tip_uy", "residual", ("a", "b"))
-    assert column_label("gauge:cmod", "N", {"gauge:cmod": "m"}) == "gauge:cmod (m)"
+    # readable names (the history's column names with their prefixes dropped) and units
+    assert column_label("gauge:cmod", "N", {"gauge:cmod": "m"}) == "cmod (m)"
     assert column_label("load", "kN", {}) == "load (kN)"
-    assert column_label("reaction_end_x", "kN", {}) == "reaction_end_x (N)"
+    assert column_label("reaction_end_x", "kN", {}) == "reaction end x (N)"
+    assert column_label("impactor:top:fy", "m", {"impactor:top:fy": "N"}) == "top fy (N)"
