@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from perifrac.bonds.arrays import BROKEN
+from perifrac.contact import Contact, platen_rows
 from perifrac.solvers.forcing import (
     Outcome,
     check_finite,
@@ -307,6 +308,23 @@ def platen_drive(model: Model) -> int | None:
     return moving[0]
 
 
+#: the travel of a platen-driven path's seating load, in dx: a gauge path needs the gauge to
+#: move with the load factor, and a platen that only touches the body has no contact
+#: stiffness (K p^2 at p = 0), so the path starts where the platen has moved 1e-3 dx, a
+#: penetration of micrometres at most (a laboratory's seating load)
+SEAT_TRAVEL = 1e-3
+
+
+def platen_seat(model: Model) -> float:
+    """The load factor of a platen-driven path's seating (:data:`SEAT_TRAVEL`), 0 where no
+    platen alone drives the run (:func:`platen_drive`)."""
+    k = platen_drive(model)
+    if k is None:
+        return 0.0
+    speed = float(np.linalg.norm(model.settings.impactors[k].velocity))
+    return SEAT_TRAVEL * model.lattice.dx / (speed * model.conditions.period)
+
+
 def platen_drive_force(model: Model, forces: np.ndarray) -> float:
     """The driving platen's force (:func:`platen_drive`) along its motion, N: -F . v / |v|,
     F the force on it (``forces``, (m, d), :meth:`Contact.forces`). Positive where the body
@@ -337,11 +355,17 @@ def drive_force(model: Model, state: State, force: np.ndarray | None = None) -> 
 
 def drive_load(model: Model, state: State) -> float:
     """The load of a path, N (or the load unit): :func:`drive_force` where lambda scales a
-    displacement drive, else lambda times the conditions' reference load."""
+    displacement drive, the platen's force along its motion where one alone drives the run
+    (:func:`platen_drive_force`), else lambda times the conditions' reference load."""
     value = drive_force(model, state)
-    if math.isnan(value):
-        return state.load_factor * load_reference(model)[0]
-    return value
+    if not math.isnan(value):
+        return value
+    if platen_drive(model) is not None:
+        rows = platen_rows(
+            model.settings.impactors, model.dim, state.load_factor, model.conditions.period
+        )
+        return platen_drive_force(model, Contact(model, short_range=False).forces(state.u, rows))
+    return state.load_factor * load_reference(model)[0]
 
 
 def _external_force(model: Model, state: State) -> np.ndarray:
@@ -405,6 +429,18 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
         step, peak, halvings, steps = spec.increment, 0.0, 0, 0
         state.extra.setdefault("external_work", 0.0)
         recorder.sample(state, frame=True)
+        seat = platen_seat(model)
+        if seat > 0.0:  # a platen-driven path starts from its platen seated on the body
+            force0 = _external_force(model, state)
+            u0 = state.u.copy()
+            out = solver.equilibrate(state, seat, recorder, None)
+            if not out.converged:
+                state.extra["stop_reason"] = f"the platen's seating load failed ({out.reason})"
+                return "not_converged"
+            work = 0.5 * float(np.sum((force0 + _external_force(model, state)) * (state.u - u0)))
+            state.extra["external_work"] += work
+            value = gauge.value(state.u)
+            recorder.sample(state, load=True)
     else:
         step, peak, halvings, steps = (resume[k] for k in ("step", "peak", "halvings", "steps"))
         if resume["dg"]:

@@ -1,7 +1,7 @@
 """What the static solver's platens and crack-face contact (issue 32, item 5) do not take yet
 is refused before the run, on one line naming the key, with nothing written: a free impactor
-(a mass), softening bonds, a tangent that is not assembled, the post-failure dynamics, and a
-platen that starts inside the body."""
+(a mass), a tangent that is not assembled, the post-failure dynamics, and a platen that starts
+inside the body. Softening bonds take both now (their solves add the contact's stiffness)."""
 
 from __future__ import annotations
 
@@ -36,7 +36,6 @@ def _free(data):
 
 
 def _softening(data):
-    # the secant iteration of softening bonds has no contact (StaticSolve.check_platens)
     for brittle in ("critical_stretch", "tensile_strength", "fracture_energy"):
         data["material"].pop(brittle, None)  # the brittle law's keys
     # bilinear from s_y = 5e-4 to s_c = 1e-3, as tests/robustness/test_checkpoint.py's
@@ -45,7 +44,7 @@ def _softening(data):
 
 
 def _crack_faces_softening(data):
-    # the short-range force without impactors: the same refusal, on its own key
+    # the short-range force without impactors
     data.pop("impactors")
     data["contact"] = {"short_range": True}
     _softening(data)
@@ -73,8 +72,6 @@ def _post_failure(data):
     ("change", "key"),
     [
         (_free, "impactors[0].mass"),
-        (_softening, "impactors"),
-        (_crack_faces_softening, "contact.short_range"),
         (_krylov, "solver.lps_tangent"),
         (_post_failure, "solver.post_failure"),
         (_inside, "impactors[0].center"),
@@ -98,3 +95,29 @@ def test_a_platen_under_static_is_no_longer_refused(tmp_path):
     assert rc == 0
     header = (out / "history.csv").read_text().splitlines()[0].split(",")
     assert "drive_force" in header and "impactor:platen:fy" in header
+
+
+@pytest.mark.parametrize("change", [_softening, _crack_faces_softening])
+def test_softening_bonds_take_platens_and_crack_face_contact(change):
+    # refused before (the secant iteration had no contact); now the bar with a softening
+    # law under a punch (or with the short-range force alone) converges to Eq. (19), the
+    # punch's force the support's reaction
+    import math
+
+    from perifrac.case import from_mapping
+    from perifrac.run import run_case
+
+    data = _bar(PUNCH, increments=2)
+    change(data)
+    if "impactors" not in data:  # the crack faces alone: a displacement drives the bar
+        data["sets"]["cap"] = {"boundary": "top"}
+        data["boundary_conditions"].append({"type": "displacement", "set": "cap", "uy": -4.0e-5})
+    result = run_case(from_mapping(data), None)
+    h, m = result.history, result.model
+    assert result.summary["status"] == "completed"
+    beta = m.settings.solver.beta
+    assert h["residual"][-1] <= beta
+    force = h["drive_force"][-1]
+    assert force > 0.0
+    bound = math.sqrt(m.n * m.dim) * beta * force
+    assert abs(force - h["reaction_base_y"][-1]) <= bound

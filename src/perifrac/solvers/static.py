@@ -270,19 +270,11 @@ def _balance(loads: np.ndarray, motions: np.ndarray, work: np.ndarray, volume) -
 
 def check_platens(model: Model) -> None:
     """Refuse, for impactors (platens) or the short-range force under the static solver,
-    what their Newton step does not take yet: softening bonds (the secant iteration has no
-    contact), a tangent that is not assembled (the contact's stiffness is added to the
-    assembled matrix), and the post-failure dynamics (which would run without them)."""
+    what their Newton step does not take yet: a tangent that is not assembled (the contact's
+    stiffness is added to the assembled matrix), and the post-failure dynamics (which would
+    run without them). Softening bonds take them: the secant iteration and the path add the
+    contact's stiffness to their solves (:meth:`StaticSolve._secant_solve`)."""
     spec = model.settings.solver
-    names = [s.name for s in model.settings.impactors]
-    if getattr(model.material.damage, "softening", False):
-        key, value = ("impactors", names) if names else ("contact.short_range", True)
-        raise CaseError(
-            key,
-            value,
-            f"need brittle bonds under solver.type static, not softening "
-            f"({model.material.damage.name}): use explicit",
-        )
     kind = tangent_kind(spec, model.material)
     if kind == FINITE_DIFFERENCE:
         raise CaseError(
@@ -1067,7 +1059,9 @@ class StaticSolve(QuasiStaticSolver):
         indefinite matrix (past a limit point of the load factor the structure's tangent is
         indefinite, and a Cholesky factor of it does not exist); ``secant`` (the bonds'
         secant weights, symmetric positive definite) is the fallback where the solver cannot.
-        Raises ArithmeticError where even that fails."""
+        The contact's stiffness of the last residual (platens, short-range force) joins A by
+        Woodbury's identity on that solver, made anew for each solve (the solver changes with
+        the weights). Raises ArithmeticError where even that fails."""
         if self.rhs_weights is not None:  # the rows of A times V_i (row_volumes)
             rhs = rhs * (self.rhs_weights if rhs.ndim == 1 else self.rhs_weights[:, None])
         if self.factor is None or not self._correct_weights(weights):
@@ -1075,6 +1069,10 @@ class StaticSolve(QuasiStaticSolver):
         if self.correction is not None and self.correction.rank:
             self.low_rank_solves += 1
         solver = self.correction if self.correction is not None else self.factor
+        if self.contact_stiffness is not None:  # the contact's K_c: Woodbury on this solver
+            fix = linear.LowRankCorrection(solver, self.free.size)
+            fix.update(self.contact_stiffness)
+            solver = fix
         if rhs.ndim == 2 and self.method not in linear.DIRECT:  # an iterative solve: by columns
             x = np.stack([np.asarray(solver.solve(col)).reshape(-1) for col in rhs.T], axis=1)
         else:
