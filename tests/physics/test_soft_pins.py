@@ -142,3 +142,21 @@ def test_adr_refuses_the_short_range_force_and_relaxation_post_failure(tmp_path,
         err = capsys.readouterr().err.strip().splitlines()
         assert rc == 2 and len(err) == 1 and key in err[0], err
         assert not (tmp_path / f"o{k}").exists()
+
+
+def test_a_load_a_platen_holds_is_not_refused_as_one_the_pins_would_carry():
+    # a block pressed down by a force on its top row onto a platen that stands still: the
+    # load has a net force no displacement condition takes (without platens it is refused
+    # before the run: static.check_supports), and the platen holds it
+    data = _block([_punch("bottom", BOTTOM, 1.0, 0.0)])
+    data["sets"] = {"cap": {"boundary": "top"}}
+    data["boundary_conditions"] = [{"type": "force", "set": "cap", "total": [0.0, -1000.0]}]
+    data["output"]["plots"] = False
+    result = run_case(from_mapping(data), None)
+    h, m = result.history, result.model
+    assert result.summary["status"] == "completed"
+    beta = m.settings.solver.beta
+    # the platen carries the 1 kN at lambda = 1, to the Eq. (19) residual
+    assert h["impactor:bottom:fy"][-1] == pytest.approx(
+        -1000.0, abs=math.sqrt(m.n * 2) * beta * 1e3
+    )

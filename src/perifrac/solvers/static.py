@@ -319,6 +319,14 @@ PIN_WARNING = 1e-2
 #: rate. Along a motion nothing holds, a balanced residual (round-off, 1e-16 of the force)
 #: moves the body by 1e-10 of the force over the diagonal, nothing to see
 SOFT_PIN = 1e-6
+#: the largest move of a particle in one Newton correction of a body held by soft pins, in
+#: dx: a load that presses the body onto a platen it only touches meets no contact stiffness
+#: (K p^2 at p = 0), so the first correction moves the body by the load over the soft pins'
+#: springs (1e6 times too far); cut to half a spacing, the contact's own reach (a penetration
+#: beyond 0.56 dx is too soft to mean anything, perifrac.contact.default_stiffness), Newton
+#: then comes back to the contact's equilibrium from outside, halving the penetration's
+#: excess per correction at worst
+PLATEN_STEP = 0.5
 #: a load that leaves a rigid motion held by soft pins alone unbalanced by more than this
 #: fraction of the load (the residual's work along the motions, :meth:`StaticSolve._unheld`)
 #: cannot reach equilibrium: the platens do not hold the body
@@ -414,7 +422,8 @@ class StaticSolve(QuasiStaticSolver):
             )
         if model.settings.impactors or model.settings.contact.short_range:
             check_platens(model)
-        check_supports(model)
+        if not model.settings.impactors:  # platens may hold what no condition does: soft pins
+            check_supports(model)
         try:
             linear.choose(spec.linear_solver, model.n * model.dim)
         except ValueError as exc:
@@ -938,6 +947,8 @@ class StaticSolve(QuasiStaticSolver):
                     return Outcome(False, broken, solves, f"the linear solve failed ({exc})")
                 if not np.all(np.isfinite(du)):
                     return Outcome(False, broken, solves, "the linear solve failed")
+                if self.soft_pins.size:  # a body on its platens: at most PLATEN_STEP dx a step
+                    du = du * min(1.0, PLATEN_STEP * m.lattice.dx / float(np.abs(du).max()))
                 flat = state.u.reshape(-1)
                 flat[self.free] += du
                 solves += 1
