@@ -284,3 +284,27 @@ class ControlGauge:
         out[self.q] += e
         out[self.p] -= e
         return out
+
+
+class BondStretchGauge:
+    """The stretch of one bond, particles ``i`` to ``j``, as the constraint of a path's step
+    (:func:`perifrac.loading.gauge_following`'s local steps): its value and its gradient in
+    u. Dimensionless."""
+
+    def __init__(self, points: np.ndarray, i: int, j: int):
+        self.i, self.j = int(i), int(j)
+        self.ref = points[self.j] - points[self.i]
+        self.length = float(np.linalg.norm(self.ref))
+
+    def value(self, u: np.ndarray) -> float:
+        """(|y| - |xi|) / |xi| at u."""
+        return float(np.linalg.norm(self.ref + u[self.j] - u[self.i])) / self.length - 1.0
+
+    def gradient(self, u: np.ndarray) -> np.ndarray:
+        """ds/du, shape (n, d): e / |xi| at j and -e / |xi| at i, e the bond's direction at u."""
+        y = self.ref + u[self.j] - u[self.i]
+        e = y / (np.linalg.norm(y) * self.length)
+        out = np.zeros_like(u)
+        out[self.j] += e
+        out[self.i] -= e
+        return out

@@ -315,6 +315,45 @@ def platen_drive(model: Model) -> int | None:
 SEAT_TRAVEL = 1e-3
 
 
+#: the halvings after which a failing gauge step is tried on the crack's opening instead
+#: (:func:`_local_step`), and that step's growth of the opening, relative: at dx = 2.5 mm the
+#: Petersson beam's CMOD steps stall from 30 um, where the notch tip's pair of rows has a
+#: mode of negative stiffness that the CMOD, 100 mm below, does not hold (its exact
+#: tangent's one negative eigenvalue, -2e-3 of the mean diagonal, on those particles); steps
+#: of 5 % of the tip bond's stretch converge there in 5-10 corrections (measured)
+LOCAL_AFTER = 4
+LOCAL_GROWTH = 0.05
+#: halvings of that growth a local step may try: past the peak at 2.5 mm (a CMOD of 61 um)
+#: 5 % and 2 % of the notch tip's stretch did not converge and 1 % did (measured)
+LOCAL_HALVINGS = 3
+
+
+def _local_step(solver, state: State, gauge, value: float, increment: float, recorder):
+    """A path step on the crack's opening: the most stretched softening bond's stretch
+    (:meth:`~perifrac.solvers.static.StaticSolve.opening_gauge`) raised by
+    :data:`LOCAL_GROWTH` (halved up to :data:`LOCAL_HALVINGS` times where that does not
+    converge), the load factor found with u. Taken where the case's gauge then
+    grows, by at most one ``increment`` (a larger jump is another branch); the step's
+    outcome, with ``state`` at its equilibrium, else None and ``state`` as it was."""
+    opening = solver.opening_gauge(state)
+    if opening is None:
+        return None
+    saved = state.copy()
+    start = opening.value(state.u)
+    for k in range(LOCAL_HALVINGS + 1):
+        target = start * (1.0 + LOCAL_GROWTH * 0.5**k)
+        out = solver.equilibrate_gauge(state, opening, target, recorder, False)
+        moved = gauge.value(state.u) - value
+        if out.converged and 0.0 < moved <= increment:
+            recorder.note(
+                f"  gauge {value:.6g} m: a step on the opening of the bond {opening.i}-"
+                f"{opening.j} (stretch {target:.4g}) instead, the gauge {moved:+.3g} m"
+            )
+            return out
+        state.restore(saved)
+    return None
+
+
 def platen_seat(model: Model) -> float:
     """The load factor of a platen-driven path's seating (:data:`SEAT_TRAVEL`), 0 where no
     platen alone drives the run (:func:`platen_drive`)."""
@@ -464,6 +503,12 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
         out = solver.equilibrate_gauge(state, gauge, value + dg, recorder, patient)
         if not out.converged:
             state.restore(saved)
+            local = None
+            if halvings >= LOCAL_AFTER:
+                local = _local_step(solver, state, gauge, value, spec.increment, recorder)
+            if local is not None:  # a step on the crack's opening instead: state is there
+                out, dg = local, gauge.value(state.u) - value
+        if not out.converged:
             halvings += 1
             recorder.note(f"  gauge {value + dg:.6g} m: {out.reason}; the step halved")
             if halvings > GAUGE_HALVINGS:

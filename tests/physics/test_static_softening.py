@@ -208,3 +208,28 @@ def test_a_body_cut_between_its_drive_and_its_supports_is_separated():
     assert not separated(model, state)
     state.bond_state[across] = BROKEN
     assert separated(model, state)
+
+
+def test_the_opening_gauge_is_the_most_stretched_softening_bond():
+    # the constraint of a path's local steps (perifrac.loading._local_step): the bond on its
+    # softening branch with the largest stretch; a step on it raises that stretch to its
+    # target and opens the case's own gauge
+    from perifrac.bonds.arrays import INTACT
+
+    model, dt = prepare(from_mapping(softening_notched_bar()))
+    solver = StaticSolve(model)
+    state = StaticSolve.init(model, dt)
+    gauge = ControlGauge(model, "cmod")
+    assert solver.opening_gauge(state) is None  # nothing softens at rest
+    for target in np.arange(1, round(TOP / STEP) + 1) * STEP:
+        assert solver.equilibrate_gauge(state, gauge, target, _Quiet()).converged
+    opening = solver.opening_gauge(state)
+    damage = model.material.damage
+    s = solver._stretches(state.u)
+    soft = (state.bond_state == INTACT) & (s > damage.elastic_limit) & (s < damage.critical)
+    assert opening.value(state.u) == pytest.approx(s[soft].max(), rel=1e-12)
+    before = gauge.value(state.u)
+    out = solver.equilibrate_gauge(state, opening, 1.05 * s[soft].max(), _Quiet(), False)
+    assert out.converged, out.reason
+    assert opening.value(state.u) == pytest.approx(1.05 * s[soft].max(), rel=1e-6)
+    assert gauge.value(state.u) > before  # the crack opened

@@ -108,3 +108,28 @@ def test_a_gauge_needs_its_own_name_and_one_place():
 
     with pytest.raises(CaseError, match="unique"):
         build_model(from_mapping(data))
+
+
+def test_a_bond_stretch_gauge_reads_the_stretch_and_its_gradient():
+    # the gauge of a path's local steps (perifrac.loading._local_step): (|y| - |xi|) / |xi|
+    # and its gradient, against central differences (the stretch is smooth away from y = 0)
+    from perifrac.gauges import BondStretchGauge
+
+    rng = np.random.default_rng(7)
+    points = np.array([[0.0, 0.0], [0.003, 0.001], [0.01, 0.0]])
+    u = rng.normal(scale=1e-5, size=points.shape)
+    g = BondStretchGauge(points, 0, 1)
+    xi = points[1] - points[0]
+    y = xi + u[1] - u[0]
+    assert g.value(u) == pytest.approx(np.linalg.norm(y) / np.linalg.norm(xi) - 1.0, rel=1e-12)
+    grad = g.gradient(u)
+    h = 1e-9
+    for p in range(3):
+        for a in range(2):
+            up, dn = u.copy(), u.copy()
+            up[p, a] += h
+            dn[p, a] -= h
+            fd = (g.value(up) - g.value(dn)) / (2 * h)
+            # central differences of a smooth function: round-off 1e-16 / h of the stretch
+            assert grad[p, a] == pytest.approx(fd, abs=1e-6 * np.abs(grad).max())
+    assert np.all(grad[2] == 0.0)  # a particle off the bond does not move it

@@ -63,6 +63,7 @@ from perifrac.bonds.arrays import BROKEN, INTACT
 from perifrac.contact import Platens, ShortRange, check_start
 from perifrac.damage.softening import MAX_STRETCH
 from perifrac.errors import CaseError
+from perifrac.gauges import BondStretchGauge
 from perifrac.kernels.forces import entry_stretches
 from perifrac.material.interface import AssembledTangent, MatrixFreeTangent
 from perifrac.schema import StaticSolver
@@ -1117,6 +1118,23 @@ class StaticSolve(QuasiStaticSolver):
         out = np.empty(b.indices.size)
         entry_stretches(self.model.lattice.points, u, b.indptr, b.indices, b.length, out)
         return out
+
+    def opening_gauge(self, state: StaticState) -> BondStretchGauge | None:
+        """The stretch of the most stretched bond on its softening branch (intact, between
+        s_y and s_c) as a gauge: the crack's opening where it is still cohesive, which grows
+        while the crack opens, wherever the case's own gauge is; None without such a bond."""
+        if not self.softening:
+            return None
+        damage = self.model.material.damage
+        stretch = self._stretches(state.u)
+        sy = np.broadcast_to(np.asarray(damage.elastic_limit, dtype=float), stretch.shape)
+        sc = np.broadcast_to(np.asarray(damage.critical, dtype=float), stretch.shape)
+        soft = (state.bond_state == INTACT) & (stretch > sy) & (stretch < sc)
+        if not soft.any():
+            return None
+        k = int(np.flatnonzero(soft)[np.argmax(stretch[soft])])
+        rows = self._entry_rows
+        return BondStretchGauge(self.model.lattice.points, rows[k], self.model.bonds.indices[k])
 
     def equilibrate_gauge(
         self, state: StaticState, gauge, target: float, recorder, patient: bool = True
