@@ -320,7 +320,9 @@ SEAT_TRAVEL = 1e-3
 #: Petersson beam's CMOD steps stall from 30 um, where the notch tip's pair of rows has a
 #: mode of negative stiffness that the CMOD, 100 mm below, does not hold (its exact
 #: tangent's one negative eigenvalue, -2e-3 of the mean diagonal, on those particles); steps
-#: of 5 % of the tip bond's stretch converge there in 5-10 corrections (measured)
+#: of 5 % of the tip bond's stretch converge there in 5-10 corrections (measured). After 4:
+#: the paths at 10 mm never halve so often and stay bit for bit (after 2, the Petersson
+#: beam's peak moved by -0.04 % and its path took 545 corrections instead of 493)
 LOCAL_AFTER = 4
 LOCAL_GROWTH = 0.05
 #: halvings of that growth a local step may try: past the peak at 2.5 mm (a CMOD of 61 um)
