@@ -203,11 +203,21 @@ def check_contact(
 ) -> None:
     """Refuse impactors and short-range contact for a solver that does not move them in time
     (``takes_contact`` False: the quasi-static ones, whose pseudo-time gives an indenter no
-    speed and its contact no inertia). A solver that ``takes_platens`` (the static one,
-    :class:`Platens`) takes impactors of prescribed velocity, and refuses free ones."""
+    speed and its contact no inertia). A solver that ``takes_platens`` (static, damped, adr:
+    :class:`Platens`) takes impactors of prescribed velocity, and refuses free ones and, with
+    any contact, the post-failure dynamics (which would run without the contact forces)."""
     if takes_contact:
         return
     if takes_platens:  # and the short-range force (StaticSolve._residual)
+        spec = model.settings.solver
+        contact = model.settings.impactors or model.settings.contact.short_range
+        if contact and getattr(spec, "post_failure", None) is not None:
+            raise CaseError(
+                "solver.post_failure",
+                spec.post_failure.model_dump(exclude_defaults=True),
+                "the post-failure dynamics would run without the contact forces (impactors, "
+                "contact.short_range): leave post_failure out, or use explicit",
+            )
         for k, s in enumerate(model.settings.impactors):
             if s.mass is not None:
                 raise CaseError(

@@ -59,6 +59,13 @@ def compare_rows(case: Case, model: Model, state: State, probes: dict) -> list[d
     return rows
 
 
+def column_kinds(model: Model) -> dict[str, str]:
+    """The unit of each gauge and impactor history column of the model."""
+    kinds = gauge_units(model.settings.gauges, model.dim)
+    kinds.update(impactor_units(model.settings.impactors, model.dim))
+    return kinds
+
+
 def peak_force(
     rows: list[dict], ref: float, unit: str, name: str | None = None, column_unit: str = "N"
 ) -> dict | None:
@@ -75,7 +82,7 @@ def peak_force(
     row = rows[k]
     out = {
         "value": float(values[k]),
-        "unit": column_unit if name is not None else "N",
+        "unit": column_unit,
         "load": float(row["load"]),
         "load_unit": unit,
         "load_factor": float(row["load_factor"]),
@@ -137,9 +144,7 @@ def summarize(
         sign, bare = curves.signed(named)
         bare = gauge_column(bare, model.settings.gauges)
         named = ("-" if sign < 0 else "") + bare
-        kinds = gauge_units(model.settings.gauges, model.dim)
-        kinds.update(impactor_units(model.settings.impactors, model.dim))
-        column_unit = curves.column_unit(bare, load_reference(model)[1], kinds)
+        column_unit = curves.column_unit(bare, load_reference(model)[1], column_kinds(model))
     peak = peak_force(recorder.rows, *load_reference(model), named, column_unit)
     if peak is not None:
         s["peak_force"] = peak
@@ -306,8 +311,7 @@ def _plot_history(
     _, unit = load_reference(model)
     pair = model.settings.output.load_curve
     if pair is not None:
-        kinds = gauge_units(model.settings.gauges, model.dim)
-        kinds.update(impactor_units(model.settings.impactors, model.dim))
+        kinds = column_kinds(model)
         (sx, nx), (sy, ny) = curves.signed(pair.x), curves.signed(pair.y)
         x, y = (gauge_column(name, model.settings.gauges) for name in (nx, ny))
         labels = tuple(

@@ -93,33 +93,30 @@ class Relaxation(QuasiStaticSolver):
     takes_platens = True
     takes_short_range: ClassVar[bool] = True
 
+    def __init__(self, model: Model):
+        super().__init__(model)
+        #: the case's contact (platens, short-range force), or None (platens_at)
+        self._contact = Contact.of(model)
+        #: the rigid motions the supports leave free, made at the first converged load that
+        #: needs them (leftover_rigid)
+        self._free_motion: FreeMotion | None = None
+
     @classmethod
     def check(cls, model: Model, dt: float) -> None:
-        """Platens: refuse the short-range force where the class does not take it, and the
-        post-failure dynamics, which would run without the contact forces."""
-        spec = model.settings.solver
-        contact = model.settings.contact.short_range
-        if contact and not cls.takes_short_range:
+        """Refuse the short-range force where the class does not take it (the post-failure
+        dynamics with contact: :func:`perifrac.contact.check_contact`)."""
+        if model.settings.contact.short_range and not cls.takes_short_range:
             raise CaseError(
                 "contact.short_range",
                 True,
                 f"is not taken by solver.type {cls.tag} (its fictitious density has no bound "
                 "for the pairs' stiffness): use damped or static",
             )
-        if (model.settings.impactors or contact) and spec.post_failure is not None:
-            raise CaseError(
-                "solver.post_failure",
-                spec.post_failure.model_dump(exclude_defaults=True),
-                "the post-failure dynamics would run without the contact forces (impactors, "
-                "contact.short_range): leave post_failure out, or use explicit",
-            )
 
     def platens_at(self, lam: float) -> Contact | None:
         """The case's contact with its platens held where load factor ``lam`` puts them
         (:func:`perifrac.contact.platen_rows`), for the steps of one load; None without
         contact."""
-        if not hasattr(self, "_contact"):
-            self._contact = Contact.of(self.model)
         contact = self._contact
         if contact is not None:
             m = self.model
@@ -135,7 +132,7 @@ class Relaxation(QuasiStaticSolver):
         it). A serial run's check: the fit needs the whole body."""
         if not done.converged or self.model.distributed:
             return done
-        if not hasattr(self, "_free_motion"):
+        if self._free_motion is None:
             m = self.model
             fixed = m.conditions.fixed.astype(bool)
             self._free_motion = FreeMotion(m.lattice.points, fixed, m.lattice.volumes)

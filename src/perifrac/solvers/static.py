@@ -74,10 +74,8 @@ from perifrac.solvers.rigid import (
     RIGID_LEFTOVER,
     FreeMotion,
     as_report,
-    free_basis,
     rigid_modes,
     rigid_pins,
-    scaled_modes,
     unheld_combos,
 )
 from perifrac.solvers.state import State, rest_fields
@@ -272,9 +270,10 @@ def _balance(loads: np.ndarray, motions: np.ndarray, work: np.ndarray, volume) -
 def check_platens(model: Model) -> None:
     """Refuse, for impactors (platens) or the short-range force under the static solver,
     what their Newton step does not take yet: a tangent that is not assembled (the contact's
-    stiffness is added to the assembled matrix), and the post-failure dynamics (which would
-    run without them). Softening bonds take them: the secant iteration and the path add the
-    contact's stiffness to their solves (:meth:`StaticSolve._secant_solve`)."""
+    stiffness is added to the assembled matrix). The post-failure dynamics, which would run
+    without them, are refused by :func:`perifrac.contact.check_contact`. Softening bonds
+    take them: the secant iteration and the path add the contact's stiffness to their solves
+    (:meth:`StaticSolve._secant_solve`)."""
     spec = model.settings.solver
     kind = tangent_kind(spec, model.material)
     if kind == FINITE_DIFFERENCE:
@@ -290,13 +289,6 @@ def check_platens(model: Model) -> None:
             kind,
             "the contact's stiffness (impactors, contact.short_range) is added to an "
             "assembled tangent: give solver.lps_tangent: assembled, or use explicit",
-        )
-    if spec.post_failure is not None:
-        raise CaseError(
-            "solver.post_failure",
-            spec.post_failure.model_dump(exclude_defaults=True),
-            "the post-failure dynamics would run without the contact forces (impactors, "
-            "contact.short_range): leave post_failure out, or use explicit",
         )
     check_start(model)  # a platen that starts inside the body
 
@@ -612,11 +604,6 @@ class StaticSolve(QuasiStaticSolver):
             )
         return record
 
-    def _free_motions(self, rigid: FreeMotion) -> np.ndarray:
-        """``rigid``'s free motions on the free unknowns (the rows of
-        :attr:`contact_stiffness`), shape (free, k)."""
-        return rigid.motions[self.free]
-
     def _unheld(self, r: np.ndarray, ref: float) -> str | None:
         """Why a load on a body held by soft pins found no equilibrium, where its residual
         ``r`` (n d,) pushes along a rigid motion that no displacement condition holds (the
@@ -624,11 +611,8 @@ class StaticSolve(QuasiStaticSolver):
         norm ``ref``; None else."""
         if not self.soft_pins.size or ref == 0.0:
             return None
-        m = self.model
-        fixed = m.conditions.fixed.astype(bool).ravel()
-        modes, _ = scaled_modes(m.lattice.points)
-        motions = modes @ free_basis(modes, fixed)  # unit lever arms: forces and moments / size
-        push = float(np.linalg.norm(motions[self.free].T @ r[self.free]))
+        # the free motions on unit lever arms (forces, and moments over the body's size)
+        push = float(np.linalg.norm(self.rigid.motions[self.free].T @ r[self.free]))
         if push <= UNHELD * ref:
             return None
         return (
@@ -656,7 +640,7 @@ class StaticSolve(QuasiStaticSolver):
             return False
         rigid = self.rigid
         if self.soft_pins.size:  # only what the platens' contact does not hold is a datum
-            rigid = rigid.within(unheld_combos(self._free_motions(rigid), self.contact_stiffness))
+            rigid = rigid.within(unheld_combos(rigid.motions[self.free], self.contact_stiffness))
             if rigid.free == 0:
                 return False
         coefficients, fraction = rigid.measure(state.u)
@@ -844,14 +828,7 @@ class StaticSolve(QuasiStaticSolver):
         by the majorant of these bond states: its factor, corrected for the bonds broken since
         where it can be, else factored anew."""
         bond_state = state.bond_state
-        if self.factor is None:
-            self._refactor(bond_state)
-        elif self.correction is not None:
-            if not self._correct(bond_state):
-                self._refactor(bond_state)
-        elif not np.array_equal(self.factored_state, bond_state):
-            self._refactor(bond_state)
-        precond = self.correction if self.correction is not None else self.factor
+        precond = self._bond_solver(state)
         if precond is self.correction and self.correction.rank:
             self.low_rank_solves += 1
         m = self.model
