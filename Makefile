@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test verify gallery bench bench-peers lint format clean
+.PHONY: run test test-petsc petsc verify gallery bench bench-peers lint format clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -19,6 +19,31 @@ run: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile
+
+# PETSc for the static solver on many MPI ranks (docs/parallel.md): PETSc and petsc4py built
+# from their sources on PyPI (neither has wheels), with the virtual environment's MPICH (its
+# mpicc) and MKL (pypardiso's libmkl_rt, as BLAS and LAPACK), without Fortran (so without
+# MUMPS); about 30 minutes on 2 cores (benchmarks/README.md). `make test` does not need it.
+PETSC_SERIES := 3.26
+PETSC_STAMP  := $(VENV)/.petsc-stamp
+MKL_RT        = $(firstword $(wildcard $(abspath $(VENV))/lib/libmkl_rt.so*))
+
+$(PETSC_STAMP): $(STAMP)
+	test -n "$(MKL_RT)" || (echo "make petsc: no libmkl_rt in $(VENV)/lib (pypardiso's MKL, x86_64)"; exit 2)
+	MPICC=$(abspath $(BIN))/mpicc \
+	PETSC_CONFIGURE_OPTIONS="--with-fc=0 --with-cxx=0 --with-x=0 --with-blaslapack-lib=$(MKL_RT)" \
+	  $(BIN)/python -m pip install --disable-pip-version-check "petsc~=$(PETSC_SERIES).0"
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check "cython>=3.0"
+	PETSC_DIR=$$($(BIN)/python -c "import petsc; print(petsc.get_petsc_dir())") \
+	  $(BIN)/python -m pip install --disable-pip-version-check --no-build-isolation --no-deps \
+	  "petsc4py~=$(PETSC_SERIES).0"
+	touch $(PETSC_STAMP)
+
+petsc: $(PETSC_STAMP)
+
+# the tests of the PETSc path (pytest -m petsc: serial and 2 MPI ranks against PARDISO)
+test-petsc: $(PETSC_STAMP)
+	$(BIN)/python -m pytest -q -m petsc
 
 # the paper's section 4 at dx = 1 mm (runs/verify/REPORT.md), then the slow tests
 verify: $(STAMP)

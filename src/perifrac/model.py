@@ -231,6 +231,12 @@ class Model:
         (None elsewhere): ``values`` itself here."""
         return values
 
+    def whole(self, values: np.ndarray) -> np.ndarray:
+        """The owned rows of ``values`` (n, ...) of the whole body, in global order, on every
+        rank (collective): ``values`` itself here. For the checks and the pins that need the
+        whole body, once per run."""
+        return values
+
     @property
     def weights(self):
         """What a density is integrated with (:func:`~perifrac.geometry.lattice.integrate`):

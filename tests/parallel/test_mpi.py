@@ -269,7 +269,7 @@ def static_case() -> dict:
 def runs(tmp_path_factory):
     """Every case once serially (in this process) and once on 2 ranks, all in one launch;
     then the explicit 2D case again with a checkpoint at step 200, resumed from it, and the
-    static solver, refused."""
+    static solver without PETSc, refused."""
     root = tmp_path_factory.mktemp("mpi")
     cmds = []
     for name, make in CASES.items():
@@ -396,12 +396,14 @@ def test_the_flagship_example_runs_on_two_ranks_as_in_one(runs):
     assert s["compare"][0]["reference"] == p["compare"][0]["reference"]
 
 
-def test_static_is_refused_on_several_ranks(runs):
+def test_static_without_petsc_is_refused_on_several_ranks(runs):
+    # on several ranks the static solver solves through PETSc (tests/parallel/
+    # test_mpi_static.py): a case that names another linear solver (auto) is refused
     root, codes, stderr = runs
     assert codes[-1] == 2  # bad input
-    lines = [ln for ln in stderr.splitlines() if "solver.type" in ln]
+    lines = [ln for ln in stderr.splitlines() if "solver.linear_solver" in ln]
     assert len(lines) == 1, stderr  # one line, from rank 0
-    assert "static" in lines[0] and "MPI" in lines[0]
+    assert "petsc" in lines[0] and "MPI" in lines[0]
     assert not (root / "static").exists()
 
 

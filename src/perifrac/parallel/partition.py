@@ -82,6 +82,14 @@ class Partition:
             out[ids] = vals
         return out
 
+    def whole(self, values: np.ndarray) -> np.ndarray:
+        """:meth:`gather_owned` on every rank (collective)."""
+        parts = self.comm.raw.allgather((self.global_ids[: self.n_owned], values[: self.n_owned]))
+        out = np.empty((self.n_global, *values.shape[1:]), dtype=values.dtype)
+        for ids, vals in parts:
+            out[ids] = vals
+        return out
+
 
 @dataclass(kw_only=True)
 class LocalModel(Model):
@@ -124,6 +132,9 @@ class LocalModel(Model):
 
     def gather_owned(self, values: np.ndarray) -> np.ndarray | None:
         return self.partition.gather_owned(values)
+
+    def whole(self, values: np.ndarray) -> np.ndarray:
+        return self.partition.whole(values)
 
 
 def build_local_model(case: Case, comm) -> LocalModel:

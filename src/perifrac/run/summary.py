@@ -160,6 +160,7 @@ def summarize(
             "owned_particles": model.comm.concat([own]),
             "ghost_particles": model.comm.concat([halo.ghost_rows]),
             "messages_per_exchange": model.comm.concat([halo.messages]),
+            "peak_rss_mb": model.comm.concat([rss]),  # each rank's (rank 0's above)
         }
     if error is not None:
         s["error"] = str(error)

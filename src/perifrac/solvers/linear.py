@@ -7,10 +7,13 @@ solves A x = b for many right-hand sides:
 - ``cholmod``: CHOLMOD through scikit-sparse (optional);
 - ``amg-cg``: conjugate gradients preconditioned by pyamg's smoothed aggregation, with the
   rigid-body modes as near-null space (optional: ``perifrac[amg]``);
+- ``petsc``: PETSc's conjugate gradients preconditioned by its algebraic multigrid (GAMG),
+  with the rigid-body modes as near-null space, through petsc4py, serially and on many MPI
+  ranks (:mod:`perifrac.solvers.distributed`; optional: ``make petsc``, docs/parallel.md);
 - ``splu``: scipy's SuperLU, always available, the fallback.
 
 ``auto`` takes pardiso, then cholmod, then splu below :data:`SPLU_MAX_DOF` unknowns, then
-amg-cg, then splu.
+amg-cg, then splu; it never takes petsc, which a case names.
 """
 
 from __future__ import annotations
@@ -51,7 +54,8 @@ CG_RTOL = 1e-12
 
 def available(name: str) -> bool:
     """Whether the named solver's library is importable."""
-    module = {"pardiso": "pypardiso", "cholmod": "sksparse", "amg-cg": "pyamg"}.get(name)
+    module = {"pardiso": "pypardiso", "cholmod": "sksparse", "amg-cg": "pyamg",
+              "petsc": "petsc4py"}.get(name)  # fmt: skip
     return module is None or importlib.util.find_spec(module) is not None
 
 

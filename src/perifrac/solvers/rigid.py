@@ -32,12 +32,13 @@ WEAK_LEVER = 1e-3
 RANK_TOL = 1e-9
 
 
-def rigid_modes(points: np.ndarray) -> np.ndarray:
+def rigid_modes(points: np.ndarray, centre: np.ndarray | None = None) -> np.ndarray:
     """Rigid-body modes of the particles, shape (n d, 3) in 2D or (n d, 6) in 3D: the
-    translations along x, y (, z), then the rotations about the particles' mean position,
-    about z in 2D; about z, x and y in 3D (columns of unit angle, rad)."""
+    translations along x, y (, z), then the rotations about ``centre`` (the particles' mean
+    position where None), about z in 2D; about z, x and y in 3D (columns of unit angle,
+    rad)."""
     n, d = points.shape
-    c = points - points.mean(axis=0)
+    c = points - (points.mean(axis=0) if centre is None else centre)
     modes = []
     for a in range(d):
         m = np.zeros((n, d))

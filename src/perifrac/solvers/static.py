@@ -215,24 +215,29 @@ def check_supports(model: Model) -> None:
     """
     from scipy.linalg import null_space
 
-    points = model.lattice.points
+    whole = model.whole  # on several ranks the whole body, on each (the same bits)
+    points = whole(model.lattice.points)
     modes = rigid_modes(points)
     modes = modes / np.abs(modes).max(axis=0)
-    fixed = model.conditions.fixed.astype(bool).ravel()
+    fixed = whole(model.conditions.fixed).astype(bool).ravel()
     free = null_space(modes[fixed]) if fixed.any() else np.eye(modes.shape[1])
     if free.shape[1] == 0:
         return
     motions = modes @ free  # the rigid motions no condition holds, shape (n d, k)
     c = model.conditions
+    volumes = model.weights if np.ndim(model.weights) == 0 else whole(model.weights)
     # a model built from parts has no case geometry: its lattice is taken as it is
     geometry = model.settings.geometry
     perturbed = geometry is not None and geometry.perturbation > 0.0
-    for loads in (c.b_load, c.b_const):
-        f = (loads * np.reshape(model.weights, (-1, 1))).ravel()
+    for local in (c.b_load, c.b_const):
+        loads = whole(local)
+        f = (loads * np.reshape(volumes, (-1, 1))).ravel()
         work = motions.T @ f
         bound = np.abs(motions).T @ np.abs(f)
         small = np.all(np.abs(work) <= PERTURBED_UNBALANCED * bound)
-        if perturbed and small and _balance(loads, motions, work, model.weights):
+        if perturbed and small and _balance(loads, motions, work, volumes):
+            own = model.n_owned  # the balanced loads back on this rank's rows
+            local[:own] = loads[model.global_ids[:own]]
             continue
         if np.any(np.abs(work) > UNBALANCED * bound):
             net = rigid_modes(points).T @ f  # force, then moment about the centroid
@@ -265,6 +270,51 @@ def _balance(loads: np.ndarray, motions: np.ndarray, work: np.ndarray, volume) -
     df[loaded] = change
     loads += df.reshape(loads.shape) / np.reshape(volume, (-1, 1))
     return True
+
+
+def check_petsc(model: Model) -> None:
+    """Refuse, with PETSc's linear system (``linear_solver: petsc``, which several ranks
+    need), what it does not take yet: softening bonds, a tangent that is not assembled (LPS,
+    the finite-difference tangent) and contact (platens, the short-range force); each runs
+    on one process with the other linear solvers."""
+    material = model.material
+    damage = material.damage
+    ranks = model.comm.size
+    where = f"on {ranks} MPI ranks" if ranks > 1 else "with solver.linear_solver: petsc"
+    instead = "run it without mpiexec" if ranks > 1 else "choose another linear_solver"
+    if getattr(damage, "softening", False):
+        raise CaseError(
+            "material.damage.law",
+            damage.name,
+            f"the static solver does not take softening bonds {where} yet: {instead}",
+        )
+    if not isinstance(material, AssembledTangent):
+        raise CaseError(
+            "material.model",
+            material.model,
+            f"the static solver {where} assembles the bond-based tangent; "
+            f"{material.model}'s is not: {instead}",
+        )
+    if model.settings.impactors or model.settings.contact.short_range:
+        raise CaseError(
+            "impactors" if model.settings.impactors else "contact.short_range",
+            "given",
+            f"the static solver does not take contact {where} yet: {instead}",
+        )
+
+
+def distributed_pins(model: Model, fixed: np.ndarray) -> np.ndarray:
+    """:func:`rigid_pins` of the whole body on a rank of a parallel run: chosen on the whole
+    body (the same on every rank), the flat local indices of those on this rank's owned
+    particles."""
+    d = model.dim
+    pins = rigid_pins(model.whole(model.lattice.points), model.whole(fixed))
+    own = model.n_owned
+    local = np.full(model.n_global, -1, dtype=np.int64)
+    local[model.global_ids[:own]] = np.arange(own)
+    at = local[pins // d]
+    mine = at >= 0
+    return np.sort(at[mine] * d + pins[mine] % d)
 
 
 def check_platens(model: Model) -> None:
@@ -370,12 +420,22 @@ class StaticSolve(QuasiStaticSolver):
 
     @classmethod
     def check_ranks(cls, spec: StaticSolver, ranks: int) -> None:
-        if ranks > 1:
+        """On several ranks the linear system is PETSc's (:mod:`perifrac.solvers.distributed`):
+        ``solver.linear_solver: petsc``, with brittle bonds (no path following)."""
+        if ranks > 1 and spec.linear_solver != "petsc":
             raise CaseError(
-                "solver.type",
-                "static",
-                f"the implicit static solver runs on one process, not on {ranks} MPI "
-                "ranks: run it without mpiexec, or use damped or adr",
+                "solver.linear_solver",
+                spec.linear_solver,
+                f"the implicit static solver on {ranks} MPI ranks solves through PETSc: set "
+                "solver.linear_solver: petsc (installed by `make petsc`, docs/parallel.md), "
+                "or run it without mpiexec",
+            )
+        if ranks > 1 and spec.control is not None:
+            raise CaseError(
+                "solver.control",
+                spec.control.type,
+                f"path following runs on one process, not on {ranks} MPI ranks: run it "
+                "without mpiexec",
             )
 
     @classmethod
@@ -413,6 +473,8 @@ class StaticSolve(QuasiStaticSolver):
                 f"is for material.model: lps; {model.material.model} has a bond-based tangent "
                 "that is assembled: leave solver.lps_tangent out",
             )
+        if model.comm.size > 1 or spec.linear_solver == "petsc":
+            check_petsc(model)
         if model.settings.impactors or model.settings.contact.short_range:
             check_platens(model)
         if not model.settings.impactors:  # platens may hold what no condition does: soft pins
@@ -455,7 +517,12 @@ class StaticSolve(QuasiStaticSolver):
         super().__init__(model)
         n, d = model.n, model.dim
         fixed = model.conditions.fixed.astype(bool)
-        pins = rigid_pins(model.lattice.points, fixed)
+        #: several ranks: the whole body's pins, on the rank that owns each
+        distributed = model.comm.size > 1
+        if distributed:
+            pins = distributed_pins(model, fixed)
+        else:
+            pins = rigid_pins(model.lattice.points, fixed)
         #: a case with platens: its pins are soft (:data:`SOFT_PIN`), springs in Newton's
         #: matrix only, so that a body held by its platens carries no pin reaction
         held_by_platens = bool(model.settings.impactors)
@@ -466,7 +533,9 @@ class StaticSolve(QuasiStaticSolver):
         #: (perifrac.solvers.rigid.FreeMotion.measure), the removals, and the largest one
         #: before its removal as a fraction of the deformation
         self.rigid = (
-            FreeMotion(model.lattice.points, fixed, model.lattice.volumes) if pins.size else None
+            FreeMotion(model.lattice.points, fixed, model.lattice.volumes)
+            if pins.size and not distributed
+            else None
         )
         self.rigid_removed = np.zeros(3 if d == 2 else 6)
         self.rigid_removals = 0
@@ -486,6 +555,7 @@ class StaticSolve(QuasiStaticSolver):
         self.contact_refactorisations = 0
         solve_mask = ~fixed.ravel()
         solve_mask[self.pins] = False
+        solve_mask[model.n_owned * d :] = False  # a rank's ghosts are their owners' unknowns
         self.free = np.flatnonzero(solve_mask)
         #: the soft pins' places among the free unknowns, and their springs' stiffness
         #: (set by _assemble, a SOFT_PIN fraction of the matrix's mean diagonal)
@@ -494,6 +564,13 @@ class StaticSolve(QuasiStaticSolver):
         weights = row_volumes(model)
         self.rhs_weights = None if weights is None else weights[self.free]
         self.method = linear.choose(self.spec.linear_solver, self.free.size)
+        #: PETSc: the distributed matrix and KSP (perifrac.solvers.distributed), on one
+        #: rank or many
+        self.system = None
+        if self.method == "petsc":
+            from perifrac.solvers.distributed import PetscSystem
+
+            self.system = PetscSystem(model, self.free)
         self.tangent = tangent_kind(self.spec, model.material)
         #: newton-krylov: the factor is the majorant's, A is applied without a matrix;
         #: finite-difference: A v by differences of the force, the factor of A on the bonds'
@@ -569,10 +646,14 @@ class StaticSolve(QuasiStaticSolver):
             counts["contact_refactorisations"] = self.contact_refactorisations
         if self.tangent is not None:
             counts["krylov_iterations"] = self.krylov_iterations
+        if self.system is not None:
+            counts["ksp_iterations"] = self.system.iterations
+            counts["pc_setups"] = self.system.setups
         total = {k: v + before.get(k, 0) for k, v in counts.items()}
         info = {"linear_solver": self.method}  # the order summary.json has always had
         info |= {k: total.pop(k) for k in ("factorisations", "pcg_iterations", "low_rank_solves")}
-        info |= {"pinned_dofs": int(self.pins.size), "pin_reaction": self.pin_reaction}
+        pinned = int(self.model.comm.sum(int(self.pins.size)))  # the whole body's
+        info |= {"pinned_dofs": pinned, "pin_reaction": self.pin_reaction}
         if self.soft_pins.size:
             info["soft_pins"] = int(self.soft_pins.size)
         removed = self._rigid_record(before.get("rigid_motion_removed"))
@@ -584,6 +665,9 @@ class StaticSolve(QuasiStaticSolver):
         if self.tangent is not None:
             info["tangent" if self.tangent == FINITE_DIFFERENCE else "lps_tangent"] = self.tangent
             info["krylov_iterations"] = total["krylov_iterations"]
+        if self.system is not None:
+            info |= {"ranks": self.model.comm.size, "ksp_iterations": total["ksp_iterations"],
+                     "pc_setups": total["pc_setups"]}  # fmt: skip
         state.extra["solver_info"] = info
 
     def _rigid_record(self, before: dict | None) -> dict | None:
@@ -797,7 +881,15 @@ class StaticSolve(QuasiStaticSolver):
         return np.asarray(held[2].solve(rhs)).reshape(rhs.shape)
 
     def _solve_system(self, state: State, rhs: np.ndarray, rtol: float) -> np.ndarray:
-        """A du = rhs; by CG on a stale factor to ``rtol`` (relative), else exactly."""
+        """A du = rhs; by CG on a stale factor to ``rtol`` (relative), else exactly; on
+        several ranks by PETSc's KSP to ``rtol``, its matrix assembled anew for new bonds."""
+        if self.system is not None:
+            held = self.matrix_state  # anew where any rank's bonds changed (collective)
+            if self.model.comm.any(held is None or not np.array_equal(held, state.bond_state)):
+                self.system.assemble(stiffness_matrix(self.model, state.bond_state))
+                self.matrix_state = state.bond_state.copy()
+                self.factorisations += 1
+            return self.system.solve(rhs, rtol)
         if self.krylov:
             return self._solve_krylov(state, rhs, rtol)
         stale = self.factor is not None and not np.array_equal(
@@ -866,6 +958,7 @@ class StaticSolve(QuasiStaticSolver):
         m = self.model
         c = m.conditions
         bond_state, history = trial if trial is not None else (state.bond_state, state.history)
+        m.exchange(state.u)  # a rank's ghosts: their owners' u
         f = evaluate_force(m, state.u, bond_state, history)
         b = lam * c.b_load + c.b_const
         kc = None
@@ -879,15 +972,17 @@ class StaticSolve(QuasiStaticSolver):
         if kc is not None:
             self.contact_stiffness = kc[self.free][:, self.free].tocsr() if kc.nnz else None
         r = (f + b).ravel()
-        psi = math.sqrt(float(np.sum(r[self.free] ** 2)))
-        ref = math.sqrt(float(np.sum(b.ravel()[self.free] ** 2)))
-        fixed = c.fixed.astype(bool).ravel()
+        total = m.comm.sum  # over the ranks (a serial run's sums as they are)
+        psi = math.sqrt(total(float(np.sum(r[self.free] ** 2))))
+        ref = math.sqrt(total(float(np.sum(b.ravel()[self.free] ** 2))))
+        fixed = c.fixed.astype(bool).ravel()  # a rank's ghosts carry no conditions
         if ref == 0.0:
-            ref = math.sqrt(float(np.sum(f.ravel()[fixed] ** 2)))
-        if self.pins.size:
+            ref = math.sqrt(total(float(np.sum(f.ravel()[fixed] ** 2))))
+        if m.comm.any(bool(self.pins.size)):
             # a dead load, self-equilibrated on the reference body, leaves a second-order
             # couple on the deformed one: the pins take it; reported, relative to the load
-            self.pin_reaction = math.sqrt(float(np.sum(r[self.pins] ** 2))) / ref if ref else 0.0
+            pinned = math.sqrt(total(float(np.sum(r[self.pins] ** 2))))
+            self.pin_reaction = pinned / ref if ref else 0.0
         state.force[:] = f
         return r, psi, ref
 
@@ -943,6 +1038,7 @@ class StaticSolve(QuasiStaticSolver):
                 self._nbroke,
                 m.workspace(),
             )
+            entries = int(m.comm.sum(entries))  # every rank takes the same branch
             recorder.tick(state)
             if entries == 0 and self._drop_rigid(state, recorder, rigid_rounds):
                 rigid_rounds += 1  # the pins moved with the body: equilibrium again

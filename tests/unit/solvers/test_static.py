@@ -406,3 +406,44 @@ def test_cg_breakdown_is_an_arithmetic_error():
     identity = linear.factor("splu", sp.identity(3, format="csc"))
     with pytest.raises(ArithmeticError, match="broke down"):
         linear.preconditioned_cg(singular, np.ones(3), identity, maxiter=10)
+
+
+def test_the_whole_bodys_pins_on_one_rank_are_the_serial_pins():
+    # solvers.static.distributed_pins: chosen on the whole body (Model.whole), kept where this
+    # rank owns them; one process owns every particle, so they are rigid_pins' own
+    from perifrac.build import build_model
+    from perifrac.solvers.static import distributed_pins
+
+    model = build_model(from_mapping(plate_case()))  # free: 3-2-1 pins
+    fixed = model.conditions.fixed.astype(bool)
+    pins = rigid_pins(model.lattice.points, fixed)
+    assert pins.size == 3
+    assert np.array_equal(distributed_pins(model, fixed), pins)
+
+
+def test_rigid_modes_about_their_own_mean_are_the_default():
+    pts = np.random.default_rng(2).random((40, 3))
+    assert np.array_equal(rigid_modes(pts, pts.mean(axis=0)), rigid_modes(pts))
+
+
+def test_several_ranks_need_petsc_and_petsc_takes_brittle_bonds_only():
+    # the refusals before a run (StaticSolve.check_ranks, check_petsc), each one line naming
+    # the key: several ranks with another linear solver, path following on several ranks,
+    # softening bonds with PETSc (in one process too)
+    from perifrac.schema import StaticSolver
+    from perifrac.solvers.static import StaticSolve
+    from tests.conftest import softening_notched_bar
+
+    with pytest.raises(CaseError, match="petsc") as err:
+        StaticSolve.check_ranks(StaticSolver(type="static"), 2)
+    assert err.value.key == "solver.linear_solver"
+    StaticSolve.check_ranks(StaticSolver(type="static", linear_solver="petsc"), 2)  # taken
+    StaticSolve.check_ranks(StaticSolver(type="static"), 1)
+    data = softening_notched_bar()
+    data["solver"]["linear_solver"] = "petsc"
+    with pytest.raises(CaseError, match="path following runs on one process") as err:
+        StaticSolve.check_ranks(from_mapping(data).solver, 2)
+    assert err.value.key == "solver.control"
+    data["solver"].pop("control")
+    with pytest.raises(CaseError, match="softening bonds with solver.linear_solver: petsc"):
+        run_case(from_mapping(data), None)

@@ -1,0 +1,173 @@
+"""The static solver's linear system on PETSc (``solver.linear_solver: petsc``): a distributed
+matrix and KSP, on one rank or many.
+
+Each rank holds the rows of its owned particles' free degrees of freedom (the partition's
+rows, :class:`perifrac.parallel.partition.LocalModel`). PETSc numbers the unknowns in
+contiguous blocks, one per rank in rank order; the partition's global particle ids are not
+contiguous, so :class:`PetscSystem` numbers its owned free unknowns from the rank's offset
+and sends the numbers to the ranks that hold those particles as ghosts (the halo, as it
+sends u). A rank's rows of A, assembled over its own bond entries, go straight into a
+PETSc MPIAIJ matrix in that numbering; KSP solves A x = b by conjugate gradients,
+preconditioned by GAMG with the rigid-body modes about the whole body's mean position as
+its near-null space (the same class as ``linear_solver: amg-cg``).
+
+Reuse across the breaking re-solves of one load: the matrix is assembled again for every new
+set of bond states, and the preconditioner of the last setup is kept for it while a solve
+takes at most :data:`PC_REUSE_ITERATIONS` iterations (bonds broken at a crack tip change A
+little: the serial solver's "CG on a stale factor" policy, with GAMG in place of the
+factor).
+
+petsc4py is imported here only: a serial run never loads it.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import scipy.sparse as sp
+
+from perifrac.solvers.linear import CG_RTOL
+from perifrac.solvers.rigid import rigid_modes
+
+if TYPE_CHECKING:
+    from perifrac.model import Model
+
+#: the most CG iterations of one PETSc solve; a solve that needs more fails (a RuntimeError,
+#: as a factorisation of a singular matrix does: the load fails)
+PETSC_MAXITER = 2000
+#: a kept preconditioner is set up anew after a solve that took more CG iterations than this
+#: (a fresh GAMG setup costs about as much as 10-20 of its iterations on a lattice)
+PC_REUSE_ITERATIONS = 200
+
+
+class PetscSystem:
+    """A on the free unknowns of the whole body, distributed over the ranks of ``model``.
+
+    Parameters
+    ----------
+    model
+        The rank's model (a serial model gives one rank's system, for tests).
+    free
+        The flat local degrees of freedom this rank solves for: free unknowns of its owned
+        particles, ascending.
+    """
+
+    def __init__(self, model: Model, free: np.ndarray):
+        from petsc4py import PETSc
+
+        self.PETSc = PETSc
+        self.model = model
+        self.free = np.asarray(free, dtype=np.int64)
+        comm = model.comm
+        self.petsc_comm = PETSc.Comm(comm.raw) if comm.size > 1 else PETSc.COMM_SELF
+        sizes = [int(v) for v in comm.concat([int(self.free.size)])]
+        self.first = sum(sizes[: comm.rank])
+        self.total = sum(sizes)
+        n, d = model.n, model.dim
+        number = np.full((n, d), -1.0)  # exact in float64 below 2^53 unknowns
+        number.reshape(-1)[self.free] = self.first + np.arange(self.free.size)
+        model.exchange(number)  # the ghosts' numbers, from their owners
+        #: every local degree of freedom's PETSc index, -1 where it is not an unknown
+        self.index = number.reshape(-1).astype(np.int64)
+        self._null = self._near_null()
+        self.ksp = None
+        self.matrix = None
+        self.iterations = 0
+        self.setups = 0
+        self._last = 0  # iterations of the last solve
+
+    def _near_null(self):
+        """The rigid-body modes on the free unknowns, about the whole body's mean position,
+        orthonormal over all ranks (Cholesky of their Gram matrix, summed in rank order)."""
+        m = self.model
+        own = m.lattice.points[: m.n_owned]
+        centre = np.asarray(m.comm.sum(own.sum(axis=0))) / m.comm.sum(float(own.shape[0]))
+        modes = rigid_modes(m.lattice.points, centre)[self.free]
+        gram = np.asarray(m.comm.sum(modes.T @ modes))
+        keep = np.diag(gram) > 0.0
+        modes, gram = modes[:, keep], gram[np.ix_(keep, keep)]
+        low = np.linalg.cholesky(gram)
+        return np.linalg.solve(low, modes.T).T  # B L^-T: B^T B = I over the ranks
+
+    def assemble(self, a: sp.csr_matrix) -> None:
+        """Take A from the rank's rows ``a`` (local n d x n d, columns the local degrees of
+        freedom, owned and ghost) into the distributed matrix: its free rows, the columns
+        of the unknowns in PETSc's numbering (prescribed ones are not unknowns); a loose
+        unknown (zero diagonal: every bond broken) gets the whole body's mean diagonal, as
+        the serial solver's (:meth:`perifrac.solvers.static.StaticSolve._assemble`)."""
+        PETSc = self.PETSc
+        rows = sp.csr_matrix(a)[self.free].tocoo()
+        cols = self.index[rows.col]
+        keep = cols >= 0
+        local = sp.csr_matrix(
+            (rows.data[keep], (rows.row[keep], cols[keep])), shape=(self.free.size, self.total)
+        )
+        diag = np.zeros(self.free.size)
+        mine = local[np.arange(self.free.size), self.first + np.arange(self.free.size)]
+        diag[:] = np.asarray(mine).reshape(-1)
+        loose = diag == 0.0
+        comm = self.model.comm
+        count = comm.sum(float(np.count_nonzero(~loose)))
+        shift = comm.sum(float(diag[~loose].sum())) / count if count else 1.0
+        if comm.any(bool(loose.any())):
+            at = np.flatnonzero(loose)
+            extra = sp.csr_matrix(
+                (np.full(at.size, shift), (at, self.first + at)), shape=local.shape
+            )
+            local = (local + extra).tocsr()
+        local.sum_duplicates()
+        local.sort_indices()
+        size = ((self.free.size, self.total), (self.free.size, self.total))
+        csr = (
+            local.indptr.astype(PETSc.IntType),
+            local.indices.astype(PETSc.IntType),
+            local.data,
+        )
+        mat = PETSc.Mat().createAIJ(size=size, csr=csr, comm=self.petsc_comm)
+        mat.setOption(PETSc.Mat.Option.SPD, True)
+        vectors = []
+        for k in range(self._null.shape[1]):
+            v = mat.createVecLeft()
+            v.array[:] = self._null[:, k]
+            vectors.append(v)
+        mat.setNearNullSpace(PETSc.NullSpace().create(vectors=vectors, comm=self.petsc_comm))
+        self.matrix = mat
+        if self.ksp is None or self._last > PC_REUSE_ITERATIONS:
+            self._setup(mat)
+        else:  # the last preconditioner, for the matrix of the bonds broken since
+            self.ksp.setOperators(mat, self.pc_matrix)
+        self.loose = loose
+
+    def _setup(self, mat) -> None:
+        PETSc = self.PETSc
+        ksp = PETSc.KSP().create(self.petsc_comm)
+        ksp.setOperators(mat)
+        ksp.setType("cg")
+        ksp.setNormType(PETSc.KSP.NormType.UNPRECONDITIONED)  # rtol on |b - A x| / |b|
+        ksp.getPC().setType("gamg")
+        ksp.setTolerances(rtol=CG_RTOL, atol=0.0, max_it=PETSC_MAXITER)
+        ksp.setFromOptions()
+        ksp.setUp()
+        self.ksp, self.pc_matrix = ksp, mat
+        self.setups += 1
+
+    def solve(self, rhs: np.ndarray, rtol: float = CG_RTOL) -> np.ndarray:
+        """A x = rhs on the rank's unknowns (shape (free,)), to ``rtol`` relative (collective;
+        raises RuntimeError on every rank where KSP diverges)."""
+        b = self.matrix.createVecLeft()
+        x = self.matrix.createVecRight()
+        b.array[:] = rhs
+        self.ksp.setTolerances(rtol=max(rtol, CG_RTOL))  # PETSC_OPTIONS keep the rest
+        self.ksp.solve(b, x)
+        reason = self.ksp.getConvergedReason()  # the same on every rank: KSP's reductions
+        self._last = self.ksp.getIterationNumber()
+        self.iterations += self._last
+        if reason <= 0:
+            raise RuntimeError(
+                f"PETSc's KSP (CG, GAMG) did not converge: reason {reason} after "
+                f"{self._last} iterations"
+            )
+        out = x.array.copy()
+        out[self.loose] = 0.0  # loose particles stay put
+        return out

@@ -1,0 +1,170 @@
+"""The static solver on PETSc (issue 34): serially and on 2 MPI ranks, against PARDISO.
+
+CG with GAMG solves to a relative residual of 1e-12 (``linear.CG_RTOL``), so the PETSc runs
+agree with the direct solve to round-off of that order, not bitwise: the tip displacements
+are compared to 1e-8 relative (the issue's bound). The critical-load search takes the same
+loads and breaks the same bonds, as its decisions are far from round-off.
+
+Marked ``petsc``: run by ``make test-petsc`` (after ``make petsc``), not by ``make test``.
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from perifrac.case import from_mapping, load_case
+from perifrac.run import run_case
+from tests.parallel.test_mpi import DRIVER, HAVE_MPI4PY, MPIEXEC, RANKS, ROOT, SRC
+
+try:
+    import petsc4py  # noqa: F401
+
+    HAVE_PETSC = True
+except ImportError:
+    HAVE_PETSC = False
+
+pytestmark = [
+    pytest.mark.petsc,
+    pytest.mark.skipif(
+        not (HAVE_PETSC and HAVE_MPI4PY and Path(MPIEXEC).is_file()),
+        reason="needs petsc4py, mpi4py and mpiexec (`make petsc`)",
+    ),
+]
+
+#: the issue's bound on the PETSc runs' tip displacement against PARDISO's, relative
+AGREE = 1e-8
+PETSC = ["solver.linear_solver=petsc"]
+
+
+def cantilever() -> tuple[str, list[str]]:
+    """The flagship cantilever (paper section 4.1) at dx = 4 mm: 12,500 particles."""
+    return str(Path(ROOT) / "examples" / "cantilever_elastic.yaml"), ["discretization.dx=0.004"]
+
+
+def block_with_hole() -> dict:
+    """A 3D block 40 x 20 x 10 mm with a through hole of 5 mm radius along z, clamped on a
+    fictitious layer at its left end, its right end loaded in tension and bending."""
+    return {
+        "name": "block_hole",
+        "dimension": "3d",
+        "geometry": {
+            "size": [0.04, 0.02, 0.01],
+            "holes": [{"center": [0.02, 0.01, 0.005], "radius": 0.005, "axis": "z"}],
+            "fictitious_layers": ["left"],
+        },
+        "discretization": {"dx": 0.001},
+        "material": {"youngs_modulus": 22e9, "density": 2400.0, "fracture_energy": 110.0},
+        "sets": {"clamp": {"fictitious": "left"}, "end": {"boundary": "right"}},
+        "boundary_conditions": [
+            {
+                "type": "displacement",
+                "set": "clamp",
+                "ux": 0.0,
+                "uy": 0.0,
+                "uz": 0.0,
+                "scale": "none",
+            },  # fmt: skip
+            {"type": "force", "set": "end", "total": [200.0, 0.0, -30.0]},
+        ],
+        "probes": [{"name": "tip", "point": [0.04, 0.01, 0.005]}],
+        "solver": {"type": "static", "increments": 1},
+        "output": {"vtk_frames": 2, "plots": False},
+    }
+
+
+def plate_search() -> tuple[str, list[str]]:
+    """The mode I plate's critical-load search (paper section 4.3) at dx = 4 mm: 6,400
+    particles, held by the rigid-body pins."""
+    return str(Path(ROOT) / "examples" / "mode1_plate.yaml"), ["discretization.dx=0.004"]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Each case serially with PARDISO and with PETSc (in this process), and on 2 ranks with
+    PETSc, the 2-rank runs in one launch."""
+    root = tmp_path_factory.mktemp("petsc")
+    cmds = []
+    for name, example in (("cantilever", cantilever), ("search", plate_search)):
+        path, sets = example()
+        run_case(load_case(path, sets), root / name / "pardiso")
+        run_case(load_case(path, [*sets, *PETSC]), root / name / "petsc")
+        flags = [a for s in [*sets, *PETSC] for a in ("--set", s)]
+        cmds.append(["run", path, *flags, "--out", str(root / name / "mpi"), "--quiet"])
+    for name, make in (("block_hole", block_with_hole),):
+        data = make()
+        run_case(from_mapping(data), root / name / "pardiso")
+        data["solver"]["linear_solver"] = "petsc"
+        run_case(from_mapping(data), root / name / "petsc")
+        case = root / f"{name}.yaml"
+        case.write_text(yaml.safe_dump(data))
+        cmds.append(["run", str(case), "--out", str(root / name / "mpi"), "--quiet"])
+    args = [a for cmd in cmds for a in [*cmd, "--"]]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
+    out = subprocess.run(
+        [MPIEXEC, "-n", str(RANKS), sys.executable, DRIVER, *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
+    assert out.returncode == 0, out.stdout + out.stderr
+    codes = json.loads(out.stdout.strip().splitlines()[-1])["codes"]
+    assert codes == [0] * len(cmds), out.stderr
+    return root
+
+
+def _summary(run: Path) -> dict:
+    return json.loads((run / "summary.json").read_text())
+
+
+@pytest.mark.parametrize("name", ["cantilever", "block_hole"])
+def test_the_tip_moves_as_with_pardiso_on_one_and_two_ranks(runs, name):
+    direct = _summary(runs / name / "pardiso")
+    assert direct["solver_info"]["linear_solver"] == "pardiso"
+    ref = direct["probes"]["tip"]
+    size = max(abs(v) for v in ref.values())
+    assert size > 0.0
+    for run, ranks in (("petsc", 1), ("mpi", RANKS)):
+        s = _summary(runs / name / run)
+        info = s["solver_info"]
+        assert info["linear_solver"] == "petsc"
+        assert info.get("ranks") == ranks
+        for key, value in ref.items():
+            assert abs(s["probes"]["tip"][key] - value) <= AGREE * size, (run, key)
+
+
+def test_the_critical_load_search_breaks_the_same_bonds_on_two_ranks(runs):
+    direct = _summary(runs / "search" / "pardiso")
+    assert direct["critical_load"]["value"] is not None
+    assert direct["broken_bonds"] > 0
+    for run in ("petsc", "mpi"):
+        s = _summary(runs / "search" / run)
+        for key in ("value", "last_stable", "first_damage", "max_new_broken", "failure_rule"):
+            assert s["critical_load"][key] == direct["critical_load"][key], (run, key)
+        assert s["broken_bonds"] == direct["broken_bonds"], run
+
+
+def test_a_ksp_that_diverges_ends_every_rank_in_one_line(tmp_path):
+    # PETSc's own option caps CG at 2 iterations: KSP fails on every rank at once (its
+    # reductions), the load fails, and the run ends without a hang
+    data = block_with_hole()
+    data["solver"]["linear_solver"] = "petsc"
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]), PETSC_OPTIONS="-ksp_max_it 2")
+    argv = ["run", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o"), "--quiet"]
+    code = f"from perifrac.cli import main\nraise SystemExit(main({argv!r}))\n"
+    out = subprocess.run(
+        [MPIEXEC, "-n", str(RANKS), sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,  # a hang would run until this
+    )
+    assert out.returncode != 0
+    lines = [ln for ln in out.stderr.splitlines() if "KSP" in ln]
+    assert len(lines) == 1, out.stderr
