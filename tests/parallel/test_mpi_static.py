@@ -14,6 +14,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -147,6 +148,13 @@ def test_the_critical_load_search_breaks_the_same_bonds_on_two_ranks(runs):
         for key in ("value", "last_stable", "first_damage", "max_new_broken", "failure_rule"):
             assert s["critical_load"][key] == direct["critical_load"][key], (run, key)
         assert s["broken_bonds"] == direct["broken_bonds"], run
+        # the datum: the same free rigid motion removed, by the whole body's reductions
+        removed, serial = s["solver_info"]["rigid_motion_removed"], direct["solver_info"]
+        assert removed["removals"] == serial["rigid_motion_removed"]["removals"] > 0, run
+        for key in ("translation", "rotation"):
+            got, want = np.array(removed[key]), np.array(serial["rigid_motion_removed"][key])
+            assert np.abs(got - want).max() <= 1e-6 * np.abs(want).max(), (run, key)
+        assert s["solver_info"]["pin_reaction"] == pytest.approx(serial["pin_reaction"], 1e-6)
 
 
 def test_a_ksp_that_diverges_ends_every_rank_in_one_line(tmp_path):

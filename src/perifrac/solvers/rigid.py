@@ -63,6 +63,14 @@ def scaled_modes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return modes / scale, scale
 
 
+#: the eigenvalue of the held rows' Gram matrix, relative to its largest, below which a
+#: combination of modes moves no held degree of freedom (:class:`DistributedFreeMotion`):
+#: the Gram matrix squares the singular values, and its eigenvalues' round-off is the machine
+#: epsilon times the largest (2e-16), so 1e-12 (a singular value 1e-6 of the largest) keeps
+#: 4 digits above it
+FREE_RANK_TOL = 1e-12
+
+
 def free_basis(modes: np.ndarray, fixed: np.ndarray) -> np.ndarray:
     """The combinations of ``modes`` (n d, m) that move no degree of freedom in ``fixed``
     (n d,) bool: an orthonormal basis, shape (m, k), k = 0 where the supports hold every
@@ -234,6 +242,59 @@ class FreeMotion:
         part = self.modes @ (coefficients * self.scale)
         part[self.held] = 0.0
         u.reshape(-1)[:] -= part
+
+
+class DistributedFreeMotion(FreeMotion):
+    """:class:`FreeMotion` of the whole body on a rank of a parallel run: ``points``,
+    ``fixed`` and ``weights`` are the rank's owned rows (its ghosts left out), and every sum
+    and maximum over the particles goes through ``comm`` (the same numbers on every rank).
+    The modes turn about the whole body's mean position and are scaled by the whole body's
+    largest entries, the free basis is the null space of the held rows' Gram matrix summed
+    over the ranks: the serial class's motions, to round-off."""
+
+    def __init__(self, points, fixed, weights, comm):
+        n, d = points.shape
+        self.dim, self.comm, self.owned = d, comm, n
+        centre = np.asarray(comm.sum(points.sum(axis=0))) / comm.sum(float(n))
+        modes = rigid_modes(points, centre)
+        scale = np.asarray(comm.max(np.abs(modes).max(axis=0, initial=0.0)))
+        scale = np.where(scale > 0, scale, 1.0)
+        self.modes, self.scale = modes / scale, scale
+        self.held = fixed.reshape(-1).astype(bool)
+        held = self.modes[self.held]
+        gram = np.asarray(comm.sum(held.T @ held))
+        values, vectors = np.linalg.eigh(gram)
+        top = max(float(values.max()), 0.0)
+        small = values <= FREE_RANK_TOL * top
+        self.basis = vectors[:, small] if top > 0.0 else np.eye(modes.shape[1])
+        self.motions = self.modes @ self.basis
+        self.weights = None if weights is None else np.repeat(weights, d)
+
+    def _fit(self, columns: np.ndarray, u: np.ndarray) -> np.ndarray:
+        wc = columns if self.weights is None else columns * self.weights[:, None]
+        return np.linalg.solve(np.asarray(self.comm.sum(wc.T @ columns)),
+                               np.asarray(self.comm.sum(wc.T @ u)))  # fmt: skip
+
+    def measure(self, u: np.ndarray) -> tuple[np.ndarray, float]:
+        flat = u[: self.owned].reshape(-1)
+        if self.free == 0:
+            return np.zeros(self.modes.shape[1]), 0.0
+        own = self.basis @ self._fit(self.motions, flat)
+        rigid = self.comm.max(float(np.linalg.norm((self.modes @ own).reshape(-1, self.dim),
+                                                   axis=1).max(initial=0.0)))  # fmt: skip
+        whole = self.modes @ self._fit(self.modes, flat)
+        left = np.linalg.norm((flat - whole).reshape(-1, self.dim), axis=1).max(initial=0.0)
+        deformation = self.comm.max(float(left))
+        if deformation > 0.0:
+            fraction = float(rigid / deformation)
+        else:
+            fraction = np.inf if rigid > 0.0 else 0.0
+        return own / self.scale, fraction
+
+    def remove(self, u: np.ndarray, coefficients: np.ndarray) -> None:
+        part = self.modes @ (coefficients * self.scale)
+        part[self.held] = 0.0
+        u[: self.owned].reshape(-1)[:] -= part  # the ghosts follow at the next exchange
 
 
 def as_report(coefficients: np.ndarray, dim: int) -> dict[str, list[float]]:

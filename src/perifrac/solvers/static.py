@@ -72,6 +72,7 @@ from perifrac.solvers.forcing import Outcome, evaluate_force
 from perifrac.solvers.quasi_static import QuasiStaticSolver
 from perifrac.solvers.rigid import (
     RIGID_LEFTOVER,
+    DistributedFreeMotion,
     FreeMotion,
     as_report,
     rigid_modes,
@@ -532,11 +533,14 @@ class StaticSolve(QuasiStaticSolver):
         #: was removed of them (_drop_rigid): the sum of the removed motions' coefficients
         #: (perifrac.solvers.rigid.FreeMotion.measure), the removals, and the largest one
         #: before its removal as a fraction of the deformation
-        self.rigid = (
-            FreeMotion(model.lattice.points, fixed, model.lattice.volumes)
-            if pins.size and not distributed
-            else None
-        )
+        self.rigid = None
+        if distributed and model.comm.any(bool(pins.size)):  # the whole body's, by reductions
+            own = model.n_owned
+            volumes = None if model.lattice.volumes is None else model.lattice.volumes[:own]
+            points = model.lattice.points[:own]
+            self.rigid = DistributedFreeMotion(points, fixed[:own], volumes, model.comm)
+        elif pins.size:
+            self.rigid = FreeMotion(model.lattice.points, fixed, model.lattice.volumes)
         self.rigid_removed = np.zeros(3 if d == 2 else 6)
         self.rigid_removals = 0
         self.rigid_largest = 0.0

@@ -447,3 +447,26 @@ def test_several_ranks_need_petsc_and_petsc_takes_brittle_bonds_only():
     data["solver"].pop("control")
     with pytest.raises(CaseError, match="softening bonds with solver.linear_solver: petsc"):
         run_case(from_mapping(data), None)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_the_whole_bodys_free_motion_on_one_rank_is_the_serial_one(dim):
+    # rigid.DistributedFreeMotion: its reductions over one process give FreeMotion's fit
+    # (the free basis from the held rows' Gram matrix instead of their SVD: the same span)
+    from perifrac.serial import SERIAL
+    from perifrac.solvers.rigid import DistributedFreeMotion, FreeMotion
+
+    rng = np.random.default_rng(3)
+    pts = rng.random((60, dim))
+    fixed = np.zeros((60, dim), dtype=bool)
+    fixed[0, 0] = True  # one held component: the other motions stay free
+    u = 1e-3 * rng.standard_normal((60, dim)) + 0.01 * rigid_modes(pts)[:, -1].reshape(60, dim)
+    serial, whole = FreeMotion(pts, fixed, None), DistributedFreeMotion(pts, fixed, None, SERIAL)
+    assert whole.free == serial.free == (2 if dim == 2 else 5)
+    (c1, f1), (c2, f2) = serial.measure(u), whole.measure(u)
+    np.testing.assert_allclose(c2, c1, rtol=1e-10, atol=1e-14)
+    assert f2 == pytest.approx(f1, rel=1e-10)
+    a, b = u.copy(), u.copy()
+    serial.remove(a, c1)
+    whole.remove(b, c2)
+    np.testing.assert_allclose(b, a, rtol=0.0, atol=1e-13)
