@@ -1,5 +1,5 @@
-"""What perifrac sets and reads of the process it runs in: the CLI's environment defaults and
-the peak memory.
+"""What perifrac sets and reads of the process it runs in: the CLI's environment defaults, the
+peak memory and the memory available.
 
 ``import perifrac`` changes nothing in the environment. The ``perifrac`` command owns its
 process and sets :data:`CLI_ENVIRONMENT` there before any parallel loop starts; a Python
@@ -44,3 +44,15 @@ def peak_rss_mb() -> float | None:
         return None
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return peak * _MAXRSS_UNIT.get(sys.platform, _KIB) / _MIB
+
+
+def available_memory() -> int:
+    """Memory available to a new allocation, bytes (MemAvailable, else physical memory)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")

@@ -26,6 +26,7 @@ from perifrac.errors import CaseError
 from perifrac.geometry.files import read_body
 from perifrac.geometry.shapes import body_extent
 from perifrac.material.calibration import lattice_offsets
+from perifrac.process import available_memory
 from perifrac.schema import Case
 from perifrac.solvers.interface import Work
 from perifrac.solvers.registry import solver_class
@@ -165,18 +166,6 @@ def check_work(parts: list[Work], *, force: bool = False) -> float:
             "(use --force to run it anyway)",
         )
     return total
-
-
-def available_memory() -> int:
-    """Memory available to a new allocation, bytes (MemAvailable, else physical memory)."""
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
 
 
 def _gib(x: float) -> str:

@@ -17,21 +17,30 @@ PIN = json.loads(PINNED.read_text())
 #: and float64 sums in another order move it by 3e-14 (measured: the five static pins made on
 #: znver3, run on an Intel Xeon), far below any solver tolerance
 RESIDUAL_ABS = 1.0e-12
+#: on another CPU, a probe's displacement is compared to 1e-9 of the run's largest
+#: displacement as well as to 1e-9 of itself: a component that is zero by symmetry is
+#: round-off of the solve (the 3D bar's tip uz: 5.4e-20 m on znver3, -8.0e-21 m on znver5,
+#: against a 6.9e-4 m deflection)
+PROBE_REL_TO_LARGEST = 1.0e-9
 
 
-def _close(got, want, path="summary"):
+def _close(got, want, path="summary", largest=0.0):
     """Assert nested summaries agree: strings and integers exactly, floats to 1e-9 (the
-    residual, round-off, to :data:`RESIDUAL_ABS`)."""
+    residual, round-off, to :data:`RESIDUAL_ABS`; a probe's displacement to
+    :data:`PROBE_REL_TO_LARGEST` of ``largest``, the run's largest displacement, too)."""
     if isinstance(want, dict):
         assert sorted(got) == sorted(want), path
         for key in want:
-            _close(got[key], want[key], f"{path}.{key}")
+            _close(got[key], want[key], f"{path}.{key}", largest)
     elif isinstance(want, list):
         assert len(got) == len(want), path
         for i, (g, w) in enumerate(zip(got, want, strict=True)):
-            _close(g, w, f"{path}[{i}]")
+            _close(g, w, f"{path}[{i}]", largest)
     elif isinstance(want, float) and path == "summary.residual":
         assert got == pytest.approx(want, rel=0.0, abs=RESIDUAL_ABS), path
+    elif isinstance(want, float) and path.startswith("summary.probes."):
+        floor = PROBE_REL_TO_LARGEST * largest
+        assert got == pytest.approx(want, rel=1e-9, abs=max(floor, 1e-300)), path
     elif isinstance(want, float):
         assert got == pytest.approx(want, rel=1e-9, abs=1e-300), path
     else:
@@ -50,7 +59,9 @@ def test_example_matches_its_pin(name):
     if same_cpu:
         assert got == want
     else:
-        _close(got["summary"], want["summary"])
+        moved = want["summary"].get("max_abs_displacement") or {}
+        largest = max((abs(v) for v in moved.values() if isinstance(v, float)), default=0.0)
+        _close(got["summary"], want["summary"], largest=largest)
 
 
 def test_bilinear_softening_at_s_y_equal_to_s_c_is_the_brittle_pin():

@@ -172,6 +172,41 @@ def _reproducible_mkl(libmkl) -> None:
         libmkl.MKL_CBWR_Set(MKL_CBWR_AUTO)
 
 
+def pardiso_memory(a: sp.csr_matrix) -> tuple[int, int]:
+    """(bytes, factor entries) that PARDISO's Cholesky factorisation of the symmetric
+    positive definite ``a`` needs, from its symbolic analysis alone (phase 11: the
+    reordering and the factor's structure, no numbers): MKL's peak memory report,
+    max(iparm 15, iparm 16 + iparm 17) KB, and the entries of the factor (iparm 18).
+
+    Measured on the 3D block of benchmarks/bench_petsc.py (dx = 2 mm, m = 3, 2 cores): at
+    88k unknowns the report is 2602 MB and the factorisation grew the peak RSS by 2029 MB
+    (its factor's 267M entries: 2034 MB), an upper bound by 28 %; at 475k unknowns (161M
+    matrix entries) it is 28522 MB, found in 34 s.
+
+    The analysis takes a fraction of a factorisation's time and memory (a few matrix
+    copies), so a factor that does not fit is refused before it is tried
+    (:meth:`perifrac.solvers.static.StaticSolve.check`)."""
+    import pypardiso
+
+    upper = sp.triu(a, format="csr")
+    upper.sort_indices()
+    with _known_mkl():
+        solver = pypardiso.PyPardisoSolver(mtype=2, size_limit_storage=0)
+    _remember_mkl(solver.libmkl)
+    _reproducible_mkl(solver.libmkl)
+    solver.set_iparm(34, PARDISO_CNR_THREADS)  # the factorisation's own setting (PardisoFactor)
+    solver._check_A(upper)
+    solver.set_phase(11)  # analysis: reordering and symbolic factorisation
+    try:
+        solver._call_pardiso(upper, np.zeros((upper.shape[0], 1)))
+        iparm = solver.iparm.astype(np.int64)
+        kib = max(iparm[14], iparm[15] + iparm[16])
+        # MKL counts the factor's entries in a 32-bit int: read unsigned (exact below 2^32)
+        return int(kib) * 1024, int(solver.iparm[17:18].view(np.uint32)[0])
+    finally:
+        solver.free_memory(everything=True)
+
+
 class CholmodFactor(Factor):
     name = "cholmod"
 

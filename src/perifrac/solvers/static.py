@@ -59,6 +59,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from perifrac import process
 from perifrac.bonds.arrays import BROKEN, INTACT
 from perifrac.contact import Platens, ShortRange, check_start
 from perifrac.damage.softening import MAX_STRETCH
@@ -89,6 +90,10 @@ if TYPE_CHECKING:
 #: entries, :data:`perifrac.resources.BYTES_PER_ENTRY`): (2958 - 631) MB / 5.57M = 418 B per
 #: entry; 450 with margin
 BYTES_PER_ENTRY = 450
+#: matrix entries above which the static solver asks PARDISO's symbolic analysis for the
+#: memory of its factor before the run (check_direct_memory); below it the model's own
+#: estimate (BYTES_PER_ENTRY) holds: the 1 mm cantilever (2D, 22M entries) factors in 2.3 GB
+DIRECT_CHECK_ENTRIES = 50_000_000
 #: PCG iterations with a stale factorisation beyond which that solve stops and the matrix is
 #: factored anew
 REFACTOR_AFTER = 40
@@ -304,6 +309,38 @@ def check_petsc(model: Model) -> None:
         )
 
 
+def check_direct_memory(model: Model, asked: str) -> None:
+    """Refuse, before the run starts, a stiffness matrix whose PARDISO factor would not fit
+    in the memory available: PARDISO's own estimate from its symbolic analysis
+    (:func:`perifrac.solvers.linear.pardiso_memory`), taken where the matrix has more than
+    :data:`DIRECT_CHECK_ENTRIES` entries (the analysis costs about a matrix assembly: 34 s
+    at 161M entries). A 3D lattice's factor fills in far beyond its matrix (the block of
+    benchmarks/bench_petsc.py at dx = 2 mm: 161M matrix entries, 3.3G factor entries, 28 GB),
+    so that a case that fits in memory as a model can still not be factored; PETSc's CG
+    (``linear_solver: petsc``, on MPI ranks) needs the matrix and its multigrid only."""
+    d = model.dim
+    entries = (model.bonds.arrays.indices.size + model.n) * d * d
+    if entries <= DIRECT_CHECK_ENTRIES:
+        return
+    a = stiffness_matrix(model, model.bonds.state0)
+    free = ~model.conditions.fixed.astype(bool).ravel()
+    a = a[free][:, free].tocsr()
+    need, factor_entries = linear.pardiso_memory(a)
+    unknowns, nnz = a.shape[0], a.nnz
+    del a  # the estimate is against the memory the run then has
+    avail = process.available_memory()
+    if need > avail:
+        raise CaseError(
+            "solver.linear_solver",
+            asked,
+            f"PARDISO would need about {need / 2**30:.1f} GiB to factor the stiffness matrix "
+            f"({unknowns} unknowns, {nnz} entries, {factor_entries} in its factor: its "
+            f"symbolic analysis), {avail / 2**30:.1f} GiB available: set "
+            "solver.linear_solver: petsc (conjugate gradients, `make petsc`) and run it on "
+            "MPI ranks (docs/parallel.md)",
+        )
+
+
 def distributed_pins(model: Model, fixed: np.ndarray) -> np.ndarray:
     """:func:`rigid_pins` of the whole body on a rank of a parallel run: chosen on the whole
     body (the same on every rank), the flat local indices of those on this rank's owned
@@ -481,9 +518,11 @@ class StaticSolve(QuasiStaticSolver):
         if not model.settings.impactors:  # platens may hold what no condition does: soft pins
             check_supports(model)
         try:
-            linear.choose(spec.linear_solver, model.n * model.dim)
+            method = linear.choose(spec.linear_solver, model.n * model.dim)
         except ValueError as exc:
             raise CaseError("solver.linear_solver", spec.linear_solver, str(exc)) from None
+        if method == "pardiso" and model.comm.size == 1:
+            check_direct_memory(model, spec.linear_solver)
 
     @classmethod
     def matrix_reach(cls, spec: StaticSolver, tangent_reach: float) -> float:

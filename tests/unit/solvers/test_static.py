@@ -470,3 +470,52 @@ def test_the_whole_bodys_free_motion_on_one_rank_is_the_serial_one(dim):
     serial.remove(a, c1)
     whole.remove(b, c2)
     np.testing.assert_allclose(b, a, rtol=0.0, atol=1e-13)
+
+
+def _clamped_block(solver: dict) -> dict:
+    """:func:`end_loaded_plate` in 3D (40 x 20 x 16 mm at dx = 2 mm): clamped on the left,
+    pulled along x on the right."""
+    data = end_loaded_plate(solver)
+    data["dimension"] = "3d"
+    data["geometry"]["size"] = [0.04, 0.02, 0.016]
+    data["boundary_conditions"][0]["uz"] = 0.0
+    data["boundary_conditions"][1]["total"] = [1.0e3, 0.0, 0.0]
+    return data
+
+
+def test_pardiso_memory_bounds_its_factor():
+    # PARDISO's symbolic analysis (phase 11) of the 3D block: its factor holds A's upper
+    # triangle and more (fill), and its peak memory report holds the factor's numbers
+    if not linear.available("pardiso"):
+        pytest.skip("pardiso not installed")
+    from perifrac.build.assembly import build_model
+    from perifrac.solvers.static import stiffness_matrix
+
+    model = build_model(from_mapping(_clamped_block({"type": "static"})))
+    a = stiffness_matrix(model, model.bonds.state0)
+    free = ~model.conditions.fixed.astype(bool).ravel()
+    a = a[free][:, free].tocsr()
+    need, factor_entries = linear.pardiso_memory(a)
+    assert factor_entries > sp.triu(a).nnz
+    assert need >= 8 * factor_entries
+
+
+def test_a_factor_that_would_not_fit_is_refused_before_the_run(monkeypatch):
+    # StaticSolve.check (in prepare, before anything is written) asks PARDISO's analysis
+    # above DIRECT_CHECK_ENTRIES: here for every matrix, with the memory available made
+    # 1 MiB; a one-line CaseError naming the key and PETSc (force lifts the model's own
+    # estimate, perifrac.resources, only)
+    if not linear.available("pardiso"):
+        pytest.skip("pardiso not installed")
+    from perifrac import process
+    from perifrac.run.preparation import prepare
+    from perifrac.solvers import static
+
+    monkeypatch.setattr(static, "DIRECT_CHECK_ENTRIES", 0)
+    data = _clamped_block({"type": "static", "linear_solver": "pardiso"})
+    prepare(from_mapping(data))  # it fits in the memory there is
+    monkeypatch.setattr(process, "available_memory", lambda: 2**20)
+    with pytest.raises(CaseError, match=r"PARDISO would need about .* GiB.*petsc") as err:
+        prepare(from_mapping(data), force=True)
+    assert err.value.key == "solver.linear_solver"
+    assert "\n" not in str(err.value)
