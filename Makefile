@@ -64,6 +64,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_lps_static.py
 	$(BIN)/python benchmarks/bench_path.py
 	$(BIN)/python benchmarks/bench_growth.py
+	$(BIN)/python benchmarks/bench_petsc.py
 
 # the peer code for the throughput comparison: LAMMPS with PERI and Open MPI, from Debian
 bench-peers:

@@ -39,7 +39,7 @@ CHILD = """
 import hashlib, json, sys, time
 from perifrac.case import load_case
 from perifrac.run import run_case
-from perifrac.solvers import linear, static
+from perifrac.solvers import linear, static, systems
 config = sys.argv[1]
 sets = ["discretization.dx=" + sys.argv[3], "solver.post_failure=null",
         "output={vtk: false, plots: false}"]
@@ -47,11 +47,11 @@ if config == "elastic":  # one increment at the reference load, no bond breaks
     sets += ["solver.load_control=null", "solver.increments=1",
              "material.critical_stretch={source: none}"]
 if config in ("cg", "legacy"):  # no low-rank correction: CG on the stale factor
-    static.LOW_RANK_MAX = 0
+    systems.LOW_RANK_MAX = 0
 if config == "legacy":  # the rules before the inexact-Newton CG
     linear.PARDISO_REFINEMENT = 2
     static.FORCING = linear.CG_RTOL  # CG always to CG_RTOL
-    static.STALE_ITERATIONS = static.REFACTOR_AFTER
+    systems.STALE_ITERATIONS = systems.REFACTOR_AFTER
 case = load_case(sys.argv[2], sets)
 t0 = time.perf_counter()
 res = run_case(case, None, quiet=True)

@@ -1,16 +1,24 @@
-"""The static solver on PETSc: strong scaling on 1 and 2 MPI ranks, and the weak-scaling model.
+"""The static solver on PETSc: strong and weak scaling on 1 and 2 MPI ranks, the weak-scaling
+model to 64 ranks, and a 3D case that PARDISO cannot factor in this machine's memory.
 
-A 3D block with a through hole (tests/parallel/test_mpi_static.py's, scaled), clamped at one
-end and loaded at the other, one elastic static solve; each run in a fresh process. One JSON
-line per measurement:
+A 3D block with a through hole (tests/parallel/test_mpi_static.py's, scaled: length L,
+section L/2 x L/4), clamped at one end and loaded at the other, one elastic static solve;
+each run in a fresh process, with PETSc's own profile (``-log_view``) for the time in KSP's
+solve, the preconditioner's setup and the products. One JSON line per measurement:
 
-- ``petsc_strong``: wall time of the run (``summary.json``'s ``wall_time_s``), KSP
-  iterations, peak memory per rank, for PARDISO serially and for PETSc on 1 and 2 ranks,
-  and the parallel efficiency T1 / (P T_P) of the PETSc runs;
-- ``petsc_weak_model``: the projection to 64 ranks of benchmarks/README.md, from the
-  measured cost per unknown and iteration and the CG's reductions and halo exchanges.
+- ``petsc_strong``: the block at L on PARDISO serially and on PETSc on 1 and 2 ranks: wall
+  time (``summary.json``'s ``wall_time_s``: build, assembly, solve), KSP iterations, the
+  profile's seconds, peak memory per rank; then the speed-up T1 / T2 and PETSc over PARDISO;
+- ``petsc_weak``: the block at L on 1 rank against the block of twice its thickness (twice
+  the unknowns) on 2 ranks: the measured weak-scaling efficiency at 2 ranks;
+- ``petsc_weak_model``: the projection to 64 ranks of benchmarks/README.md from the 1-rank
+  run's measured costs (below);
+- ``petsc_large`` (``--large``): the block at L = 0.224 m, dx = 2 mm (163k particles, 475k
+  unknowns): the serial run refused before it starts by PARDISO's own memory estimate
+  (``check_direct_memory``), then solved on 2 ranks with PETSc: wall, peak memory per rank,
+  KSP iterations per solve. It needs about 20 GB; about 10 minutes.
 
-    python benchmarks/bench_petsc.py [--dx 0.001] [--length 0.08]
+    python benchmarks/bench_petsc.py [--dx 0.002] [--length 0.128] [--large]
 
 Needs petsc4py (``make petsc``) and mpi4py; prints one ``skipped`` line without them.
 """
@@ -22,6 +30,7 @@ import json
 import math
 import os
 import platform
+import re
 import subprocess
 import sys
 import tempfile
@@ -39,12 +48,17 @@ NET_BANDWIDTH = 10e9
 CG_REDUCTIONS = 2
 #: ranks of the weak-scaling model
 MODEL_RANKS = (1, 2, 4, 8, 16, 32, 64)
+#: the events of PETSc's profile that the records give (seconds, the slowest rank's)
+EVENTS = ("KSPSolve", "PCSetUp", "MatMult", "PCApply")
+#: the --large block: length, m, and dx, m (PARDISO's analysis: 28.5 GB for its factor)
+LARGE = (0.224, 0.002)
 
 
-def block(length: float, dx: float) -> dict:
+def block(length: float, dx: float, thickness: float = 1.0) -> dict:
     """The block of tests/parallel/test_mpi_static.py with its length ``length`` (m), its
-    section 0.5 x 0.25 of it, the hole of a quarter of its section's height."""
-    h, t = 0.5 * length, 0.25 * length
+    section 0.5 x 0.25 of it (the thickness times ``thickness``), the hole of a quarter of its
+    section's height."""
+    h, t = 0.5 * length, 0.25 * length * thickness
     return {
         "name": "petsc_block",
         "dimension": "3d",
@@ -74,21 +88,65 @@ def block(length: float, dx: float) -> dict:
     }
 
 
-def run(case: Path, ranks: int, solver: str) -> dict:
+def profile(text: str) -> dict:
+    """{event: (count, seconds)} of PETSc's ``-log_view`` for :data:`EVENTS` (the slowest
+    rank's time, the count's maximum)."""
+    out = {}
+    for line in text.splitlines():
+        parts = line.split()
+        if len(parts) > 4 and parts[0] in EVENTS and re.fullmatch(r"\d+", parts[1]):
+            out[parts[0]] = (int(parts[1]), float(parts[3]))
+    return out
+
+
+def run(data: dict, ranks: int, solver: str, check: bool = True) -> dict:
+    """One run in a fresh process; its summary with ``profile`` (PETSc's events) added, or,
+    where it fails and ``check`` is False, ``{"returncode", "stderr"}``."""
     with tempfile.TemporaryDirectory() as tmp:
-        args = [sys.executable, "-m", "perifrac.cli", "run", str(case), "--quiet", "--out", tmp]
-        args += ["--force", "--set", f"solver.linear_solver={solver}"]
+        case = Path(tmp) / "block.yaml"
+        case.write_text(yaml.safe_dump(data))
+        out, log = Path(tmp) / "run", Path(tmp) / "petsc.log"
+        args = [sys.executable, "-m", "perifrac.cli", "run", str(case), "--quiet", "--out"]
+        args += [str(out), "--force", "--set", f"solver.linear_solver={solver}"]
         if ranks > 1:
             args = [MPIEXEC, "-n", str(ranks), *args]
         env = dict(os.environ, NUMBA_NUM_THREADS="1" if ranks > 1 else "2")
-        subprocess.run(args, check=True, cwd=ROOT, env=env)
-        return json.loads((Path(tmp) / "summary.json").read_text())
+        if solver == "petsc":
+            env["PETSC_OPTIONS"] = f"{env.get('PETSC_OPTIONS', '')} -log_view :{log}".strip()
+        done = subprocess.run(args, cwd=ROOT, env=env, capture_output=True, text=True)
+        if done.returncode != 0:
+            if check:
+                sys.stderr.write(done.stderr)
+                raise SystemExit(f"bench_petsc: {solver} on {ranks} ranks failed")
+            return {"returncode": done.returncode, "stderr": done.stderr.strip()}
+        summary = json.loads((out / "summary.json").read_text())
+        summary["profile"] = profile(log.read_text()) if log.exists() else {}
+        return summary
+
+
+def record(bench: str, label: str, ranks: int, s: dict) -> dict:
+    info = s["solver_info"]
+    rss = s.get("parallel", {}).get("peak_rss_mb", [s["peak_rss_mb"]])
+    line = {
+        "bench": bench, "run": label, "ranks": ranks, "particles": s["n_particles"],
+        "wall_s": round(s["wall_time_s"], 2), "solves": s["steps"],
+        "ksp_iterations": info.get("ksp_iterations"), "pc_setups": info.get("pc_setups"),
+        "peak_rss_mb_per_rank": [round(v) for v in rss],
+        "max_abs_displacement": s["max_abs_displacement"],
+        "machine": platform.processor() or platform.machine(), "cores": os.cpu_count(),
+    }  # fmt: skip
+    for event, (count, seconds) in s["profile"].items():
+        line[f"{event}_s"] = round(seconds, 3)
+        line[f"{event}_count"] = count
+    print(json.dumps(line), flush=True)
+    return line
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--dx", type=float, default=0.001)
-    parser.add_argument("--length", type=float, default=0.08)
+    parser.add_argument("--dx", type=float, default=0.002)
+    parser.add_argument("--length", type=float, default=0.128)
+    parser.add_argument("--large", action="store_true", help="the 28 GB case (about 20 GB)")
     args = parser.parse_args()
     try:
         import mpi4py  # noqa: F401
@@ -96,63 +154,75 @@ def main() -> None:
     except ImportError as exc:
         print(json.dumps({"bench": "petsc_strong", "skipped": f"{exc} (make petsc)"}))
         return
-    with tempfile.TemporaryDirectory() as tmp:
-        case = Path(tmp) / "block.yaml"
-        case.write_text(yaml.safe_dump(block(args.length, args.dx)))
-        results = {}
-        for label, ranks, solver in (("pardiso", 1, "pardiso"), ("petsc-1", 1, "petsc"),
-                                     ("petsc-2", 2, "petsc")):  # fmt: skip
-            s = run(case, ranks, solver)
-            info = s["solver_info"]
-            results[label] = s
-            rss = s.get("parallel", {}).get("peak_rss_mb", [s["peak_rss_mb"]])
-            print(json.dumps({
-                "bench": "petsc_strong", "run": label, "ranks": ranks,
-                "particles": s["n_particles"], "unknowns": 3 * s["n_particles"],
-                "wall_s": round(s["wall_time_s"], 2), "ksp_iterations": info.get("ksp_iterations"),
-                "peak_rss_mb_per_rank": [round(v) for v in rss],
-                "max_abs_displacement": s["max_abs_displacement"],
-                "machine": platform.processor() or platform.machine(),
-            }), flush=True)  # fmt: skip
-    t1, t2 = results["petsc-1"]["wall_time_s"], results["petsc-2"]["wall_time_s"]
-    print(
-        json.dumps(
-            {
-                "bench": "petsc_strong",
-                "efficiency_2": round(t1 / (2 * t2), 3),
-                "petsc_over_pardiso": round(t1 / results["pardiso"]["wall_time_s"], 3),
-            }
-        )
+    if args.large:
+        large()
+        return
+    data = block(args.length, args.dx)
+    runs = {}
+    for label, ranks, solver in (("pardiso", 1, "pardiso"), ("petsc-1", 1, "petsc"),
+                                 ("petsc-2", 2, "petsc")):  # fmt: skip
+        runs[label] = record("petsc_strong", label, ranks, run(data, ranks, solver))
+    t1, t2 = runs["petsc-1"]["wall_s"], runs["petsc-2"]["wall_s"]
+    direct = runs["pardiso"]["wall_s"]
+    print(json.dumps({"bench": "petsc_strong", "speedup_2": round(t1 / t2, 3),
+                      "efficiency_2": round(t1 / (2 * t2), 3),
+                      "petsc_over_pardiso": round(t1 / direct, 3)}))  # fmt: skip
+    weak = record(
+        "petsc_weak", "petsc-2-double", 2, run(block(args.length, args.dx, 2.0), 2, "petsc")
     )
-    weak_model(results["petsc-1"])
+    print(json.dumps({"bench": "petsc_weak", "efficiency_2": round(t1 / weak["wall_s"], 3),
+                      "iterations_1": runs["petsc-1"]["ksp_iterations"],
+                      "iterations_2": weak["ksp_iterations"]}))  # fmt: skip
+    weak_model(runs["petsc-1"], weak)
 
 
-def weak_model(one: dict) -> None:
-    """Per rank the 1-rank run's unknowns: its time scales with the unknowns per rank (the
-    same on every rank count), plus per CG iteration the reductions (latency times log2 P)
-    and the halo exchange of a cube's faces (six faces of three layers of ghosts, 24 bytes a
-    particle); GAMG's iterations taken as constant in P (they grew from the 1-rank to the
-    2-rank run by the ratio this prints)."""
-    n = one["n_particles"]
-    its = max(1, one["solver_info"]["ksp_iterations"])
-    wall = one["wall_time_s"]
+def weak_model(one: dict, two: dict) -> None:
+    """The time per rank at P ranks of the 1-rank run's unknowns each: the rank's own work as
+    measured on 1 rank (set-up, assembly, GAMG setup, the solve's arithmetic), plus per CG
+    iteration the reductions (:data:`CG_REDUCTIONS`, latency times log2 P) and the halo
+    exchanges (the profile's products per iteration, over all levels, each a message to up
+    to six neighbours and a cube's faces of ghosts: six faces of three layers, 24 bytes a
+    particle, the fine level's, so an upper bound), with the iterations growing per doubling
+    of P as they grew from the 1-rank to the 2-rank weak run. Intra-node effects (memory
+    bandwidth shared by the ranks of a node) are not in it: the measured 2-rank weak run
+    on this machine's 2 cores shows those."""
+    n = one["particles"]
+    its1 = max(1, one["ksp_iterations"])
+    growth = max(1.0, two["ksp_iterations"] / its1)  # per doubling of the ranks
+    products = one.get("MatMult_count", its1) / its1  # per CG iteration, every level
+    per_iteration = one.get("KSPSolve_s", one["wall_s"]) / its1
+    rest = one["wall_s"] - one.get("KSPSolve_s", 0.0)
     side = n ** (1.0 / 3.0)
     halo = 6 * 3 * side * side * 24.0  # bytes per exchange, per rank
     for p in MODEL_RANKS:
-        reduce = its * CG_REDUCTIONS * NET_LATENCY * math.log2(p) if p > 1 else 0.0
-        exchange = its * (6 * NET_LATENCY + halo / NET_BANDWIDTH) if p > 1 else 0.0
-        total = wall + reduce + exchange
-        print(
-            json.dumps(
-                {
-                    "bench": "petsc_weak_model",
-                    "ranks": p,
-                    "particles": n * p,
-                    "wall_s": round(total, 3),
-                    "efficiency": round(wall / total, 4),
-                }
-            )
+        its = its1 * growth ** math.log2(p)
+        reduce = CG_REDUCTIONS * NET_LATENCY * math.log2(p) if p > 1 else 0.0
+        exchange = products * (6 * NET_LATENCY + halo / NET_BANDWIDTH) if p > 1 else 0.0
+        total = rest + its * (per_iteration + reduce + exchange)
+        print(json.dumps({"bench": "petsc_weak_model", "ranks": p, "particles": n * p,
+                          "ksp_iterations": round(its), "wall_s": round(total, 2),
+                          "efficiency": round(one["wall_s"] / total, 3)}))  # fmt: skip
+
+
+def large() -> None:
+    """The --large block: PARDISO's refusal in one process, then PETSc on 2 ranks."""
+    length, dx = LARGE
+    data = block(length, dx)
+    refused = run(data, 1, "pardiso", check=False)
+    print(json.dumps({"bench": "petsc_large", "run": "pardiso", "ranks": 1,
+                      "returncode": refused.get("returncode", 0),
+                      "message": refused.get("stderr", "")[-400:]}), flush=True)  # fmt: skip
+    s = run(data, 2, "petsc")
+    line = record("petsc_large", "petsc-2", 2, s)
+    its = line["ksp_iterations"] or 0
+    print(
+        json.dumps(
+            {
+                "bench": "petsc_large",
+                "iterations_per_solve": round(its / max(1, line["solves"]), 1),
+            }
         )
+    )
 
 
 if __name__ == "__main__":

@@ -176,3 +176,33 @@ def test_a_ksp_that_diverges_ends_every_rank_in_one_line(tmp_path):
     assert out.returncode != 0
     lines = [ln for ln in out.stderr.splitlines() if "KSP" in ln]
     assert len(lines) == 1, out.stderr
+
+
+def test_a_linear_solve_that_fails_on_one_rank_alone_ends_every_rank(tmp_path):
+    # rank 1 alone raises in its solve while rank 0 is in KSP's reductions: the error is not
+    # a failed load (only a KSP divergence, the same on every rank, is), so it goes the
+    # run's failure path: that rank prints it once, naming itself, and MPI_Abort ends both
+    data = block_with_hole()
+    data["solver"]["linear_solver"] = "petsc"
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
+    argv = ["run", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o"), "--quiet"]
+    code = (
+        "import perifrac.solvers.distributed as dist; from perifrac.cli import main\n"
+        "from perifrac.parallel.comm import world\n"
+        "real = dist.PetscSystem.solve_assembled\n"
+        "def solve_assembled(self, rhs, rtol=1e-12):\n"
+        "    if world().rank == 1: raise RuntimeError('boom on one rank')\n"
+        "    return real(self, rhs, rtol)\n"
+        "dist.PetscSystem.solve_assembled = solve_assembled\n"
+        f"raise SystemExit(main({argv!r}))\n"
+    )
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
+    out = subprocess.run(
+        [MPIEXEC, "-n", str(RANKS), sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,  # a hang would run until this
+    )
+    assert out.returncode != 0
+    assert out.stderr.count("boom on one rank (rank 1 of 2, alone: stopping every rank)") == 1

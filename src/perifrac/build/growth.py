@@ -252,7 +252,7 @@ class LinearStage:
         self.local[dofs] = np.arange(p)
         # the right-hand sides of the load and of the constant loads, as the static solve's
         w = self.weights
-        solver._refactor(state0)
+        solver.linear.refactor(state0)
         self.factorisations = 1
 
         def rhs(body_force, prescribed):
@@ -265,14 +265,16 @@ class LinearStage:
         load = rhs(c.b_load, c.u_fix_load)
         const = rhs(c.b_const, c.u_fix_const)
         self.free_at = free_at
-        self.y = np.column_stack([solver.factor.solve(load), solver.factor.solve(const)])[free_at]
+        self.y = np.column_stack(
+            [solver.linear.factor.solve(load), solver.linear.factor.solve(const)]
+        )[free_at]
         self.has_const = bool(np.any(const))
         g = np.empty((p, p))
         for k in range(0, p, COLUMNS):
             cols = free_at[k : k + COLUMNS]
             e = np.zeros((solver.free.size, cols.size), order="F")
             e[cols, np.arange(cols.size)] = 1.0
-            g[:, k : k + cols.size] = solver.factor.solve(e)[free_at]
+            g[:, k : k + cols.size] = solver.linear.factor.solve(e)[free_at]
         self.g = g
         self.m = np.eye(p)  # (I - G D)^{-1}
         self.dmat = np.zeros((p, p))  # D, the stiffness of the broken bonds on P
@@ -351,7 +353,7 @@ class LinearStage:
     def reload(self, rhs: np.ndarray) -> None:
         """A new load: ``rhs`` on the free unknowns of the cut body (the constant loads'
         column kept)."""
-        self.y[:, 0] = self.solver.factor.solve(rhs)[self.free_at]
+        self.y[:, 0] = self.solver.linear.factor.solve(rhs)[self.free_at]
 
     def advance(self, tip: GrownTip, stop, load_at=None) -> tuple[np.ndarray, list]:
         """Break the bonds across ``tip``'s region one event at a time until ``stop(grown,

@@ -377,7 +377,7 @@ def entry_stiffness_coo(
     k = (i, j) adds k e e^T to the block (i, i) and -k e e^T to (i, j). Triplets may repeat
     (several entries of one row add to its diagonal block); a sparse matrix sums them.
     The cost is that of the entries, not of the body: a low-rank correction's D
-    (:meth:`perifrac.solvers.static.StaticSolve._correct_weights`)."""
+    (:meth:`perifrac.solvers.systems.FactoredSystem.correct_weights`)."""
     d = x.shape[1]
     i = owners[entries].astype(np.int64)
     j = bonds.indices[entries].astype(np.int64)

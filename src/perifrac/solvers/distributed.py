@@ -22,6 +22,7 @@ petsc4py is imported here only: a serial run never loads it.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -29,6 +30,7 @@ import scipy.sparse as sp
 
 from perifrac.solvers.linear import CG_RTOL
 from perifrac.solvers.rigid import rigid_modes
+from perifrac.solvers.systems import CollectiveError, LinearSystem
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -41,8 +43,10 @@ PETSC_MAXITER = 2000
 PC_REUSE_ITERATIONS = 200
 
 
-class PetscSystem:
-    """A on the free unknowns of the whole body, distributed over the ranks of ``model``.
+class PetscSystem(LinearSystem):
+    """A on the free unknowns of the whole body, distributed over the ranks of ``model``
+    (a :class:`~perifrac.solvers.systems.LinearSystem`: ``factorisations`` counts its
+    assemblies).
 
     Parameters
     ----------
@@ -51,12 +55,25 @@ class PetscSystem:
     free
         The flat local degrees of freedom this rank solves for: free unknowns of its owned
         particles, ascending.
+    stiffness
+        The rank's rows of A for some bond states, on its local degrees of freedom (owned
+        and ghost; :meth:`assemble`'s ``a``), or None where only :meth:`assemble` is used.
     """
 
-    def __init__(self, model: Model, free: np.ndarray):
+    name = "petsc"
+
+    def __init__(
+        self,
+        model: Model,
+        free: np.ndarray,
+        stiffness: Callable[[np.ndarray], sp.csr_matrix] | None = None,
+    ):
         from petsc4py import PETSc
 
+        super().__init__()
         self.PETSc = PETSc
+        self._stiffness = stiffness
+        self.matrix_state: np.ndarray | None = None
         self.model = model
         self.free = np.asarray(free, dtype=np.int64)
         comm = model.comm
@@ -152,9 +169,23 @@ class PetscSystem:
         self.ksp, self.pc_matrix = ksp, mat
         self.setups += 1
 
-    def solve(self, rhs: np.ndarray, rtol: float = CG_RTOL) -> np.ndarray:
-        """A x = rhs on the rank's unknowns (shape (free,)), to ``rtol`` relative (collective;
-        raises RuntimeError on every rank where KSP diverges)."""
+    def counts(self) -> dict[str, int]:
+        return {"ksp_iterations": self.iterations, "pc_setups": self.setups}
+
+    def solve(self, bond_state: np.ndarray, rhs: np.ndarray, rtol: float) -> np.ndarray:
+        """A(bond_state) x = rhs (collective), the matrix assembled anew where any rank's
+        bonds changed since the last one: :meth:`solve_assembled`."""
+        held = self.matrix_state
+        if self.model.comm.any(held is None or not np.array_equal(held, bond_state)):
+            self.assemble(self._stiffness(bond_state))
+            self.matrix_state = bond_state.copy()
+            self.factorisations += 1
+        return self.solve_assembled(rhs, rtol)
+
+    def solve_assembled(self, rhs: np.ndarray, rtol: float = CG_RTOL) -> np.ndarray:
+        """A x = rhs on the rank's unknowns (shape (free,)) with the matrix assembled last, to
+        ``rtol`` relative (collective; raises CollectiveError on every rank where KSP
+        diverges)."""
         b = self.matrix.createVecLeft()
         x = self.matrix.createVecRight()
         b.array[:] = rhs
@@ -164,7 +195,7 @@ class PetscSystem:
         self._last = self.ksp.getIterationNumber()
         self.iterations += self._last
         if reason <= 0:
-            raise RuntimeError(
+            raise CollectiveError(
                 f"PETSc's KSP (CG, GAMG) did not converge: reason {reason} after "
                 f"{self._last} iterations"
             )

@@ -19,11 +19,15 @@ particle in contact, four per pair) the Newton step, (A + K_c) du = R, by Woodbu
 on the bonds' exact solver (:meth:`StaticSolve._solve_contact`); the contact set is taken
 again at every residual, so Newton converges to beta as the bonds alone do.
 
-Reuse: after bonds break, the last factorisation preconditions CG on the new matrix; the
-matrix is factored again when one CG solve needs more than :data:`REFACTOR_AFTER` iterations,
-or at the next solve after one that needed more than :data:`STALE_ITERATIONS`. Each CG solve
-is an inexact-Newton step: it stops once its residual is :data:`FORCING` times the Eq. (19)
-target, since the outer iteration re-evaluates the true residual anyway.
+Linear algebra: the loop is written once over a linear system
+(:class:`perifrac.solvers.systems.LinearSystem`): A on the free unknowns for the bond states
+asked about, and its solve. One process factors A (:class:`~perifrac.solvers.systems.
+FactoredSystem`: PARDISO, CHOLMOD, SuperLU or AMG-CG), corrects the factor for broken bonds by
+a low-rank update, or preconditions CG on the new matrix with the last factor; PETSc's
+(:class:`perifrac.solvers.distributed.PetscSystem`) runs in one process or on many MPI
+ranks. Each CG solve is an inexact-Newton step: it stops once its residual is
+:data:`FORCING` times the Eq. (19) target, since the outer iteration re-evaluates the true
+residual anyway.
 
 LPS tangent (``solver.lps_tangent``): the LPS tangent couples particles up to 2 delta apart.
 ``assembled`` assembles and factors it as above; ``newton-krylov`` never assembles it: each
@@ -81,6 +85,7 @@ from perifrac.solvers.rigid import (
     unheld_combos,
 )
 from perifrac.solvers.state import State, rest_fields
+from perifrac.solvers.systems import CollectiveError, FactoredSystem, LinearSystem, weighted
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -94,32 +99,9 @@ BYTES_PER_ENTRY = 450
 #: memory of its factor before the run (check_direct_memory); below it the model's own
 #: estimate (BYTES_PER_ENTRY) holds: the 1 mm cantilever (2D, 22M entries) factors in 2.3 GB
 DIRECT_CHECK_ENTRIES = 50_000_000
-#: PCG iterations with a stale factorisation beyond which that solve stops and the matrix is
-#: factored anew
-REFACTOR_AFTER = 40
-#: a PCG solve that needed more iterations than this has the matrix factored anew at the next
-#: solve. Break-even measured on the 1 mm mode I plate (320k unknowns, PARDISO, 2 cores): a
-#: factorisation costs 5.8 s, a PCG iteration 0.28 s (back-substitution 0.25 s, product 0.03 s),
-#: and a breaking round takes about 3 corrections, so above ~7 iterations per correction the
-#: stale factor costs more than a fresh one
-STALE_ITERATIONS = 8
-#: most unknowns q a low-rank correction of the factor for broken bonds may span
-#: (linear.LowRankCorrection) before the matrix is factored anew, and the most memory its
-#: n x q block Z may take, bytes. Each solve adds an n x q product to the factor's solve; on
-#: the 2 mm mode I plate (80k unknowns, PARDISO, 2 cores, loaded) that product took 0.03 s at
-#: q = 128 against 0.29 s for the solve, so they match near q = 500. Columns of Z cost a
-#: batched solve each (0.06-0.13 s per column there, against 14 s for a factorisation), and
-#: refactoring saves none of them: the limits only bound the product's time and the memory
-#: (512 MiB: 209 columns at dx = 1 mm, 320k unknowns)
-LOW_RANK_MAX = 512
-LOW_RANK_BYTES = 512 * 2**20
 #: the checkpoint's array of a path's factor: its bond entries' weights
 #: (:meth:`StaticSolve.path_arrays`)
 FACTOR_WEIGHTS = "path_factor_weights"
-#: a diagonal entry that the broken bonds take below this fraction of its value at the
-#: factorisation marks an unknown coming loose: the matrix is then factored anew, which treats
-#: loose particles (_assemble), where the correction would be singular
-LOOSE_FRACTION = 1e-12
 #: inexact-Newton forcing term: a PCG solve stops at this fraction of the Eq. (19) target
 #: beta ||F|| (and reduces its right-hand side at least this much), so the linear error stays a
 #: tenth of what Eq. (19) allows while no iterations are spent beyond it
@@ -607,13 +589,6 @@ class StaticSolve(QuasiStaticSolver):
         weights = row_volumes(model)
         self.rhs_weights = None if weights is None else weights[self.free]
         self.method = linear.choose(self.spec.linear_solver, self.free.size)
-        #: PETSc: the distributed matrix and KSP (perifrac.solvers.distributed), on one
-        #: rank or many
-        self.system = None
-        if self.method == "petsc":
-            from perifrac.solvers.distributed import PetscSystem
-
-            self.system = PetscSystem(model, self.free)
         self.tangent = tangent_kind(self.spec, model.material)
         #: newton-krylov: the factor is the majorant's, A is applied without a matrix;
         #: finite-difference: A v by differences of the force, the factor of A on the bonds'
@@ -626,34 +601,27 @@ class StaticSolve(QuasiStaticSolver):
         self.fd_sparsity = fd_tangent.sparsity(model) if fd else None
         self.krylov_iterations = 0
         self.loose_shift = 0.0  # the unit row's diagonal of loose particles (_assemble)
-        self.factor: linear.Factor | None = None
-        self.matrix: sp.csr_matrix | None = None
-        self.matrix_state: np.ndarray | None = None
-        self.factored_state: np.ndarray | None = None
-        self.factorisations = 0
         self.pin_reaction = 0.0
-        self.pcg_iterations = 0
-        self._last_pcg = 0  # iterations of the last PCG solve (see STALE_ITERATIONS)
         self._nbroke = np.zeros(n, dtype=np.int64)
-        self._near_null = rigid_modes(model.lattice.points)[self.free] if d else None
         self.loose = np.zeros(self.free.size, dtype=bool)  # set by _assemble
-        # broken bonds correct the factor by a low-rank update where the solve is direct and
-        # the material's stiffness is a sum over bonds; else CG on the stale factor
-        self.low_rank_limit = 0
-        # LPS's majorant is additive; the differences are the material's own tangent
-        additive = model.material.additive_stiffness or self.tangent == "newton-krylov"
-        if self.method in linear.DIRECT and additive:
-            self.low_rank_limit = min(LOW_RANK_MAX, LOW_RANK_BYTES // (8 * self.free.size or 1))
-        self.correction: linear.LowRankCorrection | None = None
-        self.corrected_state: np.ndarray | None = None
-        self.matrix_diag: np.ndarray | None = None  # of the factored matrix (_refactor)
-        self.low_rank_solves = 0
+        #: the linear system (perifrac.solvers.systems): PETSc's distributed matrix and KSP
+        #: (perifrac.solvers.distributed), on one rank or many, else a factorisation whose
+        #: broken bonds correct it by a low-rank update where the solve is direct and the
+        #: material's stiffness is a sum over bonds (LPS's majorant is; the differences are
+        #: the material's own tangent), else CG on the stale factor
+        self.linear: LinearSystem
+        if self.method == "petsc":
+            from perifrac.solvers.distributed import PetscSystem
+
+            self.linear = PetscSystem(model, self.free, self._local_stiffness)
+        else:
+            additive = model.material.additive_stiffness or self.tangent == "newton-krylov"
+            near_null = rigid_modes(model.lattice.points)[self.free] if d else None
+            self.linear = FactoredSystem(self.method, self.free.size, self._assemble,
+                                         self._free_stiffness, self._free_change, near_null,
+                                         additive)  # fmt: skip
         #: a softening law: equilibrium on the bonds' secants (_equilibrate_secant)
         self.softening = bool(getattr(model.material.damage, "softening", False))
-        #: the bond entries' stiffness weights of the factored and corrected matrices (0
-        #: broken, g(m) stretched on a secant, 1 else), the secant path's key
-        self.factored_weights: np.ndarray | None = None
-        self.corrected_weights: np.ndarray | None = None
         self.secant_iterations = 0
         #: the counts of a resumed run's earlier part (published at its checkpoint; solve)
         self._counted: dict = {}
@@ -678,10 +646,11 @@ class StaticSolve(QuasiStaticSolver):
         """``state.extra['solver_info']``: the linear solver and its counts so far (with a
         resumed run's earlier part), at the end and at a path's safe points."""
         before = self._counted
+        system = self.linear
         counts = {
-            "factorisations": self.factorisations,
-            "pcg_iterations": self.pcg_iterations,
-            "low_rank_solves": self.low_rank_solves,
+            "factorisations": system.factorisations,
+            "pcg_iterations": system.pcg_iterations,
+            "low_rank_solves": system.low_rank_solves,
         }
         if self.softening:
             counts["secant_iterations"] = self.secant_iterations
@@ -689,9 +658,8 @@ class StaticSolve(QuasiStaticSolver):
             counts["contact_refactorisations"] = self.contact_refactorisations
         if self.tangent is not None:
             counts["krylov_iterations"] = self.krylov_iterations
-        if self.system is not None:
-            counts["ksp_iterations"] = self.system.iterations
-            counts["pc_setups"] = self.system.setups
+        extra = system.counts()  # PETSc's: ksp_iterations, pc_setups
+        counts |= extra
         total = {k: v + before.get(k, 0) for k, v in counts.items()}
         info = {"linear_solver": self.method}  # the order summary.json has always had
         info |= {k: total.pop(k) for k in ("factorisations", "pcg_iterations", "low_rank_solves")}
@@ -708,9 +676,8 @@ class StaticSolve(QuasiStaticSolver):
         if self.tangent is not None:
             info["tangent" if self.tangent == FINITE_DIFFERENCE else "lps_tangent"] = self.tangent
             info["krylov_iterations"] = total["krylov_iterations"]
-        if self.system is not None:
-            info |= {"ranks": self.model.comm.size, "ksp_iterations": total["ksp_iterations"],
-                     "pc_setups": total["pc_setups"]}  # fmt: skip
+        if extra:
+            info |= {"ranks": self.model.comm.size} | {k: total[k] for k in extra}
         state.extra["solver_info"] = info
 
     def _rigid_record(self, before: dict | None) -> dict | None:
@@ -833,46 +800,19 @@ class StaticSolve(QuasiStaticSolver):
         for a material with a tangent of its own."""
         return None if self.fd_sparsity is None else (self.history, self.fd_sparsity)
 
-    def _matrix_for(self, bond_state: np.ndarray) -> sp.csr_matrix:
-        """A for these bond states, assembled once per change of them."""
-        if self.matrix is None or not np.array_equal(self.matrix_state, bond_state):
-            self.matrix = self._assemble(bond_state)
-            self.matrix_state = bond_state.copy()
-        return self.matrix
+    def _free_stiffness(self, bond_state: np.ndarray) -> sp.csr_matrix:
+        """The stiffness of ``bond_state``'s intact entries on the free unknowns (no loose
+        rows, no soft pins): what bonds broken since a factorisation took off."""
+        a = stiffness_matrix(self.model, bond_state, self.krylov, self._differences())
+        return a[self.free][:, self.free]
 
-    def _refactor(self, bond_state: np.ndarray) -> None:
-        self._matrix_for(bond_state)  # the one CG just used, if it was for these bonds
-        self.factor = linear.factor(self.method, self.matrix, self._near_null)
-        self.factored_state = bond_state.copy()
-        self.factorisations += 1
-        self._last_pcg = 0  # a fresh factor: the next change of bonds tries CG on it first
-        if self.low_rank_limit:
-            self.matrix_diag = self.matrix.diagonal()
-            self.correction = linear.LowRankCorrection(self.factor, self.free.size)
-            self.corrected_state = bond_state.copy()
+    def _free_change(self, change: np.ndarray) -> sp.csr_matrix:
+        """:meth:`_change_matrix` on the free unknowns."""
+        return self._change_matrix(change)[self.free][:, self.free]
 
-    def _correct(self, bond_state: np.ndarray) -> bool:
-        """Bring the low-rank correction up to ``bond_state``; False where it would span more
-        than ``low_rank_limit`` unknowns, an unknown comes loose, or a bond broken at the
-        factorisation is intact again (a search that went back to its last stable state):
-        then refactor."""
-        if np.array_equal(self.corrected_state, bond_state):
-            return True
-        if np.any((self.factored_state == BROKEN) & (bond_state != BROKEN)):
-            return False
-        newly = (self.factored_state != BROKEN) & (bond_state == BROKEN)
-        lost = np.where(newly, INTACT, BROKEN).astype(np.uint8)
-        lost = stiffness_matrix(self.model, lost, self.krylov, self._differences())
-        lost = lost[self.free][:, self.free]
-        lost.eliminate_zeros()
-        if np.count_nonzero(np.diff(lost.indptr)) > self.low_rank_limit:
-            return False
-        diag0 = self.matrix_diag
-        if np.any(diag0 - lost.diagonal() <= LOOSE_FRACTION * diag0):
-            return False
-        self.correction.update(-lost)
-        self.corrected_state = bond_state.copy()
-        return True
+    def _local_stiffness(self, bond_state: np.ndarray) -> sp.csr_matrix:
+        """A rank's rows of A on its local degrees of freedom (PETSc's assembly)."""
+        return stiffness_matrix(self.model, bond_state)
 
     def _solve(self, state: State, rhs: np.ndarray, rtol: float) -> np.ndarray:
         if self.rhs_weights is not None:  # the rows of A times V_i (row_volumes)
@@ -885,87 +825,46 @@ class StaticSolve(QuasiStaticSolver):
         x[self.loose] = 0.0  # loose particles stay put (see _assemble)
         return x
 
-    def _bond_solver(self, state: State) -> linear.Factor | linear.LowRankCorrection:
-        """The exact solver of the bonds' A at the state's bond states: the factor, corrected
-        for the bonds broken since by its low-rank correction where it has one, else made
-        anew for them."""
-        bond_state = state.bond_state
-        if self.factor is None:
-            self._refactor(bond_state)
-        if self.correction is not None:
-            if not self._correct(bond_state):
-                self._refactor(bond_state)
-            return self.correction
-        if not np.array_equal(self.factored_state, bond_state):
-            self._refactor(bond_state)
-        return self.factor
-
     def _solve_contact(self, state: State, rhs: np.ndarray) -> np.ndarray:
         """(A + K_c) du = rhs exactly, K_c the contact stiffness of the last residual
         (:attr:`contact_stiffness`: the platens' d x d block per particle in contact, the
-        short-range force's four per pair): Woodbury's
-        identity on the bonds' exact solver (:meth:`_bond_solver`), its columns kept while the
+        short-range force's four per pair): Woodbury's identity on the bonds' exact solver
+        (:meth:`~perifrac.solvers.systems.FactoredSystem.exact`), its columns kept while the
         bonds and that solver stay (a few new ones per Newton step as the contact set
         grows); where the contact spans more unknowns than ``low_rank_limit`` (or the solver
         has no low-rank correction), A + K_c is factored anew."""
         kc = self.contact_stiffness
+        system = self.linear
         spans = int(np.count_nonzero(np.diff(kc.indptr)))
-        if not self.low_rank_limit or spans > self.low_rank_limit:
+        if not system.low_rank_limit or spans > system.low_rank_limit:
             self.contact_refactorisations += 1
-            a = self._matrix_for(state.bond_state) + kc
-            return np.asarray(linear.factor(self.method, a, self._near_null).solve(rhs))
-        base = self._bond_solver(state)
+            a = system.matrix_for(state.bond_state) + kc
+            return np.asarray(linear.factor(self.method, a, system.near_null).solve(rhs))
+        base = system.exact(state.bond_state)
         held = self._contact_fix
         if held is None or held[0] is not base or not np.array_equal(held[1], state.bond_state):
             fix = linear.LowRankCorrection(base, self.free.size)
             self._contact_fix = held = (base, state.bond_state.copy(), fix)
         held[2].update(kc)
-        self.low_rank_solves += 1
+        system.low_rank_solves += 1
         return np.asarray(held[2].solve(rhs)).reshape(rhs.shape)
 
     def _solve_system(self, state: State, rhs: np.ndarray, rtol: float) -> np.ndarray:
-        """A du = rhs; by CG on a stale factor to ``rtol`` (relative), else exactly; on
-        several ranks by PETSc's KSP to ``rtol``, its matrix assembled anew for new bonds."""
-        if self.system is not None:
-            held = self.matrix_state  # anew where any rank's bonds changed (collective)
-            if self.model.comm.any(held is None or not np.array_equal(held, state.bond_state)):
-                self.system.assemble(stiffness_matrix(self.model, state.bond_state))
-                self.matrix_state = state.bond_state.copy()
-                self.factorisations += 1
-            return self.system.solve(rhs, rtol)
+        """A du = rhs to ``rtol`` (relative, where the solve is iterative): the linear
+        system's, or the Krylov path's (:meth:`_solve_krylov`)."""
         if self.krylov:
             return self._solve_krylov(state, rhs, rtol)
-        stale = self.factor is not None and not np.array_equal(
-            self.factored_state, state.bond_state
-        )
-        if stale and self.correction is not None:
-            # broken bonds: Woodbury's identity on the factor, exact, until it spans too much
-            if not self._correct(state.bond_state):
-                self._refactor(state.bond_state)
-            self.low_rank_solves += 1
-            return self.correction.solve(rhs)
-        if self.factor is None or (stale and self._last_pcg > STALE_ITERATIONS):
-            self._refactor(state.bond_state)
-        elif stale:
-            # bonds broke since the factorisation: it preconditions CG on the new matrix
-            x, its = linear.preconditioned_cg(
-                self._matrix_for(state.bond_state), rhs, self.factor, REFACTOR_AFTER, rtol=rtol
-            )
-            self.pcg_iterations += its
-            self._last_pcg = its
-            if x is not None:
-                return x
-            self._refactor(state.bond_state)
-        return self.factor.solve(rhs)
+        return self.linear.solve(state.bond_state, rhs, rtol)
 
     def _solve_krylov(self, state: State, rhs: np.ndarray, rtol: float) -> np.ndarray:
         """A du = rhs by CG to ``rtol`` (relative), A applied without its matrix, preconditioned
         by the majorant of these bond states: its factor, corrected for the bonds broken since
         where it can be, else factored anew."""
         bond_state = state.bond_state
-        precond = self._bond_solver(state)
-        if precond is self.correction and self.correction.rank:
-            self.low_rank_solves += 1
+        system = self.linear
+        precond = system.exact(bond_state)
+        if precond is system.correction and system.correction.rank:
+            system.low_rank_solves += 1
         m = self.model
         shape = (m.n, m.dim)
         full = np.zeros(m.n * m.dim)
@@ -1032,7 +931,7 @@ class StaticSolve(QuasiStaticSolver):
     def equilibrate(self, state: StaticState, lam: float, recorder, cap: int | None) -> Outcome:
         """Solve at load factor ``lam``, breaking bonds until none breaks or it runs away."""
         if self.softening:  # a fresh factor per load (a path keeps its own: equilibrate_gauge)
-            self.factor = None
+            self.linear.drop()
             return self._equilibrate_secant(state, lam, recorder, cap)
         m = self.model
         c = m.conditions
@@ -1057,12 +956,19 @@ class StaticSolve(QuasiStaticSolver):
                     return Outcome(False, broken, solves, why)
                 # inexact Newton: the linear error a FORCING fraction of the Eq. (19) target
                 rtol = min(FORCING, max(linear.CG_RTOL, FORCING * spec.beta * ref / psi))
+                failed = None
                 try:
                     du = self._solve(state, r[self.free], rtol)
                 except (RuntimeError, ArithmeticError) as exc:
-                    return Outcome(False, broken, solves, f"the linear solve failed ({exc})")
-                if not np.all(np.isfinite(du)):
-                    return Outcome(False, broken, solves, "the linear solve failed")
+                    if m.comm.size > 1 and not isinstance(exc, CollectiveError):
+                        raise  # one rank's own: the run's failure path ends every rank
+                    failed = f"the linear solve failed ({exc})"
+                else:
+                    if not np.all(np.isfinite(du)):
+                        failed = "the linear solve failed"
+                if m.comm.any(failed is not None):  # every rank fails the load alike
+                    why = failed or "the linear solve failed on another MPI rank"
+                    return Outcome(False, broken, solves, why)
                 if self.soft_pins.size:  # a body on its platens: at most PLATEN_STEP dx a step
                     du = du * min(1.0, PLATEN_STEP * m.lattice.dx / float(np.abs(du).max()))
                 flat = state.u.reshape(-1)
@@ -1132,57 +1038,13 @@ class StaticSolve(QuasiStaticSolver):
         g = 1.0 - self.model.material.damage.bond_damage(history, bond_state)  # 0 broken
         return np.where(stretched | (bond_state == BROKEN), g, 1.0)
 
-    @staticmethod
-    def _weighted(weights: np.ndarray) -> np.ndarray:
-        """The bond states that leave out the entries of weight 0, for a matrix of
-        ``weights`` (:func:`stiffness_matrix`'s scale)."""
-        return np.where(weights != 0.0, INTACT, BROKEN).astype(np.uint8)
-
-    def _refactor_weights(self, weights: np.ndarray) -> None:
-        """Factor the matrix of the bond entries' ``weights``: symmetric indefinite where one
-        is negative (a tangent on the softening branch; raises RuntimeError where the solver
-        factors definite matrices only)."""
-        a = self._assemble(self._weighted(weights), weights)
-        self.matrix = a
-        indefinite = bool(np.any(weights < 0.0))
-        self.factor = linear.factor(self.method, a, self._near_null, indefinite)
-        self.factorisations += 1
-        self.factored_weights = weights.copy()
-        self.corrected_weights = weights.copy()
-        self.matrix_diag = a.diagonal()
-        n, limit = self.free.size, self.low_rank_limit
-        # its solved columns beside Z: at most as many again as Z's (LOW_RANK_BYTES)
-        self.correction = linear.CanonicalCorrection(self.factor, n, limit) if limit else None
-
-    def _correct_weights(self, weights: np.ndarray) -> bool:
-        """The low-rank correction of the factor up to ``weights``: D = the stiffness of the
-        entries whose weight changed since the factorisation, times the change (softened,
-        broken, or back on full force in compression); False where it would span more than
-        ``low_rank_limit`` unknowns or an unknown comes loose."""
-        if self.correction is None:
-            return False
-        if np.array_equal(self.corrected_weights, weights):
-            return True
-        change = weights - self.factored_weights
-        d = self._change_matrix(change)[self.free][:, self.free]
-        d.eliminate_zeros()
-        if np.count_nonzero(np.diff(d.indptr)) > self.low_rank_limit:
-            return False
-        diag0 = self.matrix_diag
-        # a particle coming loose (its bonds broken) where the weights are a secant's; a
-        # tangent's diagonal may fall to zero or below and the matrix stay regular
-        if np.all(weights >= 0.0) and np.any(diag0 + d.diagonal() <= LOOSE_FRACTION * diag0):
-            return False
-        self.correction.update(d)
-        self.corrected_weights = weights.copy()
-        return True
-
     def _secant_solve(
         self, weights: np.ndarray, rhs: np.ndarray, secant: np.ndarray | None = None
     ) -> np.ndarray:
         """A(weights) du = rhs exactly: the factor (kept from solve to solve and from step to
         step), corrected by the low rank of the entries whose weight changed since it was
-        made where that spans few unknowns; else a new factor (:meth:`_factor_for`). A
+        made where that spans few unknowns; else a new factor
+        (:meth:`~perifrac.solvers.systems.FactoredSystem.weights_solver`). A
         tangent's weights (negative on the softening branch) are factored as a symmetric
         indefinite matrix (past a limit point of the load factor the structure's tangent is
         indefinite, and a Cholesky factor of it does not exist); ``secant`` (the bonds'
@@ -1192,11 +1054,7 @@ class StaticSolve(QuasiStaticSolver):
         the weights). Raises ArithmeticError where even that fails."""
         if self.rhs_weights is not None:  # the rows of A times V_i (row_volumes)
             rhs = rhs * (self.rhs_weights if rhs.ndim == 1 else self.rhs_weights[:, None])
-        if self.factor is None or not self._correct_weights(weights):
-            self._factor_for(weights, secant)
-        if self.correction is not None and self.correction.rank:
-            self.low_rank_solves += 1
-        solver = self.correction if self.correction is not None else self.factor
+        solver = self.linear.weights_solver(weights, secant)
         if self.contact_stiffness is not None:  # the contact's K_c: Woodbury on this solver
             fix = linear.LowRankCorrection(solver, self.free.size)
             fix.update(self.contact_stiffness)
@@ -1207,26 +1065,6 @@ class StaticSolve(QuasiStaticSolver):
             x = np.asarray(solver.solve(rhs)).reshape(rhs.shape)
         x[self.loose] = 0.0  # loose particles stay put (see _assemble)
         return x
-
-    def _factor_for(self, weights: np.ndarray, secant: np.ndarray | None) -> None:
-        """A new factor for ``weights``: of themselves where they are a secant's (``secant``
-        None) or the solver factors a symmetric indefinite matrix (:data:`linear.INDEFINITE`);
-        else, or where that factorisation fails, of ``secant`` (symmetric positive definite)
-        corrected by the low rank of the entries where the two differ. Raises
-        ArithmeticError where that spans more unknowns than the correction may."""
-        if secant is None or self.method in linear.INDEFINITE:
-            try:
-                self._refactor_weights(weights)
-                return
-            except RuntimeError:
-                if secant is None:
-                    raise
-        self._refactor_weights(secant)
-        if not self._correct_weights(weights):
-            raise ArithmeticError(
-                "the tangent differs from the secant over more unknowns than the low-rank "
-                "correction spans"
-            )
 
     def _stretches(self, u: np.ndarray) -> np.ndarray:
         """Each bond entry's stretch at ``u``, shape (nb,)."""
@@ -1277,17 +1115,18 @@ class StaticSolve(QuasiStaticSolver):
     def path_arrays(self) -> dict[str, np.ndarray]:
         """What a path's checkpoint keeps of the solver: the bond entries' weights of its
         factor (:data:`FACTOR_WEIGHTS`), where it has one."""
-        if self.factor is None or self.factored_weights is None:
+        system = self.linear
+        if system.factor is None or system.factored_weights is None:
             return {}
-        return {FACTOR_WEIGHTS: self.factored_weights}
+        return {FACTOR_WEIGHTS: system.factored_weights}
 
     def resume_path(self, arrays: dict[str, np.ndarray]) -> None:
         """Make the factor of a checkpoint's :meth:`path_arrays` again: the same matrix, so
         the same factor, and the path goes on as it would have."""
         weights = arrays.get(FACTOR_WEIGHTS)
         if weights is not None:
-            self._refactor_weights(np.asarray(weights, dtype=np.float64))
-            self.factorisations -= 1  # made again: the run's earlier part counted it
+            self.linear.refactor_weights(np.asarray(weights, dtype=np.float64))
+            self.linear.factorisations -= 1  # made again: the run's earlier part counted it
 
     def _load_derivative(self, state: State, lam: float, judged: tuple, r: np.ndarray):
         """dR/dlambda on the unknowns, R = L u + b at the bonds ``judged``: the loads'
@@ -1323,7 +1162,7 @@ class StaticSolve(QuasiStaticSolver):
         m = self.model
         subset = getattr(m.material, "entry_stiffness_coo", None)
         if subset is None:
-            return stiffness_matrix(m, self._weighted(change), scale=change)
+            return stiffness_matrix(m, weighted(change), scale=change)
         entries = np.flatnonzero(change)
         owners = m.bonds.rows() if self._entry_rows is None else self._entry_rows
         rows, cols, vals = subset(m.lattice.points, owners, m.bonds.arrays, entries, change)

@@ -139,7 +139,7 @@ def test_crack_growth_rules_change_the_cost_not_the_result(monkeypatch):
     from pathlib import Path
 
     from perifrac.case import load_case
-    from perifrac.solvers import static
+    from perifrac.solvers import static, systems
 
     root = Path(__file__).resolve().parents[3]
 
@@ -155,11 +155,11 @@ def test_crack_growth_rules_change_the_cost_not_the_result(monkeypatch):
         return loads, res.state.bond_state.copy(), info, res.state.u.copy()
 
     loads, bonds, info, u = search()
-    monkeypatch.setattr(static, "LOW_RANK_MAX", 0)  # CG on the stale factor instead
+    monkeypatch.setattr(systems, "LOW_RANK_MAX", 0)  # CG on the stale factor instead
     loads_cg, bonds_cg, info_cg, u_cg = search()
     monkeypatch.setattr(linear, "PARDISO_REFINEMENT", 2)  # the earlier rules
     monkeypatch.setattr(static, "FORCING", linear.CG_RTOL)
-    monkeypatch.setattr(static, "STALE_ITERATIONS", static.REFACTOR_AFTER)
+    monkeypatch.setattr(systems, "STALE_ITERATIONS", systems.REFACTOR_AFTER)
     loads_exact, bonds_exact, info_exact, u_exact = search()
     assert loads == loads_cg == loads_exact
     np.testing.assert_array_equal(bonds, bonds_exact)
@@ -179,7 +179,7 @@ def test_a_failed_cg_refactors_and_the_next_change_tries_cg_again(monkeypatch):
     afresh, and the next change of bonds is solved by CG on that new factor, not refactored
     at once: the STALE_ITERATIONS rule counts the last CG on the factor in use."""
     from perifrac.run import prepare
-    from perifrac.solvers import static
+    from perifrac.solvers import static, systems
 
     data = plate_case()
     data["boundary_conditions"] = [
@@ -187,13 +187,13 @@ def test_a_failed_cg_refactors_and_the_next_change_tries_cg_again(monkeypatch):
         {"type": "traction", "boundary": "right", "traction": [1.0e6, 0.0]},
     ]
     data["solver"] = {"type": "static", "linear_solver": "splu"}
-    monkeypatch.setattr(static, "LOW_RANK_MAX", 0)  # the CG path (non-additive materials)
+    monkeypatch.setattr(systems, "LOW_RANK_MAX", 0)  # the CG path (non-additive materials)
     model, dt = prepare(from_mapping(data))
     state = static.StaticSolve.init(model, dt)
     solver = static.StaticSolve(model)
     rhs = np.ones(solver.free.size)
     solver._solve_system(state, rhs, 1e-10)
-    assert solver.factorisations == 1
+    assert solver.linear.factorisations == 1
 
     def fails(a, b, old, maxiter, rtol=linear.CG_RTOL):
         return None, maxiter  # CG ran out of iterations
@@ -202,14 +202,14 @@ def test_a_failed_cg_refactors_and_the_next_change_tries_cg_again(monkeypatch):
     monkeypatch.setattr(linear, "preconditioned_cg", fails)
     state.bond_state[0] = 0  # a bond breaks: the factor is stale
     solver._solve_system(state, rhs, 1e-10)
-    assert solver.factorisations == 2  # refactored after the failed CG
+    assert solver.linear.factorisations == 2  # refactored after the failed CG
 
     monkeypatch.setattr(linear, "preconditioned_cg", real_cg)
     state.bond_state[1] = 0  # another bond breaks
     x = solver._solve_system(state, rhs, 1e-10)
-    assert solver.factorisations == 2  # CG on the fresh factor, no refactor
-    assert solver.pcg_iterations > 0
-    a = solver._matrix_for(state.bond_state)
+    assert solver.linear.factorisations == 2  # CG on the fresh factor, no refactor
+    assert solver.linear.pcg_iterations > 0
+    a = solver.linear.matrix_for(state.bond_state)
     np.testing.assert_allclose(a @ x, rhs, rtol=0.0, atol=1e-8 * np.abs(rhs).max())
 
 
@@ -319,6 +319,7 @@ def test_changed_entries_assemble_what_the_whole_body_does():
     matrix of the same weights (the others 0) to round-off."""
     from perifrac.run import prepare
     from perifrac.solvers.static import StaticSolve, stiffness_matrix
+    from perifrac.solvers.systems import weighted
 
     model, _ = prepare(from_mapping(end_loaded_plate({"type": "static"})))
     solver = StaticSolve(model)
@@ -328,7 +329,7 @@ def test_changed_entries_assemble_what_the_whole_body_does():
     picked = rng.choice(nb, 40, replace=False)
     change[picked] = rng.uniform(-1.0, 0.5, picked.size)
     fast = solver._change_matrix(change)
-    whole = stiffness_matrix(model, solver._weighted(change), scale=change)
+    whole = stiffness_matrix(model, weighted(change), scale=change)
     assert fast.shape == whole.shape
     assert abs(fast - whole).max() <= 1e-13 * abs(whole).max()
 
@@ -390,10 +391,10 @@ def test_a_bond_intact_again_refactors_instead_of_correcting():
     pair = (model.bonds.rows() == j) & (model.bonds.indices == i)
     state.bond_state[[k, *np.flatnonzero(pair)]] = 0  # one bond broken, both entries
     solver._solve_system(state, rhs, 1e-10)
-    assert solver.factorisations == 1
+    assert solver.linear.factorisations == 1
     state.bond_state[:] = model.bonds.state0  # intact again
     x = solver._solve_system(state, rhs, 1e-10)
-    assert solver.factorisations == 2
+    assert solver.linear.factorisations == 2
     a = solver._assemble(state.bond_state)
     np.testing.assert_allclose(a @ x, rhs, rtol=0, atol=1e-8 * np.abs(rhs).max())
 
@@ -519,3 +520,31 @@ def test_a_factor_that_would_not_fit_is_refused_before_the_run(monkeypatch):
         prepare(from_mapping(data), force=True)
     assert err.value.key == "solver.linear_solver"
     assert "\n" not in str(err.value)
+
+
+def test_the_static_solver_runs_over_a_linear_system_that_corrects_broken_bonds():
+    # the seam (perifrac.solvers.systems): the solver's system solves A(bond states); a
+    # bond broken since the factorisation is taken by the low-rank correction (no new
+    # factor), and the solution is a fresh system's of the broken bonds to round-off
+    from perifrac.run import prepare
+    from perifrac.solvers import static, systems
+
+    data = end_loaded_plate({"type": "static", "linear_solver": "splu"})
+    model, dt = prepare(from_mapping(data))
+    solver = static.StaticSolve(model)
+    system = solver.linear
+    assert isinstance(system, systems.FactoredSystem)
+    assert isinstance(system, systems.LinearSystem)
+    rhs = np.ones(solver.free.size)
+    state = model.bonds.state0.copy()
+    system.solve(state, rhs, 1e-10)
+    k = int(np.flatnonzero(state == 1)[100])
+    i, j = model.bonds.rows()[k], model.bonds.indices[k]
+    pair = (model.bonds.rows() == j) & (model.bonds.indices == i)
+    state[[k, *np.flatnonzero(pair)]] = 0  # one bond broken, both entries
+    x = system.solve(state, rhs, 1e-10)
+    assert (system.factorisations, system.low_rank_solves) == (1, 1)
+    fresh = static.StaticSolve(model).linear
+    y = fresh.solve(state, rhs, 1e-10)
+    assert fresh.factorisations == 1 and fresh.low_rank_solves == 0
+    np.testing.assert_allclose(x, y, rtol=0.0, atol=1e-10 * np.abs(y).max())
