@@ -177,31 +177,39 @@ def main() -> None:
 
 
 def weak_model(one: dict, two: dict) -> None:
-    """The time per rank at P ranks of the 1-rank run's unknowns each: the rank's own work as
-    measured on 1 rank (set-up, assembly, GAMG setup, the solve's arithmetic), plus per CG
-    iteration the reductions (:data:`CG_REDUCTIONS`, latency times log2 P) and the halo
-    exchanges (the profile's products per iteration, over all levels, each a message to up
-    to six neighbours and a cube's faces of ghosts: six faces of three layers, 24 bytes a
-    particle, the fine level's, so an upper bound), with the iterations growing per doubling
-    of P as they grew from the 1-rank to the 2-rank weak run. Intra-node effects (memory
-    bandwidth shared by the ranks of a node) are not in it: the measured 2-rank weak run
-    on this machine's 2 cores shows those."""
+    """The wall time at P ranks, each with the 1-rank run's unknowns, from the two measured
+    runs: T(P) = T1 + delta log2 P + network(P).
+
+    - T1: the 1-rank run (build, assembly, GAMG setup, solve), the rank's own work;
+    - delta = T2 - T1, the 2-rank weak run's extra time on this machine (two ranks on two
+      cores: the halo and the reductions in shared memory, GAMG's parallel setup and coarse
+      levels, the ranks' imbalance and their shared memory bandwidth), taken again at every
+      doubling of P (the depth of the reductions' tree and of GAMG's coarse-level exchanges
+      grows as log2 P);
+    - network(P) for P > 1, per CG iteration: the reductions (:data:`CG_REDUCTIONS`, latency
+      times log2 P) and the halo exchanges (the profile's products per iteration over all
+      levels, each to up to six neighbours, a cube's faces of ghosts: six faces of three
+      layers, 24 bytes a particle, the fine level's, so an upper bound), over
+      :data:`NET_LATENCY` and :data:`NET_BANDWIDTH`;
+    - the iterations growing per doubling of P as they did from the 1-rank to the 2-rank weak
+      run (not below constant)."""
     n = one["particles"]
+    t1, t2 = one["wall_s"], two["wall_s"]
+    delta = t2 - t1
     its1 = max(1, one["ksp_iterations"])
     growth = max(1.0, two["ksp_iterations"] / its1)  # per doubling of the ranks
     products = one.get("MatMult_count", its1) / its1  # per CG iteration, every level
-    per_iteration = one.get("KSPSolve_s", one["wall_s"]) / its1
-    rest = one["wall_s"] - one.get("KSPSolve_s", 0.0)
     side = n ** (1.0 / 3.0)
     halo = 6 * 3 * side * side * 24.0  # bytes per exchange, per rank
     for p in MODEL_RANKS:
-        its = its1 * growth ** math.log2(p)
-        reduce = CG_REDUCTIONS * NET_LATENCY * math.log2(p) if p > 1 else 0.0
+        levels = math.log2(p)
+        its = its1 * growth**levels
+        reduce = CG_REDUCTIONS * NET_LATENCY * levels
         exchange = products * (6 * NET_LATENCY + halo / NET_BANDWIDTH) if p > 1 else 0.0
-        total = rest + its * (per_iteration + reduce + exchange)
+        total = t1 + delta * levels + its * (reduce + exchange)
         print(json.dumps({"bench": "petsc_weak_model", "ranks": p, "particles": n * p,
                           "ksp_iterations": round(its), "wall_s": round(total, 2),
-                          "efficiency": round(one["wall_s"] / total, 3)}))  # fmt: skip
+                          "efficiency": round(t1 / total, 3)}))  # fmt: skip
 
 
 def large() -> None:

@@ -38,6 +38,14 @@ if TYPE_CHECKING:
 #: the most CG iterations of one PETSc solve; a solve that needs more fails (a RuntimeError,
 #: as a factorisation of a singular matrix does: the load fails)
 PETSC_MAXITER = 2000
+#: PETSc options perifrac sets where the user's (``PETSC_OPTIONS``) leave them out. GAMG's
+#: aggressive coarsening of the finest level by MIS-2 instead of the squared graph A^T A: a
+#: lattice's rows are wide (3D, m = 3: about 90 neighbours, 270 entries a row), and their
+#: square's setup cost on 2 ranks 54 s of a 62 s run (the 3D block of
+#: benchmarks/bench_petsc.py at dx = 2 mm, 88k unknowns, 2 cores); with MIS-2 the setup took
+#: 1.8 s and the run 7.9 s (55 CG iterations against 42), on 1 rank 3.2 s and 15.1 s (against
+#: 12.2 s and 25.7 s); without aggressive coarsening 3.3 s and 9.5 s on 2 ranks
+GAMG_DEFAULTS = {"pc_gamg_aggressive_square_graph": "false"}
 #: a kept preconditioner is set up anew after a solve that took more CG iterations than this
 #: (a fresh GAMG setup costs about as much as 10-20 of its iterations on a lattice)
 PC_REUSE_ITERATIONS = 200
@@ -164,6 +172,10 @@ class PetscSystem(LinearSystem):
         ksp.setNormType(PETSc.KSP.NormType.UNPRECONDITIONED)  # rtol on |b - A x| / |b|
         ksp.getPC().setType("gamg")
         ksp.setTolerances(rtol=CG_RTOL, atol=0.0, max_it=PETSC_MAXITER)
+        options = PETSc.Options()
+        for key, value in GAMG_DEFAULTS.items():
+            if not options.hasName(key):  # the user's PETSC_OPTIONS first
+                options[key] = value
         ksp.setFromOptions()
         ksp.setUp()
         self.ksp, self.pc_matrix = ksp, mat
