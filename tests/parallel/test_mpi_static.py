@@ -43,8 +43,10 @@ PETSC = ["solver.linear_solver=petsc"]
 
 
 def cantilever() -> tuple[str, list[str]]:
-    """The flagship cantilever (paper section 4.1) at dx = 4 mm: 12,500 particles."""
-    return str(Path(ROOT) / "examples" / "cantilever_elastic.yaml"), ["discretization.dx=0.004"]
+    """The flagship cantilever (paper section 4.1) at dx = 1 mm, the issue's: 200,600
+    particles, 400k unknowns (VTK frames off)."""
+    path = str(Path(ROOT) / "examples" / "cantilever_elastic.yaml")
+    return path, ["discretization.dx=0.001", "output.vtk=false", "output.plots=false"]
 
 
 def block_with_hole() -> dict:

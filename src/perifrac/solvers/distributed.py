@@ -1,15 +1,21 @@
 """The static solver's linear system on PETSc (``solver.linear_solver: petsc``): a distributed
 matrix and KSP, on one rank or many.
 
-Each rank holds the rows of its owned particles' free degrees of freedom (the partition's
-rows, :class:`perifrac.parallel.partition.LocalModel`). PETSc numbers the unknowns in
-contiguous blocks, one per rank in rank order; the partition's global particle ids are not
-contiguous, so :class:`PetscSystem` numbers its owned free unknowns from the rank's offset
-and sends the numbers to the ranks that hold those particles as ghosts (the halo, as it
-sends u). A rank's rows of A, assembled over its own bond entries, go straight into a
-PETSc MPIAIJ matrix in that numbering; KSP solves A x = b by conjugate gradients,
-preconditioned by GAMG with the rigid-body modes about the whole body's mean position as
-its near-null space (the same class as ``linear_solver: amg-cg``).
+Each rank holds the rows of its owned particles' degrees of freedom (the partition's rows,
+:class:`perifrac.parallel.partition.LocalModel`), all d of each, so that the matrix has
+blocks of d (GAMG aggregates particles, and the products run on blocks): a prescribed
+degree of freedom (a support, a rigid-body pin) keeps its row as the identity times the
+mean diagonal, with a zero right-hand side, and its column is left out. PETSc numbers the
+rows in contiguous ranges, one per rank in rank order; the partition's global particle ids
+are not contiguous, so :class:`PetscSystem` numbers its owned degrees of freedom from the
+rank's offset and sends the numbers of the free ones to the ranks that hold those
+particles as ghosts (the halo, as it sends u). A rank's rows of A, assembled over its own
+bond entries, go straight into a PETSc MPIAIJ matrix of block size d in that numbering;
+KSP solves A x = b by conjugate gradients, preconditioned by GAMG with the rigid-body modes
+about the whole body's mean position as its near-null space (the same class as
+``linear_solver: amg-cg``). Blocks against single unknowns, measured on the 3D block of
+benchmarks/bench_petsc.py (dx = 2 mm, 88k unknowns, 2 cores): one rank's KSPSolve took
+3.2 s against 6.1 s and the run 12.7 s against 16.1 s; 2 ranks 2.2 s against 4.1 s.
 
 Reuse across the breaking re-solves of one load: the matrix is assembled again for every new
 set of bond states, and the preconditioner of the last setup is kept for it while a solve
@@ -86,15 +92,21 @@ class PetscSystem(LinearSystem):
         self.free = np.asarray(free, dtype=np.int64)
         comm = model.comm
         self.petsc_comm = PETSc.Comm(comm.raw) if comm.size > 1 else PETSc.COMM_SELF
-        sizes = [int(v) for v in comm.concat([int(self.free.size)])]
+        n, d = model.n, model.dim
+        #: PETSc's rows on this rank: every degree of freedom of its owned particles, in
+        #: blocks of d (GAMG aggregates particles, not single unknowns); a prescribed one's
+        #: row is the identity (times the mean diagonal) and its column is left out
+        self.rows = model.n_owned * d
+        sizes = [int(v) for v in comm.concat([self.rows])]
         self.first = sum(sizes[: comm.rank])
         self.total = sum(sizes)
-        n, d = model.n, model.dim
         number = np.full((n, d), -1.0)  # exact in float64 below 2^53 unknowns
-        number.reshape(-1)[self.free] = self.first + np.arange(self.free.size)
+        number.reshape(-1)[self.free] = self.first + self.free
         model.exchange(number)  # the ghosts' numbers, from their owners
         #: every local degree of freedom's PETSc index, -1 where it is not an unknown
         self.index = number.reshape(-1).astype(np.int64)
+        self._held = np.ones(self.rows, dtype=bool)  # the prescribed rows
+        self._held[self.free] = False
         self._null = self._near_null()
         self.ksp = None
         self.matrix = None
@@ -103,12 +115,12 @@ class PetscSystem(LinearSystem):
         self._last = 0  # iterations of the last solve
 
     def _near_null(self):
-        """The rigid-body modes on the free unknowns, about the whole body's mean position,
+        """The rigid-body modes on the rank's rows, about the whole body's mean position,
         orthonormal over all ranks (Cholesky of their Gram matrix, summed in rank order)."""
         m = self.model
         own = m.lattice.points[: m.n_owned]
         centre = np.asarray(m.comm.sum(own.sum(axis=0))) / m.comm.sum(float(own.shape[0]))
-        modes = rigid_modes(m.lattice.points, centre)[self.free]
+        modes = rigid_modes(m.lattice.points, centre)[: self.rows]
         gram = np.asarray(m.comm.sum(modes.T @ modes))
         keep = np.diag(gram) > 0.0
         modes, gram = modes[:, keep], gram[np.ix_(keep, keep)]
@@ -119,37 +131,38 @@ class PetscSystem(LinearSystem):
         """Take A from the rank's rows ``a`` (local n d x n d, columns the local degrees of
         freedom, owned and ghost) into the distributed matrix: its free rows, the columns
         of the unknowns in PETSc's numbering (prescribed ones are not unknowns); a loose
-        unknown (zero diagonal: every bond broken) gets the whole body's mean diagonal, as
-        the serial solver's (:meth:`perifrac.solvers.static.StaticSolve._assemble`)."""
+        unknown (zero diagonal: every bond broken) and a prescribed row get the whole body's
+        mean diagonal, as the serial solver's loose rows
+        (:meth:`perifrac.solvers.static.StaticSolve._assemble`)."""
         PETSc = self.PETSc
         rows = sp.csr_matrix(a)[self.free].tocoo()
         cols = self.index[rows.col]
         keep = cols >= 0
         local = sp.csr_matrix(
-            (rows.data[keep], (rows.row[keep], cols[keep])), shape=(self.free.size, self.total)
+            (rows.data[keep], (self.free[rows.row[keep]], cols[keep])),
+            shape=(self.rows, self.total),
         )
-        diag = np.zeros(self.free.size)
-        mine = local[np.arange(self.free.size), self.first + np.arange(self.free.size)]
-        diag[:] = np.asarray(mine).reshape(-1)
+        diag = np.asarray(local[self.free, self.first + self.free]).reshape(-1)
         loose = diag == 0.0
         comm = self.model.comm
         count = comm.sum(float(np.count_nonzero(~loose)))
         shift = comm.sum(float(diag[~loose].sum())) / count if count else 1.0
-        if comm.any(bool(loose.any())):
-            at = np.flatnonzero(loose)
+        at = np.concatenate([self.free[loose], np.flatnonzero(self._held)])
+        if comm.any(bool(at.size)):
             extra = sp.csr_matrix(
                 (np.full(at.size, shift), (at, self.first + at)), shape=local.shape
             )
             local = (local + extra).tocsr()
         local.sum_duplicates()
         local.sort_indices()
-        size = ((self.free.size, self.total), (self.free.size, self.total))
+        size = ((self.rows, self.total), (self.rows, self.total))
         csr = (
             local.indptr.astype(PETSc.IntType),
             local.indices.astype(PETSc.IntType),
             local.data,
         )
-        mat = PETSc.Mat().createAIJ(size=size, csr=csr, comm=self.petsc_comm)
+        d = self.model.dim
+        mat = PETSc.Mat().createAIJ(size=size, bsize=d, csr=csr, comm=self.petsc_comm)
         mat.setOption(PETSc.Mat.Option.SPD, True)
         vectors = []
         for k in range(self._null.shape[1]):
@@ -200,7 +213,8 @@ class PetscSystem(LinearSystem):
         diverges)."""
         b = self.matrix.createVecLeft()
         x = self.matrix.createVecRight()
-        b.array[:] = rhs
+        b.array[:] = 0.0  # the prescribed rows: 0, so their x is 0
+        b.array[self.free] = rhs
         self.ksp.setTolerances(rtol=max(rtol, CG_RTOL))  # PETSC_OPTIONS keep the rest
         self.ksp.solve(b, x)
         reason = self.ksp.getConvergedReason()  # the same on every rank: KSP's reductions
@@ -211,6 +225,6 @@ class PetscSystem(LinearSystem):
                 f"PETSc's KSP (CG, GAMG) did not converge: reason {reason} after "
                 f"{self._last} iterations"
             )
-        out = x.array.copy()
+        out = x.array[self.free].copy()
         out[self.loose] = 0.0  # loose particles stay put
         return out
