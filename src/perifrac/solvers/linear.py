@@ -50,6 +50,10 @@ PARDISO_REFINEMENT = 0
 MKL_CBWR_AUTO = 2
 #: relative tolerance of the iterative solves (well below any beta of Eq. 19 in use)
 CG_RTOL = 1e-12
+#: numpy's random seed for pyamg's setup (AmgFactor): any fixed value makes amg-cg's bits the
+#: same from run to run; unseeded, the 4 mm mode I plate's static search gave another sha256
+#: of its displacements on every run (its residual 3.2443551e-8 to 3.2443555e-8)
+AMG_SEED = 0
 
 
 def available(name: str) -> bool:
@@ -238,9 +242,18 @@ class AmgFactor(Factor):
         import pyamg
 
         self._a = a
-        self._ml = pyamg.smoothed_aggregation_solver(
-            a, B=near_null, symmetry="symmetric", max_coarse=500
-        )
+        # the prolongator's smoother estimates a spectral radius from numpy's global random
+        # vector (pyamg.aggregation.smooth: "set numpy.random.seed(..) ... for precise
+        # reproducibility"): seeded for the setup, the caller's random state put back; the
+        # legacy global stream, as pyamg draws from it
+        outside = np.random.get_state()  # noqa: NPY002
+        np.random.seed(AMG_SEED)  # noqa: NPY002
+        try:
+            self._ml = pyamg.smoothed_aggregation_solver(
+                a, B=near_null, symmetry="symmetric", max_coarse=500
+            )
+        finally:
+            np.random.set_state(outside)  # noqa: NPY002
         self._m = self._ml.aspreconditioner(cycle="V")
 
     def solve(self, b):

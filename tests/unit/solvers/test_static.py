@@ -548,3 +548,23 @@ def test_the_static_solver_runs_over_a_linear_system_that_corrects_broken_bonds(
     y = fresh.solve(state, rhs, 1e-10)
     assert fresh.factorisations == 1 and fresh.low_rank_solves == 0
     np.testing.assert_allclose(x, y, rtol=0.0, atol=1e-10 * np.abs(y).max())
+
+
+def test_amg_cg_gives_the_same_bits_every_time_and_keeps_the_callers_random_state():
+    # pyamg's setup draws a random start vector (AmgFactor seeds it, linear.AMG_SEED): two
+    # setups of one matrix solve to the same bits; numpy's global stream goes on as it was
+    if not linear.available("amg-cg"):
+        pytest.skip("amg-cg not installed")
+    n = 2000  # a spring chain, grounded by weak springs (SPD), and any right-hand side
+    lap = sp.diags(
+        [-np.ones(n - 1), 2.0 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1], format="csr"
+    ) + 1e-3 * sp.identity(n, format="csr")
+    b = np.sin(np.arange(n, dtype=float))
+    # numpy's legacy global stream: the one pyamg draws from
+    np.random.seed(7)  # noqa: NPY002
+    expected = np.random.rand(3)  # noqa: NPY002
+    np.random.seed(7)  # noqa: NPY002
+    first = linear.factor("amg-cg", lap.tocsr(), np.ones((n, 1))).solve(b)
+    assert np.array_equal(np.random.rand(3), expected)  # noqa: NPY002
+    second = linear.factor("amg-cg", lap.tocsr(), np.ones((n, 1))).solve(b)
+    assert np.array_equal(first, second)
