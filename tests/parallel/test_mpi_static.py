@@ -208,3 +208,26 @@ def test_a_linear_solve_that_fails_on_one_rank_alone_ends_every_rank(tmp_path):
     )
     assert out.returncode != 0
     assert out.stderr.count("boom on one rank (rank 1 of 2, alone: stopping every rank)") == 1
+
+
+def test_petscs_own_cholesky_is_a_direct_option_on_one_rank(tmp_path, runs):
+    # PETSC_OPTIONS choose PETSc's sparse Cholesky in place of CG with GAMG (one rank: MUMPS,
+    # the distributed direct solver, needs a Fortran build, docs/parallel.md): the 3D block's
+    # tip as PARDISO's to round-off of a direct solve, and no GAMG option left unused
+    data = block_with_hole()
+    data["solver"]["linear_solver"] = "petsc"
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
+    options = "-ksp_type preonly -pc_type cholesky"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]), PETSC_OPTIONS=options)
+    argv = ["run", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o"), "--quiet"]
+    code = f"from perifrac.cli import main\nraise SystemExit(main({argv!r}))\n"
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert out.returncode == 0, out.stderr
+    assert "unused" not in out.stderr and "were not used" not in out.stderr, out.stderr
+    direct = _summary(runs / "block_hole" / "pardiso")["probes"]["tip"]
+    got = _summary(tmp_path / "o")["probes"]["tip"]
+    size = max(abs(v) for v in direct.values())
+    for key, value in direct.items():
+        assert abs(got[key] - value) <= 1e-12 * size, key

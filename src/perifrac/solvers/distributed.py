@@ -186,8 +186,9 @@ class PetscSystem(LinearSystem):
         ksp.getPC().setType("gamg")
         ksp.setTolerances(rtol=CG_RTOL, atol=0.0, max_it=PETSC_MAXITER)
         options = PETSc.Options()
+        gamg = options.getString("pc_type", "gamg") == "gamg"  # else PETSc flags them unused
         for key, value in GAMG_DEFAULTS.items():
-            if not options.hasName(key):  # the user's PETSC_OPTIONS first
+            if gamg and not options.hasName(key):  # the user's PETSC_OPTIONS first
                 options[key] = value
         ksp.setFromOptions()
         ksp.setUp()
