@@ -159,22 +159,32 @@ def test_the_critical_load_search_breaks_the_same_bonds_on_two_ranks(runs):
         assert s["solver_info"]["pin_reaction"] == pytest.approx(serial["pin_reaction"], 1e-6)
 
 
-def test_a_ksp_that_diverges_ends_every_rank_in_one_line(tmp_path):
-    # PETSc's own option caps CG at 2 iterations: KSP fails on every rank at once (its
-    # reductions), the load fails, and the run ends without a hang
+def _run_block(tmp_path: Path, ranks: int, prelude: str = "", petsc_options: str = ""):
+    """`perifrac run` of :func:`block_with_hole` on PETSc in a fresh process, on ``ranks``
+    MPI ranks where more than one, after the Python ``prelude``; the completed process
+    (a hang would run until its timeout)."""
     data = block_with_hole()
     data["solver"]["linear_solver"] = "petsc"
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]), PETSC_OPTIONS="-ksp_max_it 2")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
+    if petsc_options:
+        env["PETSC_OPTIONS"] = petsc_options
     argv = ["run", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o"), "--quiet"]
-    code = f"from perifrac.cli import main\nraise SystemExit(main({argv!r}))\n"
-    out = subprocess.run(
-        [MPIEXEC, "-n", str(RANKS), sys.executable, "-c", code],
+    code = f"{prelude}from perifrac.cli import main\nraise SystemExit(main({argv!r}))\n"
+    launch = [MPIEXEC, "-n", str(ranks)] if ranks > 1 else []
+    return subprocess.run(
+        [*launch, sys.executable, "-c", code],
         capture_output=True,
         text=True,
         env=env,
-        timeout=120,  # a hang would run until this
+        timeout=300 if ranks == 1 else 120,
     )
+
+
+def test_a_ksp_that_diverges_ends_every_rank_in_one_line(tmp_path):
+    # PETSc's own option caps CG at 2 iterations: KSP fails on every rank at once (its
+    # reductions), the load fails, and the run ends without a hang
+    out = _run_block(tmp_path, RANKS, petsc_options="-ksp_max_it 2")
     assert out.returncode != 0
     lines = [ln for ln in out.stderr.splitlines() if "KSP" in ln]
     assert len(lines) == 1, out.stderr
@@ -184,28 +194,16 @@ def test_a_linear_solve_that_fails_on_one_rank_alone_ends_every_rank(tmp_path):
     # rank 1 alone raises in its solve while rank 0 is in KSP's reductions: the error is not
     # a failed load (only a KSP divergence, the same on every rank, is), so it goes the
     # run's failure path: that rank prints it once, naming itself, and MPI_Abort ends both
-    data = block_with_hole()
-    data["solver"]["linear_solver"] = "petsc"
-    (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
-    argv = ["run", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o"), "--quiet"]
-    code = (
-        "import perifrac.solvers.distributed as dist; from perifrac.cli import main\n"
+    prelude = (
+        "import perifrac.solvers.distributed as dist\n"
         "from perifrac.parallel.comm import world\n"
         "real = dist.PetscSystem.solve_assembled\n"
         "def solve_assembled(self, rhs, rtol=1e-12):\n"
         "    if world().rank == 1: raise RuntimeError('boom on one rank')\n"
         "    return real(self, rhs, rtol)\n"
         "dist.PetscSystem.solve_assembled = solve_assembled\n"
-        f"raise SystemExit(main({argv!r}))\n"
     )
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
-    out = subprocess.run(
-        [MPIEXEC, "-n", str(RANKS), sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,  # a hang would run until this
-    )
+    out = _run_block(tmp_path, RANKS, prelude)
     assert out.returncode != 0
     assert out.stderr.count("boom on one rank (rank 1 of 2, alone: stopping every rank)") == 1
 
@@ -214,16 +212,7 @@ def test_petscs_own_cholesky_is_a_direct_option_on_one_rank(tmp_path, runs):
     # PETSC_OPTIONS choose PETSc's sparse Cholesky in place of CG with GAMG (one rank: MUMPS,
     # the distributed direct solver, needs a Fortran build, docs/parallel.md): the 3D block's
     # tip as PARDISO's to round-off of a direct solve, and no GAMG option left unused
-    data = block_with_hole()
-    data["solver"]["linear_solver"] = "petsc"
-    (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
-    options = "-ksp_type preonly -pc_type cholesky"
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]), PETSC_OPTIONS=options)
-    argv = ["run", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o"), "--quiet"]
-    code = f"from perifrac.cli import main\nraise SystemExit(main({argv!r}))\n"
-    out = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300
-    )
+    out = _run_block(tmp_path, 1, petsc_options="-ksp_type preonly -pc_type cholesky")
     assert out.returncode == 0, out.stderr
     assert "unused" not in out.stderr and "were not used" not in out.stderr, out.stderr
     direct = _summary(runs / "block_hole" / "pardiso")["probes"]["tip"]

@@ -35,7 +35,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from perifrac.solvers.linear import CG_RTOL
-from perifrac.solvers.rigid import rigid_modes
+from perifrac.solvers.rigid import rigid_modes, whole_mean
 from perifrac.solvers.systems import CollectiveError, LinearSystem
 
 if TYPE_CHECKING:
@@ -118,8 +118,7 @@ class PetscSystem(LinearSystem):
         """The rigid-body modes on the rank's rows, about the whole body's mean position,
         orthonormal over all ranks (Cholesky of their Gram matrix, summed in rank order)."""
         m = self.model
-        own = m.lattice.points[: m.n_owned]
-        centre = np.asarray(m.comm.sum(own.sum(axis=0))) / m.comm.sum(float(own.shape[0]))
+        centre = whole_mean(m.lattice.points[: m.n_owned], m.comm)
         modes = rigid_modes(m.lattice.points, centre)[: self.rows]
         gram = np.asarray(m.comm.sum(modes.T @ modes))
         keep = np.diag(gram) > 0.0

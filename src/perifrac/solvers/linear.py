@@ -96,16 +96,8 @@ class PardisoFactor(Factor):
     def __init__(self, a: sp.csr_matrix, indefinite: bool = False):
         import pypardiso
 
-        self._upper = sp.triu(a, format="csr")
-        self._upper.sort_indices()
         mtype = -2 if indefinite else 2  # real symmetric indefinite, or positive definite
-        with _known_mkl():
-            self._solver = pypardiso.PyPardisoSolver(mtype=mtype, size_limit_storage=0)
-        _remember_mkl(self._solver.libmkl)
-        _reproducible_mkl(self._solver.libmkl)
-        # conditional numerical reproducibility: the factorisation is partitioned for a fixed
-        # number of threads (iparm 34), so results do not depend on how many actually run
-        self._solver.set_iparm(34, PARDISO_CNR_THREADS)
+        self._solver, self._upper = _pardiso(a, mtype)
         try:
             self._solver.factorize(self._upper)
         except pypardiso.pardiso_wrapper.PyPardisoError as exc:
@@ -133,6 +125,23 @@ class PardisoFactor(Factor):
             self._solver.free_memory(everything=True)
         except Exception:  # noqa: BLE001 - best effort at interpreter exit
             pass
+
+
+def _pardiso(a: sp.csr_matrix, mtype: int):
+    """(a PyPardisoSolver of matrix type ``mtype`` set up as perifrac runs PARDISO, the upper
+    triangle of ``a`` it takes, sorted CSR)."""
+    import pypardiso
+
+    upper = sp.triu(a, format="csr")
+    upper.sort_indices()
+    with _known_mkl():
+        solver = pypardiso.PyPardisoSolver(mtype=mtype, size_limit_storage=0)
+    _remember_mkl(solver.libmkl)
+    _reproducible_mkl(solver.libmkl)
+    # conditional numerical reproducibility: the factorisation is partitioned for a fixed
+    # number of threads (iparm 34), so results do not depend on how many actually run
+    solver.set_iparm(34, PARDISO_CNR_THREADS)
+    return solver, upper
 
 
 #: the MKL library pypardiso found first in this process (:func:`_remember_mkl`)
@@ -190,15 +199,7 @@ def pardiso_memory(a: sp.csr_matrix) -> tuple[int, int]:
     The analysis takes a fraction of a factorisation's time and memory (a few matrix
     copies), so a factor that does not fit is refused before it is tried
     (:meth:`perifrac.solvers.static.StaticSolve.check`)."""
-    import pypardiso
-
-    upper = sp.triu(a, format="csr")
-    upper.sort_indices()
-    with _known_mkl():
-        solver = pypardiso.PyPardisoSolver(mtype=2, size_limit_storage=0)
-    _remember_mkl(solver.libmkl)
-    _reproducible_mkl(solver.libmkl)
-    solver.set_iparm(34, PARDISO_CNR_THREADS)  # the factorisation's own setting (PardisoFactor)
+    solver, upper = _pardiso(a, 2)  # as PardisoFactor's, positive definite
     solver._check_A(upper)
     solver.set_phase(11)  # analysis: reordering and symbolic factorisation
     try:

@@ -71,6 +71,12 @@ def scaled_modes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 FREE_RANK_TOL = 1e-12
 
 
+def whole_mean(points: np.ndarray, comm) -> np.ndarray:
+    """The mean position of the whole body from a rank's owned ``points`` (n, d), by sums
+    over ``comm`` (the same on every rank; a serial run's own mean)."""
+    return np.asarray(comm.sum(points.sum(axis=0))) / comm.sum(float(points.shape[0]))
+
+
 def free_basis(modes: np.ndarray, fixed: np.ndarray) -> np.ndarray:
     """The combinations of ``modes`` (n d, m) that move no degree of freedom in ``fixed``
     (n d,) bool: an orthonormal basis, shape (m, k), k = 0 where the supports hold every
@@ -200,7 +206,7 @@ class FreeMotion:
         """The same body with only the free motions ``combos`` (k, j) of this one's free
         basis left free (orthonormal columns): those of a body held by platens that the
         contact does not hold (:func:`unheld_combos`)."""
-        out = object.__new__(FreeMotion)
+        out = object.__new__(type(self))
         out.__dict__.update(self.__dict__)
         out.basis = self.basis @ combos
         out.motions = self.modes @ out.basis
@@ -211,10 +217,22 @@ class FreeMotion:
         """How many independent rigid motions are free."""
         return self.basis.shape[1]
 
+    # the particles' sums and maxima, and the rows of u this object holds: the whole body's
+    # here; a rank's owned rows, reduced over the ranks, in DistributedFreeMotion
+    def _sum(self, x: np.ndarray) -> np.ndarray:
+        return x
+
+    def _largest(self, v: np.ndarray) -> float:
+        """The largest particle's length of ``v`` (n d,)."""
+        return float(np.linalg.norm(v.reshape(-1, self.dim), axis=1).max(initial=0.0))
+
+    def _flat(self, u: np.ndarray) -> np.ndarray:
+        return u.reshape(-1)
+
     def _fit(self, columns: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The least-squares coefficients of ``columns`` (n d, k) for ``u`` (n d,)."""
         wc = columns if self.weights is None else columns * self.weights[:, None]
-        return np.linalg.solve(wc.T @ columns, wc.T @ u)
+        return np.linalg.solve(self._sum(wc.T @ columns), self._sum(wc.T @ u))
 
     def measure(self, u: np.ndarray) -> tuple[np.ndarray, float]:
         """The free rigid part of ``u`` (n, d), m: its coefficients on :func:`rigid_modes`
@@ -222,13 +240,13 @@ class FreeMotion:
         its size against the deformation: the largest particle displacement of the free
         rigid part over that of u less its whole rigid fit (inf where u is rigid and moves
         along a free motion, 0 where it does not)."""
-        flat = u.reshape(-1)
+        flat = self._flat(u)
         if self.free == 0:
             return np.zeros(self.modes.shape[1]), 0.0
         own = self.basis @ self._fit(self.motions, flat)  # on the scaled modes
-        rigid = np.linalg.norm((self.modes @ own).reshape(-1, self.dim), axis=1).max()
+        rigid = self._largest(self.modes @ own)
         whole = self.modes @ self._fit(self.modes, flat)
-        deformation = np.linalg.norm((flat - whole).reshape(-1, self.dim), axis=1).max()
+        deformation = self._largest(flat - whole)
         if deformation > 0.0:
             fraction = float(rigid / deformation)
         else:
@@ -241,7 +259,7 @@ class FreeMotion:
         free motions do not move them, to round-off)."""
         part = self.modes @ (coefficients * self.scale)
         part[self.held] = 0.0
-        u.reshape(-1)[:] -= part
+        self._flat(u)[:] -= part  # a rank's ghosts follow at the next exchange
 
 
 class DistributedFreeMotion(FreeMotion):
@@ -255,8 +273,7 @@ class DistributedFreeMotion(FreeMotion):
     def __init__(self, points, fixed, weights, comm):
         n, d = points.shape
         self.dim, self.comm, self.owned = d, comm, n
-        centre = np.asarray(comm.sum(points.sum(axis=0))) / comm.sum(float(n))
-        modes = rigid_modes(points, centre)
+        modes = rigid_modes(points, whole_mean(points, comm))
         scale = np.asarray(comm.max(np.abs(modes).max(axis=0, initial=0.0)))
         scale = np.where(scale > 0, scale, 1.0)
         self.modes, self.scale = modes / scale, scale
@@ -270,31 +287,14 @@ class DistributedFreeMotion(FreeMotion):
         self.motions = self.modes @ self.basis
         self.weights = None if weights is None else np.repeat(weights, d)
 
-    def _fit(self, columns: np.ndarray, u: np.ndarray) -> np.ndarray:
-        wc = columns if self.weights is None else columns * self.weights[:, None]
-        return np.linalg.solve(np.asarray(self.comm.sum(wc.T @ columns)),
-                               np.asarray(self.comm.sum(wc.T @ u)))  # fmt: skip
+    def _sum(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(self.comm.sum(x))
 
-    def measure(self, u: np.ndarray) -> tuple[np.ndarray, float]:
-        flat = u[: self.owned].reshape(-1)
-        if self.free == 0:
-            return np.zeros(self.modes.shape[1]), 0.0
-        own = self.basis @ self._fit(self.motions, flat)
-        rigid = self.comm.max(float(np.linalg.norm((self.modes @ own).reshape(-1, self.dim),
-                                                   axis=1).max(initial=0.0)))  # fmt: skip
-        whole = self.modes @ self._fit(self.modes, flat)
-        left = np.linalg.norm((flat - whole).reshape(-1, self.dim), axis=1).max(initial=0.0)
-        deformation = self.comm.max(float(left))
-        if deformation > 0.0:
-            fraction = float(rigid / deformation)
-        else:
-            fraction = np.inf if rigid > 0.0 else 0.0
-        return own / self.scale, fraction
+    def _largest(self, v: np.ndarray) -> float:
+        return float(self.comm.max(super()._largest(v)))
 
-    def remove(self, u: np.ndarray, coefficients: np.ndarray) -> None:
-        part = self.modes @ (coefficients * self.scale)
-        part[self.held] = 0.0
-        u[: self.owned].reshape(-1)[:] -= part  # the ghosts follow at the next exchange
+    def _flat(self, u: np.ndarray) -> np.ndarray:
+        return u[: self.owned].reshape(-1)
 
 
 def as_report(coefficients: np.ndarray, dim: int) -> dict[str, list[float]]:
