@@ -28,6 +28,7 @@ import numpy as np
 from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.material.constants import POISSON
 from perifrac.material.lps_toughness import (
+    LPS_GROWN_SETUP,
     LPS_TABLE,
     LPS_TABLE_DESCRIPTION,
     LPS_TABLE_SETUP,
@@ -37,6 +38,7 @@ from perifrac.material.toughness import (
     TABLE_DESCRIPTION,
     TABLE_SETUP,
     effective_modulus,
+    setup_for,
 )
 
 #: the paper's material, section 4: E = 22 GPa, G0 = 110 J/m^2 (any E and G0 give the same
@@ -402,6 +404,29 @@ def _entry(result: KFieldResult) -> dict:
     return entry
 
 
+def richardson(small: float, large: float, r_small: float, r_large: float) -> float:
+    """The factor at R -> infinity from the factors at two radii, for an error that falls as
+    1 / R: f(R) = f_inf - c / R, so f_inf = (R f(R) - r f(r)) / (R - r) (2 f(R) - f(R / 2)).
+
+    Why 1 / R: under the K-field's tractions a crack that has grown by da sees K rise by
+    about K da / R, so the load at which the search's crack runs away, part way up its own
+    resistance curve, approaches the curve's top as 1 / R (LPS grown tips, nu = 1/3: 1.175 /
+    1.20 / 1.215 / 1.2225 at 10 / 20 / 40 / 80 delta; docs/verification.md)."""
+    return (r_large * large - r_small * small) / (r_large - r_small)
+
+
+def _extrapolated(entry: dict, small: dict) -> dict:
+    """``entry`` (the run at the table's R) with its factor the Richardson limit of it and
+    ``small`` (the run at ``extrapolate_from``), the measured criticals kept beside it."""
+    r_small, r_large = small["radius_horizons"], entry["radius_horizons"]
+    limit = richardson(small["factor"], entry["factor"], r_small, r_large)
+    return {
+        **entry,
+        "factor": round(limit, 6),
+        "measured": {f"{r_small:g}": small["factor"], f"{r_large:g}": entry["factor"]},
+    }
+
+
 def _same_run(a: dict, b: dict) -> bool:
     keys = ("dimension", "kernel", "horizon_factor", "partial_volume", "mode")
     keys += ("radius_horizons", "dx", "model", "poissons_ratio", "influence")
@@ -417,9 +442,10 @@ def _same_run(a: dict, b: dict) -> bool:
 
 def merge(table: dict, entry: dict) -> dict:
     """``table`` with ``entry`` added, replacing the run of the same settings. An entry at the
-    table's own R and dx goes to ``entries`` (the factors cases use); any other R or dx is an
-    independence check and goes to ``checks``."""
-    setup = table["setup"]
+    table's own R and dx for its tip (:func:`perifrac.material.toughness.setup_for`) goes to
+    ``entries`` (the factors cases use); any other R or dx is an independence check and goes
+    to ``checks``."""
+    setup = setup_for(table["setup"], entry.get("tip", "cut"))
     own = entry["radius_horizons"] == setup["radius_horizons"] and entry["dx"] == setup["dx"]
     own = own and entry.get("angle", 0.0) == 0.0  # cases read the factor along the lattice
     group = "entries" if own else "checks"
@@ -461,15 +487,16 @@ def main(argv: list[str] | None = None) -> int:
     if lps and not args.nu:
         parser.error("--model lps needs --nu")
     own_setup, description, default_out = (
-        (LPS_TABLE_SETUP, LPS_TABLE_DESCRIPTION, LPS_TABLE)
+        ({**LPS_TABLE_SETUP, "grown": LPS_GROWN_SETUP}, LPS_TABLE_DESCRIPTION, LPS_TABLE)
         if lps
         else (TABLE_SETUP, TABLE_DESCRIPTION, TABLE)
     )
     out = Path(args.out or default_out)
+    tip_setup = setup_for(own_setup, args.tip)
     setup = {
-        **own_setup,
-        "radius_horizons": args.radius or own_setup["radius_horizons"],
-        "dx": args.dx or own_setup["dx"],
+        **tip_setup,
+        "radius_horizons": args.radius or tip_setup["radius_horizons"],
+        "dx": args.dx or tip_setup["dx"],
     }
     if lps:  # LPS reads no kernel: its influence function is the material's
         variants = [
@@ -490,17 +517,28 @@ def main(argv: list[str] | None = None) -> int:
     runs = [
         (v, m, mode, a) for v in variants for m in ms for mode in args.modes for a in args.angles
     ]
+    # a tip whose factors are extrapolated in R (setup["extrapolate_from"]): each run at the
+    # table's R is run again at that R, and the entry's factor is their limit (richardson)
+    small_radius = setup.pop("extrapolate_from", None)
+    if args.radius is not None:
+        small_radius = None  # a check at another R is that R's measurement
     if args.r_curve:
         return _r_curves(Path(args.r_curve), runs, args, setup)
     for run in runs:
+        entries = []
+        if small_radius is not None:
+            small_setup = {**setup, "radius_horizons": small_radius}
+            entries.append(_entry(solve(_problem(args, small_setup, run, args.tip))))
         entry = _entry(solve(_problem(args, setup, run, args.tip)))
-        print(json.dumps(entry), flush=True)
-        table = (
-            json.loads(out.read_text())
-            if out.exists()
-            else {"description": description, "setup": own_setup}
-        )
-        out.write_text(json.dumps(merge(table, entry), indent=1) + "\n")
+        entries.append(entry if small_radius is None else _extrapolated(entry, entries[0]))
+        for entry in entries:
+            print(json.dumps(entry), flush=True)
+            table = (
+                json.loads(out.read_text())
+                if out.exists()
+                else {"description": description, "setup": own_setup}
+            )
+            out.write_text(json.dumps(merge(table, entry), indent=1) + "\n")
     return 0
 
 

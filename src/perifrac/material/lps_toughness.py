@@ -34,6 +34,14 @@ LPS_TABLE = Path(__file__).with_name("lps_toughness_table.json")
 #: 1.03, 1.105, 1.21 against 1.17) are in the table and docs/verification.md
 LPS_TABLE_SETUP = {"radius_horizons": 20.0, "dx": 0.004, "coarse": 0.05, "fine": 0.005}
 
+#: the set-up of the grown tips' factors (``setup["grown"]`` in the table,
+#: :func:`perifrac.material.toughness.setup_for`): the search at R = 40 delta and at 20 delta,
+#: steps of 0.0025 K_ref, and the factor their limit in R
+#: (:func:`perifrac.calibration.kfield.richardson`: LPS's grown factor still rises by 0.6 %
+#: from 40 to 80 delta, as 1 / R; the limit from 20 and 40 delta predicted the 80 delta run;
+#: docs/verification.md, "Grown pre-crack tips")
+LPS_GROWN_SETUP = {"radius_horizons": 40.0, "fine": 0.0025, "extrapolate_from": 20.0}
+
 LPS_TABLE_DESCRIPTION = (
     "LPS K_PD / sqrt(E' G0) of the K-field problem (perifrac.calibration.kfield); regenerate "
     "with python -m perifrac.calibration.kfield --model lps; plane strain at nu is looked up "
@@ -58,22 +66,34 @@ def plane_stress_equivalent(dimension: str, nu: float) -> float:
     raise ValueError(f"the LPS toughness table is 2D only, got {dimension!r}")
 
 
-def settings_key(influence: str, correction: str, horizon_factor: float, partial_volume: str):
-    """The part of an entry's name besides nu, e.g. ``constant/isotropic/m=3/paper-current``."""
+def settings_key(
+    influence: str,
+    correction: str,
+    horizon_factor: float,
+    partial_volume: str,
+    tip: str = "cut",
+) -> str:
+    """The part of an entry's name besides nu, e.g. ``constant/isotropic/m=3/paper-current``,
+    with ``/grown`` for the factor of a grown pre-crack tip (:mod:`perifrac.build.growth`)."""
     rule = _SAME_RULE.get(partial_volume, partial_volume)
-    return f"{influence}/{correction}/m={horizon_factor:g}/{rule}"
+    key = f"{influence}/{correction}/m={horizon_factor:g}/{rule}"
+    return key if tip == "cut" else f"{key}/{tip}"
 
 
 def load_lps_table(path: Path = LPS_TABLE, mode: str = "I") -> dict[str, list[tuple]]:
-    """The entries of ``mode`` by :func:`settings_key`: lists of (plane-stress nu, factor,
-    entry), sorted by nu."""
+    """The entries of ``mode`` by :func:`settings_key` (an entry without ``tip`` is a cut's):
+    lists of (plane-stress nu, factor, entry), sorted by nu."""
     data = json.loads(Path(path).read_text())
     out: dict[str, list[tuple]] = {}
     for e in data["entries"]:
         if e["mode"] != mode:
             continue
         key = settings_key(
-            e["influence"], e["influence_correction"], e["horizon_factor"], e["partial_volume"]
+            e["influence"],
+            e["influence_correction"],
+            e["horizon_factor"],
+            e["partial_volume"],
+            e.get("tip", "cut"),
         )
         nu = plane_stress_equivalent(e["dimension"], e["poissons_ratio"])
         out.setdefault(key, []).append((nu, float(e["factor"]), e))
@@ -103,10 +123,12 @@ def lps_toughness_factor(
     correction: str,
     horizon_factor: float,
     partial_volume: str,
+    tip: str = "cut",
     path: Path = LPS_TABLE,
 ) -> float:
-    """The mode I factor K_PD / sqrt(E' G0) of LPS's energy-integral s0, from the table at the
-    case's plane-stress equivalent nu (:func:`interpolated`).
+    """The mode I factor K_PD / sqrt(E' G0) of LPS's energy-integral s0 for pre-cracks with a
+    ``cut`` or a ``grown`` tip, from the table at the case's plane-stress equivalent nu
+    (:func:`interpolated`).
 
     Raises
     ------
@@ -115,7 +137,7 @@ def lps_toughness_factor(
         settings or nu lies outside the tabulated range.
     """
     table = load_lps_table(path)
-    key = settings_key(influence, correction, horizon_factor, partial_volume)
+    key = settings_key(influence, correction, horizon_factor, partial_volume, tip)
     held = "; ".join(
         f"{k} at plane-stress nu = {', '.join(f'{r[0]:.4g}' for r in rows)} (linear between)"
         for k, rows in sorted(table.items())

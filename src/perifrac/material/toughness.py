@@ -39,6 +39,14 @@ TABLE_DESCRIPTION = (
 )
 
 
+def setup_for(setup: dict, tip: str) -> dict:
+    """The set-up of a table's entries for ``tip``: the table's ``setup``, with the keys its
+    ``setup[tip]`` changes (a grown tip's factors are measured at another R and resolution,
+    :data:`perifrac.material.lps_toughness.LPS_GROWN_SETUP`)."""
+    own = {k: v for k, v in setup.items() if not isinstance(v, dict)}
+    return {**own, **setup.get(tip, {})}
+
+
 def table_key(
     dimension: str,
     kernel: str,

@@ -191,10 +191,13 @@ def test_growth_without_a_grown_tip_is_refused(build):
         build(data)
 
 
-def test_an_lps_tip_grows_on_the_whole_body_and_starts_where_it_runs():
+def test_an_lps_tip_grows_on_the_whole_body_and_starts_at_its_arrest_load():
     """LPS (nu = 0.25): its stiffness is not a sum over bonds, so each event is a whole-body
-    solve (WholeStage). The plate's search then starts at the stage's arrest load (measured
-    1.534 against 1.5262: the nonlinear body, as in bond-based) and runs at once."""
+    solve (WholeStage). The plate's search then starts to break at the stage's arrest load
+    (measured 1.528 against 1.5262: the nonlinear body, as in bond-based), and its crack runs
+    at 1.562, 2.2 % above: an LPS grown tip starts below where it runs, by up to the K-field
+    problem's gap (nu = 1/3, R = 40 delta: 1.1475 against 1.215, 5.9 %; docs/verification.md,
+    "LPS with grown tips"), where the bond-based one starts within 2 %."""
     from perifrac.case import from_mapping
     from perifrac.run import prepare, run_case
 
@@ -208,18 +211,27 @@ def test_an_lps_tip_grows_on_the_whole_body_and_starts_where_it_runs():
     cl = run_case(case, None, prepared=(model, dt)).summary["critical_load"]
     first, critical = cl["first_damage"] / TRACTION, cl["value"] / TRACTION
     assert g.arrest_load <= first <= 1.01 * g.arrest_load
-    assert critical <= 1.02 * first
+    assert first <= critical <= (1.215 / 1.1475) * first
 
 
-def test_a_calibrated_lps_s0_with_grown_tips_is_refused_in_one_line(build):
-    """The LPS table holds cut tips only: a grown tip with the calibrated LPS s0 would take a
-    cut tip's factor, so it is refused."""
+def test_a_calibrated_lps_s0_with_grown_tips_takes_the_grown_factor(build):
+    """The LPS table's grown rows: a grown tip with the calibrated LPS s0 takes the energy s0
+    over the grown tip's factor, and a mix of cut and grown tips is refused (one s0)."""
     from perifrac.errors import CaseError
+    from perifrac.material.lps_toughness import lps_toughness_factor
 
     data = edge_plate()
     data["material"].update(model="lps", poissons_ratio=1.0 / 3.0)
     data["material"]["critical_stretch"] = {"source": "calibrated"}
-    with pytest.raises(CaseError, match="cut pre-cracks only") as exc:
+    calibrated = build(data).material.critical_stretch
+    data["material"]["critical_stretch"] = {"source": "energy"}
+    energy = build(data).material.critical_stretch
+    args = ("plane_stress", 1.0 / 3.0, "constant", "isotropic", 3.0, "paper-current")
+    assert energy / calibrated == pytest.approx(lps_toughness_factor(*args, "grown"), rel=1e-12)
+    assert lps_toughness_factor(*args, "grown") != lps_toughness_factor(*args, "cut")
+    data["material"]["critical_stretch"] = {"source": "calibrated"}
+    data["geometry"]["cracks"].append({"points": [[0.06, 0.01], [0.05, 0.01]]})
+    with pytest.raises(CaseError, match="the same") as exc:
         build(data)
     assert exc.value.key == "material.critical_stretch.source"
 

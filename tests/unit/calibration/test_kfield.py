@@ -1,6 +1,7 @@
 """The K-field calibration problem of the toughness factor (perifrac.calibration.kfield) and
 its shipped table (perifrac.material.toughness)."""
 
+import json
 import math
 
 import numpy as np
@@ -155,6 +156,63 @@ def test_merge_replaces_the_same_run_and_keeps_checks_apart():
     table = merge(table, {**run, "radius_horizons": 80.0, "factor": 1.32})
     assert [e["factor"] for e in table["entries"]] == [1.31]
     assert [e["factor"] for e in table["checks"]] == [1.32]
+
+
+def test_richardson_is_exact_for_an_error_in_one_over_r():
+    from perifrac.calibration.kfield import richardson
+
+    def f(r):  # a factor converging as 1 / R to 1.23
+        return 1.23 - 0.6 / r
+
+    assert richardson(f(20.0), f(40.0), 20.0, 40.0) == pytest.approx(1.23, rel=1e-14)
+    assert richardson(f(10.0), f(40.0), 10.0, 40.0) == pytest.approx(1.23, rel=1e-14)
+
+
+def test_a_tip_extrapolated_in_r_is_run_at_both_radii_and_filed_as_their_limit(
+    tmp_path, monkeypatch
+):
+    # the LPS grown setup (extrapolate_from): the command runs each variant at 20 and at
+    # 40 delta, files the 20 delta run as a check and the entry with the limit; the search
+    # itself is replaced by a stand-in that fails at 1.23 - 0.6 / R
+    from perifrac.calibration import kfield
+
+    def fake(problem):
+        r = problem.radius_horizons
+        return kfield.KFieldResult(problem, 1.23 - 0.6 / r, None, 1.1, 100, 1e-3, 0.0)
+
+    monkeypatch.setattr(kfield, "solve", fake)
+    out = tmp_path / "table.json"
+    argv = ["--model", "lps", "--nu", "0.25", "--tip", "grown", "--out", str(out)]
+    assert kfield.main(argv) == 0
+    table = json.loads(out.read_text())
+    (entry,) = table["entries"]
+    (check,) = table["checks"]
+    assert (entry["radius_horizons"], check["radius_horizons"]) == (40.0, 20.0)
+    assert entry["tip"] == check["tip"] == "grown"
+    assert entry["fine"] == 0.0025
+    assert entry["factor"] == pytest.approx(1.23, abs=1e-6)
+    assert entry["measured"] == {"20": check["factor"], "40": pytest.approx(1.23 - 0.015)}
+    assert table["setup"]["grown"]["extrapolate_from"] == 20.0
+    # a check at another R is that R's own measurement
+    assert kfield.main([*argv, "--radius", "80"]) == 0
+    table = json.loads(out.read_text())
+    (late,) = [e for e in table["checks"] if e["radius_horizons"] == 80.0]
+    assert late["factor"] == pytest.approx(1.23 - 0.6 / 80.0) and "measured" not in late
+
+
+def test_merge_puts_a_grown_tip_at_its_own_setup_in_the_entries():
+    # a table whose grown tips are measured at another R (the LPS table's setup["grown"])
+    from perifrac.calibration.kfield import merge
+
+    setup = {"radius_horizons": 20.0, "dx": 0.004, "grown": {"radius_horizons": 40.0}}
+    table = {"setup": setup, "entries": [], "checks": []}
+    run = {"mode": "I", "dx": 0.004, "model": "lps", "poissons_ratio": 0.25}
+    table = merge(table, {**run, "tip": "cut", "radius_horizons": 20.0, "factor": 1.14})
+    table = merge(table, {**run, "tip": "grown", "radius_horizons": 40.0, "factor": 1.2})
+    table = merge(table, {**run, "tip": "grown", "radius_horizons": 20.0, "factor": 1.19})
+    table = merge(table, {**run, "tip": "cut", "radius_horizons": 40.0, "factor": 1.18})
+    assert [e["factor"] for e in table["entries"]] == [1.14, 1.2]
+    assert [e["factor"] for e in table["checks"]] == [1.19, 1.18]
 
 
 #: a small K-field problem for the grown tip and the R-curve (R = 10 delta: 14,400 particles)

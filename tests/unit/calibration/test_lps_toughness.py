@@ -5,16 +5,18 @@ import math
 
 import pytest
 
+from perifrac.calibration.kfield import richardson
 from perifrac.errors import CaseError
 from perifrac.material.lps import critical_stretch, force_constants
 from perifrac.material.lps_toughness import (
+    LPS_GROWN_SETUP,
     LPS_TABLE_SETUP,
     interpolated,
     load_lps_table,
     lps_toughness_factor,
     plane_stress_equivalent,
 )
-from perifrac.material.toughness import effective_modulus
+from perifrac.material.toughness import effective_modulus, setup_for
 
 E = 22.0e9  # the paper's E, section 4
 G0 = 110.0  # the paper's G0, section 4
@@ -70,18 +72,51 @@ def test_between_rows_the_factor_is_linear_in_nu():
         assert factor == pytest.approx(0.75 * f_lo + 0.25 * f_hi, rel=1e-12)
 
 
-def test_leaving_a_row_out_its_interpolated_factor_is_within_one_search_step():
+@pytest.mark.parametrize(
+    "tip, step",
+    [
+        ("cut", LPS_TABLE_SETUP["fine"]),
+        # the grown rows' limit 2 f(40) - f(20) carries up to twice a step of either run
+        ("grown", 2.0 * LPS_GROWN_SETUP["fine"]),
+    ],
+)
+def test_leaving_a_row_out_its_interpolated_factor_is_within_the_rows_resolution(tip, step):
     # the error of the interpolation, measured: each interior row against the line through
-    # its two neighbours (a wider gap than any the lookup interpolates across). Bound: one
-    # search step after the first damage (the table's fine, 0.005), the factors' own
-    # resolution; docs/verification.md lists the errors
-    rows = load_lps_table()[DEFAULTS]
-    step = LPS_TABLE_SETUP["fine"]
+    # its two neighbours (a wider gap than any the lookup interpolates across). Bound: the
+    # factors' own resolution (the search's step after the first damage, 0.005 for the cut
+    # rows; for the grown rows' limit in R, twice their 0.0025); docs/verification.md lists
+    # the errors
+    rows = load_lps_table()[DEFAULTS + ("" if tip == "cut" else "/grown")]
     assert len(rows) >= 3
     for k in range(1, len(rows) - 1):
         nu, measured, _ = rows[k]
         guess = interpolated(rows[:k] + rows[k + 1 :], nu)
         assert abs(guess - measured) <= step * (1 + 1e-9), nu
+
+
+def test_grown_tips_have_their_own_rows_at_their_own_setup():
+    # a grown tip's factor (issue 31) is a row of its own: the cut rows are read as before,
+    # and every grown row was measured at the grown setup's R and resolution
+    table = load_lps_table()
+    grown = table[DEFAULTS + "/grown"]
+    assert [r[0] for r in grown] == [r[0] for r in table[DEFAULTS]]  # the same nu
+    setup = setup_for(LPS_TABLE_SETUP | {"grown": LPS_GROWN_SETUP}, "grown")
+    for nu, factor, entry in grown:
+        assert entry["tip"] == "grown" and entry["growth"]["bonds"] > 0
+        assert entry["radius_horizons"] == setup["radius_horizons"]
+        assert entry["fine"] == setup["fine"]
+        args = ("plane_stress", nu, "constant", "isotropic", 3.0, "paper-current")
+        assert lps_toughness_factor(*args, "grown") == factor
+        cut = [r for r in table[DEFAULTS] if r[0] == nu][0]
+        assert lps_toughness_factor(*args) == cut[1]
+        # a grown tip starts nearer to where it runs than a cut one
+        assert entry["first_damage"] > cut[2]["first_damage"]
+        # its factor: the limit in R of its runs at 20 and 40 delta
+        small = setup["extrapolate_from"]
+        measured = entry["measured"]
+        limit = richardson(measured[f"{small:g}"], measured["40"], small, 40.0)
+        assert factor == pytest.approx(limit, abs=1e-6)
+        assert measured["40"] < factor  # the factor rises with R
 
 
 def test_paper_reference_reads_the_paper_current_entry():

@@ -105,18 +105,11 @@ def _isotropy(case: Case, influence: str) -> float:
 def toughness(case: Case) -> float:
     """The LPS toughness table's factor of ``case``
     (:func:`perifrac.material.lps_toughness.lps_toughness_factor`, by nu, the influence
-    function and its correction); raises :class:`CaseError` where the table has none, and
-    for grown pre-crack tips, which it does not hold yet."""
+    function, its correction and the pre-cracks' tip); raises :class:`CaseError` where the
+    table has none."""
     from perifrac.build.materials.bond import case_tip
 
     m = case.material
-    if case_tip(case) != "cut":
-        raise CaseError(
-            CALIBRATED,
-            "calibrated",
-            "the LPS toughness table holds cut pre-cracks only: give tip: cut, or an s0 of "
-            "another source with tip: grown",
-        )
     try:
         return lps_toughness_factor(
             case.dimension,
@@ -125,6 +118,7 @@ def toughness(case: Case) -> float:
             m.influence_correction or DEFAULT_CORRECTION,
             case.discretization.horizon_factor,
             m.partial_volume,
+            case_tip(case),
         )
     except KeyError as exc:
         cli = "python -m perifrac.calibration.kfield --model lps"
