@@ -63,6 +63,12 @@ def test_lps_plates(records):
     # s0: 0.76 MPa). Bound: below the energy s0's, within the same 20 %
     cal = records[("mode1_plate", "critical stress, lps nu = 1/3, calibrated s0")]
     assert cal.ours < crit.ours and abs(cal.rel_error) < 0.20
+    # a grown tip with its own factor (1.23), against the plate's own LEFM by FEM: measured
+    # 0.66 MPa at 10 mm, +1.1 % (W = 3.006 from the full FEM; the fast one's is within its
+    # note). Bound: the issue's 3 % (issue 31; 4 and 2 mm in test_lps_fracture.py)
+    grown = records[("mode1_plate", "critical stress, lps nu = 1/3, calibrated s0, grown tip")]
+    assert abs(grown.rel_error) < 0.03
+    assert "this plate by FEM" in grown.reference_source
     # mode II kinks downward; measured -54.0 deg at 10 mm (bond-based -50). Bound: the
     # bond-based plate's, negative and within 30 deg of Eq. 31
     kink = records[("mode2_plate", "kink angle, lps nu = 1/3, dx = 10 mm")]

@@ -136,17 +136,24 @@ def mode1_plate(ctx: Context) -> list[Record]:
     """The mode I plate with LPS (nu = 1/3) at the plate study's dx: the loads against
     Eq. (30), beside the bond-based records of the plate study, with the example's s0 (the
     LPS energy integral) and with ``critical_stretch.source: calibrated`` (that s0 over the
-    LPS toughness factor, :mod:`perifrac.material.lps_toughness`). The loads only (no
-    dynamics after failure, as the horizon study): the crack runs straight on by symmetry."""
+    LPS toughness factor, :mod:`perifrac.material.lps_toughness`); and the calibrated s0 on a
+    grown tip (its own factor) against the plate's own LEFM (W by FEM), as the fracture
+    study's bond-based grown plate. The loads only (no dynamics after failure, as the
+    horizon study): the crack runs straight on by symmetry."""
     name = "mode1_plate"
     dx = ctx.resolution(10.0e-3, 1.0e-3)  # plates.run's spacings
     records = []
-    for source, suffix in (("paper", ""), ("calibrated", ", calibrated s0")):
+    variants = (("paper", "cut", ""), ("calibrated", "cut", ", calibrated s0"))
+    variants += (("calibrated", "grown", ", calibrated s0, grown tip"),)
+    for source, tip, suffix in variants:
         tag = ", lps nu = 1/3" + suffix
         changes = {"discretization.dx": dx, "solver.post_failure": None, **_lps(BOND_NU)}
         changes["material.critical_stretch.source"] = source
+        if tip == "grown":
+            changes["geometry.cracks"] = [{"points": [[0.0, 0.2], [0.2, 0.2]], "tip": tip}]
         case = ctx.case(name, changes)
-        run_tag = f"{name}_lps{'_calibrated' if suffix else ''}_{dx * 1e3:g}mm"
+        run_tag = f"{name}_lps{'_calibrated' if suffix else ''}"
+        run_tag += f"{'_grown' if tip == 'grown' else ''}_{dx * 1e3:g}mm"
         res, wall = ctx.run(case, run_tag)
         cl = res.summary["critical_load"]
         mat = case.material
@@ -163,6 +170,12 @@ def mode1_plate(ctx: Context) -> list[Record]:
             reference_source="Eq. 30: LEFM, W = 2.84",
             note="" if factor is None else f"s0 over the LPS toughness factor {factor:.4g}",
         )
+        if tip == "grown":  # against this plate's own LEFM, as the fracture study's
+            lefm = plates.plate_lefm(case, ctx.fast)
+            common["reference"] = lefm.sigma
+            common["reference_source"] = (
+                f"LEFM, W = {lefm.w:.3f} of this plate by FEM P2 ({plates.fem_note(lefm)})"
+            )
         records += [
             Record(quantity="critical stress" + tag, ours=cl["value"], **common),
             Record(quantity="first-damage stress" + tag, ours=cl["first_damage"], **common),
