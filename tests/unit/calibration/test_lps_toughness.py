@@ -109,8 +109,9 @@ def test_grown_tips_have_their_own_rows_at_their_own_setup():
         assert lps_toughness_factor(*args, "grown") == factor
         cut = [r for r in table[DEFAULTS] if r[0] == nu][0]
         assert lps_toughness_factor(*args) == cut[1]
-        # a grown tip starts nearer to where it runs than a cut one
-        assert entry["first_damage"] > cut[2]["first_damage"]
+        # a grown tip starts nearer to where it runs than a cut one (at its own R)
+        grown_gap = entry["first_damage"] / entry["measured"]["40"]
+        assert grown_gap > cut[2]["first_damage"] / cut[1]
         # its factor: the limit in R of its runs at 20 and 40 delta
         small = setup["extrapolate_from"]
         measured = entry["measured"]
