@@ -520,10 +520,14 @@ def _print_info(case, model, dt, lead: bool = True) -> None:
             f"(min / median / max), {vol.sum():.6g} m^3 in all"
         )
     print(f"stable dt      {stable:.6g} s; this run: {dt:.6g} s")
-    for label, text in model.material.info_lines(calibrated_factor(case)):
+    factor = calibrated_factor(case)
+    grown = any(c.tip == "grown" for c in case.geometry.cracks)  # a mix is refused there
+    for label, text in model.material.info_lines(factor):
         note = ""
+        if label == "s0" and factor is not None and grown:
+            note = " (the table's grown-tip factor)"
         if label == "s0" and model.blocks is not None:
-            note = " (the smallest of the blocks' and interfaces')"
+            note += " (the smallest of the blocks' and interfaces')"
         print(f"{label:<15}{text}{note}")
     if counts is not None:
         _print_blocks(case, model, counts)

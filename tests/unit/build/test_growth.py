@@ -236,6 +236,24 @@ def test_a_calibrated_lps_s0_with_grown_tips_takes_the_grown_factor(build):
     assert exc.value.key == "material.critical_stretch.source"
 
 
+def test_info_names_the_grown_tips_factor(tmp_path, capsys):
+    import yaml
+
+    from perifrac.cli import main
+    from perifrac.material.lps_toughness import lps_toughness_factor
+
+    data = edge_plate()
+    data["material"].update(model="lps", poissons_ratio=1.0 / 3.0)
+    data["material"]["critical_stretch"] = {"source": "calibrated"}
+    case = tmp_path / "edge.yaml"
+    case.write_text(yaml.safe_dump(data))
+    assert main(["info", str(case)]) == 0
+    args = ("plane_stress", 1.0 / 3.0, "constant", "isotropic", 3.0, "paper-current")
+    factor = lps_toughness_factor(*args, "grown")
+    out = capsys.readouterr().out
+    assert f"toughness factor {factor:.4g}) (the table's grown-tip factor)" in out
+
+
 def test_the_summary_and_the_cli_report_the_growth(tmp_path, capsys):
     import json
 
