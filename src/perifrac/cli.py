@@ -490,6 +490,7 @@ def _print_info(case, model, dt, lead: bool = True) -> None:
     counts = _block_counts(model)  # a reduction too
     if not lead:
         return
+    from perifrac.build.materials.bond import case_tip
     from perifrac.build.registry import calibrated_factor, material_factory
 
     law = material_factory(case.material).describe(case.material)
@@ -521,10 +522,9 @@ def _print_info(case, model, dt, lead: bool = True) -> None:
         )
     print(f"stable dt      {stable:.6g} s; this run: {dt:.6g} s")
     factor = calibrated_factor(case)
-    grown = any(c.tip == "grown" for c in case.geometry.cracks)  # a mix is refused there
     for label, text in model.material.info_lines(factor):
         note = ""
-        if label == "s0" and factor is not None and grown:
+        if label == "s0" and factor is not None and case_tip(case) == "grown":
             note = " (the table's grown-tip factor)"
         if label == "s0" and model.blocks is not None:
             note += " (the smallest of the blocks' and interfaces')"

@@ -28,7 +28,6 @@ import numpy as np
 from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.material.constants import POISSON
 from perifrac.material.lps_toughness import (
-    LPS_GROWN_SETUP,
     LPS_TABLE,
     LPS_TABLE_DESCRIPTION,
     LPS_TABLE_SETUP,
@@ -487,7 +486,7 @@ def main(argv: list[str] | None = None) -> int:
     if lps and not args.nu:
         parser.error("--model lps needs --nu")
     own_setup, description, default_out = (
-        ({**LPS_TABLE_SETUP, "grown": LPS_GROWN_SETUP}, LPS_TABLE_DESCRIPTION, LPS_TABLE)
+        (LPS_TABLE_SETUP, LPS_TABLE_DESCRIPTION, LPS_TABLE)
         if lps
         else (TABLE_SETUP, TABLE_DESCRIPTION, TABLE)
     )

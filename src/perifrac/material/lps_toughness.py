@@ -28,19 +28,26 @@ from pathlib import Path
 #: ``python -m perifrac.calibration.kfield --model lps``
 LPS_TABLE = Path(__file__).with_name("lps_toughness_table.json")
 
-#: the set-up behind the shipped LPS factors (as the bond-based table's, whose notes say why:
-#: perifrac.material.toughness.TABLE_SETUP), but R = 20 delta: the machine time the table was
-#: made in did not allow 40 delta at every nu; the checks at R = 5, 10 and 40 delta (nu = 1/3:
-#: 1.03, 1.105, 1.21 against 1.17) are in the table and docs/verification.md
-LPS_TABLE_SETUP = {"radius_horizons": 20.0, "dx": 0.004, "coarse": 0.05, "fine": 0.005}
-
 #: the set-up of the grown tips' factors (``setup["grown"]`` in the table,
 #: :func:`perifrac.material.toughness.setup_for`): the search at R = 40 delta and at 20 delta,
 #: steps of 0.0025 K_ref, and the factor their limit in R
 #: (:func:`perifrac.calibration.kfield.richardson`: LPS's grown factor still rises by 0.6 %
 #: from 40 to 80 delta, as 1 / R; the limit from 20 and 40 delta predicted the 80 delta run;
-#: docs/verification.md, "Grown pre-crack tips")
+#: docs/verification.md, "LPS with grown tips")
 LPS_GROWN_SETUP = {"radius_horizons": 40.0, "fine": 0.0025, "extrapolate_from": 20.0}
+
+#: the set-up behind the shipped LPS factors (as the bond-based table's, whose notes say why:
+#: perifrac.material.toughness.TABLE_SETUP), but R = 20 delta: the machine time the table was
+#: made in did not allow 40 delta at every nu; the checks at R = 5, 10 and 40 delta (nu = 1/3:
+#: 1.03, 1.105, 1.21 against 1.17) are in the table and docs/verification.md; grown tips at
+#: their own (``grown``)
+LPS_TABLE_SETUP = {
+    "radius_horizons": 20.0,
+    "dx": 0.004,
+    "coarse": 0.05,
+    "fine": 0.005,
+    "grown": LPS_GROWN_SETUP,
+}
 
 LPS_TABLE_DESCRIPTION = (
     "LPS K_PD / sqrt(E' G0) of the K-field problem (perifrac.calibration.kfield); regenerate "

@@ -100,7 +100,7 @@ def test_grown_tips_have_their_own_rows_at_their_own_setup():
     table = load_lps_table()
     grown = table[DEFAULTS + "/grown"]
     assert [r[0] for r in grown] == [r[0] for r in table[DEFAULTS]]  # the same nu
-    setup = setup_for(LPS_TABLE_SETUP | {"grown": LPS_GROWN_SETUP}, "grown")
+    setup = setup_for(LPS_TABLE_SETUP, "grown")
     for nu, factor, entry in grown:
         assert entry["tip"] == "grown" and entry["growth"]["bonds"] > 0
         assert entry["radius_horizons"] == setup["radius_horizons"]
