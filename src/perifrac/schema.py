@@ -972,6 +972,12 @@ class StaticSolver(QuasiStatic):
     #: ``{type: load, ...}`` and ``{type: displacement, ...}`` spell those two here
     #: (:meth:`_control_types`)
     control: GaugeControl | None = None
+    #: how a path's steps (``control: {type: gauge}``) reach equilibrium with softening bonds:
+    #: ``condensed``, Newton on the process zone's unknowns by the elastic factor's columns
+    #: (:mod:`perifrac.solvers.condensed`; where the case suits it: one process, a direct
+    #: solver, no contact, a lattice body, supports that hold every rigid motion), else
+    #: ``full``, Newton on every unknown
+    path_iteration: Literal["condensed", "full"] = "condensed"
 
     @model_validator(mode="before")
     @classmethod

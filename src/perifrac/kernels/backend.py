@@ -25,9 +25,9 @@ class Backend(NamedTuple):
     ----------
     name
         What ``info`` and the summary call it.
-    central_difference_steps, internal_force, break_bonds
-        The explicit step loop, L u without breaking, and breaking at a displacement
-        (:mod:`perifrac.kernels.forces`).
+    central_difference_steps, internal_force, break_bonds, rows_force
+        The explicit step loop, L u without breaking, breaking at a displacement, and L u
+        on some particles alone (:mod:`perifrac.kernels.forces`).
     adr_steps, adr_forces, adr_update
         The ADR step loop and the two halves of one step (:mod:`perifrac.kernels.adr`).
     material_first_pass
@@ -39,6 +39,7 @@ class Backend(NamedTuple):
     central_difference_steps: Callable
     internal_force: Callable
     break_bonds: Callable
+    rows_force: Callable
     adr_steps: Callable
     adr_forces: Callable
     adr_update: Callable
@@ -51,6 +52,7 @@ NUMBA = Backend(
     central_difference_steps=forces.central_difference_steps,
     internal_force=forces.internal_force,
     break_bonds=forces.break_bonds,
+    rows_force=forces.rows_force,
     adr_steps=adr.adr_steps,
     adr_forces=adr.adr_forces,
     adr_update=adr.adr_update,

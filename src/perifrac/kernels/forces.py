@@ -290,6 +290,35 @@ def _break_bonds(x, u, bonds, state, params, damage, memory, nbroke, scratch):
     return total
 
 
+@nb.njit(parallel=True, cache=True)
+def _rows_force(x, u, bonds, state, params, damage, memory, rows, judge, out, scratch):
+    """:func:`rows_force` over the law's two halves, flat (module docstring)."""
+    n, d = x.shape
+    xf = x.reshape(-1)
+    uf = u.reshape(-1)
+    first_pass(params, damage, bonds, state, xf, uf, d)
+    for k in nb.prange(rows.size):
+        f0, f1, f2, _ = particle_force(
+            params, damage, bonds, state, memory, rows[k], xf, uf, d, judge, scratch,
+            nb.get_thread_id(),
+        )  # fmt: skip
+        out[k, 0] = f0
+        out[k, 1] = f1
+        if d == 3:
+            out[k, 2] = f2
+
+
+@nb.njit(cache=True)
+def rows_force(x, u, bonds, state, law, rows, judge, out, scratch):
+    """L u on the particles ``rows`` alone (int64), out (rows.size, d), N/m^3: the same
+    numbers as :func:`internal_force`'s rows, at the cost of those rows' bonds. With
+    ``judge`` 1 the rows' bond entries are judged first, as :func:`break_bonds` does (their
+    states and history in ``state`` and ``law``'s memory grow), and the force is that of the
+    judged entries; with 0 nothing is judged."""
+    params, damage, memory = law
+    _rows_force(x, u, bonds, state, params, damage, memory, rows, judge, out, scratch)
+
+
 @nb.njit(cache=True)
 def break_bonds(x, u, bonds, state, law, nbroke, scratch):
     """Break every breakable bond that the damage model fails at the displacement u (and

@@ -19,7 +19,7 @@ from perifrac.run.history import read_history
 from perifrac.solvers.quasi_static import path_attempts, step_factors
 from perifrac.solvers.registry import solver_class
 from perifrac.solvers.state import CentralState, kept_arrays
-from perifrac.solvers.static import FACTOR_WEIGHTS
+from perifrac.solvers.static import CONDENSED_ORDER, FACTOR_WEIGHTS
 from perifrac.version import __version__
 
 #: the loops a checkpoint may hold positions of (the solvers' ``recorder.loop`` keys)
@@ -146,6 +146,7 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
         shapes={
             "impactors": (len(model.settings.impactors), 2 * model.dim + 1),
             FACTOR_WEIGHTS: (model.bonds.n_entries,),
+            CONDENSED_ORDER: (model.n,),
             **history,
             **{f"saved_{k}": v for k, v in history.items()},  # the search's last stable one
         },

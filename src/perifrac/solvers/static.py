@@ -73,6 +73,7 @@ from perifrac.kernels.forces import entry_stretches
 from perifrac.material.interface import AssembledTangent, MatrixFreeTangent
 from perifrac.schema import StaticSolver
 from perifrac.solvers import fd_tangent, linear
+from perifrac.solvers.condensed import CondensedPath, Unfit
 from perifrac.solvers.forcing import Outcome, evaluate_force
 from perifrac.solvers.quasi_static import QuasiStaticSolver
 from perifrac.solvers.rigid import (
@@ -102,6 +103,9 @@ DIRECT_CHECK_ENTRIES = 50_000_000
 #: the checkpoint's array of a path's factor: its bond entries' weights
 #: (:meth:`StaticSolve.path_arrays`)
 FACTOR_WEIGHTS = "path_factor_weights"
+#: the checkpoint's array of the condensed path's active particles, each one's place in the
+#: order they came (1, 2, ...; 0 not active): :meth:`CondensedPath.order_ranks`
+CONDENSED_ORDER = "path_condensed_order"
 #: inexact-Newton forcing term: a PCG solve stops at this fraction of the Eq. (19) target
 #: beta ||F|| (and reduces its right-hand side at least this much), so the linear error stays a
 #: tenth of what Eq. (19) allows while no iterations are spent beyond it
@@ -632,6 +636,9 @@ class StaticSolve(QuasiStaticSolver):
             c = model.conditions
             moved = np.any(c.fixed.astype(bool) & (c.u_fix_load != 0.0), axis=1)
             self._drive_entries = moved[self._entry_rows] | moved[model.bonds.arrays.indices]
+        #: a path's steps on the process zone's unknowns (perifrac.solvers.condensed)
+        self.condensed = CondensedPath(self, GAUGE_FLOOR) if CondensedPath.eligible(self) else None
+        self._condensed_counts: dict[str, int] = {}  # its counts, once it stopped
 
     def increment_bound(self, state: State) -> float:
         return math.inf
@@ -654,6 +661,8 @@ class StaticSolve(QuasiStaticSolver):
         }
         if self.softening:
             counts["secant_iterations"] = self.secant_iterations
+        if self.condensed is not None or self._condensed_counts:
+            counts |= self.condensed.counts() if self.condensed else self._condensed_counts
         if self.platens is not None or self.short_range is not None:
             counts["contact_refactorisations"] = self.contact_refactorisations
         if self.tangent is not None:
@@ -661,6 +670,8 @@ class StaticSolve(QuasiStaticSolver):
         extra = system.counts()  # PETSc's: ksp_iterations, pc_setups
         counts |= extra
         total = {k: v + before.get(k, 0) for k, v in counts.items()}
+        if "condensed_unknowns" in counts:  # a size, not a count: the run's last
+            total["condensed_unknowns"] = counts["condensed_unknowns"]
         info = {"linear_solver": self.method}  # the order summary.json has always had
         info |= {k: total.pop(k) for k in ("factorisations", "pcg_iterations", "low_rank_solves")}
         pinned = int(self.model.comm.sum(int(self.pins.size)))  # the whole body's
@@ -670,9 +681,8 @@ class StaticSolve(QuasiStaticSolver):
         removed = self._rigid_record(before.get("rigid_motion_removed"))
         if removed is not None:
             info["rigid_motion_removed"] = removed
-        info |= {
-            k: total[k] for k in ("secant_iterations", "contact_refactorisations") if k in total
-        }
+        keys = ("secant_iterations", "contact_refactorisations", *CondensedPath.COUNTS)
+        info |= {k: total[k] for k in keys if k in total}
         if self.tangent is not None:
             info["tangent" if self.tangent == FINITE_DIFFERENCE else "lps_tangent"] = self.tangent
             info["krylov_iterations"] = total["krylov_iterations"]
@@ -1108,6 +1118,17 @@ class StaticSolve(QuasiStaticSolver):
         start repeats its iterates bit for bit."""
         iterations = self.spec.max_iterations
         iterations = SECANT_PATIENCE * iterations if patient else min(iterations, PATH_ITERATIONS)
+        if self.condensed is not None:
+            saved = state.copy()
+            try:
+                return self.condensed.equilibrate(
+                    state, gauge, target, recorder, iterations, not patient
+                )
+            except Unfit as exc:  # the full iteration from here on
+                state.restore(saved)
+                recorder.note(f"  the condensed iteration stops ({exc}); the full one goes on")
+                self._condensed_counts = self.condensed.counts()
+                self.condensed = None
         return self._equilibrate_secant(
             state, state.load_factor, recorder, None, (gauge, target), iterations, not patient
         )
@@ -1118,7 +1139,10 @@ class StaticSolve(QuasiStaticSolver):
         system = self.linear
         if system.factor is None or system.factored_weights is None:
             return {}
-        return {FACTOR_WEIGHTS: system.factored_weights}
+        arrays = {FACTOR_WEIGHTS: system.factored_weights}
+        if self.condensed is not None and self.condensed.base is not None:
+            arrays[CONDENSED_ORDER] = self.condensed.order_ranks()
+        return arrays
 
     def resume_path(self, arrays: dict[str, np.ndarray]) -> None:
         """Make the factor of a checkpoint's :meth:`path_arrays` again: the same matrix, so
@@ -1127,6 +1151,9 @@ class StaticSolve(QuasiStaticSolver):
         if weights is not None:
             self.linear.refactor_weights(np.asarray(weights, dtype=np.float64))
             self.linear.factorisations -= 1  # made again: the run's earlier part counted it
+            ranks = arrays.get(CONDENSED_ORDER)
+            if self.condensed is not None and ranks is not None:
+                self.condensed.resume(np.asarray(weights, dtype=np.float64), ranks)
 
     def _load_derivative(self, state: State, lam: float, judged: tuple, r: np.ndarray):
         """dR/dlambda on the unknowns, R = L u + b at the bonds ``judged``: the loads'
