@@ -320,10 +320,12 @@ SEAT_TRAVEL = 1e-3
 #: Petersson beam's CMOD steps stall from 30 um, where the notch tip's pair of rows has a
 #: mode of negative stiffness that the CMOD, 100 mm below, does not hold (its exact
 #: tangent's one negative eigenvalue, -2e-3 of the mean diagonal, on those particles); steps
-#: of 5 % of the tip bond's stretch converge there in 5-10 corrections (measured). After 4:
-#: the paths at 10 mm never halve so often and stay bit for bit (after 2, the Petersson
-#: beam's peak moved by -0.04 % and its path took 545 corrections instead of 493)
-LOCAL_AFTER = 4
+#: of 5 % of the tip bond's stretch converge there in 5-10 corrections (measured). After 2
+#: (after 4 until 2026-12-25, when the condensed iteration made a failed try cheap): the
+#: 2.5 mm beam then reached a CMOD of 89 um in 5 min against 71 um (1 thread each, side by
+#: side); a local step may move the case's gauge back by up to an increment (a local
+#: snap-back), where before it had to move it on
+LOCAL_AFTER = 2
 LOCAL_GROWTH = 0.05
 #: halvings of that growth a local step may try: past the peak at 2.5 mm (a CMOD of 61 um)
 #: 5 % and 2 % of the notch tip's stretch did not converge and 1 % did (measured)
@@ -334,8 +336,8 @@ def _local_step(solver, state: State, gauge, value: float, increment: float, rec
     """A path step on the crack's opening: the most stretched softening bond's stretch
     (:meth:`~perifrac.solvers.static.StaticSolve.opening_gauge`) raised by
     :data:`LOCAL_GROWTH` (halved up to :data:`LOCAL_HALVINGS` times where that does not
-    converge), the load factor found with u. Taken where the case's gauge then
-    grows, by at most one ``increment`` (a larger jump is another branch); the step's
+    converge), the load factor found with u. Taken where the case's gauge then moves by
+    less than one ``increment``, on or back (a larger jump is another branch); the step's
     outcome, with ``state`` at its equilibrium, else None and ``state`` as it was."""
     opening = solver.opening_gauge(state)
     if opening is None:
@@ -346,7 +348,7 @@ def _local_step(solver, state: State, gauge, value: float, increment: float, rec
         target = start * (1.0 + LOCAL_GROWTH * 0.5**k)
         out = solver.equilibrate_gauge(state, opening, target, recorder, False)
         moved = gauge.value(state.u) - value
-        if out.converged and 0.0 < moved <= increment:
+        if out.converged and -increment < moved <= increment:
             recorder.note(
                 f"  gauge {value:.6g} m: a step on the opening of the bond {opening.i}-"
                 f"{opening.j} (stretch {target:.4g}) instead, the gauge {moved:+.3g} m"
@@ -496,6 +498,7 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
     while value < spec.max * (1.0 - 1e-12):
         dg = min(step, spec.max - value)
         saved = state.copy()  # the step's start, taken back where it fails
+        local_step = False
         if previous is not None:  # the secant predictor: the last step scaled to this one
             du, dlam, dg_last = previous
             state.u += (dg / dg_last) * du
@@ -510,6 +513,7 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
                 local = _local_step(solver, state, gauge, value, spec.increment, recorder)
             if local is not None:  # a step on the crack's opening instead: state is there
                 out, dg = local, gauge.value(state.u) - value
+                local_step = True
         if not out.converged:
             halvings += 1
             recorder.note(f"  gauge {value + dg:.6g} m: {out.reason}; the step halved")
@@ -564,11 +568,18 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
                 "displacement drive to the supports"
             )
             break
-        previous = (state.u - saved.u, state.load_factor - saved.load_factor, dg)
+        # the predictor: the last step scaled to the next one's gauge increment; none after
+        # a local step whose gauge went back (the scale would turn the step round)
+        back = local_step and dg <= 0.0
+        previous = None if back else (state.u - saved.u, state.load_factor - saved.load_factor, dg)
         if value < spec.max * (1.0 - 1e-12):  # not after the last: a signal then completes it
+            dlam_last, dg_last = (0.0, 0.0) if previous is None else previous[1:]
             recorder.loop["path"] = {"step": step, "peak": peak, "halvings": halvings,
-                                     "steps": steps, "dlam": previous[1], "dg": dg}  # fmt: skip
-            recorder.arrays[PATH_STEP] = previous[0]
+                                     "steps": steps, "dlam": dlam_last, "dg": dg_last}  # fmt: skip
+            if previous is None:
+                recorder.arrays.pop(PATH_STEP, None)
+            else:
+                recorder.arrays[PATH_STEP] = previous[0]
             recorder.arrays.update(solver.path_arrays())  # its factor's weights
             solver.publish(state)  # its counts so far, for a resumed run's summary
             recorder.safe_point(state)

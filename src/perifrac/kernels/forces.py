@@ -290,18 +290,21 @@ def _break_bonds(x, u, bonds, state, params, damage, memory, nbroke, scratch):
     return total
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _rows_force(x, u, bonds, state, params, damage, memory, rows, judge, out, scratch):
-    """:func:`rows_force` over the law's two halves, flat (module docstring)."""
+    """:func:`rows_force` over the law's two halves, flat (module docstring). A serial loop:
+    its rows are few (a process zone's), and a parallel one waited on the cores that MKL's
+    threads still spun on after a back-substitution (1 ms a call against 0.1 ms measured on
+    the Petersson beam at 2.5 mm, 250 rows). Numpy's error model, as the parallel kernels'
+    (a division by zero gives inf, as in :func:`internal_force`, not an exception)."""
     n, d = x.shape
     xf = x.reshape(-1)
     uf = u.reshape(-1)
     first_pass(params, damage, bonds, state, xf, uf, d)
-    for k in nb.prange(rows.size):
+    for k in range(rows.size):
         f0, f1, f2, _ = particle_force(
-            params, damage, bonds, state, memory, rows[k], xf, uf, d, judge, scratch,
-            nb.get_thread_id(),
-        )  # fmt: skip
+            params, damage, bonds, state, memory, rows[k], xf, uf, d, judge, scratch, 0
+        )
         out[k, 0] = f0
         out[k, 1] = f1
         if d == 3:
