@@ -62,7 +62,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_mpi.py
 	$(BIN)/python benchmarks/bench_branching.py
 	$(BIN)/python benchmarks/bench_lps_static.py
-	$(BIN)/python benchmarks/bench_path.py
+	$(BIN)/python benchmarks/bench_path.py --iteration condensed full
 	$(BIN)/python benchmarks/bench_growth.py
 	$(BIN)/python benchmarks/bench_petsc.py
 

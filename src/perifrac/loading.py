@@ -324,8 +324,11 @@ SEAT_TRAVEL = 1e-3
 #: (after 4 until 2026-12-25, when the condensed iteration made a failed try cheap): the
 #: 2.5 mm beam then reached a CMOD of 89 um in 5 min against 71 um (1 thread each, side by
 #: side); a local step may move the case's gauge back by up to an increment (a local
-#: snap-back), where before it had to move it on
+#: snap-back), where before it had to move it on. The full iteration keeps 4: there a try
+#: costs a back-substitution per correction, and after 2 its Petersson beam at 5 mm took
+#: 329 s against 217 s (its paths at 10 mm never halve 4 times and stay as they were)
 LOCAL_AFTER = 2
+LOCAL_AFTER_FULL = 4
 LOCAL_GROWTH = 0.05
 #: halvings of that growth a local step may try: past the peak at 2.5 mm (a CMOD of 61 um)
 #: 5 % and 2 % of the notch tip's stretch did not converge and 1 % did (measured)
@@ -490,6 +493,7 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
             previous = (recorder.resume_arrays[PATH_STEP].copy(), resume["dlam"], resume["dg"])
         state.force[:] = evaluate_force(model, state.u, state.bond_state, state.history)
         solver.resume_path(recorder.resume_arrays)
+    local_after = LOCAL_AFTER if getattr(solver, "condensed", None) else LOCAL_AFTER_FULL
     total = math.ceil(spec.max / spec.increment)
     recorder.start(total, (1.0, ""))
     recorder.progress(min(total, round(value / spec.increment)))
@@ -509,7 +513,7 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
         if not out.converged:
             state.restore(saved)
             local = None
-            if halvings >= LOCAL_AFTER:
+            if halvings >= local_after:
                 local = _local_step(solver, state, gauge, value, spec.increment, recorder)
             if local is not None:  # a step on the crack's opening instead: state is there
                 out, dg = local, gauge.value(state.u) - value

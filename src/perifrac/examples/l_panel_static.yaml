@@ -9,7 +9,8 @@
 # Measured (2-core AMD EPYC, 2 threads; tests/physics/test_static_softening.py, slow):
 #   dx = 10 mm (the file): peak 7.63 kN at a load-point displacement of 0.152 mm, explicit
 #   dynamics of the same panel 7.59 kN at 0.15 mm (+0.5 %); 2.42 kN at 0.279 mm; 88 steps
-#   (356 corrections, 1 factorisation) in 28 s; the energy balance within 0.04 %. The finer
+#   (356 corrections, 1 factorisation) in 28 s (19 s with the condensed steps, the default
+#   since 2026-12-25, peak 7.629 kN); the energy balance within 0.04 %. The finer
 #   spacings of examples/l_panel.yaml are not measured on this path; the Petersson beam at
 #   2.5 mm stalls before its peak (docs/solvers.md, "Still open").
 name: l_panel_static

@@ -68,8 +68,8 @@ class Unfit(RuntimeError):
 class _Space:
     """The active set of one stretch of iterations: particles, unknowns and Z's rows."""
 
-    particles: np.ndarray  # active particles, sorted
-    act: np.ndarray  # their free unknowns, positions in solver.free, sorted
+    particles: np.ndarray  # the active particles, in the order they came
+    act: np.ndarray  # their free unknowns, positions in solver.free, in the same order
     z: np.ndarray  # K0^-1 E_act, (n_free, q)
     zaa: np.ndarray  # z[act]
     near: np.ndarray  # free positions of the active particles, their neighbours, the gauge's
@@ -115,8 +115,6 @@ class CondensedPath:
         )
         self.rebases = 0
         self.outer_solves = 0
-        self.inner_corrections = 0
-        self.grows = 0
 
     #: what solver_info reports of it: the active unknowns (Z's columns), the
     #: back-substitutions of the residual's rest, the factorisations of the base
@@ -433,7 +431,6 @@ class CondensedPath:
 
         def grow(extra: np.ndarray):
             nonlocal sp_, delta, mu, base_lam
-            self.grows += 1
             place_all(delta, mu)
             base_u[:] = flat
             base_lam = state.load_factor
@@ -490,7 +487,6 @@ class CondensedPath:
                 except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
                     return fail(f"the condensed linear solve failed ({exc})")
                 solves += 1
-                self.inner_corrections += 1
                 state.step += 1  # a StaticState counts corrections
                 recorder.status(state, 0, f"{state.step} solves")
             place_all(delta, mu)
@@ -548,6 +544,6 @@ def _sub_damage(damage, entries: np.ndarray):
     sy, sc = np.asarray(damage.elastic_limit), np.asarray(damage.critical)
     if sy.ndim == 0 and sc.ndim == 0:
         return damage
-    sy = np.broadcast_to(sy, (damage_size := max(sy.size, sc.size),))[entries]
-    sc = np.broadcast_to(sc, (damage_size,))[entries]
+    size = max(sy.size, sc.size)
+    sy, sc = np.broadcast_to(sy, (size,))[entries], np.broadcast_to(sc, (size,))[entries]
     return dataclasses.replace(damage, elastic_limit=sy, critical=sc)
