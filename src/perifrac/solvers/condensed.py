@@ -493,14 +493,8 @@ class CondensedPath:
             judged, r, merit, gap, ref = full_eval()
             state.extra["residual"] = merit
             if merit <= beta:  # paper Eq. (19) over every unknown, the gauge on its target
-                bond_state, history = judged
-                broken = int(np.count_nonzero(bond_state != state.bond_state)) // 2
-                state.bond_state[:] = bond_state
-                for key, value in history.items():
-                    state.history[key][:] = value
-                seen = {k: v.copy() for k, v in history.items()}
-                state.force_of = (state.u.copy(), state.bond_state.copy(), seen)
-                recorder.tick(state)
+                broken = int(np.count_nonzero(judged[0] != state.bond_state)) // 2
+                s.accept(state, judged, recorder)
                 return Outcome(True, broken, solves)
             # bonds off the active set that left their base weights or near s_y: join it
             hot = self._active_particles(state, s._stretches(state.u))

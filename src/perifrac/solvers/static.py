@@ -1038,6 +1038,17 @@ class StaticSolve(QuasiStaticSolver):
         )
         return bond_state, history
 
+    def accept(self, state: State, judged: tuple, recorder) -> None:
+        """A converged load's end: the ``judged`` bond states and history (of its own u)
+        become the state's, and the last residual's force is that of this very state."""
+        bond_state, history = judged
+        state.bond_state[:] = bond_state
+        for key, value in history.items():
+            state.history[key][:] = value
+        seen = {k: v.copy() for k, v in history.items()}
+        state.force_of = (state.u.copy(), state.bond_state.copy(), seen)
+        recorder.tick(state)
+
     def _secant_weights(
         self, stretch: np.ndarray, bond_state: np.ndarray, history: dict[str, np.ndarray]
     ) -> np.ndarray:
@@ -1285,12 +1296,7 @@ class StaticSolve(QuasiStaticSolver):
                 broken = int(np.count_nonzero(bond_state != state.bond_state)) // 2
                 state.extra["residual"] = merit
             if merit <= spec.beta:  # paper Eq. (19) (and the gauge on its target)
-                state.bond_state[:] = bond_state
-                for key, value in history.items():
-                    state.history[key][:] = value
-                seen = {k: v.copy() for k, v in history.items()}
-                state.force_of = (state.u.copy(), state.bond_state.copy(), seen)
-                recorder.tick(state)
+                self.accept(state, judged, recorder)
                 return Outcome(True, broken, solves)
             if cap is not None and broken > cap:
                 return Outcome(False, broken, solves, "runaway breaking")
