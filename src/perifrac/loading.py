@@ -323,8 +323,9 @@ SEAT_TRAVEL = 1e-3
 #: of 5 % of the tip bond's stretch converge there in 5-10 corrections (measured). After 2
 #: (after 4 until 2026-12-25, when the condensed iteration made a failed try cheap): the
 #: 2.5 mm beam then reached a CMOD of 89 um in 5 min against 71 um (1 thread each, side by
-#: side); a local step may move the case's gauge back by up to an increment (a local
-#: snap-back), where before it had to move it on. The full iteration keeps 4: there a try
+#: side, the predictor then kept after every local step; as now, 97 um in 10 min); a local
+#: step may move the case's gauge back by up to an increment (a local snap-back), where
+#: before it had to move it on. The full iteration keeps 4: there a try
 #: costs a back-substitution per correction, and after 2 its Petersson beam at 5 mm took
 #: 329 s against 217 s (its paths at 10 mm never halve 4 times and stay as they were)
 LOCAL_AFTER = 2
