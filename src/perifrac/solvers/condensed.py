@@ -55,8 +55,6 @@ CONDENSED_BYTES = 2 * 2**30
 INNER_FRACTION = 0.25
 #: rounds of the outer check (the whole residual) a step may take
 OUTER_ROUNDS = 8
-#: backtracking lengths of the Newton step (as the full iteration's)
-LINE_SEARCH = (1.0, 0.5, 0.25, 0.125)
 
 
 class Unfit(RuntimeError):
@@ -72,8 +70,8 @@ class _Space:
     act: np.ndarray  # their free unknowns, positions in solver.free, in the same order
     z: np.ndarray  # K0^-1 E_act, (n_free, q)
     zaa: np.ndarray  # z[act]
-    near: np.ndarray  # free positions of the active particles, their neighbours, the gauge's
-    near_dofs: np.ndarray  # the same as global flat dofs
+    near_dofs: np.ndarray  # the free dofs (global, flat) of the active particles, their
+    #: neighbours and the gauge's
     near_particles: np.ndarray  # the particles of near
     zs: np.ndarray  # z[near]
     vs: np.ndarray  # v[near]
@@ -91,9 +89,11 @@ class CondensedPath:
     factor, a lattice body without contact, pins or loose particles. Holds the base factor's
     Z columns (kept over the steps) and v."""
 
-    def __init__(self, solver, gauge_floor: float):
+    def __init__(self, solver, gauge_floor: float, line_search: tuple[float, ...]):
         self.solver = solver
-        self.gauge_floor = gauge_floor  # the full iteration's GAUGE_FLOOR
+        #: the full iteration's GAUGE_FLOOR and LINE_SEARCH (its Newton step's lengths)
+        self.gauge_floor = gauge_floor
+        self.line_search = line_search
         m = solver.model
         self.model = m
         self.n_free = solver.free.size
@@ -250,7 +250,7 @@ class CondensedPath:
         apos[self.solver.free[act]] = np.arange(act.size)
         sub = _sub_damage(m.material.damage, entries)
         zs = np.ascontiguousarray(z[near])
-        return _Space(particles, act, z, z[act], near, near_dofs, near_p, zs, self.v[near],
+        return _Space(particles, act, z, z[act], near_dofs, near_p, zs, self.v[near],
                       entries, owners, local, apos, self.v[act], sub)  # fmt: skip
 
     def _active_particles(self, state: State, stretch: np.ndarray) -> np.ndarray:
@@ -459,7 +459,7 @@ class CondensedPath:
                         except (ArithmeticError, np.linalg.LinAlgError, ValueError):
                             dd = None
                         if dd is not None and np.all(np.isfinite(dd)) and math.isfinite(dm):
-                            for alpha in LINE_SEARCH:
+                            for alpha in self.line_search:
                                 delta, mu = d0 + alpha * dd, m0 + alpha * dm
                                 place(delta, mu)
                                 trial = inner_eval()

@@ -637,7 +637,9 @@ class StaticSolve(QuasiStaticSolver):
             moved = np.any(c.fixed.astype(bool) & (c.u_fix_load != 0.0), axis=1)
             self._drive_entries = moved[self._entry_rows] | moved[model.bonds.arrays.indices]
         #: a path's steps on the process zone's unknowns (perifrac.solvers.condensed)
-        self.condensed = CondensedPath(self, GAUGE_FLOOR) if CondensedPath.eligible(self) else None
+        self.condensed = None
+        if CondensedPath.eligible(self):
+            self.condensed = CondensedPath(self, GAUGE_FLOOR, LINE_SEARCH)
         self._condensed_counts: dict[str, int] = {}  # its counts, once it stopped
 
     def increment_bound(self, state: State) -> float:
