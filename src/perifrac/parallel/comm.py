@@ -26,6 +26,12 @@ SIZE_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "MV2_COMM_WOR
 #: (a failure every rank meets, e.g. a refused case, takes them all there within ms)
 FAILURE_WAIT = 5.0
 
+#: how long a rank that failed alone waits, its message flushed, before it aborts the run, s.
+#: MPI_Abort has the launcher kill every rank, and Hydra's proxy may be killed before it has
+#: forwarded the rank's last stderr: CI once saw the message lost (stderr empty, status 1)
+#: on a loaded 2-core machine. The grace lets the proxy drain the pipe first.
+ABORT_GRACE = 1.0
+
 
 class MpiComm:
     """A wrapped mpi4py communicator with deterministic reductions.
@@ -114,8 +120,11 @@ class MpiComm:
     def abort(self, code: int) -> None:
         """End every rank of the run now, with exit status ``code``."""
         import sys
+        import time
 
+        sys.stdout.flush()
         sys.stderr.flush()
+        time.sleep(ABORT_GRACE)
         self.raw.Abort(code)
 
 
