@@ -308,3 +308,84 @@ class BondStretchGauge:
         out[self.j] += e
         out[self.i] -= e
         return out
+
+
+class DissipationGauge:
+    """The energy the bonds dissipate from a state on, J (2D: through the thickness), as the
+    constraint of a path's step (:func:`perifrac.loading.gauge_following`'s dissipation
+    steps): sum over bond entries of (1/2) V_i cv |xi| (d(max(m, s)) - d(m)), d the damage
+    model's dissipated energy per c |xi|
+    (:meth:`~perifrac.damage.softening.Softening.dissipated_stretch_energy`), m each entry's
+    largest stretch in the state and s its stretch at u: the bonds judged from the state, as
+    the static solver judges them, so a converged step's reading is the energy its damage
+    dissipated (:func:`perifrac.solvers.forcing.bond_dissipation`'s, summed).
+
+    It is taken over the intact ``entries`` given (those that can soften within the step);
+    the others count as dissipating nothing. The energy grows while any bond softens,
+    wherever it is, and never falls, so it orders the states of a local snap-back that a
+    displacement gauge does not (Gutierrez 2004, "Energy release control for numerical
+    simulations of failure in quasi-brittle solids"; Verhoosel, Remmers and Gutierrez 2009).
+    """
+
+    def __init__(self, model: Model, history: dict, bond_state: np.ndarray, entries):
+        from perifrac.bonds.arrays import INTACT
+        from perifrac.damage.softening import MAX_STRETCH, sliced
+
+        b = model.bonds.arrays
+        entries = np.asarray(entries, dtype=np.int64)
+        entries = entries[bond_state[entries] == INTACT]
+        self.entries = entries
+        self.points = model.lattice.points
+        self.i = model.bonds.rows()[entries]
+        self.j = b.indices[entries]
+        self.length = b.length[entries]
+        self.law = sliced(model.material.damage, entries)
+        self.key = MAX_STRETCH
+        self.before = history[MAX_STRETCH][entries].copy()
+        self.intact = np.full(entries.size, INTACT, dtype=bond_state.dtype)
+        volumes = model.particle_volumes()[self.i]
+        self.weight = 0.5 * volumes * model.material.bond_moduli(b)[entries] * self.length
+        self.start = self._energy(self.before)
+
+    def _stretch(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        y = (self.points[self.j] + u[self.j]) - (self.points[self.i] + u[self.i])
+        norm = np.linalg.norm(y, axis=1)
+        return norm / self.length - 1.0, y / norm[:, None]
+
+    def _energy(self, m: np.ndarray) -> np.ndarray:
+        return self.weight * self.law.dissipated_stretch_energy({self.key: m}, self.intact)
+
+    def value(self, u: np.ndarray) -> float:
+        """The energy dissipated from the state to u, J."""
+        s, _ = self._stretch(u)
+        return float(np.sum(self._energy(np.maximum(self.before, s)) - self.start))
+
+    def gradient(self, u: np.ndarray) -> np.ndarray:
+        """dD/du, shape (n, d): on each entry loading along its softening branch,
+        (1/2) V_i cv |xi| (1/2) (phi(s) - phi'(s) s) ds/du, phi the envelope (dd/dm of
+        d = work - (1/2) phi(m) m); nothing elsewhere."""
+        s, e = self._stretch(u)
+        law = self.law
+        sy = np.broadcast_to(np.asarray(law.elastic_limit, dtype=float), s.shape)
+        sc = np.broadcast_to(np.asarray(law.critical, dtype=float), s.shape)
+        loading = (s >= self.before) & (s > sy) & (s < sc)
+        slope = law.tangent_weights(s, self.before, self.intact)
+        envelope = (1.0 - law.bond_damage({self.key: s}, self.intact)) * s
+        rate = np.where(loading, 0.5 * self.weight * (envelope - slope * s), 0.0)
+        push = (rate / self.length)[:, None] * e
+        out = np.zeros_like(u)
+        np.add.at(out, self.j, push)
+        np.add.at(out, self.i, -push)
+        return out
+
+    @classmethod
+    def near_softening(cls, model: Model, state, margin: float) -> DissipationGauge:
+        """The gauge over the intact entries of ``state`` stretched past ``margin`` s_y."""
+        from perifrac.kernels.forces import entry_stretches
+
+        b = model.bonds.arrays
+        stretch = np.empty(b.indices.size)
+        entry_stretches(model.lattice.points, state.u, b.indptr, b.indices, b.length, stretch)
+        sy = np.asarray(model.material.damage.elastic_limit, dtype=float)
+        entries = np.flatnonzero(stretch > margin * sy)
+        return cls(model, state.history, state.bond_state, entries)

@@ -27,10 +27,12 @@ import numpy as np
 
 from perifrac.bonds.arrays import BROKEN
 from perifrac.contact import Contact, platen_rows
+from perifrac.solvers.condensed import ACTIVE_MARGIN
 from perifrac.solvers.forcing import (
     Outcome,
     check_finite,
     count_broken,
+    dissipated_energy,
     evaluate_force,
     particle_damage,
     softening_count,
@@ -336,27 +338,45 @@ LOCAL_GROWTH = 0.05
 LOCAL_HALVINGS = 3
 
 
-def _local_step(solver, state: State, gauge, value: float, increment: float, recorder):
-    """A path step on the crack's opening: the most stretched softening bond's stretch
-    (:meth:`~perifrac.solvers.static.StaticSolve.opening_gauge`) raised by
-    :data:`LOCAL_GROWTH` (halved up to :data:`LOCAL_HALVINGS` times where that does not
-    converge), the load factor found with u. Taken where the case's gauge then moves by
-    less than one ``increment``, on or back (a larger jump is another branch); the step's
-    outcome, with ``state`` at its equilibrium, else None and ``state`` as it was."""
-    opening = solver.opening_gauge(state)
-    if opening is None:
-        return None
+def _local_step(solver, state: State, gauge, value: float, increment: float, energy: float,
+                recorder):  # fmt: skip
+    """A path step on another control than the case's gauge, the load factor found with u:
+    the energy the bonds dissipate (:class:`~perifrac.gauges.DissipationGauge`), ``energy``
+    J, where that is positive; else the crack's opening, the most stretched softening
+    bond's stretch (:meth:`~perifrac.solvers.static.StaticSolve.opening_gauge`) raised by
+    :data:`LOCAL_GROWTH`. Either is halved up to :data:`LOCAL_HALVINGS` times where it does
+    not converge. Taken where the case's gauge then moves by less than one ``increment``, on
+    or back (a larger jump is another branch); the step's outcome, with ``state`` at its
+    equilibrium, else None and ``state`` as it was."""
+    from perifrac.gauges import DissipationGauge
+
+    if energy > 0.0:
+        # the entries past the condensed iteration's margin: both their particles are then
+        # active, where its iterates move u (with a wider set, 0.5 s_y, its entries reaching
+        # unknowns that the iterates hold read another energy than the body's: measured)
+        control = DissipationGauge.near_softening(solver.model, state, ACTIVE_MARGIN)
+        start, scale = 0.0, energy
+
+        def what(target):
+            return f"the energy the bonds dissipate ({target:.4g} J)"
+    else:
+        control = solver.opening_gauge(state)
+        if control is None:
+            return None
+        start = control.value(state.u)
+        scale = start * LOCAL_GROWTH
+
+        def what(target):
+            return f"the opening of the bond {control.i}-{control.j} (stretch {target:.4g})"
+
     saved = state.copy()
-    start = opening.value(state.u)
     for k in range(LOCAL_HALVINGS + 1):
-        target = start * (1.0 + LOCAL_GROWTH * 0.5**k)
-        out = solver.equilibrate_gauge(state, opening, target, recorder, False)
+        target = start + scale * 0.5**k
+        out = solver.equilibrate_gauge(state, control, target, recorder, False)
         moved = gauge.value(state.u) - value
         if out.converged and -increment < moved <= increment:
-            recorder.note(
-                f"  gauge {value:.6g} m: a step on the opening of the bond {opening.i}-"
-                f"{opening.j} (stretch {target:.4g}) instead, the gauge {moved:+.3g} m"
-            )
+            recorder.note(f"  gauge {value:.6g} m: a step on {what(target)} instead, the gauge "
+                          f"{moved:+.3g} m")  # fmt: skip
             return out
         state.restore(saved)
     return None
@@ -474,6 +494,7 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
     previous = None  # (du, dlambda, dgauge) of the last step: the predictor
     if resume is None:
         step, peak, halvings, steps = spec.increment, 0.0, 0, 0
+        rate = 0.0  # the energy the last step that dissipated any took per m of the gauge
         state.extra.setdefault("external_work", 0.0)
         recorder.sample(state, frame=True)
         seat = platen_seat(model)
@@ -490,6 +511,7 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
             recorder.sample(state, load=True)
     else:
         step, peak, halvings, steps = (resume[k] for k in ("step", "peak", "halvings", "steps"))
+        rate = resume.get("rate", 0.0)
         if resume["dg"]:
             previous = (recorder.resume_arrays[PATH_STEP].copy(), resume["dlam"], resume["dg"])
         state.force[:] = evaluate_force(model, state.u, state.bond_state, state.history)
@@ -500,6 +522,7 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
     recorder.progress(min(total, round(value / spec.increment)))
     stride = max(1, total // max(1, model.settings.output.vtk_frames))
     force0 = _external_force(model, state)
+    dissipated = dissipated_energy(model, state)
     while value < spec.max * (1.0 - 1e-12):
         dg = min(step, spec.max - value)
         saved = state.copy()  # the step's start, taken back where it fails
@@ -515,8 +538,9 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
             state.restore(saved)
             local = None
             if halvings >= local_after:
-                local = _local_step(solver, state, gauge, value, spec.increment, recorder)
-            if local is not None:  # a step on the crack's opening instead: state is there
+                local = _local_step(solver, state, gauge, value, spec.increment, rate * dg,
+                                    recorder)  # fmt: skip
+            if local is not None:  # a step on the energy or the crack's opening instead
                 out, dg = local, gauge.value(state.u) - value
                 local_step = True
         if not out.converged:
@@ -541,6 +565,11 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
             )
             step *= 0.5
             continue
+        spent = dissipated_energy(model, state)
+        moved = gauge.value(state.u) - value
+        if spent is not None and spent > dissipated and moved > 0.0:
+            rate = (spent - dissipated) / moved  # J per m of the gauge, of the last step on
+        dissipated = spent
         force1 = _external_force(model, state)
         work = 0.5 * float(np.sum((force0 + force1) * (state.u - saved.u)))
         state.extra["external_work"] += work
@@ -580,7 +609,8 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
         if value < spec.max * (1.0 - 1e-12):  # not after the last: a signal then completes it
             dlam_last, dg_last = (0.0, 0.0) if previous is None else previous[1:]
             recorder.loop["path"] = {"step": step, "peak": peak, "halvings": halvings,
-                                     "steps": steps, "dlam": dlam_last, "dg": dg_last}  # fmt: skip
+                                     "steps": steps, "dlam": dlam_last, "dg": dg_last,
+                                     "rate": rate}  # fmt: skip
             if previous is None:
                 recorder.arrays.pop(PATH_STEP, None)
             else:

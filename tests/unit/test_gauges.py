@@ -8,7 +8,7 @@ import pytest
 from perifrac.case import from_mapping
 from perifrac.errors import CaseError
 from perifrac.gauges import Gauges
-from perifrac.run import run_case
+from perifrac.run import prepare, run_case
 from tests.robustness.conftest import notched_bar
 
 UX = 2.0e-5  # m: the bar's end pull at lambda = 1 (notched_bar), elastic (s0 = 1e-3)
@@ -133,3 +133,45 @@ def test_a_bond_stretch_gauge_reads_the_stretch_and_its_gradient():
             # central differences of a smooth function: round-off 1e-16 / h of the stretch
             assert grad[p, a] == pytest.approx(fd, abs=1e-6 * np.abs(grad).max())
     assert np.all(grad[2] == 0.0)  # a particle off the bond does not move it
+
+
+def test_a_dissipation_gauge_reads_the_energy_the_judged_bonds_dissipate():
+    # the gauge of a path's dissipation steps (perifrac.loading._dissipation_step): from a
+    # state with softened bonds, its reading at u is what the bonds judged at u have
+    # dissipated since (solvers.forcing.dissipated_energy, the history.csv column), and its
+    # gradient is that of its reading (central differences: the reading is piecewise smooth,
+    # with kinks where an entry starts to load, which a random direction at h = 1e-12 of the
+    # random displacement's scale does not meet)
+    from perifrac.gauges import DissipationGauge
+    from perifrac.solvers.forcing import dissipated_energy
+    from perifrac.solvers.static import StaticSolve
+    from tests.conftest import softening_notched_bar
+
+    model, _ = prepare(from_mapping(softening_notched_bar()))
+    b = model.bonds.arrays
+    rng = np.random.default_rng(3)
+
+    def judged(state):  # the bonds' states and history at state.u, as the solver judges them
+        law = model.material.law(state.history)
+        model.kernels.break_bonds(model.lattice.points, state.u, b, state.bond_state, law,
+                                  np.zeros(model.n, np.int64), model.workspace())  # fmt: skip
+
+    state = StaticSolve.init(model, 1.0)
+    state.u[:] = rng.normal(scale=2e-7, size=state.u.shape)  # softens some bonds (s_y 1e-4)
+    judged(state)
+    start = dissipated_energy(model, state)
+    assert start > 0.0
+    gauge = DissipationGauge(model, state.history, state.bond_state, np.arange(b.indices.size))
+    later = state.copy()
+    later.u += rng.normal(scale=1e-7, size=state.u.shape)
+    reading = gauge.value(later.u)
+    judged(later)
+    assert reading > 0.0
+    assert reading == pytest.approx(dissipated_energy(model, later) - start, rel=1e-9)
+    grad = gauge.gradient(later.u)
+    h = 1e-12
+    for _ in range(4):
+        way = rng.normal(size=later.u.shape)
+        fd = (gauge.value(later.u + h * way) - gauge.value(later.u - h * way)) / (2 * h)
+        # round-off of the readings (1e-3 J, 1e-16 relative) over h: 1e-7 J/m on ~1e3 J/m
+        assert np.sum(grad * way) == pytest.approx(fd, rel=1e-4)

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -439,3 +439,14 @@ def _smallest(value) -> float:
     if _per_entry(value):
         return float(value.min()) if value.size else math.inf
     return float(value)
+
+
+def sliced(damage, entries: np.ndarray):
+    """The law of bond ``entries`` alone: ``damage`` itself where its stretches are one
+    pair, else a copy with its per-entry s_y and s_c sliced."""
+    sy, sc = np.asarray(damage.elastic_limit), np.asarray(damage.critical)
+    if sy.ndim == 0 and sc.ndim == 0:
+        return damage
+    size = max(sy.size, sc.size)
+    sy, sc = np.broadcast_to(sy, (size,))[entries], np.broadcast_to(sc, (size,))[entries]
+    return replace(damage, elastic_limit=sy, critical=sc)

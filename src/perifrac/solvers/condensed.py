@@ -40,7 +40,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from perifrac.bonds.arrays import BROKEN, INTACT
-from perifrac.damage.softening import MAX_STRETCH
+from perifrac.damage.softening import MAX_STRETCH, sliced
 from perifrac.solvers.forcing import Outcome
 from perifrac.solvers.linear import SOLVE_BLOCK
 from perifrac.solvers.state import State
@@ -248,7 +248,7 @@ class CondensedPath:
         local = np.flatnonzero(self.free_pos[dofs] >= 0)  # the rows' flat force, act's order
         apos = np.full(m.n * d, -1, dtype=np.int64)
         apos[self.solver.free[act]] = np.arange(act.size)
-        sub = _sub_damage(m.material.damage, entries)
+        sub = sliced(m.material.damage, entries)
         zs = np.ascontiguousarray(z[near])
         return _Space(particles, act, z, z[act], near_dofs, near_p, zs, self.v[near],
                       entries, owners, local, apos, self.v[act], sub)  # fmt: skip
@@ -531,13 +531,3 @@ class _Grow(Exception):
     def __init__(self, particles: np.ndarray):
         super().__init__(particles.size)
         self.particles = particles
-
-
-def _sub_damage(damage, entries: np.ndarray):
-    """The softening law of ``entries`` alone (its per-entry stretches sliced)."""
-    sy, sc = np.asarray(damage.elastic_limit), np.asarray(damage.critical)
-    if sy.ndim == 0 and sc.ndim == 0:
-        return damage
-    size = max(sy.size, sc.size)
-    sy, sc = np.broadcast_to(sy, (size,))[entries], np.broadcast_to(sc, (size,))[entries]
-    return dataclasses.replace(damage, elastic_limit=sy, critical=sc)

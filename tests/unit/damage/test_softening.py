@@ -18,6 +18,7 @@ from perifrac.damage.softening import (
     MAX_STRETCH,
     PETERSSON_KNEE,
     Softening,
+    sliced,
 )
 from perifrac.errors import CaseError
 from perifrac.schema import GaugeControl
@@ -370,3 +371,20 @@ def test_the_control_types_spell_the_search_and_step_loading():
                                                         **extra}}  # fmt: skip
         with pytest.raises(CaseError, match=match):
             from_mapping(data)
+
+
+def test_the_law_of_some_entries_is_the_whole_laws_there():
+    """Per-entry s_y and s_c (material blocks): the law of some entries (``sliced``, the
+    condensed path's and a dissipation gauge's) has the whole law's weights on them."""
+    rng = np.random.default_rng(5)
+    sy = rng.uniform(1e-4, 2e-4, 40)
+    whole = Softening("bilinear", sy, 3.0 * sy)
+    entries = np.array([2, 7, 8, 31])
+    sub = sliced(whole, entries)
+    stretch = rng.uniform(0.0, 5e-4, 40)
+    before = rng.uniform(0.0, 3e-4, 40)
+    state = np.ones(40, dtype=np.uint8)
+    full = whole.tangent_weights(stretch, before, state)[entries]
+    part = sub.tangent_weights(stretch[entries], before[entries], state[entries])
+    np.testing.assert_array_equal(part, full)
+    assert sliced(Softening("bilinear", 1e-4, 3e-4), entries).critical == 3e-4

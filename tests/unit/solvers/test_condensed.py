@@ -118,22 +118,3 @@ def test_a_case_it_cannot_take_goes_the_full_way(monkeypatch, paths):
         np.abs(hf["drive_force"])
     )
     assert res.summary["solver_info"]["condensed_unknowns"] == 0
-
-
-def test_the_law_of_some_entries_is_the_whole_laws_there():
-    """Per-entry s_y and s_c (material blocks): the sliced law's weights are the whole law's
-    on those entries."""
-    from perifrac.damage.softening import Softening
-
-    rng = np.random.default_rng(5)
-    sy = rng.uniform(1e-4, 2e-4, 40)
-    whole = Softening("bilinear", sy, 3.0 * sy)
-    entries = np.array([2, 7, 8, 31])
-    sub = condensed._sub_damage(whole, entries)
-    stretch = rng.uniform(0.0, 5e-4, 40)
-    before = rng.uniform(0.0, 3e-4, 40)
-    state = np.ones(40, dtype=np.uint8)
-    full = whole.tangent_weights(stretch, before, state)[entries]
-    part = sub.tangent_weights(stretch[entries], before[entries], state[entries])
-    np.testing.assert_array_equal(part, full)
-    assert condensed._sub_damage(Softening("bilinear", 1e-4, 3e-4), entries).critical == 3e-4
