@@ -103,7 +103,7 @@ def test_the_petersson_beam_peaks_with_its_cohesive_reference():
     traction-separation curve the same bonds carry across a lattice plane (from its peak on:
     the reference's crack is rigid until ft): the peak within 3 % (the issue's bound;
     measured 831 N against 843.8 N, -1.5 %), and the PD curve within 5 % of the peak of the
-    reference's up to the path's end, a CMOD of 1 mm (measured 1.9 %)."""
+    reference's up to the path's end, a CMOD of 1 mm (measured 2.0 %)."""
     from perifrac.case import load_case
     from perifrac.material.softening import family, traction_separation
     from perifrac.reference.cohesive import NotchedBeam, cohesive_beam
@@ -233,3 +233,39 @@ def test_the_opening_gauge_is_the_most_stretched_softening_bond():
     assert out.converged, out.reason
     assert opening.value(state.u) == pytest.approx(1.05 * s[soft].max(), rel=1e-6)
     assert gauge.value(state.u) > before  # the crack opened
+
+
+def _softened_bar():
+    """The notched bar at the top of its path (tests.conftest.softening_notched_bar): its
+    model, solver, state and CMOD gauge, with bonds on their softening branches."""
+    model, dt = prepare(from_mapping(softening_notched_bar()))
+    solver = StaticSolve(model)
+    state = StaticSolve.init(model, dt)
+    gauge = ControlGauge(model, "cmod")
+    for target in np.arange(1, round(TOP / STEP) + 1) * STEP:
+        assert solver.equilibrate_gauge(state, gauge, target, _Quiet()).converged
+    return model, solver, state, gauge
+
+
+def test_a_dissipation_step_dissipates_its_energy_and_opens_the_crack():
+    # the constraint of a path's dissipation steps (perifrac.loading._local_step): the
+    # energy the bonds dissipate from the step's start, over the entries past the condensed
+    # iteration's margin; a converged step has dissipated that energy in the body's own
+    # account (the dissipated_energy column), and the crack opened
+    from perifrac.gauges import DissipationGauge
+    from perifrac.solvers.condensed import ACTIVE_MARGIN
+
+    model, solver, state, gauge = _softened_bar()
+    start, before = dissipated_energy(model, state), gauge.value(state.u)
+    assert start > 0.0
+    control = DissipationGauge.near_softening(model, state, ACTIVE_MARGIN)
+    # 0 at its start but for the round-off of numpy's stretches against the kernel's m
+    assert abs(control.value(state.u)) <= 1e-9 * start
+    target = 0.05 * start  # a small step along the path
+    out = solver.equilibrate_gauge(state, control, target, _Quiet(), False)
+    assert out.converged, out.reason
+    # the gauge on its target to beta of it (the path's merit; measured 1.6e-11), read off
+    # the body's whole account
+    spent = dissipated_energy(model, state) - start
+    assert spent == pytest.approx(target, rel=model.settings.solver.beta)
+    assert gauge.value(state.u) > before

@@ -173,5 +173,5 @@ def test_a_dissipation_gauge_reads_the_energy_the_judged_bonds_dissipate():
     for _ in range(4):
         way = rng.normal(size=later.u.shape)
         fd = (gauge.value(later.u + h * way) - gauge.value(later.u - h * way)) / (2 * h)
-        # round-off of the readings (1e-3 J, 1e-16 relative) over h: 1e-7 J/m on ~1e3 J/m
+        # measured to 3e-6 (the differences' error at h = 1e-12 of a 1e-7 displacement)
         assert np.sum(grad * way) == pytest.approx(fd, rel=1e-4)

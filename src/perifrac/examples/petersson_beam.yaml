@@ -15,11 +15,12 @@
 # symmetry plane held the crack shut at the top (75 N left at a CMOD of 1 mm, against the
 # reference's 17.6 N).
 # Measured (2-core AMD EPYC, 2 threads; tests/physics/test_static_softening.py, slow):
-#   dx = 10 mm (the file): peak 831 N at a CMOD of 99 um; the cohesive reference 843.8 N at
-#   100 um (h = W / 128): -1.5 %; the curve to a CMOD of 1 mm within 1.9 % of the
-#   reference's peak (largest gap 16 N at 0.42 mm); about 120 steps in 6.5 s (condensed
-#   steps, solver.path_iteration; 16 s with the full iteration, 22-37 s before 2026-12-24). The same
-#   curve at increments of 5 and 2.5 um (to 0.03 N), so the path is converged in its steps.
+#   dx = 10 mm (the file): peak 831 N at a CMOD of 98 um; the cohesive reference 843.8 N at
+#   100 um (h = W / 128): -1.5 %; the curve to a CMOD of 1 mm within 2.0 % of the
+#   reference's peak (largest gap 17 N at 0.42 mm); 187 steps in 10.6 s (condensed steps,
+#   solver.path_iteration, with the dissipation steps; 16 s with the full iteration, 22-37 s
+#   before 2026-12-24). The same curve at increments of 5 and 2.5 um (to 0.03 N), so the path
+#   is converged in its steps.
 name: petersson_beam
 dimension: plane_stress
 geometry:
