@@ -256,6 +256,16 @@ CRAFTED = {
         "checkpoint.meta.loop.path.halvings: got -1",
     ),
     "path step 0": ("path", _set("loop", "path", "step", 0.0), "checkpoint.meta.loop.path.step"),
+    "path rate text": (
+        "path",
+        _set("loop", "path", "rate", "fast"),
+        "checkpoint.meta.loop.path: got",
+    ),
+    "path unknown key": (
+        "path",
+        _set("loop", "path", "rates", 1.0),
+        "checkpoint.meta.loop.path: got",
+    ),
     "path steps past the rows": (
         "path",
         _meta(lambda meta: meta["loop"]["path"].update(steps=meta["history"]["rows"] + 5)),
@@ -362,6 +372,15 @@ def test_the_interrupted_runs_resume(tmp_path, interrupted, solver):
     part = interrupted(solver, tmp_path)
     ends = "not_converged" if solver == "static" else "completed"
     assert resume_run(part).summary["status"] == ends
+
+
+def test_a_path_checkpoint_from_before_the_dissipation_rate_resumes(tmp_path, interrupted):
+    """A path's position without its dissipation rate (checkpoints written before the
+    dissipation steps, 2026-12-25) is accepted, and the path goes on to its end."""
+    part = interrupted("path", tmp_path)
+    _meta(lambda meta: meta["loop"]["path"].pop("rate"))(part)
+    assert "rate" not in checkpoint.load(part).meta["loop"]["path"]
+    assert resume_run(part).summary["status"] == "completed"
 
 
 def test_the_history_is_appended_and_the_meta_does_not_grow(tmp_path, monkeypatch):

@@ -26,6 +26,9 @@ from perifrac.version import __version__
 LOOPS = ("explicit", "loading", "apply", "equilibrate", "search", "post_failure", "path")
 #: the position of a gauge-controlled path (perifrac.loading.gauge_following), numbers each
 PATH_KEYS = ("step", "peak", "halvings", "steps", "dlam", "dg")
+#: ... and what a path's position may add: the energy its last dissipating step took per m of
+#: the gauge (its dissipation steps' scale; a checkpoint from before them has none)
+PATH_OPTIONAL = ("rate",)
 
 
 def _is_int(v) -> bool:
@@ -110,9 +113,9 @@ def check_checkpoint(ck: checkpoint.Checkpoint, model: Model, dt: float, case_fi
     if path is not None:
         need(
             "loop.path",
-            set(path) == set(PATH_KEYS)
-            and all(_is_real(path[k]) and math.isfinite(path[k]) for k in PATH_KEYS),
-            f"must give the path's {PATH_KEYS}, finite numbers",
+            set(PATH_KEYS) <= set(path) <= set(PATH_KEYS + PATH_OPTIONAL)
+            and all(_is_real(path[k]) and math.isfinite(path[k]) for k in path),
+            f"must give the path's {PATH_KEYS} (and may give {PATH_OPTIONAL}), finite numbers",
         )
     run_dir = Path(case_file).parent
     rows, written = read_history(run_dir, meta.get("history", MISSING))
