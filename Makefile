@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: run test test-petsc petsc verify gallery bench bench-peers lint format clean
+.PHONY: run test test-petsc petsc petsc-mumps test-petsc-mumps verify gallery bench bench-peers lint format clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -44,6 +44,39 @@ petsc: $(PETSC_STAMP)
 # the tests of the PETSc path (pytest -m petsc: serial and 2 MPI ranks against PARDISO)
 test-petsc: $(PETSC_STAMP)
 	$(BIN)/python -m pytest -q -m petsc
+
+# PETSc with MUMPS, the distributed direct solver (`linear_solver: petsc-mumps`,
+# docs/parallel.md): MUMPS is Fortran, and PyPI's MPICH wheel has no Fortran bindings, so
+# this takes Debian's PETSc, built with MUMPS on Open MPI (apt, as root), into a second
+# virtual environment whose mpi4py and petsc4py are built from PyPI's sources against it.
+# About 10 minutes on 2 cores (docs/parallel.md). `make test` does not need it.
+MUMPS_VENV   := .venv-mumps
+MUMPS_BIN    := $(MUMPS_VENV)/bin
+MUMPS_STAMP  := $(MUMPS_VENV)/.installed-stamp
+DEBIAN_PETSC := /usr/lib/petsc
+# OpenBLAS (one thread: one per rank) in place of the reference BLAS that petsc-dev brings
+# alone; the 1 mm cantilever's MUMPS solve took 48.9 s on the reference BLAS, 16.9 s on it
+DEBIAN_PACKAGES := petsc-dev libmumps-dev libopenblas0-serial
+OPEN_MPI_ROOT = OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+
+$(MUMPS_STAMP): pyproject.toml
+	dpkg -s $(DEBIAN_PACKAGES) >/dev/null 2>&1 || (apt-get update -qq && \
+	  apt-get install -y -qq --no-install-recommends $(DEBIAN_PACKAGES))
+	test -x $(MUMPS_BIN)/python || $(PYTHON) -m venv $(MUMPS_VENV)
+	$(MUMPS_BIN)/python -m pip install --quiet --disable-pip-version-check -e ".[check]" "cython>=3.0"
+	MPICC=/usr/bin/mpicc $(MUMPS_BIN)/python -m pip install --quiet --disable-pip-version-check \
+	  --no-binary mpi4py --no-build-isolation "mpi4py>=4.0"
+	PETSC_DIR=$(DEBIAN_PETSC) $(MUMPS_BIN)/python -m pip install --quiet --disable-pip-version-check \
+	  --no-binary petsc4py --no-build-isolation --no-deps \
+	  "petsc4py==$$(dpkg-query -W -f='$${Version}' petsc-dev | cut -d+ -f1)"
+	ln -sf /usr/bin/mpiexec.openmpi $(MUMPS_BIN)/mpiexec  # the launcher of its mpi4py's MPI
+	touch $(MUMPS_STAMP)
+
+petsc-mumps: $(MUMPS_STAMP)
+
+# the tests of the PETSc path on the MUMPS stack (as test-petsc, with petsc-mumps too)
+test-petsc-mumps: $(MUMPS_STAMP)
+	$(OPEN_MPI_ROOT) $(MUMPS_BIN)/python -m pytest -q -m petsc
 
 # the paper's section 4 at dx = 1 mm (runs/verify/REPORT.md), then the slow tests
 verify: $(STAMP)

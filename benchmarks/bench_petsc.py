@@ -9,6 +9,9 @@ solve, the preconditioner's setup and the products. One JSON line per measuremen
 - ``petsc_strong``: the block at L on PARDISO serially and on PETSc on 1 and 2 ranks: wall
   time (``summary.json``'s ``wall_time_s``: build, assembly, solve), KSP iterations, the
   profile's seconds, peak memory per rank; then the speed-up T1 / T2 and PETSc over PARDISO;
+- ``petsc_mumps`` (where PETSc has MUMPS, ``make petsc-mumps``): the same block on
+  ``petsc-mumps`` on 1 and 2 ranks, records as ``petsc_strong``'s, then its speed-up and its
+  time over PARDISO's;
 - ``petsc_weak``: the block at L on 1 rank against the block of twice its thickness (twice
   the unknowns) on 2 ranks: the measured weak-scaling efficiency at 2 ranks;
 - ``petsc_weak_model``: the projection to 64 ranks of benchmarks/README.md from the 1-rank
@@ -111,7 +114,7 @@ def run(data: dict, ranks: int, solver: str, check: bool = True) -> dict:
         if ranks > 1:
             args = [MPIEXEC, "-n", str(ranks), *args]
         env = dict(os.environ, NUMBA_NUM_THREADS="1" if ranks > 1 else "2")
-        if solver == "petsc":
+        if solver.startswith("petsc"):
             env["PETSC_OPTIONS"] = f"{env.get('PETSC_OPTIONS', '')} -log_view :{log}".strip()
         done = subprocess.run(args, cwd=ROOT, env=env, capture_output=True, text=True)
         if done.returncode != 0:
@@ -167,6 +170,12 @@ def main() -> None:
     print(json.dumps({"bench": "petsc_strong", "speedup_2": round(t1 / t2, 3),
                       "efficiency_2": round(t1 / (2 * t2), 3),
                       "petsc_over_pardiso": round(t1 / direct, 3)}))  # fmt: skip
+    if has_mumps():
+        for label, ranks in (("mumps-1", 1), ("mumps-2", 2)):
+            runs[label] = record("petsc_mumps", label, ranks, run(data, ranks, "petsc-mumps"))
+        m1, m2 = runs["mumps-1"]["wall_s"], runs["mumps-2"]["wall_s"]
+        print(json.dumps({"bench": "petsc_mumps", "speedup_2": round(m1 / m2, 3),
+                          "mumps_over_pardiso": round(m1 / direct, 3)}))  # fmt: skip
     weak = record(
         "petsc_weak", "petsc-2-double", 2, run(block(args.length, args.dx, 2.0), 2, "petsc")
     )
@@ -174,6 +183,14 @@ def main() -> None:
                       "iterations_1": runs["petsc-1"]["ksp_iterations"],
                       "iterations_2": weak["ksp_iterations"]}))  # fmt: skip
     weak_model(runs["petsc-1"], weak)
+
+
+def has_mumps() -> bool:
+    """Whether petsc4py's PETSc was built with MUMPS (asked in a fresh process, so that this
+    one never starts PETSc)."""
+    code = "from petsc4py import PETSc; print(PETSc.Sys.hasExternalPackage('mumps'))"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    return done.stdout.strip() == "True"
 
 
 def weak_model(one: dict, two: dict) -> None:

@@ -960,7 +960,9 @@ class StaticSolver(QuasiStatic):
     the residual of the force kernel."""
 
     type: Literal["static"]
-    linear_solver: Literal["auto", "pardiso", "cholmod", "splu", "amg-cg", "petsc"] = "auto"
+    linear_solver: Literal[
+        "auto", "pardiso", "cholmod", "splu", "amg-cg", "petsc", "petsc-mumps"
+    ] = "auto"
     #: how the LPS tangent enters the Newton-type corrections (material.model: lps only):
     #: ``assembled``, the exact tangent factored by ``linear_solver``; ``newton-krylov``, its
     #: matrix-free product in CG preconditioned by the factor of a bond-based majorant; left

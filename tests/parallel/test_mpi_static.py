@@ -3,9 +3,12 @@
 CG with GAMG solves to a relative residual of 1e-12 (``linear.CG_RTOL``), so the PETSc runs
 agree with the direct solve to round-off of that order, not bitwise: the tip displacements
 are compared to 1e-8 relative (the issue's bound). The critical-load search takes the same
-loads and breaks the same bonds, as its decisions are far from round-off.
+loads and breaks the same bonds, as its decisions are far from round-off. Each case runs
+with ``petsc`` (CG, GAMG) and, where PETSc was built with MUMPS, with ``petsc-mumps`` (CG on
+MUMPS's Cholesky factor: a fresh factor converges in one iteration, a stale one in a few).
 
-Marked ``petsc``: run by ``make test-petsc`` (after ``make petsc``), not by ``make test``.
+Marked ``petsc``: run by ``make test-petsc`` (after ``make petsc``, MUMPS skipped) and
+``make test-petsc-mumps`` (after ``make petsc-mumps``), not by ``make test``.
 """
 
 import json
@@ -39,7 +42,27 @@ pytestmark = [
 
 #: the issue's bound on the PETSc runs' tip displacement against PARDISO's, relative
 AGREE = 1e-8
-PETSC = ["solver.linear_solver=petsc"]
+#: PETSc's two linear solvers; petsc-mumps runs where PETSc has MUMPS (:func:`has_mumps`)
+SOLVERS = ("petsc", "petsc-mumps")
+
+
+def has_mumps() -> bool:
+    """Whether the PETSc that petsc4py loads was built with MUMPS (asked in the test, not at
+    collection, where it would start PETSc in every pytest process)."""
+    from petsc4py import PETSc
+
+    return bool(PETSc.Sys.hasExternalPackage("mumps"))
+
+
+def solvers() -> list[str]:
+    """The PETSc solvers this installation has."""
+    return [s for s in SOLVERS if s == "petsc" or has_mumps()]
+
+
+def need(solver: str) -> None:
+    """Skip a test of ``petsc-mumps`` on a PETSc without MUMPS."""
+    if solver not in solvers():
+        pytest.skip("this PETSc has no MUMPS (`make petsc-mumps`, docs/parallel.md)")
 
 
 def cantilever() -> tuple[str, list[str]]:
@@ -95,17 +118,22 @@ def runs(tmp_path_factory):
     for name, example in (("cantilever", cantilever), ("search", plate_search)):
         path, sets = example()
         run_case(load_case(path, sets), root / name / "pardiso")
-        run_case(load_case(path, [*sets, *PETSC]), root / name / "petsc")
-        flags = [a for s in [*sets, *PETSC] for a in ("--set", s)]
-        cmds.append(["run", path, *flags, "--out", str(root / name / "mpi"), "--quiet"])
+        for solver in solvers():
+            chosen = [*sets, f"solver.linear_solver={solver}"]
+            run_case(load_case(path, chosen), root / name / solver)
+            flags = [a for s in chosen for a in ("--set", s)]
+            out = str(root / name / f"{solver}-mpi")
+            cmds.append(["run", path, *flags, "--out", out, "--quiet"])
     for name, make in (("block_hole", block_with_hole),):
         data = make()
         run_case(from_mapping(data), root / name / "pardiso")
-        data["solver"]["linear_solver"] = "petsc"
-        run_case(from_mapping(data), root / name / "petsc")
-        case = root / f"{name}.yaml"
-        case.write_text(yaml.safe_dump(data))
-        cmds.append(["run", str(case), "--out", str(root / name / "mpi"), "--quiet"])
+        for solver in solvers():
+            data["solver"]["linear_solver"] = solver
+            run_case(from_mapping(data), root / name / solver)
+            case = root / f"{name}-{solver}.yaml"
+            case.write_text(yaml.safe_dump(data))
+            out = str(root / name / f"{solver}-mpi")
+            cmds.append(["run", str(case), "--out", out, "--quiet"])
     args = [a for cmd in cmds for a in [*cmd, "--"]]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
     out = subprocess.run(
@@ -125,27 +153,34 @@ def _summary(run: Path) -> dict:
     return json.loads((run / "summary.json").read_text())
 
 
+@pytest.mark.parametrize("solver", SOLVERS)
 @pytest.mark.parametrize("name", ["cantilever", "block_hole"])
-def test_the_tip_moves_as_with_pardiso_on_one_and_two_ranks(runs, name):
+def test_the_tip_moves_as_with_pardiso_on_one_and_two_ranks(runs, name, solver):
+    need(solver)
     direct = _summary(runs / name / "pardiso")
     assert direct["solver_info"]["linear_solver"] == "pardiso"
     ref = direct["probes"]["tip"]
     size = max(abs(v) for v in ref.values())
     assert size > 0.0
-    for run, ranks in (("petsc", 1), ("mpi", RANKS)):
+    for run, ranks in ((solver, 1), (f"{solver}-mpi", RANKS)):
         s = _summary(runs / name / run)
         info = s["solver_info"]
-        assert info["linear_solver"] == "petsc"
+        assert info["linear_solver"] == solver
         assert info.get("ranks") == ranks
         for key, value in ref.items():
             assert abs(s["probes"]["tip"][key] - value) <= AGREE * size, (run, key)
+        if solver == "petsc-mumps":  # one factor, and CG on it converges at once: one
+            # iteration a Newton solve (the static solver's steps)
+            assert info["pc_setups"] == 1 and info["ksp_iterations"] <= s["steps"], run
 
 
-def test_the_critical_load_search_breaks_the_same_bonds_on_two_ranks(runs):
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_the_critical_load_search_breaks_the_same_bonds_on_two_ranks(runs, solver):
+    need(solver)
     direct = _summary(runs / "search" / "pardiso")
     assert direct["critical_load"]["value"] is not None
     assert direct["broken_bonds"] > 0
-    for run in ("petsc", "mpi"):
+    for run in (solver, f"{solver}-mpi"):
         s = _summary(runs / "search" / run)
         for key in ("value", "last_stable", "first_damage", "max_new_broken", "failure_rule"):
             assert s["critical_load"][key] == direct["critical_load"][key], (run, key)
@@ -159,12 +194,14 @@ def test_the_critical_load_search_breaks_the_same_bonds_on_two_ranks(runs):
         assert s["solver_info"]["pin_reaction"] == pytest.approx(serial["pin_reaction"], 1e-6)
 
 
-def _run_block(tmp_path: Path, ranks: int, prelude: str = "", petsc_options: str = ""):
-    """`perifrac run` of :func:`block_with_hole` on PETSc in a fresh process, on ``ranks``
-    MPI ranks where more than one, after the Python ``prelude``; the completed process
-    (a hang would run until its timeout)."""
+def _run_block(
+    tmp_path: Path, ranks: int, prelude: str = "", petsc_options: str = "", solver: str = "petsc"
+):
+    """`perifrac run` of :func:`block_with_hole` on PETSc (``solver``) in a fresh process, on
+    ``ranks`` MPI ranks where more than one, after the Python ``prelude``; the completed
+    process (a hang would run until its timeout)."""
     data = block_with_hole()
-    data["solver"]["linear_solver"] = "petsc"
+    data["solver"]["linear_solver"] = solver
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([SRC, ROOT]))
     if petsc_options:
@@ -181,13 +218,25 @@ def _run_block(tmp_path: Path, ranks: int, prelude: str = "", petsc_options: str
     )
 
 
-def test_a_ksp_that_diverges_ends_every_rank_in_one_line(tmp_path):
-    # PETSc's own option caps CG at 2 iterations: KSP fails on every rank at once (its
-    # reductions), the load fails, and the run ends without a hang
-    out = _run_block(tmp_path, RANKS, petsc_options="-ksp_max_it 2")
+#: PETSc options that make each solver's solve fail: CG with GAMG capped at 2 iterations;
+#: MUMPS's working memory capped at 1 MB a rank (ICNTL(23)), so its factorisation fails
+FAILING = {
+    "petsc": ("-ksp_max_it 2", "DIVERGED_MAX_IT"),
+    "petsc-mumps": ("-mat_mumps_icntl_23 1", "DIVERGED_PC"),  # 3.18: DIVERGED_PCSETUP_FAILED
+}
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_a_ksp_that_diverges_ends_every_rank_in_one_line(tmp_path, solver):
+    # KSP fails on every rank at once (its reductions; MUMPS's error is global), the load
+    # fails, and the run ends without a hang
+    need(solver)
+    options, reason = FAILING[solver]
+    out = _run_block(tmp_path, RANKS, petsc_options=options, solver=solver)
     assert out.returncode != 0
     lines = [ln for ln in out.stderr.splitlines() if "KSP" in ln]
     assert len(lines) == 1, out.stderr
+    assert reason in lines[0], lines[0]
 
 
 def test_a_linear_solve_that_fails_on_one_rank_alone_ends_every_rank(tmp_path):
@@ -209,9 +258,9 @@ def test_a_linear_solve_that_fails_on_one_rank_alone_ends_every_rank(tmp_path):
 
 
 def test_petscs_own_cholesky_is_a_direct_option_on_one_rank(tmp_path, runs):
-    # PETSC_OPTIONS choose PETSc's sparse Cholesky in place of CG with GAMG (one rank: MUMPS,
-    # the distributed direct solver, needs a Fortran build, docs/parallel.md): the 3D block's
-    # tip as PARDISO's to round-off of a direct solve, and no GAMG option left unused
+    # PETSC_OPTIONS choose PETSc's own sparse Cholesky (one rank) in place of CG with GAMG:
+    # the 3D block's tip as PARDISO's to round-off of a direct solve, and no GAMG option
+    # left unused
     out = _run_block(tmp_path, 1, petsc_options="-ksp_type preonly -pc_type cholesky")
     assert out.returncode == 0, out.stderr
     assert "unused" not in out.stderr and "were not used" not in out.stderr, out.stderr

@@ -23,6 +23,14 @@ takes at most :data:`PC_REUSE_ITERATIONS` iterations (bonds broken at a crack ti
 little: the serial solver's "CG on a stale factor" policy, with GAMG in place of the
 factor).
 
+``linear_solver: petsc-mumps`` is the direct option: PETSc's Cholesky factor by MUMPS, the
+distributed multifrontal solver, as CG's preconditioner (a fresh factor converges in one
+iteration). Its stale factor serves the breaking re-solves by the serial solver's rule
+(:mod:`perifrac.solvers.systems`): the matrix is factored anew after a solve that needed more
+than ``STALE_ITERATIONS``, and where a solve on it needs more than ``REFACTOR_AFTER``, that
+solve stops and is done again on a fresh factor. MUMPS needs a PETSc built with Fortran: the
+Debian stack of ``make petsc-mumps`` (docs/parallel.md).
+
 petsc4py is imported here only: a serial run never loads it.
 """
 
@@ -36,7 +44,12 @@ import scipy.sparse as sp
 
 from perifrac.solvers.linear import CG_RTOL
 from perifrac.solvers.rigid import rigid_modes, whole_mean
-from perifrac.solvers.systems import CollectiveError, LinearSystem
+from perifrac.solvers.systems import (
+    REFACTOR_AFTER,
+    STALE_ITERATIONS,
+    CollectiveError,
+    LinearSystem,
+)
 
 if TYPE_CHECKING:
     from perifrac.model import Model
@@ -72,19 +85,27 @@ class PetscSystem(LinearSystem):
     stiffness
         The rank's rows of A for some bond states, on its local degrees of freedom (owned
         and ghost; :meth:`assemble`'s ``a``), or None where only :meth:`assemble` is used.
+    direct
+        MUMPS's Cholesky factor as CG's preconditioner (``linear_solver: petsc-mumps``), in
+        place of GAMG.
     """
-
-    name = "petsc"
 
     def __init__(
         self,
         model: Model,
         free: np.ndarray,
         stiffness: Callable[[np.ndarray], sp.csr_matrix] | None = None,
+        direct: bool = False,
     ):
         from petsc4py import PETSc
 
         super().__init__()
+        self.direct = direct
+        self.name = "petsc-mumps" if direct else "petsc"
+        #: how the KSP's solves are named in its messages
+        self.method = "CG, MUMPS's Cholesky" if direct else "CG, GAMG"
+        #: a kept preconditioner is set up anew after a solve that took more than this
+        self.reuse_iterations = STALE_ITERATIONS if direct else PC_REUSE_ITERATIONS
         self.PETSc = PETSc
         self._stiffness = stiffness
         self.matrix_state: np.ndarray | None = None
@@ -170,11 +191,11 @@ class PetscSystem(LinearSystem):
             vectors.append(v)
         mat.setNearNullSpace(PETSc.NullSpace().create(vectors=vectors, comm=self.petsc_comm))
         self.matrix = mat
-        if self.ksp is None or self._last > PC_REUSE_ITERATIONS:
+        self.loose = loose
+        if self.ksp is None or self._last > self.reuse_iterations:
             self._setup(mat)
         else:  # the last preconditioner, for the matrix of the bonds broken since
             self.ksp.setOperators(mat, self.pc_matrix)
-        self.loose = loose
 
     def _setup(self, mat) -> None:
         PETSc = self.PETSc
@@ -182,20 +203,30 @@ class PetscSystem(LinearSystem):
         ksp.setOperators(mat)
         ksp.setType("cg")
         ksp.setNormType(PETSc.KSP.NormType.UNPRECONDITIONED)  # rtol on |b - A x| / |b|
-        ksp.getPC().setType("gamg")
+        pc = ksp.getPC()
         ksp.setTolerances(rtol=CG_RTOL, atol=0.0, max_it=PETSC_MAXITER)
-        options = PETSc.Options()
-        gamg = options.getString("pc_type", "gamg") == "gamg"  # else PETSc flags them unused
-        for key, value in GAMG_DEFAULTS.items():
-            if gamg and not options.hasName(key):  # the user's PETSC_OPTIONS first
-                options[key] = value
+        if self.direct:
+            pc.setType("cholesky")
+            pc.setFactorSolverType("mumps")
+        else:
+            pc.setType("gamg")
+            options = PETSc.Options()
+            gamg = options.getString("pc_type", "gamg") == "gamg"  # else flagged unused
+            for key, value in GAMG_DEFAULTS.items():
+                if gamg and not options.hasName(key):  # the user's PETSC_OPTIONS first
+                    options[key] = value
         ksp.setFromOptions()
-        ksp.setUp()
+        self._max_it = ksp.getTolerances()[3]  # PETSC_MAXITER, or the user's -ksp_max_it
+        ksp.setUp()  # a failed factorisation shows in the solve: DIVERGED_PC_FAILED
         self.ksp, self.pc_matrix = ksp, mat
         self.setups += 1
 
     def counts(self) -> dict[str, int]:
         return {"ksp_iterations": self.iterations, "pc_setups": self.setups}
+
+    def _diverged_its(self, reason: int, cap: int) -> bool:
+        """Whether a solve stopped at ``cap`` iterations, below the KSP's own limit."""
+        return reason == self.PETSc.KSP.ConvergedReason.DIVERGED_MAX_IT and cap < self._max_it
 
     def solve(self, bond_state: np.ndarray, rhs: np.ndarray, rtol: float) -> np.ndarray:
         """A(bond_state) x = rhs (collective), the matrix assembled anew where any rank's
@@ -215,14 +246,21 @@ class PetscSystem(LinearSystem):
         x = self.matrix.createVecRight()
         b.array[:] = 0.0  # the prescribed rows: 0, so their x is 0
         b.array[self.free] = rhs
-        self.ksp.setTolerances(rtol=max(rtol, CG_RTOL))  # PETSC_OPTIONS keep the rest
+        stale = self.direct and self.pc_matrix is not self.matrix
+        cap = min(REFACTOR_AFTER, self._max_it) if stale else self._max_it
+        self.ksp.setTolerances(rtol=max(rtol, CG_RTOL), max_it=cap)  # PETSC_OPTIONS: the rest
         self.ksp.solve(b, x)
         reason = self.ksp.getConvergedReason()  # the same on every rank: KSP's reductions
         self._last = self.ksp.getIterationNumber()
         self.iterations += self._last
+        if stale and reason == self._diverged_its(reason, cap):
+            self._setup(self.matrix)  # the stale factor is too far off: factor anew
+            return self.solve_assembled(rhs, rtol)
         if reason <= 0:
+            reasons = vars(self.PETSc.KSP.ConvergedReason).items()
+            name = {v: k for k, v in reasons if isinstance(v, int)}.get(reason, "")
             raise CollectiveError(
-                f"PETSc's KSP (CG, GAMG) did not converge: reason {reason} after "
+                f"PETSc's KSP ({self.method}) did not converge: reason {reason} {name} after "
                 f"{self._last} iterations"
             )
         out = x.array[self.free].copy()

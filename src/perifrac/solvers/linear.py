@@ -10,10 +10,12 @@ solves A x = b for many right-hand sides:
 - ``petsc``: PETSc's conjugate gradients preconditioned by its algebraic multigrid (GAMG),
   with the rigid-body modes as near-null space, through petsc4py, serially and on many MPI
   ranks (:mod:`perifrac.solvers.distributed`; optional: ``make petsc``, docs/parallel.md);
+- ``petsc-mumps``: the same distributed system factored by MUMPS (Cholesky), through a PETSc
+  built with it (optional: ``make petsc-mumps``, docs/parallel.md);
 - ``splu``: scipy's SuperLU, always available, the fallback.
 
 ``auto`` takes pardiso, then cholmod, then splu below :data:`SPLU_MAX_DOF` unknowns, then
-amg-cg, then splu; it never takes petsc, which a case names.
+amg-cg, then splu; it never takes petsc or petsc-mumps, which a case names.
 """
 
 from __future__ import annotations
@@ -50,6 +52,9 @@ PARDISO_REFINEMENT = 0
 MKL_CBWR_AUTO = 2
 #: relative tolerance of the iterative solves (well below any beta of Eq. 19 in use)
 CG_RTOL = 1e-12
+#: the linear solvers that solve through PETSc's distributed system (the ones several MPI
+#: ranks take)
+PETSC_SOLVERS = ("petsc", "petsc-mumps")
 #: numpy's random seed for pyamg's setup (AmgFactor): any fixed value makes amg-cg's bits the
 #: same from run to run; unseeded, the 4 mm mode I plate's static search gave another sha256
 #: of its displacements on every run (its residual 3.2443551e-8 to 3.2443555e-8)
@@ -59,7 +64,7 @@ AMG_SEED = 0
 def available(name: str) -> bool:
     """Whether the named solver's library is importable."""
     module = {"pardiso": "pypardiso", "cholmod": "sksparse", "amg-cg": "pyamg",
-              "petsc": "petsc4py"}.get(name)  # fmt: skip
+              "petsc": "petsc4py", "petsc-mumps": "petsc4py"}.get(name)  # fmt: skip
     return module is None or importlib.util.find_spec(module) is not None
 
 

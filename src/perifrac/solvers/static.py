@@ -265,14 +265,27 @@ def _balance(loads: np.ndarray, motions: np.ndarray, work: np.ndarray, volume) -
 
 
 def check_petsc(model: Model) -> None:
-    """Refuse, with PETSc's linear system (``linear_solver: petsc``, which several ranks
-    need), what it does not take yet: softening bonds, a tangent that is not assembled (LPS,
-    the finite-difference tangent) and contact (platens, the short-range force); each runs
-    on one process with the other linear solvers."""
+    """Refuse, with PETSc's linear system (``linear_solver: petsc`` or ``petsc-mumps``, one
+    of which several ranks need), what it does not take yet: softening bonds, a tangent that
+    is not assembled (LPS, the finite-difference tangent) and contact (platens, the
+    short-range force), each of which runs on one process with the other linear solvers;
+    and ``petsc-mumps`` on a PETSc built without MUMPS."""
     material = model.material
     damage = material.damage
     ranks = model.comm.size
-    where = f"on {ranks} MPI ranks" if ranks > 1 else "with solver.linear_solver: petsc"
+    asked = model.settings.solver.linear_solver
+    where = f"on {ranks} MPI ranks" if ranks > 1 else f"with solver.linear_solver: {asked}"
+    if asked == "petsc-mumps" and linear.available(asked):
+        from petsc4py import PETSc
+
+        if not PETSc.Sys.hasExternalPackage("mumps"):
+            version = ".".join(str(v) for v in PETSc.Sys.getVersion())
+            raise CaseError(
+                "solver.linear_solver",
+                asked,
+                f"needs a PETSc built with MUMPS, and this one ({version}) has none: "
+                "`make petsc-mumps` installs one (docs/parallel.md), or take petsc",
+            )
     instead = "run it without mpiexec" if ranks > 1 else "choose another linear_solver"
     if getattr(damage, "softening", False):
         raise CaseError(
@@ -446,13 +459,13 @@ class StaticSolve(QuasiStaticSolver):
     def check_ranks(cls, spec: StaticSolver, ranks: int) -> None:
         """On several ranks the linear system is PETSc's (:mod:`perifrac.solvers.distributed`):
         ``solver.linear_solver: petsc``, with brittle bonds (no path following)."""
-        if ranks > 1 and spec.linear_solver != "petsc":
+        if ranks > 1 and spec.linear_solver not in linear.PETSC_SOLVERS:
             raise CaseError(
                 "solver.linear_solver",
                 spec.linear_solver,
                 f"the implicit static solver on {ranks} MPI ranks solves through PETSc: set "
-                "solver.linear_solver: petsc (installed by `make petsc`, docs/parallel.md), "
-                "or run it without mpiexec",
+                "solver.linear_solver: petsc (installed by `make petsc`, docs/parallel.md) "
+                "or petsc-mumps (`make petsc-mumps`), or run it without mpiexec",
             )
         if ranks > 1 and spec.control is not None:
             raise CaseError(
@@ -497,7 +510,7 @@ class StaticSolve(QuasiStaticSolver):
                 f"is for material.model: lps; {model.material.model} has a bond-based tangent "
                 "that is assembled: leave solver.lps_tangent out",
             )
-        if model.comm.size > 1 or spec.linear_solver == "petsc":
+        if model.comm.size > 1 or spec.linear_solver in linear.PETSC_SOLVERS:
             check_petsc(model)
         if model.settings.impactors or model.settings.contact.short_range:
             check_platens(model)
@@ -614,10 +627,11 @@ class StaticSolve(QuasiStaticSolver):
         #: material's stiffness is a sum over bonds (LPS's majorant is; the differences are
         #: the material's own tangent), else CG on the stale factor
         self.linear: LinearSystem
-        if self.method == "petsc":
+        if self.method in linear.PETSC_SOLVERS:
             from perifrac.solvers.distributed import PetscSystem
 
-            self.linear = PetscSystem(model, self.free, self._local_stiffness)
+            direct = self.method == "petsc-mumps"
+            self.linear = PetscSystem(model, self.free, self._local_stiffness, direct)
         else:
             additive = model.material.additive_stiffness or self.tangent == "newton-krylov"
             near_null = rigid_modes(model.lattice.points)[self.free] if d else None

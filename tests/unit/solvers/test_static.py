@@ -1,5 +1,8 @@
 """Static solver pieces: rigid-body pins, linear solvers, self-equilibrated loads."""
 
+import sys
+import types
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -438,7 +441,8 @@ def test_several_ranks_need_petsc_and_petsc_takes_brittle_bonds_only():
     with pytest.raises(CaseError, match="petsc") as err:
         StaticSolve.check_ranks(StaticSolver(type="static"), 2)
     assert err.value.key == "solver.linear_solver"
-    StaticSolve.check_ranks(StaticSolver(type="static", linear_solver="petsc"), 2)  # taken
+    for name in ("petsc", "petsc-mumps"):  # taken
+        StaticSolve.check_ranks(StaticSolver(type="static", linear_solver=name), 2)
     StaticSolve.check_ranks(StaticSolver(type="static"), 1)
     data = softening_notched_bar()
     data["solver"]["linear_solver"] = "petsc"
@@ -448,6 +452,24 @@ def test_several_ranks_need_petsc_and_petsc_takes_brittle_bonds_only():
     data["solver"].pop("control")
     with pytest.raises(CaseError, match="softening bonds with solver.linear_solver: petsc"):
         run_case(from_mapping(data), None)
+
+
+def test_petsc_mumps_on_a_petsc_without_mumps_is_refused_in_one_line(monkeypatch, tmp_path):
+    # check_petsc asks the PETSc that petsc4py loads whether it has MUMPS (PyPI's sources,
+    # `make petsc`, build it without Fortran, so without MUMPS); a stand-in PETSc without it
+    # gives the refusal before anything is written, whether or not petsc4py is installed
+    sys_ = types.SimpleNamespace(
+        hasExternalPackage=lambda name: False, getVersion=lambda: (3, 26, 2)
+    )
+    fake = types.ModuleType("petsc4py")
+    fake.PETSc = types.SimpleNamespace(Sys=sys_)
+    monkeypatch.setitem(sys.modules, "petsc4py", fake)
+    monkeypatch.setattr(linear, "available", lambda name: True)
+    case = from_mapping(end_loaded_plate({"type": "static", "linear_solver": "petsc-mumps"}))
+    with pytest.raises(CaseError, match=r"built with MUMPS, and this one \(3\.26\.2\)") as err:
+        run_case(case, tmp_path / "run")
+    assert err.value.key == "solver.linear_solver" and "\n" not in str(err.value)
+    assert not (tmp_path / "run").exists()
 
 
 @pytest.mark.parametrize("dim", [2, 3])
