@@ -269,3 +269,24 @@ def test_a_dissipation_step_dissipates_its_energy_and_opens_the_crack():
     spent = dissipated_energy(model, state) - start
     assert spent == pytest.approx(target, rel=model.settings.solver.beta)
     assert gauge.value(state.u) > before
+
+
+@pytest.mark.parametrize("dx", [0.01, 0.005, 0.0025])
+def test_the_petersson_beam_rests_on_one_particle_at_each_support_at_any_dx(dx):
+    # examples/petersson_beam.yaml: a support that grows with the lattice (a box of fixed
+    # size: 2 x 2 particles at 5 mm, 4 x 4 at 2.5 mm) holds the beam's end against rotation,
+    # which raised the 5 mm curve's tail from 32 to 104 N at a CMOD of 1 mm (docs/solvers.md);
+    # the supports are the lower corners' particles and the load one row, at every dx
+    from perifrac.build.lattice import case_lattice
+    from perifrac.build.sets import named_sets
+    from perifrac.case import load_case
+
+    case = load_case("examples/petersson_beam.yaml", [f"discretization.dx={dx}"])
+    lattice = case_lattice(case)
+    sets = named_sets(case, lattice, {})
+    for name, x in (("left", dx / 2), ("right", 2.0 - dx / 2)):
+        (only,) = np.flatnonzero(sets[name])
+        np.testing.assert_allclose(lattice.points[only], [x, dx / 2], atol=1e-12)
+    load = lattice.points[sets["load"]]
+    assert np.allclose(load[:, 1], 0.2 - dx / 2)  # the top row
+    assert np.abs(load[:, 0] - 1.0).max() <= 0.015 + 1e-9  # within 15 mm of midspan

@@ -41,9 +41,14 @@ material:
   damage: {law: bilinear}        # s_y from ft, s_c from G0, both on the lattice
   no_fail: [left, right]         # the point supports keep their bonds
 sets:
-  load: {box: {lower: [0.985, 0.19], upper: [1.015, 0.2]}}   # three particles on top
-  left: {box: {lower: [0.0, 0.0], upper: [0.01, 0.01]}}
-  right: {box: {lower: [1.99, 0.0], upper: [2.0, 0.01]}}
+  # the load: the top row's particles within 15 mm of midspan (three at dx = 10 mm); the
+  # supports: the lower corners' particles, one each at any dx. Boxes of a fixed size took
+  # 2 x 2 particles at dx = 5 mm and 4 x 4 at 2.5 mm, which hold the beam's ends against
+  # rotation: at 5 mm the peak was +3.3 % and the curve 10.5 % off the reference, 104 N at a
+  # CMOD of 1 mm against 17.5 N; with these sets -0.1 % and 3.0 %, 32 N (docs/solvers.md)
+  load: {intersection: [{boundary: top}, {box: {lower: [0.985, 0.19], upper: [1.015, 0.2]}}]}
+  left: {intersection: [{boundary: bottom}, {boundary: left}]}
+  right: {intersection: [{boundary: bottom}, {boundary: right}]}
 gauges:
   - {name: cmod, type: distance, points: [[0.995, 0.005], [1.005, 0.005]]}
 boundary_conditions:
