@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 import yaml
 
 from perifrac.case import from_mapping, load_case
@@ -269,3 +270,39 @@ def test_petscs_own_cholesky_is_a_direct_option_on_one_rank(tmp_path, runs):
     size = max(abs(v) for v in direct.values())
     for key, value in direct.items():
         assert abs(got[key] - value) <= 1e-12 * size, key
+
+
+def test_a_stale_mumps_factor_too_far_off_is_factored_anew():
+    # petsc-mumps keeps its factor for a new matrix while CG on it converges within
+    # REFACTOR_AFTER iterations; on a matrix far from it (every bond's stiffness scaled by
+    # s_i s_j, s random in [1, 30]: symmetric, positive definite) the solve stops there and
+    # is done again on a fresh factor: the answer of a direct solve, one more factorisation
+    need("petsc-mumps")
+    import scipy.sparse.linalg as spla
+
+    from perifrac.run import prepare
+    from perifrac.solvers.distributed import PetscSystem
+    from perifrac.solvers.static import stiffness_matrix
+    from perifrac.solvers.systems import REFACTOR_AFTER
+    from tests.conftest import end_loaded_plate
+
+    model, _ = prepare(from_mapping(end_loaded_plate({"type": "static"})))
+    state = model.bonds.state0
+    s = np.random.default_rng(5).uniform(1.0, 30.0, model.n)
+    scale = s[model.bonds.rows()] * s[model.bonds.indices]
+    changed = state.copy()
+    changed[0] = 0  # another key for the system's matrix: the scaled one below
+    matrices = {
+        state.tobytes(): stiffness_matrix(model, state),
+        changed.tobytes(): stiffness_matrix(model, state, scale=scale),
+    }
+    free = np.flatnonzero(~model.conditions.fixed.astype(bool).reshape(-1))
+    system = PetscSystem(model, free, lambda b: matrices[b.tobytes()], direct=True)
+    rhs = np.random.default_rng(6).standard_normal(free.size)
+    system.solve(state, rhs, 1e-12)
+    x = system.solve(changed, rhs, 1e-12)
+    a = sp.csr_matrix(matrices[changed.tobytes()])[free][:, free]
+    exact = spla.spsolve(a.tocsc(), rhs)
+    assert np.abs(x - exact).max() <= 1e-8 * np.abs(exact).max()
+    assert system.setups == 2  # the stale factor's solve reached its cap, then a fresh one
+    assert system.iterations >= REFACTOR_AFTER

@@ -253,7 +253,7 @@ class PetscSystem(LinearSystem):
         reason = self.ksp.getConvergedReason()  # the same on every rank: KSP's reductions
         self._last = self.ksp.getIterationNumber()
         self.iterations += self._last
-        if stale and reason == self._diverged_its(reason, cap):
+        if stale and self._diverged_its(reason, cap):
             self._setup(self.matrix)  # the stale factor is too far off: factor anew
             return self.solve_assembled(rhs, rtol)
         if reason <= 0:
