@@ -188,7 +188,7 @@ def main() -> None:
 def has_mumps() -> bool:
     """Whether petsc4py's PETSc was built with MUMPS (asked in a fresh process, so that this
     one never starts PETSc)."""
-    code = "from petsc4py import PETSc; print(PETSc.Sys.hasExternalPackage('mumps'))"
+    code = "from perifrac.solvers.distributed import has_mumps; print(has_mumps())"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     return done.stdout.strip() == "True"
 

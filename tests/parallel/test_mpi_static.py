@@ -43,20 +43,16 @@ pytestmark = [
 
 #: the issue's bound on the PETSc runs' tip displacement against PARDISO's, relative
 AGREE = 1e-8
-#: PETSc's two linear solvers; petsc-mumps runs where PETSc has MUMPS (:func:`has_mumps`)
+#: PETSc's two linear solvers; petsc-mumps runs where PETSc has MUMPS
+#: (:func:`perifrac.solvers.distributed.has_mumps`)
 SOLVERS = ("petsc", "petsc-mumps")
 
 
-def has_mumps() -> bool:
-    """Whether the PETSc that petsc4py loads was built with MUMPS (asked in the test, not at
-    collection, where it would start PETSc in every pytest process)."""
-    from petsc4py import PETSc
-
-    return bool(PETSc.Sys.hasExternalPackage("mumps"))
-
-
 def solvers() -> list[str]:
-    """The PETSc solvers this installation has."""
+    """The PETSc solvers this installation has (asked in the test, not at collection, where
+    it would start PETSc in every pytest process)."""
+    from perifrac.solvers.distributed import has_mumps
+
     return [s for s in SOLVERS if s == "petsc" or has_mumps()]
 
 

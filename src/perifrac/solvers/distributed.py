@@ -70,6 +70,14 @@ GAMG_DEFAULTS = {"pc_gamg_aggressive_square_graph": "false"}
 PC_REUSE_ITERATIONS = 200
 
 
+def has_mumps() -> bool:
+    """Whether the PETSc that petsc4py loads was built with MUMPS (``linear_solver:
+    petsc-mumps``); it starts PETSc in this process."""
+    from petsc4py import PETSc
+
+    return bool(PETSc.Sys.hasExternalPackage("mumps"))
+
+
 class PetscSystem(LinearSystem):
     """A on the free unknowns of the whole body, distributed over the ranks of ``model``
     (a :class:`~perifrac.solvers.systems.LinearSystem`: ``factorisations`` counts its

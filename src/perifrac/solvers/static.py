@@ -276,9 +276,11 @@ def check_petsc(model: Model) -> None:
     asked = model.settings.solver.linear_solver
     where = f"on {ranks} MPI ranks" if ranks > 1 else f"with solver.linear_solver: {asked}"
     if asked == "petsc-mumps" and linear.available(asked):
-        from petsc4py import PETSc
+        from perifrac.solvers.distributed import has_mumps
 
-        if not PETSc.Sys.hasExternalPackage("mumps"):
+        if not has_mumps():
+            from petsc4py import PETSc
+
             version = ".".join(str(v) for v in PETSc.Sys.getVersion())
             raise CaseError(
                 "solver.linear_solver",
