@@ -524,8 +524,11 @@ def _print_info(case, model, dt, lead: bool = True) -> None:
     factor = calibrated_factor(case)
     for label, text in model.material.info_lines(factor):
         note = ""
-        if label == "s0" and factor is not None and case_tip(case) == "grown":
-            note = " (the table's grown-tip factor)"
+        if label == "s0" and factor is not None:
+            rows = [] if case_tip(case) == "cut" else ["grown-tip"]
+            if getattr(case.material, "surface_correction", "none") != "none":
+                rows.append("surface-corrected")
+            note = f" (the table's {', '.join(rows)} factor)" if rows else ""
         if label == "s0" and model.blocks is not None:
             note += " (the smallest of the blocks' and interfaces')"
         print(f"{label:<15}{text}{note}")

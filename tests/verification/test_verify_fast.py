@@ -501,14 +501,20 @@ def test_predictive_fracture_records(report):
         ("mode1_plate", "critical stress, s0 calibrated, grown tip, a = 120 mm, this plate's W"),
         ("senb", "critical load, s0 calibrated, grown tip"),
         ("senb", "critical load, s0 calibrated, grown tip, the example's supports (FEM)"),
+        (
+            "senb",
+            "critical load, s0 calibrated, grown tip, surface correction energy, the example's "
+            "supports (FEM)",
+        ),
     ):
         r = rec[(case, quantity)]
         assert r["ours"] is not None and r["reference"] > 0.0
         assert "toughness factor" in r["note"]
-    # the SENB's FEM of its own support boxes lies above ASTM's point supports (measured 10 %)
+    # the SENB's FEM of its own 8 mm support strips lies above ASTM's point supports
+    # (measured 5.3 % at 100 cells)
     fem = rec[("senb", "critical load, s0 paper, the example's supports (FEM)")]
     astm = rec[("senb", "critical load, s0 paper")]
-    assert fem["reference"] > 1.05 * astm["reference"]
+    assert fem["reference"] > 1.03 * astm["reference"]
 
 
 @pytest.mark.slow

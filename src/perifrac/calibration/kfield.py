@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from perifrac.choices import SURFACE_CORRECTIONS
 from perifrac.damage.critical_stretch import CriticalStretch
 from perifrac.material.constants import POISSON
 from perifrac.material.lps_toughness import (
@@ -147,6 +148,9 @@ class KFieldProblem:
     #: ``growth`` horizons (None: the default, perifrac.build.cracks.GROWTH_HORIZONS)
     tip: str = "cut"
     growth: float | None = None
+    #: bond-based: ``material.surface_correction`` (perifrac.material.surface), which the
+    #: crack's faces and the square's sides take
+    surface_correction: str = "none"
 
     @property
     def tip_point(self) -> np.ndarray:
@@ -183,6 +187,8 @@ class KFieldProblem:
         half = math.ceil(self.radius_horizons * self.horizon_factor) * self.dx
         stretch = {"source": self.source}
         material = {}
+        if self.surface_correction != "none":
+            material["surface_correction"] = self.surface_correction
         if self.model == "lps":  # LPS's s0 of source paper is its energy integral
             material = {
                 "model": "lps",
@@ -384,6 +390,7 @@ def _entry(result: KFieldResult) -> dict:
         "horizon_factor": p.horizon_factor,
         "partial_volume": p.partial_volume,
         "mode": p.mode,
+        **({} if p.surface_correction == "none" else {"surface_correction": p.surface_correction}),
         "tip": p.tip,
         "angle": p.angle,
         "factor": result.critical,
@@ -432,8 +439,10 @@ def _same_run(a: dict, b: dict) -> bool:
     keys += ("influence_correction",)
     # the runs before grown tips and angles were cut tips along the lattice
     tip = a.get("tip", "cut") == b.get("tip", "cut")
+    surface = a.get("surface_correction", "none") == b.get("surface_correction", "none")
     return (
         tip
+        and surface
         and a.get("angle", 0.0) == b.get("angle", 0.0)
         and all(a.get(k) == b.get(k) for k in keys)
     )
@@ -475,6 +484,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--dx", type=float, help="spacing, m (default: the table's)")
     parser.add_argument("--tip", default="cut", choices=["cut", "grown"])
     parser.add_argument(
+        "--surface-correction",
+        default="none",
+        choices=list(SURFACE_CORRECTIONS),
+        help="bond: material.surface_correction of the runs (default none)",
+    )
+    parser.add_argument(
         "--r-curve",
         metavar="FILE",
         help="instead of the table: K against crack extension (r_curve) for the cut and the "
@@ -485,6 +500,8 @@ def main(argv: list[str] | None = None) -> int:
     lps = args.model == "lps"
     if lps and not args.nu:
         parser.error("--model lps needs --nu")
+    if lps and args.surface_correction != "none":
+        parser.error("--surface-correction is bond-based; LPS takes none")
     own_setup, description, default_out = (
         (LPS_TABLE_SETUP, LPS_TABLE_DESCRIPTION, LPS_TABLE)
         if lps
@@ -511,7 +528,10 @@ def main(argv: list[str] | None = None) -> int:
         ]
         ms = args.m or [3.0]
     else:
-        variants = [{"kernel": k} for k in args.kernels or ["quartic", "constant"]]
+        variants = [
+            {"kernel": k, "surface_correction": args.surface_correction}
+            for k in args.kernels or ["quartic", "constant"]
+        ]
         ms = args.m or [3.0, 4.0, 5.0]
     runs = [
         (v, m, mode, a) for v in variants for m in ms for mode in args.modes for a in args.angles

@@ -54,11 +54,20 @@ def table_key(
     partial_volume: str,
     mode: str = "I",
     tip: str = "cut",
+    surface_correction: str = "none",
 ) -> str:
     """The name of a table entry, e.g. ``plane_stress/quartic/m=3/paper-current/I``, with
-    ``/grown`` for the factor of a grown pre-crack tip (:mod:`perifrac.build.growth`)."""
-    key = f"{dimension}/{kernel}/m={horizon_factor:g}/{partial_volume}/{mode}"
-    return key if tip == "cut" else f"{key}/{tip}"
+    ``/grown`` for the factor of a grown pre-crack tip (:mod:`perifrac.build.growth`) and
+    ``/surface=energy`` for the model with ``material.surface_correction: energy``."""
+    base = f"{dimension}/{kernel}/m={horizon_factor:g}/{partial_volume}"
+    return base + _suffix(mode, tip, surface_correction)
+
+
+def _suffix(mode: str, tip: str, surface_correction: str) -> str:
+    """The part of :func:`table_key` after the partial-volume rule."""
+    tip_part = "" if tip == "cut" else f"/{tip}"
+    surface = "" if surface_correction == "none" else f"/surface={surface_correction}"
+    return f"/{mode}{tip_part}{surface}"
 
 
 def load_table(path: Path = TABLE) -> dict[str, dict]:
@@ -72,16 +81,23 @@ def load_table(path: Path = TABLE) -> dict[str, dict]:
             e["partial_volume"],
             e["mode"],
             e.get("tip", "cut"),
+            e.get("surface_correction", "none"),
         ): e
         for e in data["entries"]
     }
 
 
 def toughness_factor(
-    dimension: str, kernel: str, horizon_factor: float, partial_volume: str, tip: str = "cut"
+    dimension: str,
+    kernel: str,
+    horizon_factor: float,
+    partial_volume: str,
+    tip: str = "cut",
+    surface_correction: str = "none",
 ) -> float:
     """The mode I factor K_PD / sqrt(E' G0) of the paper's s0 (Eq. 13 / 14), from the table,
-    for pre-cracks with a ``cut`` or a ``grown`` tip.
+    for pre-cracks with a ``cut`` or a ``grown`` tip, of the model with or without the
+    surface correction (:mod:`perifrac.material.surface`; its rows are measured with it).
 
     Raises
     ------
@@ -89,11 +105,17 @@ def toughness_factor(
         Naming the entries the table has, when it has none for these settings.
     """
     entries = load_table()
-    key = table_key(dimension, kernel, horizon_factor, partial_volume, "I", tip)
+    key = table_key(
+        dimension, kernel, horizon_factor, partial_volume, "I", tip, surface_correction
+    )
     if key not in entries:
-        suffix = "/I" if tip == "cut" else f"/I/{tip}"
+        suffix = _suffix("I", tip, surface_correction)
         known = ", ".join(sorted(k.removesuffix(suffix) for k in entries if k.endswith(suffix)))
+        what = f"{tip} tips" + (
+            "" if surface_correction == "none" else f", surface_correction {surface_correction}"
+        )
         raise KeyError(
-            f"no toughness factor for {key.removesuffix(suffix)} ({tip} tips); tabulated: {known}"
+            f"no toughness factor for {key.removesuffix(suffix)} ({what}); "
+            f"tabulated: {known or 'none'}"
         )
     return float(entries[key]["factor"])

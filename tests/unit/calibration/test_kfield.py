@@ -106,9 +106,12 @@ def test_calibrated_s0_is_the_papers_over_the_tabulated_factor(build):
 @pytest.mark.parametrize(
     "material, why",
     [
-        ({"calibration": "lattice"}, "plain model"),
-        ({"surface_correction": "energy"}, "plain model"),
+        ({"calibration": "lattice"}, "continuum calibration"),
         ({"kernel": "constant", "partial_volume": "none"}, "no toughness factor"),
+        (
+            {"kernel": "constant", "partial_volume": "none", "surface_correction": "energy"},
+            "cut tips, surface_correction energy",
+        ),
     ],
 )
 def test_calibrated_without_a_table_entry_is_one_line(build, material, why):
@@ -117,6 +120,37 @@ def test_calibrated_without_a_table_entry_is_one_line(build, material, why):
     with pytest.raises(CaseError, match=why) as exc:
         build(_calibrated(**material))
     assert exc.value.key == "material.critical_stretch.source"
+
+
+def test_calibrated_with_the_surface_correction_reads_the_rows_measured_with_it(build):
+    # the K-field problem with material.surface_correction: energy has rows of its own
+    # (".../surface=energy"); its s0 is the corrected model's paper s0 over their factor
+    from perifrac.material.toughness import load_table
+
+    entry = load_table()["plane_stress/quartic/m=3/paper-current/I/surface=energy"]
+    assert entry["surface_correction"] == "energy"
+    plain = _calibrated(surface_correction="energy")
+    plain["material"]["critical_stretch"] = {"source": "paper"}
+    calibrated = build(_calibrated(surface_correction="energy")).material.critical_stretch
+    assert calibrated * entry["factor"] == pytest.approx(
+        build(plain).material.critical_stretch, rel=1e-12
+    )
+
+
+def test_info_names_the_surface_corrected_row(tmp_path, capsys):
+    import yaml
+
+    from perifrac.cli import main
+    from perifrac.material.toughness import load_table
+
+    key = "plane_stress/quartic/m=3/paper-current/I/surface=energy"
+    factor = load_table()[key]["factor"]
+    case = tmp_path / "plate.yaml"
+    case.write_text(yaml.safe_dump(_calibrated(surface_correction="energy")))
+    assert main(["info", str(case)]) == 0
+    assert f"toughness factor {factor:.4g}) (the table's surface-corrected factor)" in (
+        capsys.readouterr().out
+    )
 
 
 def test_info_and_summary_name_the_factor(tmp_path, capsys):
@@ -156,6 +190,10 @@ def test_merge_replaces_the_same_run_and_keeps_checks_apart():
     table = merge(table, {**run, "radius_horizons": 80.0, "factor": 1.32})
     assert [e["factor"] for e in table["entries"]] == [1.31]
     assert [e["factor"] for e in table["checks"]] == [1.32]
+    # the surface-corrected model's run sits beside the plain one, and replaces its own
+    table = merge(table, {**run, "surface_correction": "energy", "factor": 1.4})
+    table = merge(table, {**run, "surface_correction": "energy", "factor": 1.41})
+    assert [e["factor"] for e in table["entries"]] == [1.31, 1.41]
 
 
 def test_richardson_is_exact_for_an_error_in_one_over_r():

@@ -161,12 +161,11 @@ def toughness(case: Case) -> float:
     (:func:`perifrac.material.toughness.toughness_factor`); raises :class:`CaseError` where
     the table has none."""
     m = case.material
-    if m.calibration != "continuum" or m.surface_correction != "none":
+    if m.calibration != "continuum":
         raise CaseError(
             CALIBRATED,
             "calibrated",
-            "the toughness table holds the plain model: needs calibration: continuum and "
-            "surface_correction: none",
+            "the toughness table holds the continuum calibration: needs calibration: continuum",
         )
     try:
         return toughness_factor(
@@ -175,6 +174,7 @@ def toughness(case: Case) -> float:
             case.discretization.horizon_factor,
             m.partial_volume,
             case_tip(case),
+            m.surface_correction,
         )
     except KeyError as exc:
         cli = "python -m perifrac.calibration.kfield"

@@ -24,6 +24,10 @@ SOURCES = ("paper", "calibrated")
 #: (s0, pre-crack tip) of the runs: the paper's and the calibrated s0 on the cut pre-crack,
 #: and the calibrated s0 on a grown tip (perifrac.build.growth, its own toughness factor)
 VARIANTS = (("paper", "cut"), ("calibrated", "cut"), ("calibrated", "grown"))
+#: the SENB's runs: VARIANTS with the plain model, and the grown tip with the surface
+#: correction (material.surface_correction: energy; the table's rows measured with it): a beam
+#: 8 horizons deep at 4 mm is softer within a horizon of its faces than the FEM's continuum
+SENB_VARIANTS = (*((s, t, "none") for s, t in VARIANTS), ("calibrated", "grown", "energy"))
 #: the edge-cracked plate of another notch length: the mode I plate with a = 120 mm (a whole
 #: number of the FEM's cells, 4 mm at 50 cells per half height)
 OTHER_NOTCH = 0.12
@@ -115,15 +119,19 @@ def _plate_records(ctx, name, notch, spacings=None, variants=VARIANTS) -> list[R
 def senb(ctx: Context) -> list[Record]:
     """The SENB, plain and calibrated s0, cut and grown tips, against ASTM E399's critical
     load (point supports and load) and against the FEM of the example's own supports and load
-    (boxes 12 mm wide, which hold the beam's ends against rotation: 10 % above ASTM)."""
+    (strips 8 mm wide, which hold the beam's ends against rotation: 5.3 % above ASTM)."""
     records = []
+    notch = ctx.case("senb", {}).geometry.cracks[0].points  # the example's, a / W = 0.48
     for dx in _spacings(ctx):
-        for source, tip in VARIANTS:
+        for source, tip, surface in SENB_VARIANTS:
             words, tag = _variant(source, tip)
-            crack = [[0.0, 0.0], [0.0, 0.05]]  # the example's notch, a / W = 0.5
+            if surface != "none":
+                words, tag = f"{words}, surface correction {surface}", f"{tag}_{surface}"
+            crack = [list(p) for p in notch]
             changes = {
                 "discretization.dx": dx,
                 "material.critical_stretch.source": source,
+                "material.surface_correction": surface,
                 "geometry.cracks": _tipped(crack, tip),
             }
             case = ctx.case("senb", changes)
@@ -149,8 +157,8 @@ def senb(ctx: Context) -> list[Record]:
     return records
 
 
-#: FEM cells across the SENB's depth (1 mm; measured P_c 51.26 / 51.11 kN at 100 / 200 cells,
-#: 0.3 %), fast mode half as many
+#: FEM cells across the SENB's depth (1 mm; measured P_c 51.77 / 51.64 kN at 100 / 200 cells,
+#: 0.25 %), fast mode half as many
 SENB_CELLS = {"fast": 50, "full": 100}
 
 
@@ -179,7 +187,7 @@ def _senb_references(case, fast: bool) -> list[tuple[float, str, str]]:
         SENB_CELLS["fast" if fast else "full"],
     )
     fem_words = (
-        "FEM P2 of the example's supports and load boxes (12 mm), K_Ic = sqrt(E G0), "
+        "FEM P2 of the example's supports and load (8 mm strips), K_Ic = sqrt(E G0), "
         "G by compliance"
     )
     return [
@@ -188,10 +196,10 @@ def _senb_references(case, fast: bool) -> list[tuple[float, str, str]]:
     ]
 
 
-#: the example's support box along x (m, examples/senb.yaml: 194 to 206 mm) and the half width
-#: of its load box (6 mm)
-SENB_SUPPORT = (0.194, 0.206)
-SENB_LOAD_HALF_WIDTH = 0.006
+#: the example's support strip along x (m, examples/senb.yaml: the cells of its support
+#: particles, 196 to 204 mm) and the half width of its load strip (4 mm)
+SENB_SUPPORT = (0.196, 0.204)
+SENB_LOAD_HALF_WIDTH = 0.004
 
 
 def fixed_horizon(ctx: Context) -> list[Record]:
