@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from perifrac.build.blocks import check_no_interface
-from perifrac.build.cracks import GrownTip, case_cracks
+from perifrac.build.cracks import GrownTip, case_cracks, warn_tips_on_particle_lines
 from perifrac.build.inputs import finite_positive, refuse_derived
 from perifrac.build.lattice import case_lattice, check_bonded, imported_lattice
 from perifrac.build.probes import case_probes
@@ -60,6 +60,7 @@ def build_body(case: Case) -> Body:
     imported = read_body(g, d)
     lattice = case_lattice(case) if imported is None else imported_lattice(case, imported)
     cracks, tips = case_cracks(case, lattice)
+    warn_tips_on_particle_lines(case, lattice)
     if case.compare and g.size is None:
         raise CaseError(
             "compare[0].closed_form",
