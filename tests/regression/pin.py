@@ -11,7 +11,9 @@ update for broken bonds (issue 20) moved the displacements of the five static ca
 bonds break by round-off (relative 1e-16 to 1e-10), with the same loads and broken-bond
 counts; every other case kept its fingerprint bit for bit (the CHANGELOG has the comparison).
 The summaries then gained two keys, ``model`` and ``poissons_ratio`` (issue 16: every summary
-names its material), with every field and history hash unchanged.
+names its material), with every field and history hash unchanged. ``senb-static`` was
+re-pinned for the SENB's new supports and notch (issue 31); pinned on another CPU than the
+file's, it names its own in ``cpu_of``, and its hashes are compared bitwise on that CPU only.
 """
 
 from __future__ import annotations
@@ -169,11 +171,16 @@ def main(argv: list[str] | None = None) -> int:
     old = json.loads(PINNED.read_text()) if names and PINNED.exists() else {}
     pins = dict(old.get("cases", {}))
     origin = dict(old.get("origin", {}))
+    cpu_of = dict(old.get("cpu_of", {}))
+    cpu = host_cpu()
     for name in names or list(CASES):
         pins[name] = fingerprint(name)
         origin[name] = commit
-    data = {"commit": old.get("commit", commit), "cpu": host_cpu(), "cases": pins}
+        cpu_of[name] = cpu
+    data = {"commit": old.get("commit", commit), "cpu": old.get("cpu", cpu), "cases": pins}
     data["origin"] = {k: v for k, v in origin.items() if v != data["commit"]}
+    # a case pinned on another CPU than the file's names its own (its hashes are that CPU's)
+    data["cpu_of"] = {k: v for k, v in cpu_of.items() if v != data["cpu"]}
     PINNED.write_text(json.dumps(data, indent=1) + "\n")
     return 0
 

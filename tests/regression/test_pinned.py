@@ -55,7 +55,7 @@ def test_pin_covers_every_case():
 def test_example_matches_its_pin(name):
     got = fingerprint(name)
     want = PIN["cases"][name]
-    same_cpu = host_cpu() == PIN["cpu"]
+    same_cpu = host_cpu() == PIN.get("cpu_of", {}).get(name, PIN["cpu"])
     if same_cpu:
         assert got == want
     else:
