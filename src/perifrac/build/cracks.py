@@ -85,7 +85,9 @@ def case_cracks(case: Case, lattice: Lattice) -> tuple[tuple[Crack, ...], tuple[
     return tuple(out), tuple(tips)
 
 
-def tip_on_particle_line(crack: Crack, points: np.ndarray, dx: float, end: int = 1) -> int:
+def tip_on_particle_line(
+    crack: Crack, points: np.ndarray, dx: float, end: int = 1, tree: cKDTree | None = None
+) -> int:
     """How many nearest-neighbour bonds (length dx) pass through ``crack``'s end ``end`` (0 or
     1: p0 or p1 in 2D, the edge through it along p2 - p0 in 3D), within
     :data:`TIP_TOLERANCE` dx: those that the crack, a hair longer there, would cut and, a hair
@@ -103,7 +105,8 @@ def tip_on_particle_line(crack: Crack, points: np.ndarray, dx: float, end: int =
     else:  # along the edge, every dx
         count = max(2, int(np.ceil(np.linalg.norm(p[2] - p[0]) / dx)) + 1)
         centres = p[end] + np.linspace(0.0, 1.0, count)[:, None] * (p[2] - p[0])
-    found = cKDTree(points).query_ball_point(centres, 2.0 * dx)
+    tree = cKDTree(points) if tree is None else tree  # ``tree``: one of ``points``, reused
+    found = tree.query_ball_point(centres, 2.0 * dx)
     near = np.unique(np.concatenate([np.asarray(n, dtype=np.int64) for n in found]))
     if near.size < 2:
         return 0
@@ -130,11 +133,14 @@ def warn_tips_on_particle_lines(case: Case, lattice: Lattice) -> None:
     crack (:data:`TIP_SHIFTS`) that does not, where one of them does not."""
     if lattice.volumes is not None:  # a mesh's or a point file's particles: no lattice rows
         return
+    if not case.geometry.cracks:
+        return
     dx = case.discretization.dx
+    tree = cKDTree(lattice.points)
     for k, c in enumerate(case.geometry.cracks):
         crack = Crack(tuple(tuple(float(v) for v in q) for q in c.points))
         for end in (1, 0):
-            if not tip_on_particle_line(crack, lattice.points, dx, end):
+            if not tip_on_particle_line(crack, lattice.points, dx, end, tree):
                 continue
             p = np.asarray(crack.points, dtype=float)
             inward = (p[1 - end] - p[end]) / crack.length
@@ -149,7 +155,7 @@ def warn_tips_on_particle_lines(case: Case, lattice: Lattice) -> None:
                 if len(p) == 3 and end == 0:
                     q[2] = p[2] + f * dx * inward  # p2 spans the edge through p0
                 moved = Crack(tuple(tuple(float(v) for v in r) for r in q))
-                if not tip_on_particle_line(moved, lattice.points, dx, end):
+                if not tip_on_particle_line(moved, lattice.points, dx, end, tree):
                     text += f"; {f:g} dx back along it, {_point(q[end])} lies between the lines"
                     break
             warnings.warn(text, CaseWarning, stacklevel=2)
