@@ -376,9 +376,12 @@ def test_every_number_of_the_report_comes_from_its_records(report):
     assert "## Where perifrac differs" in text  # the prose is there, with numbers
     assert len(NUMBER.findall(text.split("## Where", 1)[1])) > 50
     assert _stray_numbers(text, data["records"], meta) == []
-    # the prose of the full run's numbers is not printed in a fast report
+    # the prose of the full run's numbers is not printed in a fast report; the resolution
+    # line names the longest run's dx, which the machine's timings choose (under load, the
+    # fast aggregate_mortar at dx = 1 mm once took longest)
+    prose = "\n".join(line for line in text.splitlines() if "**Resolution.**" not in line)
     for absent in ("m = 5", "m = 8", "dx = 1 mm", "dx = 2 mm"):
-        assert absent not in text, absent
+        assert absent not in prose, absent
 
 
 def test_a_number_not_in_the_records_is_found(report, tmp_path):
