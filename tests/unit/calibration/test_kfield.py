@@ -110,7 +110,7 @@ def test_calibrated_s0_is_the_papers_over_the_tabulated_factor(build):
         ({"kernel": "constant", "partial_volume": "none"}, "no toughness factor"),
         (
             {"kernel": "constant", "partial_volume": "none", "surface_correction": "energy"},
-            "cut tips, surface_correction energy",
+            "cut tips, surface_correction energy.*kfield --surface-correction energy adds",
         ),
     ],
 )

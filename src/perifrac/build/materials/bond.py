@@ -178,6 +178,8 @@ def toughness(case: Case) -> float:
         )
     except KeyError as exc:
         cli = "python -m perifrac.calibration.kfield"
+        if m.surface_correction != "none":
+            cli += f" --surface-correction {m.surface_correction}"
         raise CaseError(CALIBRATED, "calibrated", f"{exc.args[0]} ({cli} adds one)") from None
 
 
