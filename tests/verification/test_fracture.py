@@ -105,7 +105,7 @@ def test_with_the_surface_correction_the_senb_breaks_at_its_fem_load(dx):
 
 
 #: load steps of 0.0025 MPa (0.4 % of the plate's LEFM stress): at the example's 0.01 MPa the
-#: corrected plate at 2 mm overshoots its first break (0.6625 MPa) to 0.67, breaks a band of
+#: corrected plate at 2 mm overshoots its first break (0.665 MPa) to 0.67, breaks a band of
 #: 51 bonds at once that arrests, and fails at 0.71 MPa (docs/verification.md)
 FINE = "solver.load_control.fine=0.0025"
 
