@@ -142,24 +142,20 @@ def warn_tips_on_particle_lines(case: Case, lattice: Lattice) -> None:
         for end in (1, 0):
             if not tip_on_particle_line(crack, lattice.points, dx, end, tree):
                 continue
-            p = np.asarray(crack.points, dtype=float)
-            inward = (p[1 - end] - p[end]) / crack.length
             text = (
-                f"geometry.cracks[{k}].points: the end {_point(p[end])} lies on a line of "
-                f"particles (dx = {dx:g} m), whose bonds through it the cut takes, so the "
-                "crack acts about dx/2 longer there"
+                f"geometry.cracks[{k}].points: the end {_point(crack.points[end])} lies on a "
+                f"line of particles (dx = {dx:g} m), whose bonds through it the cut takes, so "
+                "the crack acts about dx/2 longer there"
             )
             for f in TIP_SHIFTS:
-                q = p.copy()
-                q[end] = p[end] + f * dx * inward
-                if len(p) == 3 and end == 0:
-                    q[2] = p[2] + f * dx * inward  # p2 spans the edge through p0
-                moved = Crack(tuple(tuple(float(v) for v in r) for r in q))
+                back = f * dx / crack.length  # the end moved back along p1 - p0
+                moved = crack.along(back, 1.0) if end == 0 else crack.along(0.0, 1.0 - back)
                 if not tip_on_particle_line(moved, lattice.points, dx, end, tree):
-                    text += f"; {f:g} dx back along it, {_point(q[end])} lies between the lines"
+                    where = _point(moved.points[end])
+                    text += f"; {f:g} dx back along it, {where} lies between the lines"
                     break
             warnings.warn(text, CaseWarning, stacklevel=2)
 
 
-def _point(x: np.ndarray) -> str:
+def _point(x) -> str:
     return "(" + ", ".join(f"{v:.6g}" for v in x) + ")"
