@@ -31,7 +31,9 @@ def run(dx: float, extra: list[str]) -> dict:
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--dx", type=float, nargs="+", default=[0.01, 0.005])
-    p.add_argument("--iteration", nargs="+", default=["condensed"], choices=["condensed", "full"])
+    p.add_argument(
+        "--iteration", nargs="+", default=["condensed"], choices=["condensed", "events", "full"]
+    )
     args = p.parse_args()
     machine = f"{platform.machine()} {os.cpu_count()} cores"
     threads = os.environ.get("NUMBA_NUM_THREADS", str(os.cpu_count()))

@@ -517,6 +517,7 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
         state.force[:] = evaluate_force(model, state.u, state.bond_state, state.history)
         solver.resume_path(recorder.resume_arrays)
     local_after = LOCAL_AFTER if getattr(solver, "condensed", None) else LOCAL_AFTER_FULL
+    events = getattr(solver, "events", None)  # the event-by-event predictor, where it serves
     total = math.ceil(spec.max / spec.increment)
     recorder.start(total, (1.0, ""))
     recorder.progress(min(total, round(value / spec.increment)))
@@ -527,13 +528,27 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
         dg = min(step, spec.max - value)
         saved = state.copy()  # the step's start, taken back where it fails
         local_step = False
-        if previous is not None:  # the secant predictor: the last step scaled to this one
+        out = None
+        predicted = False  # the step's predictor followed the bonds' events
+        if events is not None and solver.condensed is not None:
+            reached = events.predict(state, gauge, value + dg, spec.increment)
+            if reached is not None:
+                out = solver.equilibrate_gauge(state, gauge, reached, recorder, False)
+                predicted = out.converged
+                if predicted:
+                    events.converged(state)
+            if not predicted:
+                events.failures += 1
+                state.restore(saved)
+                out = None
+        # quick to give up on a step that may still be halved, patient with the last ones
+        patient = halvings >= GAUGE_HALVINGS - PATIENT_HALVINGS
+        if out is None and previous is not None:  # the secant predictor: the last step scaled
             du, dlam, dg_last = previous
             state.u += (dg / dg_last) * du
             state.load_factor += (dg / dg_last) * dlam
-        # quick to give up on a step that may still be halved, patient with the last ones
-        patient = halvings >= GAUGE_HALVINGS - PATIENT_HALVINGS
-        out = solver.equilibrate_gauge(state, gauge, value + dg, recorder, patient)
+        if out is None:
+            out = solver.equilibrate_gauge(state, gauge, value + dg, recorder, patient)
         if not out.converged:
             state.restore(saved)
             local = None
@@ -555,7 +570,8 @@ def gauge_following(model: Model, state: State, recorder, solver) -> str:
                 return "not_converged"
             step *= 0.5
             continue
-        advance = softening_advance(model, saved, state)
+        # a predicted step followed each bond's branch: the accuracy rule has nothing to halve
+        advance = 0.0 if predicted else softening_advance(model, saved, state)
         if advance > spec.softening_increment and halvings < GAUGE_HALVINGS:
             state.restore(saved)  # too coarse a step of the path: its bonds' history
             halvings += 1

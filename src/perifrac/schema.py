@@ -979,7 +979,7 @@ class StaticSolver(QuasiStatic):
     #: (:mod:`perifrac.solvers.condensed`; where the case suits it: one process, a direct
     #: solver, no contact, a lattice body, supports that hold every rigid motion), else
     #: ``full``, Newton on every unknown
-    path_iteration: Literal["condensed", "full"] = "condensed"
+    path_iteration: Literal["condensed", "events", "full"] = "condensed"
 
     @model_validator(mode="before")
     @classmethod

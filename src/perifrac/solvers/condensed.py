@@ -115,6 +115,10 @@ class CondensedPath:
         )
         self.rebases = 0
         self.outer_solves = 0
+        #: the event predictor whose tangent serves the next call's corrections
+        self.chord = None
+        #: the fraction of s_y past which a bond's particles join the active set
+        self.margin = ACTIVE_MARGIN
 
     #: what solver_info reports of it: the active unknowns (Z's columns), the
     #: back-substitutions of the residual's rest, the factorisations of the base
@@ -156,7 +160,7 @@ class CondensedPath:
         m = solver.model
         return (
             solver.softening
-            and solver.spec.path_iteration == "condensed"
+            and solver.spec.path_iteration in ("condensed", "events")
             and solver.spec.control is not None
             and m.comm.size == 1
             and solver.method in ("pardiso", "cholmod", "splu")
@@ -257,7 +261,7 @@ class CondensedPath:
         """The particles of every bond entry off its base weight, softened (m past s_y), or
         stretched past :data:`ACTIVE_MARGIN` s_y at ``stretch``."""
         hot = state.history[MAX_STRETCH] > self.sy
-        hot |= stretch > ACTIVE_MARGIN * self.sy
+        hot |= stretch > self.margin * self.sy
         hot &= state.bond_state == INTACT
         hot |= (state.bond_state == BROKEN) & (self.base != 0.0)
         k = np.flatnonzero(hot)
@@ -339,7 +343,10 @@ class CondensedPath:
             flat[fixed_dofs] = state.load_factor * fix_load + fix_const
 
         def place_all(delta, mu):
-            flat[s.free] = base_u[s.free] + sp_.z @ delta + mu * self.v
+            if mu == 0.0 and not delta.any():  # where it was put (a whole step's end)
+                flat[s.free] = base_u[s.free]
+            else:
+                flat[s.free] = base_u[s.free] + sp_.z @ delta + mu * self.v
             state.load_factor = base_lam + mu
             flat[fixed_dofs] = state.load_factor * fix_load + fix_const
 
@@ -375,7 +382,11 @@ class CondensedPath:
             return sub.tangent_weights(st, before[e], ws)
 
         def correction(w, ra, g):
-            """(ddelta, dmu) of the bordered condensed system with entry weights w."""
+            """(ddelta, dmu) of the bordered condensed system with entry weights w (on the
+            event predictor's W, brought to w, where it serves this call)."""
+            if chord is not None:
+                a, bb = chord(ra, sp_.entries, w)
+                return bordered(a, bb, g)
             e = sp_.entries
             change = w - self.base[e]
             nz = np.flatnonzero(change != 0.0)
@@ -418,6 +429,11 @@ class CondensedPath:
                 a, bb = y0[:, 0], y0[:, 1]
             else:
                 a, bb = ra.copy(), dq
+            return bordered(a, bb, g)
+
+        def bordered(a, bb, g):
+            """(ddelta, dmu) of the parts a (of the residual) and bb (per unit mu): mu
+            from the gauge's constraint."""
             grad = gauge.gradient(state.u)
             gflat = grad.reshape(-1)
             g_near = gflat[sp_.near_dofs]
@@ -444,12 +460,24 @@ class CondensedPath:
             broken = int(np.count_nonzero(judged[0] != state.bond_state)) // 2
             return Outcome(False, broken, solves, why)
 
-        for _ in range(OUTER_ROUNDS):
+        # the event predictor's tangent (perifrac.solvers.events), for this call alone
+        events, self.chord = self.chord, None
+        chord = None if events is None else events.chord
+
+        for round_ in range(OUTER_ROUNDS):
             ra, inner, g = inner_eval()
+            # a predicted step's residual is the rotations' terms over the whole body: the
+            # whole Newton step first (below), then the active rows
+            if events is not None and round_ == 0:
+                inner = 0.0
+            last_inner = math.inf
             while inner > INNER_FRACTION * beta:
                 if solves >= limit:
                     place_all(delta, mu)
                     return fail("Eq. (19) not met by the condensed Newton iteration")
+                if events is not None and inner <= beta and inner > 0.5 * last_inner:
+                    break  # a bond at a kink: Eq. (19) over every unknown decides
+                last_inner = inner
                 d0, m0 = delta.copy(), mu
                 accepted = False
                 try:
@@ -467,6 +495,12 @@ class CondensedPath:
                                     ra, inner, g = trial
                                     accepted = True
                                     break
+                    if not accepted and chord is not None:  # W's tangent did not serve
+                        chord = None
+                        delta, mu = d0, m0
+                        place(delta, mu)
+                        ra, inner, g = inner_eval()
+                        continue
                     if not accepted:
                         delta, mu = d0, m0
                         place(delta, mu)
@@ -506,9 +540,16 @@ class CondensedPath:
                 continue
             # the rest (the rotations' terms off the active unknowns): one back-substitution
             rest = r[s.free].copy()
-            rest[sp_.act] = 0.0
-            y = np.asarray(s.linear.factor.solve(rest)).reshape(-1)
-            flat[s.free] += y
+            if events is not None and events.q == sp_.act.size:
+                # the whole residual on the tangent of the predictor's W, the gauge held
+                du, dmu = events.whole_step(rest, gauge.gradient(state.u), gap)
+                flat[s.free] += du
+                state.load_factor += dmu
+                flat[fixed_dofs] = state.load_factor * fix_load + fix_const
+            else:
+                rest[sp_.act] = 0.0
+                y = np.asarray(s.linear.factor.solve(rest)).reshape(-1)
+                flat[s.free] += y
             base_u[:] = flat
             base_lam = state.load_factor
             delta, mu = np.zeros(sp_.act.size), 0.0

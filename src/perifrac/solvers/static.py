@@ -74,6 +74,7 @@ from perifrac.material.interface import AssembledTangent, MatrixFreeTangent
 from perifrac.schema import StaticSolver
 from perifrac.solvers import fd_tangent, linear
 from perifrac.solvers.condensed import CondensedPath, Unfit
+from perifrac.solvers.events import EventPredictor
 from perifrac.solvers.forcing import Outcome, evaluate_force
 from perifrac.solvers.quasi_static import QuasiStaticSolver
 from perifrac.solvers.rigid import (
@@ -656,6 +657,11 @@ class StaticSolve(QuasiStaticSolver):
         self.condensed = None
         if CondensedPath.eligible(self):
             self.condensed = CondensedPath(self, GAUGE_FLOOR, LINE_SEARCH)
+        #: the bonds' events as the path's predictor (perifrac.solvers.events)
+        self.events = None
+        if (self.condensed is not None and self.spec.path_iteration == "events"
+                and EventPredictor.eligible(self)):  # fmt: skip
+            self.events = EventPredictor(self.condensed)
         self._condensed_counts: dict[str, int] = {}  # its counts, once it stopped
 
     def increment_bound(self, state: State) -> float:
@@ -681,6 +687,9 @@ class StaticSolve(QuasiStaticSolver):
             counts["secant_iterations"] = self.secant_iterations
         if self.condensed is not None or self._condensed_counts:
             counts |= self.condensed.counts() if self.condensed else self._condensed_counts
+        if self.events is not None:  # its tangent's updates, and the steps it left
+            counts["event_updates"] = self.events.updates
+            counts["event_fallbacks"] = self.events.failures
         if self.platens is not None or self.short_range is not None:
             counts["contact_refactorisations"] = self.contact_refactorisations
         if self.tangent is not None:
