@@ -98,17 +98,20 @@ def test_the_l_panel_path_goes_through_its_peak_and_down():
 
 
 @pytest.mark.slow
-def test_the_petersson_beam_peaks_with_its_cohesive_reference():
+@pytest.mark.parametrize("iteration", ["condensed", "events"])
+def test_the_petersson_beam_peaks_with_its_cohesive_reference(iteration):
     """examples/petersson_beam.yaml (10 mm) against perifrac.reference.cohesive run with the
     traction-separation curve the same bonds carry across a lattice plane (from its peak on:
     the reference's crack is rigid until ft): the peak within 3 % (the issue's bound;
     measured 831 N against 843.8 N, -1.5 %), and the PD curve within 5 % of the peak of the
-    reference's up to the path's end, a CMOD of 1 mm (measured 2.0 %)."""
+    reference's up to the path's end, a CMOD of 1 mm (measured 2.0 %); the same with the
+    event steps (solver.path_iteration: events; measured 831.4 N, -1.5 %)."""
     from perifrac.case import load_case
     from perifrac.material.softening import family, traction_separation
     from perifrac.reference.cohesive import NotchedBeam, cohesive_beam
 
-    case = load_case("examples/petersson_beam.yaml", ["output.vtk=false", "output.plots=false"])
+    overrides = ["output.vtk=false", "output.plots=false", f"solver.path_iteration={iteration}"]
+    case = load_case("examples/petersson_beam.yaml", overrides)
     result = run_case(case, None)
     assert result.state.extra.get("stop_reason") is None
     cmod = result.history["gauge:cmod"]

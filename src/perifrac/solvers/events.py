@@ -462,7 +462,6 @@ class EventPredictor:
             known[:] = False
             known[sp_.near_particles] = True
             ent = sp_.entries
-            self._sub = sliced(self.damage, ent)
             upf[s.free[p.act[: self.q]]] = self.up
             code = np.where(self.weights[ent] != p.base[ent], LOADING, ELASTIC)
             force = self._forces(ent, p.rows[ent], code, self.weights[ent], upf, d)
@@ -478,9 +477,10 @@ class EventPredictor:
         k = np.flatnonzero(hot)
         return np.unique(np.concatenate([p.rows[k], b.indices[k]]))
 
-    def _secants(self, m_e: np.ndarray) -> np.ndarray:
-        """g(m) of the tracked entries."""
-        return 1.0 - self._sub.bond_damage({MAX_STRETCH: m_e}, np.full(m_e.size, INTACT))
+    def _secants(self, m_e: np.ndarray, ent: np.ndarray) -> np.ndarray:
+        """g(m) of the bond entries ``ent``."""
+        law = sliced(self.damage, ent)
+        return 1.0 - law.bond_damage({MAX_STRETCH: m_e}, np.full(m_e.size, INTACT))
 
     def _weights(self, code, m_e, ent) -> np.ndarray:
         """The entries' tangent weights on their branches."""
@@ -488,7 +488,7 @@ class EventPredictor:
         loading = code == LOADING
         w[loading] = self.slope[ent][loading]
         secant = code == SECANT
-        w[secant] = self._secants(m_e)[secant]
+        w[secant] = self._secants(m_e[secant], ent[secant])
         w[code == GONE] = 0.0
         return w
 
@@ -512,10 +512,10 @@ class EventPredictor:
         keep = pos >= 0
         return np.bincount(pos[keep], vals[keep], minlength=self.q)
 
-    def _h(self, s, mm) -> np.ndarray:
+    def _h(self, s, mm, ent) -> np.ndarray:
         """The force over c of the entries at stretch s and largest stretch m (the secant
         law: g(max(m, s)) s in tension, s in compression)."""
-        g = self._secants(np.maximum(mm, s))
+        g = self._secants(np.maximum(mm, s), ent)
         return np.where(s > 0.0, g * s, s)
 
 
@@ -557,7 +557,6 @@ class _Walk:
         # an end off the active set, on free unknowns: such an entry stays elastic, and its
         # reaching s_y grows the set
         self.boundary = ~np.all((apos[self.dofs_j] >= 0) | pred.fixed_flat[self.dofs_j], axis=1)
-        pred._sub = sliced(pred.damage, ent)
         self.weights = pred._weights(self.code, self.m, ent)
         pred._update(ent, self.weights)
         # u' on every dof the entries and the gauge read: the active ones from the
@@ -610,6 +609,12 @@ class _Walk:
             fastest = np.abs(r[loading]) if loading.any() else np.abs(r)
             tiny = CHATTER * float(np.max(fastest, initial=0.0))
             off = loading & (sigma * r < -tiny)
+            if 2 * np.count_nonzero(off) > np.count_nonzero(loading):
+                # that way most softening bonds would unload at once (past a limit point the
+                # determinant's sign flips back as they do): the path goes the other way
+                pred.orientation = -pred.orientation
+                sigma = -sigma
+                off = loading & (sigma * r < -tiny)
             back = (code == SECANT) & (self.s >= self.m) & (sigma * r > tiny)
             if not (off.any() or back.any()):
                 break
@@ -622,9 +627,10 @@ class _Walk:
     def _change(self, flip) -> None:
         """The ``flip`` entries take their branches' weights: W by Woodbury."""
         pred = self.pred
-        new = pred._weights(self.code, self.m, self.ent)
-        pred._update(self.ent[flip], new[flip])
-        self.weights = new
+        k = np.flatnonzero(flip)
+        new = pred._weights(self.code[k], self.m[k], self.ent[k])
+        pred._update(self.ent[k], new)
+        self.weights[k] = new
 
     def run(self, target: float, limit: float) -> str | None:
         """Events until the gauge reads ``target`` ("target"), the set must grow ("grow"),
@@ -717,8 +723,8 @@ class _Walk:
         ent, code = self.ent, self.code
         base = p.base[ent]
         s0, m0 = self.before
-        h0 = np.where(base == 0.0, 0.0, pred._h(s0, m0))
-        h1 = np.where((base == 0.0) | (code == GONE), 0.0, pred._h(self.s, self.m))
+        h0 = np.where(base == 0.0, 0.0, pred._h(s0, m0, ent))
+        h1 = np.where((base == 0.0) | (code == GONE), 0.0, pred._h(self.s, self.m, ent))
         extra = pred.coef[ent] * ((h1 - h0) - base * (self.s - s0))
         rows = self.dofs_i.ravel()
         vals = (extra[:, None] * pred.e[ent]).ravel()
