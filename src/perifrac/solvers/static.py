@@ -708,7 +708,8 @@ class StaticSolve(QuasiStaticSolver):
         removed = self._rigid_record(before.get("rigid_motion_removed"))
         if removed is not None:
             info["rigid_motion_removed"] = removed
-        keys = ("secant_iterations", "contact_refactorisations", *CondensedPath.COUNTS)
+        keys = ("secant_iterations", "contact_refactorisations", *CondensedPath.COUNTS,
+                "event_updates", "event_fallbacks")  # fmt: skip
         info |= {k: total[k] for k in keys if k in total}
         if self.tangent is not None:
             info["tangent" if self.tangent == FINITE_DIFFERENCE else "lps_tangent"] = self.tangent

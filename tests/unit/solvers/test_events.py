@@ -134,5 +134,7 @@ def test_the_events_path_balances_its_energy_and_keeps_its_damage(paths):
     stored = h["strain_energy"] + h["dissipated_energy"]
     np.testing.assert_allclose(stored[1:], h["external_work"][1:], rtol=0.01)
     assert np.all(np.diff(h["max_damage"]) >= 0.0)
-    # every step in one: the predictor's steps never halve
+    # every step in one: the predictor's steps never halve, and no corrector failed
     assert res.state.extra["path"]["steps"] == paths[("full", 1.0)].state.extra["path"]["steps"]
+    info = res.summary["solver_info"]
+    assert info["event_fallbacks"] == 0 and info["event_updates"] > 0
