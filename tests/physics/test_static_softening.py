@@ -78,15 +78,18 @@ EXPLICIT_PEAK_10MM = 7.59
 
 
 @pytest.mark.slow
-def test_the_l_panel_path_goes_through_its_peak_and_down():
+@pytest.mark.parametrize("iteration", ["condensed", "events"])
+def test_the_l_panel_path_goes_through_its_peak_and_down(iteration):
     """examples/l_panel_static.yaml (10 mm, gauge control across the corner): the peak within
-    3 % of the explicit panel's (the issue's bound; measured 7.73 kN, +1.9 %), and the load
-    down the softening branch to below half of it by the gauge's end (measured 2.98 kN; 2.30
-    kN with another factorisation policy: the branch after the peak depends on the
-    iteration, docs/solvers.md)."""
+    3 % of the explicit panel's (the issue's bound; measured 7.63 kN, +0.5 %, and 7.60 kN
+    with the event steps), and the load down the softening branch to below half of it by the
+    gauge's end (measured 2.42 kN, 2.21 kN with the event steps; 2.98 and 2.30 kN under
+    earlier iterations: the branch after the peak depends on the iteration, the static path
+    is not unique there, docs/solvers.md)."""
     from perifrac.case import load_case
 
-    case = load_case("examples/l_panel_static.yaml", ["output.vtk=false", "output.plots=false"])
+    overrides = ["output.vtk=false", "output.plots=false", f"solver.path_iteration={iteration}"]
+    case = load_case("examples/l_panel_static.yaml", overrides)
     result = run_case(case, None)
     assert result.state.extra.get("stop_reason") is None
     load = result.history["reaction_load_y"] / 1e3

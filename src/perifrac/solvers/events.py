@@ -146,8 +146,8 @@ class EventPredictor:
         return p.pool[p.act[rows]][:, cols]
 
     def _coo(self, entries: np.ndarray, change: np.ndarray):
-        """D's triplets of ``entries`` times ``change``, rows and columns as active positions
-        (-1: not active), the columns' drive values, and whether each row is an unknown."""
+        """D's triplets (rows, columns: global dofs; values) of the bond ``entries``, each
+        times its ``change`` of weight."""
         p = self.path
         m = self.model
         scale = p.scale
@@ -260,7 +260,7 @@ class EventPredictor:
         self.W = out
         self._lazy(q1)
         force = -(dm @ self.up + g)  # the D forces per unit lambda at the old unknowns
-        up_n = p.v[p.act[new]] + self._z(new, old) @ force
+        up_n = p.v[p.act[new]] + z_na @ force
         self.up = np.concatenate([self.up, up_n])
 
     def _positions(self) -> None:
@@ -463,18 +463,17 @@ class EventPredictor:
             known[sp_.near_particles] = True
             ent = sp_.entries
             upf[s.free[p.act[: self.q]]] = self.up
-            code = np.where(self.weights[ent] != p.base[ent], LOADING, ELASTIC)
-            force = self._forces(ent, p.rows[ent], code, self.weights[ent], upf, d)
+            force = self._forces(ent, p.rows[ent], self.weights[ent], upf, d)
             upf[sp_.near_dofs] = sp_.vs + sp_.zs[:, : self.q] @ force
         gate = float(np.sum(grad * upf.reshape(-1, d)))
         if gate == 0.0:
             return np.zeros(0, dtype=np.int64)
         u2 = upf.reshape(-1, d)
-        r = np.einsum("kd,kd->k", self.e, u2[b.indices] - u2[p.rows]) / self.length
-        reach = stretch + LOOK_AHEAD * np.maximum((dg / gate) * r, 0.0)  # the stretching
-        hot = (reach > self.sy) & (state.bond_state == INTACT)
-        hot &= known[p.rows] & known[b.indices]
-        k = np.flatnonzero(hot)
+        look = (state.bond_state == INTACT) & known[p.rows] & known[b.indices]
+        k = np.flatnonzero(look)
+        r = np.einsum("kd,kd->k", self.e[k], u2[b.indices[k]] - u2[p.rows[k]]) / self.length[k]
+        reach = stretch[k] + LOOK_AHEAD * np.maximum((dg / gate) * r, 0.0)  # the stretching
+        k = k[reach > self.sy[k]]
         return np.unique(np.concatenate([p.rows[k], b.indices[k]]))
 
     def _secants(self, m_e: np.ndarray, ent: np.ndarray) -> np.ndarray:
@@ -492,7 +491,7 @@ class EventPredictor:
         w[code == GONE] = 0.0
         return w
 
-    def _forces(self, ent, i, code, weights, upf, d) -> np.ndarray:
+    def _forces(self, ent, i, weights, upf, d) -> np.ndarray:
         """The D forces per unit lambda at the active unknowns: sum over the entries off
         their base of c (w - w0) s' e on their rows."""
         p = self.path
@@ -589,7 +588,7 @@ class _Walk:
         """The tracked entries' stretch rates and the gauge's, per unit lambda."""
         pred, upf = self.pred, self.upf
         upf[self.act_g] = pred.up
-        force = pred._forces(self.ent, self.i, self.code, self.weights, upf, pred.d)
+        force = pred._forces(self.ent, self.i, self.weights, upf, pred.d)
         if refresh:
             upf[self.nn_dofs] = self.vs_n + self.zs_n @ force
         else:
