@@ -123,7 +123,6 @@ class EventPredictor:
         self.q = 0
         self.base_count = -1
         self.updates = 0  # Woodbury updates of W
-        self.rebuilds = 0
         self.failures = 0  # steps whose corrector failed: the condensed steps took them
         self.drift: np.ndarray | None = None
         self.drift_dg = 0.0
@@ -161,24 +160,39 @@ class EventPredictor:
     def _modified(self) -> np.ndarray:
         return np.flatnonzero(self.weights != self.path.base)
 
+    def _active_coo(self, entries: np.ndarray, change: np.ndarray):
+        """D's triplets of ``entries`` times ``change`` on the active unknowns: (rows and
+        columns as active positions, values, the rows' drive part, the inner and the drive
+        triplets). Raises :class:`Unfit` where a triplet reaches a free unknown off the set."""
+        rows, cols, vals = self._coo(entries, change)
+        ra, ca = self._apos[rows], self._apos[cols]
+        on = ra >= 0
+        off_set = on & (ca < 0)
+        if np.any(off_set & ~self.fixed_flat[cols] & (vals != 0.0)):
+            raise Unfit("a softening bond reaches past the active set")
+        drive = off_set & self.fixed_flat[cols]
+        drive_vals = vals[drive] * self.drive_flat[cols[drive]]
+        return ra, ca, vals, on, on & (ca >= 0), drive, drive_vals
+
     def _d_matrix(self, entries: np.ndarray):
         """D of ``entries`` (their weights off the base) on the active unknowns (q x q,
         sparse) and its drive part D_ad drive (q,)."""
         q = self.q
-        p = self.path
-        change = self.weights[entries] - p.base[entries]
-        rows, cols, vals = self._coo(entries, change)
-        apos = self._apos
-        ra, ca = apos[rows], apos[cols]
-        on = ra >= 0
-        inner = on & (ca >= 0)
-        drive = on & (ca < 0) & self.fixed_flat[cols]
-        if np.any(on & (ca < 0) & ~self.fixed_flat[cols] & (vals != 0.0)):
-            raise Unfit("a softening bond reaches past the active set")
+        change = self.weights[entries] - self.path.base[entries]
+        ra, ca, vals, _, inner, drive, drive_vals = self._active_coo(entries, change)
         dm = sp.csr_matrix((vals[inner], (ra[inner], ca[inner])), shape=(q, q))
         g = np.zeros(q)
-        np.add.at(g, ra[drive], vals[drive] * self.drive_flat[cols[drive]])
+        np.add.at(g, ra[drive], drive_vals)
         return dm, g
+
+    def _tangent_d(self):
+        """D and its drive part (:meth:`_d_matrix`) of W's weights, made once per change of
+        them."""
+        key = (self.q, self.version)
+        if self._chord_key != key:
+            self._chord_d = self._d_matrix(self._modified())
+            self._chord_key = key
+        return self._chord_d
 
     def _rebuild(self) -> None:
         """W and u' anew from the weights: W = Z (I + D Z)^-1, u' = (I - W D)(v - Z g)."""
@@ -199,13 +213,10 @@ class EventPredictor:
         else:
             c = np.eye(q) + dm @ z
             lu = sla.lu_factor(c, check_finite=False)
-            # sign det S = sign det C (det Z > 0): U's diagonal and the pivots' parity
-            flips = np.count_nonzero(lu[1] != np.arange(q))
-            self.det_sign = float(np.prod(np.sign(np.diag(lu[0]))) * (-1.0) ** flips)
+            self.det_sign = _lu_sign(lu)  # sign det S = sign det C (det Z > 0)
             self.W = sla.lu_solve(lu, z.T, trans=1, check_finite=False).T.copy()
             rhs = va - z @ g
             self.up = rhs - self.W @ (dm @ rhs)
-        self.rebuilds += 1
 
     def _lazy(self, q: int) -> None:
         """No pending updates: W = W0 (the pending ones are W0 - U V^T, U and V q x r)."""
@@ -278,14 +289,7 @@ class EventPredictor:
         entries, change, new_weights = entries[keep], change[keep], new_weights[keep]
         if not entries.size:
             return
-        rows, cols, vals = self._coo(entries, change)
-        apos = self._apos
-        ra, ca = apos[rows], apos[cols]
-        on = ra >= 0
-        drive = on & (ca < 0) & self.fixed_flat[cols]
-        if np.any(on & (ca < 0) & ~self.fixed_flat[cols] & (vals != 0.0)):
-            raise Unfit("a softening bond reaches past the active set")
-        inner = on & (ca >= 0)
+        ra, ca, vals, on, inner, drive, drive_vals = self._active_coo(entries, change)
         self.weights[entries] = new_weights
         self.version += 1
         prow = np.unique(ra[on])
@@ -300,7 +304,7 @@ class EventPredictor:
         b = np.zeros((prow.size, qcol.size))
         np.add.at(b, (wp[ra[inner]], wq[ca[inner]]), vals[inner])
         dg = np.zeros(prow.size)
-        np.add.at(dg, wp[ra[drive]], vals[drive] * self.drive_flat[cols[drive]])
+        np.add.at(dg, wp[ra[drive]], drive_vals)
         w_p = self._w_cols(prow)
         w_q = self._w_rows(qcol)
         cap = np.eye(prow.size) + b @ w_q[:, prow]
@@ -393,11 +397,7 @@ class EventPredictor:
             self.sync()  # the corrector's set grew: bordered
         if entries is not None:
             self._update(entries, weights)
-        key = (self.q, self.version)
-        if self._chord_key != key:
-            self._chord_d = self._d_matrix(self._modified())
-            self._chord_key = key
-        dm, g = self._chord_d
+        dm, g = self._tangent_d()
         a = ra - dm @ self._w_times(ra)
         bb = -(dm @ self.up + g)
         return a, bb
@@ -409,8 +409,10 @@ class EventPredictor:
         rate): (du on the free unknowns, mu). One back-substitution."""
         p = self.path
         s = p.solver
-        _, bb = self.chord(np.zeros(self.q))  # bb: the forces per unit lambda
-        dm, _ = self._chord_d
+        if p.act.size != self.q:
+            self.sync()
+        dm, gd = self._tangent_d()
+        bb = -(dm @ self.up + gd)  # the forces per unit lambda (chord's bb)
         y = np.asarray(s.linear.factor.solve(r_free)).reshape(-1)
         z = p.pool[:, : self.q] if self.q else np.zeros((p.n_free, 0))
         ya = y[p.act[: self.q]]
@@ -748,3 +750,11 @@ class _Walk:
             return
         hist[ent[intact]] = np.maximum(hist[ent[intact]], self.m[intact])
         state.bond_state[ent[gone]] = BROKEN
+
+
+def _lu_sign(lu) -> float:
+    """The sign of the determinant of a matrix from its LU factor (scipy's lu_factor): the
+    signs of U's diagonal and the parity of the row interchanges."""
+    factor, pivots = lu
+    flips = np.count_nonzero(pivots != np.arange(pivots.size))
+    return float(np.prod(np.sign(np.diag(factor))) * (-1.0) ** flips)
